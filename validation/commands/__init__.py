@@ -1,0 +1,1 @@
+"""One module per ``hcdamp`` subcommand, each with ``register(subparsers)``."""
