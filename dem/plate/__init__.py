@@ -1,1 +1,51 @@
-"""dem/plate."""
+"""The honeycomb sandwich plate: MITC4 Mindlin-Reissner FE model, modes, updating, FE I/O.
+
+Public API (SI units; plate frame with origin at the centre, X along L, Y along W;
+DOFs UZ, ROTX, ROTY per node, right-handed, thin limit ROTX = +dw/dy, ROTY = -dw/dx):
+
+``build_plate(props=None, mesh="56x52", edge_rotational_stiffness=None) -> Plate``
+    Assembled model.  ``plate.fe`` is a :class:`data.femodel.FEModel` (M, K, DOF table)
+    over the free DOFs; ``plate.K``/``plate.M`` are over all DOFs; ``plate.free`` /
+    ``plate.boundary`` index them; ``plate.transmission`` (T) and ``plate.base_load``
+    (``M_ss T + M_sb 1_b``) describe base excitation; ``plate.total_mass`` in kg;
+    ``plate.expand(u_free)`` scatters to all DOFs.
+``solve_modes(plate, count=12) -> xarray.Dataset``
+    ``frequency(mode)`` Hz, mass-normalised ``shape(mode, dof)``, ``participation``
+    (Gamma), ``effective_mass_fraction`` (Gamma^2 / mass), coords ``label`` "(m,n)".
+``point_operator(plate_or_mesh, x, y, slopes="rotation") -> PointOperator``
+    Sparse rows ``.w``, ``.dwdx``, ``.dwdy`` (n_points x n_dofs) at arbitrary points;
+    transposes give consistent nodal loads.
+``update_plate(measured_hz, labels, params=("gxz", "gyz", "ef"), ...) -> UpdateResult``
+    Gauss-Newton fit of G_xz, G_yz, E_f (and edge stiffness) to measured frequencies,
+    modes paired by label.
+``write_matrix_market(fe, folder)``, ``read_matrix_market(folder)``, ``read_ansys_full(path)``
+    FE model exchange (``M.mtx``, ``K.mtx``, ``dofs.csv``; ANSYS ``.full``).
+"""
+
+from dem.plate.feio import read_ansys_full, read_matrix_market, write_matrix_market
+from dem.plate.interp import PointOperator, point_operator
+from dem.plate.mesh import Mesh, parse_mesh_spec, rectangular_mesh
+from dem.plate.model import DEFAULT_MESH, Plate, build_plate
+from dem.plate.modes import solve_eigen, solve_modes
+from dem.plate.section import Section, sandwich_section
+from dem.plate.update import UpdateResult, update_plate
+
+__all__ = [
+    "DEFAULT_MESH",
+    "Mesh",
+    "Plate",
+    "PointOperator",
+    "Section",
+    "UpdateResult",
+    "build_plate",
+    "parse_mesh_spec",
+    "point_operator",
+    "read_ansys_full",
+    "read_matrix_market",
+    "rectangular_mesh",
+    "sandwich_section",
+    "solve_eigen",
+    "solve_modes",
+    "update_plate",
+    "write_matrix_market",
+]

@@ -1,0 +1,422 @@
+"""Harmonic balance of the modal plate with describing-function cells (fidelity L1).
+
+At each excitation frequency ``w`` the base moves with complex acceleration amplitude
+``A_b`` (real: the phase reference) and every quantity is one harmonic.  Each patch is
+sampled by ``n_side x n_side`` representative points at the centres of equal
+sub-squares; each point stands for its share of the patch's cells and loads the plate
+with ``f_p = -D_p a_p``, the cells' dynamic mass times the local absolute
+acceleration, ``D_p = n_p m (mu - i kappa)(|a_p|/g, f)`` from the maps
+(:mod:`dem.coupling.surrogate`).  With ``H_k = Omega_k^2 - w^2 + 2 i zeta_k Omega_k w``
+the modal equations (DESIGN.md, "The plate") give::
+
+    H Q = -Gamma A_b + Phi_P^T f,      a_P = A_b - w^2 Phi_P Q,
+
+so that, eliminating Q, the point accelerations solve a small ``P x P`` system::
+
+    (I - G D(|a|)) a = a_0,    G = w^2 Phi_P H^-1 Phi_P^T,   a_0 = A_b (1 + w^2 Phi_P H^-1 Gamma).
+
+The amplitudes ``|a_p|`` are found by Newton's method on ``log|a|`` with the exact
+Jacobian (the maps are bilinear in log-amplitude), vectorised over all frequencies,
+from two starts: the rigid-mass solution (the L0 limit, low branch) and the bare-plate
+amplitude (high branch).  Where both converge to different amplitudes the response is
+multi-valued; the branch followed is the one continuous with the lower frequency (a
+sweep up, like the paper's test), and ``branches`` says 2 there.  Frequencies that do
+not converge are flagged and warned about, never silently returned.
+
+Assumptions: those of the maps (vertical harmonic wall motion, wall tilt neglected,
+single harmonic, gravity) plus superposition of modes at one frequency, the cells at
+a point all moving with that point's amplitude, and no interaction between cells.
+"""
+
+import time
+import warnings
+
+import numpy as np
+import xarray as xr
+
+from data.errors import InputError
+from dem.coupling.scene import G
+from dem.coupling.surrogate import DescribingFunction
+
+#: Default representative points per patch side (n_side^2 points per patch).
+DEFAULT_POINTS_PER_SIDE = 4
+
+
+def patch_points(patches, n_side=DEFAULT_POINTS_PER_SIDE):
+    """Representative points of patches: centres of ``n_side x n_side`` equal sub-squares.
+
+    Parameters
+    ----------
+    patches : sequence of dem.coupling.scene.Patch
+    n_side : int
+        Points per side of each patch.
+
+    Returns
+    -------
+    xarray.Dataset
+        Over ``point``: coords ``x``, ``y`` (m), ``patch`` (index), ``cells`` (cells
+        each point stands for) and ``particle_mass_kg`` (particle mass it carries).
+    """
+    if not (isinstance(n_side, (int, np.integer)) and n_side >= 1):
+        raise InputError(f"points per patch side must be a positive integer, got {n_side!r}")
+    from dem.coupling.surrogate import particle_mass_kg
+
+    xs, ys, idx, cells, mass = [], [], [], [], []
+    s = (np.arange(n_side) + 0.5) / n_side - 0.5
+    for i, p in enumerate(patches):
+        (cx, cy), (a, b) = p.centre, p.size
+        gx, gy = np.meshgrid(cx + a * s, cy + b * s, indexing="ij")
+        share = p.cells / n_side**2
+        xs += list(gx.ravel())
+        ys += list(gy.ravel())
+        idx += [i] * n_side**2
+        cells += [share] * n_side**2
+        mass += [share * p.particles_per_cell * particle_mass_kg(p.material)] * n_side**2
+    return xr.Dataset(
+        coords={
+            "point": np.arange(len(xs)),
+            "x": ("point", np.array(xs), {"units": "m"}),
+            "y": ("point", np.array(ys), {"units": "m"}),
+            "patch": ("point", np.array(idx, dtype=int)),
+            "cells": ("point", np.array(cells), {"units": "1", "long_name": "cells each point stands for"}),
+            "particle_mass_kg": ("point", np.array(mass), {"units": "kg"}),
+        }
+    )
+
+
+def _dynamic_mass(functions, group, mass, u, freq):
+    """``D (F, P)`` in kg and ``dD/du`` in kg/g for amplitudes `u` (g) at `freq` (Hz)."""
+    D = np.empty(u.shape, complex)
+    dD = np.empty(u.shape, complex)
+    for g, fn in enumerate(functions):
+        cols = np.flatnonzero(group == g)
+        if cols.size == 0:
+            continue
+        v, d = fn.dynamic_mass_ratio(u[:, cols], freq[:, None])
+        D[:, cols] = v * mass[cols]
+        dD[:, cols] = d * mass[cols]
+    return D, dD
+
+
+def _newton(Gm, a0, functions, group, mass, freq, u0, tol, max_iter):
+    """Vectorised damped Newton on ``log|a|``; returns (u, a, converged, iterations)."""
+    nf, npnt = a0.shape
+    eye = np.eye(npnt)
+    conv = np.zeros(nf, bool)
+    iters = np.full(nf, max_iter)
+    a = np.array(a0)
+
+    def evaluate(v, rows):
+        u = np.exp(v)
+        D, dD = _dynamic_mass(functions, group, mass, u, freq[rows])
+        A = eye[None] - Gm[rows] * D[:, None, :]
+        X = np.linalg.solve(A, np.concatenate([a0[rows, :, None], Gm[rows]], axis=2))
+        ar = X[:, :, 0]
+        return dict(v=v, u=u, a=ar, S=X[:, :, 1:], dD=dD, r=np.log(np.abs(ar) / G) - v)
+
+    rows = np.arange(nf)
+    st = evaluate(np.log(np.maximum(u0, 1e-12)), rows)
+    for it in range(max_iter + 1):
+        res = np.abs(st["r"]).max(axis=1)
+        done = res < tol
+        a[rows[done]] = st["a"][done]
+        conv[rows[done]] = True
+        iters[rows[done]] = it
+        if done.all() or it == max_iter:
+            a[rows[~done]] = st["a"][~done]
+            break
+        rows, res = rows[~done], res[~done]
+        st = {k: x[~done] for k, x in st.items()}
+        # J_ij = u_j Re(S_ij a_j dD_j / a_i) - delta_ij
+        J = ((st["u"] * st["dD"] * st["a"])[:, None, :] * st["S"] / st["a"][:, :, None]).real - eye[None]
+        step = np.clip(-np.linalg.solve(J, st["r"][:, :, None])[:, :, 0], -1.0, 1.0)
+        trial = evaluate(st["v"] + step, rows)
+        lam = 1.0
+        for _ in range(6):  # backtracking on the max-norm residual, only where it got worse
+            worse = np.flatnonzero(np.abs(trial["r"]).max(axis=1) >= res)
+            if worse.size == 0:
+                break
+            lam /= 2
+            sub = evaluate(st["v"][worse] + lam * step[worse], rows[worse])
+            for k in trial:
+                trial[k][worse] = sub[k]
+        st = trial
+    return np.abs(a) / G, a, conv, iters
+
+
+def harmonic_balance(modes, phi_points, phi_sensors, points, maps, frequency_hz, base_accel_g=0.5,
+                     tol=1e-6, max_iter=60, bound="mean", sensor_names=None):
+    """Solve the plate with describing-function cells at each frequency.
+
+    Parameters
+    ----------
+    modes : xarray.Dataset
+        Retained modes (:func:`dem.coupling.modal.retained_modes`): ``frequency``
+        (Hz), ``damping_ratio``, ``participation`` (sqrt(kg)), mass-normalised.
+    phi_points : numpy.ndarray
+        ``(P, K)`` modal deflection rows at the representative points, m/sqrt(kg).
+    phi_sensors : numpy.ndarray
+        ``(S, K)`` rows at the sensors.
+    points : xarray.Dataset
+        :func:`patch_points` output (``patch`` index into `maps`, ``particle_mass_kg``).
+    maps : sequence of xarray.Dataset
+        One describing-function map per patch.
+    frequency_hz : array_like
+        Excitation frequencies, Hz (ascending; 0.5 Hz steps for the paper's FRFs).
+    base_accel_g : float
+        Peak base acceleration, g (0.5 g in the paper).
+    tol : float
+        Convergence tolerance on ``max |log|a| - log u|``.
+    max_iter : int
+        Newton iterations per start.
+    bound : {"mean", "lo", "hi"}
+        Damping estimate of the maps (their CI ends bound the result's uncertainty).
+    sensor_names : sequence of str, optional
+        Names of the sensor rows.
+
+    Returns
+    -------
+    xarray.Dataset
+        FRF schema: ``frf(frequency, response, reference="base")`` complex
+        transmissibility (g/g), ``coherence`` (1); plus ``cell_accel(frequency, point)``
+        (g, amplitude), ``modal(frequency, mode)`` complex modal amplitude per unit
+        base acceleration, ``dynamic_mass(frequency, point)`` (kg), ``converged``,
+        ``iterations``, ``branches`` over frequency; attrs with the particle mass and
+        cells per point, the assumptions and the cost.
+
+    Warns
+    -----
+    RuntimeWarning
+        If some frequencies do not converge, or the solution leaves a map's range.
+    """
+    t0 = time.process_time()
+    f = np.asarray(frequency_hz, float)
+    if f.ndim != 1 or f.size == 0 or np.any(f <= 0) or np.any(np.diff(f) <= 0):
+        raise InputError("frequencies must be positive and ascending")
+    if not base_accel_g > 0:
+        raise InputError(f"base acceleration must be positive (g), got {base_accel_g!r}")
+    phi_p = np.asarray(phi_points, float)
+    phi_s = np.asarray(phi_sensors, float)
+    K = modes.sizes["mode"]
+    group = points["patch"].values
+    if phi_p.shape != (points.sizes["point"], K) or phi_s.ndim != 2 or phi_s.shape[1] != K:
+        raise InputError("modal rows must be (points, modes) and (sensors, modes)")
+    if group.max(initial=-1) >= len(maps):
+        raise InputError(f"{group.max() + 1} patches need as many maps, got {len(maps)}")
+    functions = [DescribingFunction(m, bound=bound) for m in maps]
+    mcell = np.array([fn.mass_kg for fn in functions])
+    mass = points["particle_mass_kg"].values
+    w = 2 * np.pi * f
+    Om = 2 * np.pi * modes["frequency"].values
+    zeta = modes["damping_ratio"].values
+    gam = modes["participation"].values
+    Ab = base_accel_g * G
+    Hinv = 1.0 / (Om[None] ** 2 - w[:, None] ** 2 + 2j * zeta[None] * Om[None] * w[:, None])  # (F, K)
+    a0 = Ab * (1.0 + w[:, None] ** 2 * ((Hinv * gam[None]) @ phi_p.T))  # (F, P)
+    Gm = w[:, None, None] ** 2 * ((phi_p[None] * Hinv[:, None, :]) @ phi_p.T)  # (F, P, P)
+    u, a, conv, iters, branches = _solve_branches(Gm, a0, mass, functions, group, f, tol, max_iter)
+    D, _ = _dynamic_mass(functions, group, mass, u, f)
+    Q = -Hinv * (gam[None] * Ab + (D * a) @ phi_p)  # (F, K)
+    a_s = Ab - w[:, None] ** 2 * (Q @ phi_s.T)
+    _warn(f, conv, u, functions, group)
+    names = list(sensor_names) if sensor_names is not None else [f"s{i}" for i in range(phi_s.shape[0])]
+    ds = xr.Dataset(
+        {
+            "frf": (("frequency", "response", "reference"), (a_s / Ab)[:, :, None],
+                    {"units": "g/g", "long_name": "transmissibility"}),
+            "coherence": (("frequency", "response", "reference"), np.ones(a_s.shape + (1,))),
+            "cell_accel": (("frequency", "point"), u, {"units": "g", "long_name": "peak cell acceleration"}),
+            "dynamic_mass": (("frequency", "point"), D,
+                             {"units": "kg", "long_name": "m_eq - i c_eq / omega of the point's cells"}),
+            "modal": (("frequency", "mode"), Q / Ab, {"units": "sqrt(kg) s^2", "long_name": "Q / A_b"}),
+            "converged": ("frequency", conv),
+            "iterations": ("frequency", iters),
+            "branches": ("frequency", branches.astype(int)),
+        },
+        coords={
+            "frequency": ("frequency", f, {"units": "Hz"}),
+            "response": ("response", np.array(names, dtype=object)),
+            "reference": ("reference", np.array(["base"], dtype=object)),
+            "mode": modes["mode"].values,
+            "label": ("mode", modes["label"].values),
+            **{k: points[k] for k in ("point", "x", "y", "patch", "cells", "particle_mass_kg")},
+        },
+        attrs={
+            "schema": "frf",
+            "schema_version": 1,
+            "estimator": "harmonic-balance",
+            "window": "none",
+            "function": "transmissibility",
+            "units": "g/g",
+            "resolution": float(np.median(np.diff(f))) if f.size > 1 else 0.0,
+            "fidelity": "L1",
+            "base_accel_g": float(base_accel_g),
+            "map_bound": bound,
+            "particle_mass_kg": float(mass.sum()),
+            "particle_mass_per_cell_kg": [float(x) for x in mcell],
+            "cells_per_point": [float(x) for x in np.unique(points["cells"].values)],
+            "n_points": int(points.sizes["point"]),
+            "n_modes": int(K),
+            "converged_all": int(conv.all()),
+            "cpu_s": time.process_time() - t0,
+            "assumptions": (
+                "single harmonic, modes superposed at one frequency; vertical wall motion only (tilt neglected); "
+                "each point's cells move with the point's amplitude; maps: " + maps[0].attrs.get("assumptions", "")
+            ),
+        },
+    )
+    return ds
+
+
+def _solve_branches(Gm, a0, mass, functions, group, f, tol, max_iter, probe_iter=20):
+    """Newton from the rigid-mass solution; neighbours' solutions where it fails; bare-plate probe.
+
+    Returns (u, a, converged, iterations, branches) with ``branches`` 2 where the
+    bare-plate start converges to another solution than the rigid start.
+    """
+    npnt = a0.shape[1]
+    a_rigid = np.linalg.solve(np.eye(npnt)[None] - Gm * mass[None, None, :], a0[:, :, None])[:, :, 0]
+    u, a, conv, iters = _newton(Gm, a0, functions, group, mass, f, np.abs(a_rigid) / G, tol, max_iter)
+    for _ in range(3):  # continuation: restart failures from the nearest converged neighbour
+        bad = np.flatnonzero(~conv)
+        good = np.flatnonzero(conv)
+        if bad.size == 0 or good.size == 0:
+            break
+        for side in (-1, 1):
+            bad = np.flatnonzero(~conv)
+            if bad.size == 0:
+                break
+            pos = np.clip(np.searchsorted(good, bad) + (side if side < 0 else 0), 0, good.size - 1)
+            nb = good[pos]
+            ub, ab, cb, ib = _newton(Gm[bad], a0[bad], functions, group, mass, f[bad], u[nb], tol, max_iter)
+            u[bad], a[bad], conv[bad], iters[bad] = ub, ab, cb, iters[bad] + ib
+    # a second branch can only exist where the bare plate responds very differently
+    branches = np.ones(f.size, int)
+    probe = np.flatnonzero(np.abs(np.log(np.abs(a0) / (u * G))).max(axis=1) > 0.5)
+    if probe.size:
+        u2, a2, c2, _ = _newton(Gm[probe], a0[probe], functions, group, mass, f[probe], np.abs(a0[probe]) / G,
+                                tol, probe_iter)
+        other = c2 & (np.abs(np.log(u2 / u[probe])).max(axis=1) > 1e-3)
+        branches[probe[other]] = 2
+        use = other | (~conv[probe] & c2)
+        for j in np.flatnonzero(use):  # sweep up: keep the branch continuous with the lower frequency
+            k = probe[j]
+            if not conv[k] or (k > 0 and np.abs(np.log(u2[j] / u[k - 1])).max() < np.abs(np.log(u[k] / u[k - 1])).max()):
+                u[k], a[k], conv[k] = u2[j], a2[j], True
+    return u, a, conv, iters, branches
+
+
+def _warn(f, conv, u, functions, group):
+    if not conv.all():
+        bad = f[~conv]
+        warnings.warn(
+            f"harmonic balance did not converge at {bad.size} of {f.size} frequencies "
+            f"({bad.min():g}-{bad.max():g} Hz): those FRF values are not a solution (see 'converged')",
+            RuntimeWarning, stacklevel=3,
+        )
+    for g, fn in enumerate(functions):
+        lo, hi = fn.accel_range_g
+        uu = u[:, group == g]
+        if uu.size and uu.max() > hi:
+            warnings.warn(
+                f"patch {g}: cells reach {uu.max():.3g} g, beyond the map's largest {hi:g} g: "
+                f"the describing function is extrapolated (held at {hi:g} g)", RuntimeWarning, stacklevel=3,
+            )
+        flo, fhi = fn.frequency_range_hz
+        if f.max() > fhi * 1.2:
+            warnings.warn(
+                f"patch {g}: frequencies up to {f.max():g} Hz exceed the map's {fhi:g} Hz "
+                f"by more than 20%: held at {fhi:g} Hz", RuntimeWarning, stacklevel=3,
+            )
+
+
+def equivalent_modes(modes, phi_points, solution, targets, max_iter=30):
+    """Modal frequency and damping of the plate + cells linearised at resonance.
+
+    For each target mode, starting from its frequency with the particles rigidly
+    attached, the cells' equivalent mass and damping at the current frequency (and
+    the amplitude the harmonic balance found there) are frozen and the damped
+    eigenproblem ``(I + Phi_P^T m_eq Phi_P) q'' + (2 zeta Omega + Phi_P^T c_eq Phi_P) q'
+    + Omega^2 q = 0`` is solved; the eigenfrequency becomes the next frequency until it
+    repeats (the resonance where the linearised system is tuned to its own excitation).
+    A dem-internal check of the EMA of the FRFs, which is what a test would use.
+
+    Parameters
+    ----------
+    modes : xarray.Dataset
+        Retained modes.
+    phi_points : numpy.ndarray
+        ``(P, K)`` rows at the points.
+    solution : xarray.Dataset
+        :func:`harmonic_balance` output.
+    targets : sequence of int
+        Positions (0-based) of the modes to report in `modes`.
+    max_iter : int
+        Frequency iterations.
+
+    Returns
+    -------
+    xarray.Dataset
+        Over ``mode`` (the targets): ``frequency`` (Hz, undamped natural frequency of
+        the linearised system), ``damping_ratio``, ``rigid_frequency`` (Hz, particles
+        rigidly attached: the L0 value) and ``cell_accel`` (g, largest cell amplitude
+        there); ``resolved`` is False where the iteration did not settle (warned).
+    """
+    f = solution["frequency"].values
+    Om = 2 * np.pi * modes["frequency"].values
+    zeta = modes["damping_ratio"].values
+    K = Om.size
+    P = np.asarray(phi_points, float)
+    mass = solution["particle_mass_kg"].values
+    Dsol = solution["dynamic_mass"].values
+    out = {k: [] for k in ("frequency", "damping_ratio", "rigid_frequency", "cell_accel", "resolved")}
+    step = np.median(np.diff(f)) if f.size > 1 else 1.0
+
+    def eig(m_eq, c_eq, k):
+        M = np.eye(K) + P.T @ (m_eq[:, None] * P)
+        C = np.diag(2 * zeta * Om) + P.T @ (c_eq[:, None] * P)
+        lam, vec = _quadratic_eig(M, C, np.diag(Om**2))
+        j = np.argmax(np.abs(vec[k]) / np.linalg.norm(vec, axis=0))
+        return np.abs(lam[j]) / (2 * np.pi), -lam[j].real / np.abs(lam[j])
+
+    for k in targets:
+        f_rigid, _ = eig(mass, np.zeros_like(mass), k)
+        fc, z, resolved, seen = f_rigid, np.nan, False, []
+        for _ in range(max_iter):
+            i = int(np.argmin(np.abs(f - fc)))
+            if i in seen:  # repeats (or cycles between neighbouring lines)
+                resolved = abs(f[i] - fc) <= 2 * step or seen[-1] == i
+                break
+            seen.append(i)
+            fc, z = eig(Dsol[i].real, -Dsol[i].imag * 2 * np.pi * f[i], k)
+        if not resolved or not (f[0] <= fc <= f[-1]):
+            resolved = False
+            warnings.warn(f"mode {modes['label'].values[k]}: the resonance of the linearised cells did not "
+                          f"settle inside the solved band (last {fc:.1f} Hz)", RuntimeWarning, stacklevel=2)
+        i = int(np.argmin(np.abs(f - fc)))
+        out["frequency"].append(fc)
+        out["damping_ratio"].append(z)
+        out["rigid_frequency"].append(f_rigid)
+        out["cell_accel"].append(float(solution["cell_accel"].values[i].max()))
+        out["resolved"].append(bool(resolved))
+    return xr.Dataset(
+        {
+            "frequency": ("mode", out["frequency"], {"units": "Hz"}),
+            "damping_ratio": ("mode", out["damping_ratio"], {"units": "1"}),
+            "rigid_frequency": ("mode", out["rigid_frequency"], {"units": "Hz"}),
+            "cell_accel": ("mode", out["cell_accel"], {"units": "g"}),
+            "resolved": ("mode", out["resolved"]),
+        },
+        coords={"mode": modes["mode"].values[list(targets)], "label": ("mode", modes["label"].values[list(targets)])},
+        attrs={"method": "damped eigenvalues of the plate with cells linearised at the resonance amplitude"},
+    )
+
+
+def _quadratic_eig(M, C, Kmat):
+    """Eigenvalues with Im > 0 and modal-coordinate eigenvectors of ``(lam^2 M + lam C + K) x = 0``."""
+    n = M.shape[0]
+    Minv = np.linalg.inv(M)
+    A = np.block([[np.zeros((n, n)), np.eye(n)], [-Minv @ Kmat, -Minv @ C]])
+    lam, vec = np.linalg.eig(A)
+    keep = lam.imag > 0
+    return lam[keep], vec[:n, keep]

@@ -1,0 +1,462 @@
+"""Describing-function maps of particle-filled cells (the L1 surrogate).
+
+A honeycomb cell moved harmonically up and down, ``z(t) = Z sin(wt)``, with peak
+acceleration ``A = Gamma g``, pushes back on its walls with a force whose first
+harmonic is written as an equivalent mass and an equivalent viscous damping::
+
+    F_on_plate = -m_eq z'' - c_eq z'     (first harmonic; complex: F = -(m_eq - i c_eq / w) a)
+
+Both are measured with the cell engine of :mod:`dem.particles` on a grid of
+``Gamma`` (peak acceleration in g) x frequency, per particle count (fill fraction),
+material and contact model, and stored in the dimensionless form
+
+* ``mass_ratio = m_eq / m`` (1 for a bed that moves with the cell, -> 0 for a bed
+  that floats), and
+* ``damping_ratio = c_eq / (m w)`` (the dissipated energy per cycle is
+  ``2 pi damping_ratio`` times ``1/2 m V^2``, V = A / w the wall's peak velocity),
+
+with ``m`` the particle mass of one cell.  Gravity fixes the scale of the bed's
+flight (``g / w^2``), so in this form the maps vary slowly with frequency; they are
+interpolated linearly in ``(log Gamma, log f)``.
+
+Assumptions (stated in every map's attrs):
+
+* vertical harmonic wall motion only: the walls' tilt (slopes of the plate, ~3% of
+  the deflection at the particles' heights) and its moments are neglected;
+* single harmonic: the force's higher harmonics do not feed back on the plate;
+* gravity along -Z, the cell level with the plate;
+* below the smallest ``Gamma`` of a map the bed is held at that ``Gamma``'s values
+  (below 1 g the bed rests on the floor and ``mass_ratio`` -> 1); beyond the largest
+  ``Gamma`` or outside the frequency range the nearest edge is used and the
+  harmonic-balance solver warns.
+
+Maps are xarray Datasets (schema ``describing_function``) written as HDF5 through
+h5netcdf.  :func:`load_map` looks for an explicit file, then the user cache
+(``platformdirs.user_cache_dir("hcdamp")/maps`` or ``$HCDAMP_CACHE``), then the maps
+shipped in ``data/maps/`` (the paper's acrylic particles, Coulomb contact), and
+builds (and caches) a missing map on request.  Regenerate the shipped maps with::
+
+    hcdamp surrogate build --fill 0.5 0.639 0.75 0.861 0.944 1.0 --ship
+"""
+
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import asdict, dataclass
+from importlib import resources
+import math
+import os
+from pathlib import Path
+import time
+import warnings
+
+import numpy as np
+from scipy.interpolate import PchipInterpolator
+import xarray as xr
+
+from data import load_materials
+from data.atomic import write_netcdf
+from data.errors import InputError
+from dem.coupling.scene import CONTACT_MODELS, FULL_CELL, G, particles_per_cell
+
+SCHEMA = "describing_function"
+SCHEMA_VERSION = 1
+#: The paper's fill fractions of Table 5.
+PAPER_FILLS = (0.5, 0.639, 0.75, 0.861, 0.944, 1.0)
+
+ASSUMPTIONS = (
+    "vertical harmonic wall motion only (wall tilt and moments neglected); "
+    "single harmonic (higher harmonics of the wall force dropped); gravity along -Z; "
+    "held at the edge values outside the grid"
+)
+
+
+@dataclass(frozen=True)
+class MapGrid:
+    """Where and how long the cell engine is run to build a map.
+
+    Attributes
+    ----------
+    accel_g : tuple of float
+        Peak wall accelerations, g (ascending, > 0).
+    frequency_hz : tuple of float
+        Excitation frequencies, Hz (ascending, > 0).
+    cells : int
+        Independent cells simulated at each grid point (their scatter gives the CI).
+    cycles : float
+        Vibration cycles simulated per point (settling excluded).
+    min_duration_s : float
+        Lower bound of the simulated vibration time per point, s.
+    dt_s : float
+        DEM time step, s.
+    seed : int
+        Seed of the cells' initial packings.
+    """
+
+    accel_g: tuple = (0.3, 0.6, 0.9, 1.2, 1.6, 2.1, 2.8, 3.8, 5.0, 7.0, 10.0, 15.0, 21.0, 30.0)
+    frequency_hz: tuple = (150.0, 350.0, 600.0, 900.0)
+    cells: int = 4
+    cycles: float = 30.0
+    min_duration_s: float = 0.03
+    dt_s: float = 1.0e-6
+    seed: int = 0
+
+    def __post_init__(self):
+        for name in ("accel_g", "frequency_hz"):
+            v = np.asarray(getattr(self, name), dtype=float)
+            if v.ndim != 1 or v.size < 2 or not np.all(np.isfinite(v)) or np.any(v <= 0) or np.any(np.diff(v) <= 0):
+                raise InputError(f"map grid {name} must hold at least two positive ascending numbers, got {v.tolist()}")
+        if not (isinstance(self.cells, int) and self.cells >= 2):
+            raise InputError(f"map grid needs at least 2 cells per point for a confidence interval, got {self.cells!r}")
+        if not (self.cycles > 0 and self.min_duration_s >= 0 and self.dt_s > 0):
+            raise InputError("map grid cycles and dt_s must be positive and min_duration_s >= 0")
+
+    def duration_s(self, frequency_hz):
+        """Simulated vibration time at `frequency_hz`, s."""
+        return max(self.cycles / frequency_hz, self.min_duration_s)
+
+
+DEFAULT_GRID = MapGrid()
+
+
+def particle_mass_kg(material):
+    """Mass of one particle of `material` (Table 2), kg."""
+    mats = load_materials()
+    if material not in mats or mats[material].radius_m is None:
+        known = ", ".join(k for k, v in mats.items() if v.radius_m is not None)
+        raise InputError(f"unknown particle material {material!r}; known: {known}")
+    mat = mats[material]
+    return mat.density_kg_m3 * 4.0 / 3.0 * math.pi * mat.radius_m**3
+
+
+def _check_contact(contact):
+    if contact not in CONTACT_MODELS:
+        raise InputError(f"contact model must be one of {', '.join(CONTACT_MODELS)}, got {contact!r}")
+
+
+def _point(task):
+    """Run the cell engine at one grid point; return its first-harmonic force per cell."""
+    from dem.particles import cell_response  # the engine is imported in the worker only
+
+    n, material, contact, f, a, duration, cells, dt, seed = task
+    t0 = time.process_time()
+    r = cell_response(
+        n, frequency_hz=f, accel_g=a, duration_s=duration, cells=cells, contact=contact, dt=dt,
+        material=material, seed=seed,
+    )
+    return dict(
+        mass=float(r["equivalent_mass_kg"]),
+        mass_ci=tuple(r["equivalent_mass_ci_kg"]),
+        damping=float(r["equivalent_damping_n_s_per_m"]),
+        damping_ci=tuple(r["equivalent_damping_ci_n_s_per_m"]),
+        power=float(r["power_w"]),
+        power_ci=tuple(r["power_ci_w"]),
+        cpu_s=time.process_time() - t0,
+        particle_steps=float(r.get("particle_steps", n * cells * duration / dt)),
+    )
+
+
+def build_map(fill, material="acrylic", contact="coulomb", grid=DEFAULT_GRID, workers=1, progress=False):
+    """Compute a describing-function map with the cell engine.
+
+    Parameters
+    ----------
+    fill : float
+        Nominal fill fraction in (0, 1]; ``N = round(36 F)`` particles per cell.
+    material : str
+        Particle material (Table 2).
+    contact : {"coulomb", "mindlin"}
+        Tangential contact model.
+    grid : MapGrid
+        Accelerations, frequencies, cells and duration per point.
+    workers : int
+        Processes running grid points in parallel.
+    progress : bool
+        Show a tqdm progress bar on stderr.
+
+    Returns
+    -------
+    xarray.Dataset
+        Schema ``describing_function`` over ``accel`` (g) and ``frequency`` (Hz):
+        ``mass_ratio``, ``damping_ratio`` and their ``*_ci`` (over ``bound`` =
+        lo, hi; 95%), ``power`` (W per cell) with ``power_ci``; attrs with the
+        particles per cell, particle mass per cell, grid, cost and assumptions.
+    """
+    n = particles_per_cell(fill)
+    if n == 0:
+        raise InputError("fill fraction 0 has no particles: the bare plate needs no describing function")
+    _check_contact(contact)
+    m_cell = n * particle_mass_kg(material)
+    accel = np.asarray(grid.accel_g, float)
+    freq = np.asarray(grid.frequency_hz, float)
+    tasks = [
+        (n, material, contact, float(f), float(a), grid.duration_s(f), grid.cells, grid.dt_s, grid.seed + 1000 * j + i)
+        for i, a in enumerate(accel)
+        for j, f in enumerate(freq)
+    ]
+    wall0 = time.perf_counter()
+    if workers > 1:
+        with ProcessPoolExecutor(max_workers=workers) as pool:
+            results = _progress(pool.map(_point, tasks), len(tasks), progress, n)
+    else:
+        results = _progress(map(_point, tasks), len(tasks), progress, n)
+    wall = time.perf_counter() - wall0
+    shape = (accel.size, freq.size)
+    omega = 2.0 * np.pi * freq[None, :]
+
+    def field(key, scale):
+        return np.array([r[key] for r in results]).reshape(shape) / scale
+
+    def bounds(key, scale):
+        return np.array([r[key] for r in results]).reshape(shape + (2,)) / scale[..., None]
+
+    ones = np.ones(shape)
+    ds = xr.Dataset(
+        {
+            "mass_ratio": (("accel", "frequency"), field("mass", m_cell), {"units": "1", "long_name": "m_eq / m"}),
+            "mass_ratio_ci": (("accel", "frequency", "bound"), bounds("mass_ci", m_cell * ones), {"units": "1"}),
+            "damping_ratio": (("accel", "frequency"), field("damping", m_cell * omega),
+                              {"units": "1", "long_name": "c_eq / (m omega)"}),
+            "damping_ratio_ci": (("accel", "frequency", "bound"), bounds("damping_ci", m_cell * omega * ones),
+                                 {"units": "1"}),
+            "power": (("accel", "frequency"), field("power", 1.0), {"units": "W", "long_name": "mean power per cell"}),
+            "power_ci": (("accel", "frequency", "bound"), bounds("power_ci", ones), {"units": "W"}),
+            "cpu_s": (("accel", "frequency"), field("cpu_s", 1.0), {"units": "s"}),
+        },
+        coords={
+            "accel": ("accel", accel, {"units": "g", "long_name": "peak wall acceleration"}),
+            "frequency": ("frequency", freq, {"units": "Hz"}),
+            "bound": ["lo", "hi"],
+        },
+        attrs={
+            "schema": SCHEMA,
+            "schema_version": SCHEMA_VERSION,
+            "fill_fraction": float(fill),
+            "particles_per_cell": n,
+            "particle_mass_per_cell_kg": m_cell,
+            "material": material,
+            "contact": contact,
+            "confidence": 0.95,
+            "assumptions": ASSUMPTIONS,
+            "wall_time_s": wall,
+            "particle_steps": float(sum(r["particle_steps"] for r in results)),
+            **{f"grid_{k}": (list(v) if isinstance(v, tuple) else v) for k, v in asdict(grid).items()},
+        },
+    )
+    return ds
+
+
+def _progress(iterable, total, show, n):
+    if not show:
+        return list(iterable)
+    from tqdm import tqdm
+
+    return list(tqdm(iterable, total=total, desc=f"map N={n}", unit="point"))
+
+
+def map_filename(n_particles, material="acrylic", contact="coulomb"):
+    """File name of the map for `n_particles` per cell, e.g. ``acrylic_coulomb_n27.h5``."""
+    return f"{material}_{contact}_n{int(n_particles):02d}.h5"
+
+
+def user_cache_dir():
+    """Folder of the user's map cache (``$HCDAMP_CACHE`` or platformdirs' cache)/maps."""
+    root = os.environ.get("HCDAMP_CACHE")
+    if not root:
+        import platformdirs
+
+        root = platformdirs.user_cache_dir("hcdamp")
+    return Path(root) / "maps"
+
+
+def write_map(ds, path):
+    """Write a map atomically (HDF5 through h5netcdf)."""
+    _validate(ds, str(path))
+    write_netcdf(ds, path)
+
+
+def _validate(ds, source):
+    if ds.attrs.get("schema") != SCHEMA:
+        raise InputError(f"{source} is not a describing-function map (schema {ds.attrs.get('schema')!r})")
+    if int(ds.attrs.get("schema_version", -1)) != SCHEMA_VERSION:
+        raise InputError(f"{source}: map schema version {ds.attrs.get('schema_version')} is not {SCHEMA_VERSION}")
+    for name in ("mass_ratio", "damping_ratio", "mass_ratio_ci", "damping_ratio_ci"):
+        if name not in ds:
+            raise InputError(f"{source}: map lacks the variable {name}")
+        if not np.all(np.isfinite(ds[name].values)):
+            raise InputError(f"{source}: map variable {name} holds non-finite values")
+    for dim in ("accel", "frequency"):
+        v = ds[dim].values
+        if v.size < 2 or np.any(v <= 0) or np.any(np.diff(v) <= 0):
+            raise InputError(f"{source}: map coordinate {dim} must be positive and ascending")
+    return ds
+
+
+def read_map(path):
+    """Read and validate a map file.
+
+    Raises
+    ------
+    InputError
+        If the file is not a describing-function map of this schema version.
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise FileNotFoundError(2, "No such file", str(path))
+    try:
+        with xr.open_dataset(path, engine="h5netcdf") as ds:
+            ds = ds.load()
+    except (OSError, ValueError) as exc:
+        raise InputError(f"{path} is not a readable HDF5 map ({exc.__class__.__name__})") from None
+    return _validate(ds, str(path))
+
+
+def shipped_map_path(n_particles, material="acrylic", contact="coulomb"):
+    """The shipped map's resource (a Traversable) or None if none is shipped."""
+    res = resources.files("data").joinpath("maps", map_filename(n_particles, material, contact))
+    return res if res.is_file() else None
+
+
+def load_map(fill, material="acrylic", contact="coulomb", path=None, build=False, grid=DEFAULT_GRID, workers=1):
+    """Return the describing-function map for a fill fraction.
+
+    Looks for `path` if given, else the user cache, else the shipped maps; builds
+    (and writes to the user cache) a missing map only if `build`.
+
+    Raises
+    ------
+    InputError
+        If no map exists and `build` is False, or a file is not a valid map.
+    """
+    if path is not None:
+        return read_map(path)
+    n = particles_per_cell(fill)
+    if n == 0:
+        raise InputError("fill fraction 0 has no particles: the bare plate needs no describing function")
+    _check_contact(contact)
+    name = map_filename(n, material, contact)
+    cached = user_cache_dir() / name
+    if cached.is_file():
+        return read_map(cached)
+    shipped = shipped_map_path(n, material, contact)
+    if shipped is not None:
+        with resources.as_file(shipped) as p:
+            return read_map(p)
+    if not build:
+        raise InputError(
+            f"no describing-function map for {n} {material} particles per cell ({contact}); "
+            f"build it with: hcdamp surrogate build --fill {fill:g} --material {material} --contact {contact}"
+        )
+    ds = build_map(fill, material, contact, grid=grid, workers=workers)
+    write_map(ds, cached)
+    return ds
+
+
+class DescribingFunction:
+    """Interpolated equivalent mass and damping of one cell from a map.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A ``describing_function`` map.
+    bound : {"mean", "lo", "hi"}
+        Which damping estimate to use: the mean or an end of its confidence interval
+        (for propagating the map's uncertainty).
+    """
+
+    def __init__(self, ds, bound="mean"):
+        _validate(ds, "describing function")
+        if bound not in ("mean", "lo", "hi"):
+            raise InputError(f"bound must be mean, lo or hi, got {bound!r}")
+        self.ds = ds
+        self.bound = bound
+        self.mass_kg = float(ds.attrs["particle_mass_per_cell_kg"])
+        self.log_accel = np.log(ds["accel"].values)
+        self.log_freq = np.log(ds["frequency"].values)
+        mu = ds["mass_ratio"].values
+        kappa = ds["damping_ratio"].values
+        if bound != "mean":
+            kappa = ds["damping_ratio_ci"].sel(bound=bound).values
+            # the damped bed's dynamic mass moves with its damping: take the matching mass bound
+            mu = ds["mass_ratio_ci"].sel(bound="lo" if bound == "hi" else "hi").values
+        table = np.concatenate([mu, -kappa], axis=1)  # real and imaginary parts of mu - i kappa
+        # monotone cubic in log-amplitude: continuous slope for Newton's method, no overshoot
+        self._value = PchipInterpolator(self.log_accel, table, axis=0, extrapolate=False)
+        self._slope = self._value.derivative()
+        self._nf = self.log_freq.size
+
+    @property
+    def accel_range_g(self):
+        return float(np.exp(self.log_accel[0])), float(np.exp(self.log_accel[-1]))
+
+    @property
+    def frequency_range_hz(self):
+        return float(np.exp(self.log_freq[0])), float(np.exp(self.log_freq[-1]))
+
+    def dynamic_mass_ratio(self, accel_g, frequency_hz):
+        """``(m_eq - i c_eq / w) / m`` and its derivative with respect to ``accel_g``.
+
+        Monotone cubic (PCHIP) in ``log Gamma``, linear in ``log f``, held at the edge
+        values outside the grid.
+
+        Parameters
+        ----------
+        accel_g : array_like
+            Peak acceleration amplitudes, g (any shape).
+        frequency_hz : array_like
+            Frequencies, Hz (broadcast against `accel_g`).
+
+        Returns
+        -------
+        value, derivative : numpy.ndarray
+            Complex, dimensionless; derivative in 1/g (zero outside the grid in Gamma).
+        """
+        la = np.log(np.maximum(np.asarray(accel_g, float), 1e-300))
+        lf = np.log(np.asarray(frequency_hz, float))
+        la, lf = np.broadcast_arrays(la, lf)
+        shape = la.shape
+        la, lf = la.ravel(), lf.ravel()
+        lo, hi = self.log_accel[0], self.log_accel[-1]
+        inside = (la >= lo) & (la <= hi)
+        lc = np.clip(la, lo, hi)
+        val = self._value(lc)
+        der = self._slope(lc) * inside[:, None] / np.exp(la)[:, None]
+        j = np.clip(np.searchsorted(self.log_freq, lf) - 1, 0, self._nf - 2)
+        t = np.clip((lf - self.log_freq[j]) / (self.log_freq[j + 1] - self.log_freq[j]), 0.0, 1.0)
+        rows = np.arange(la.size)
+
+        def mix(arr):
+            re = arr[rows, j] * (1 - t) + arr[rows, j + 1] * t
+            im = arr[rows, self._nf + j] * (1 - t) + arr[rows, self._nf + j + 1] * t
+            return (re + 1j * im).reshape(shape)
+
+        return mix(val), mix(der)
+
+
+def rigid_map(fill, material="acrylic", accel_g=(0.1, 100.0), frequency_hz=(1.0, 1.0e4)):
+    """A map of particles rigidly attached (``mass_ratio`` 1, no damping): the L0 limit.
+
+    Used to check the harmonic-balance solver against the linear added-mass model.
+    """
+    n = particles_per_cell(fill)
+    shape = (len(accel_g), len(frequency_hz))
+    zeros = np.zeros(shape + (2,))
+    return xr.Dataset(
+        {
+            "mass_ratio": (("accel", "frequency"), np.ones(shape)),
+            "mass_ratio_ci": (("accel", "frequency", "bound"), zeros + 1.0),
+            "damping_ratio": (("accel", "frequency"), np.zeros(shape)),
+            "damping_ratio_ci": (("accel", "frequency", "bound"), zeros),
+        },
+        coords={"accel": list(accel_g), "frequency": list(frequency_hz), "bound": ["lo", "hi"]},
+        attrs={
+            "schema": SCHEMA, "schema_version": SCHEMA_VERSION, "fill_fraction": float(fill),
+            "particles_per_cell": n, "particle_mass_per_cell_kg": n * particle_mass_kg(material),
+            "material": material, "contact": "rigid", "assumptions": "particles rigidly attached (L0 limit)",
+        },
+    )
+
+
+__all__ = [
+    "ASSUMPTIONS", "DEFAULT_GRID", "DescribingFunction", "FULL_CELL", "G", "MapGrid", "PAPER_FILLS",
+    "build_map", "load_map", "map_filename", "particle_mass_kg", "read_map", "rigid_map",
+    "shipped_map_path", "user_cache_dir", "write_map",
+]

@@ -1,0 +1,257 @@
+"""Fidelity L2: the coupled DEM-plate transient of the paper, as a virtual shaker test.
+
+The modal plate (:mod:`dem.coupling.modal`) and ``N_rep`` representative DEM cells per
+patch run in one numba time loop (:mod:`dem.coupling._coupled_kernel`), in chunks of
+steps per Python call for progress, checkpoints and resumption:
+
+* Representative cells sit at well-spread points of their patch (an R2 low-discrepancy
+  sequence starting at the patch centre); each stands for ``cells / N_rep`` cells.  Its
+  walls follow the plate's ABSOLUTE deflection (``Phi q + z_b``) and slopes there; its
+  wall reactions times ``cells / N_rep`` act back as consistent nodal loads.
+* Start: the spheres are deposited and settled under gravity in cells at rest
+  (:meth:`dem.particles.engine.CellEnsemble.settle`); the plate is pre-deflected by their
+  weight (``q_0 = Omega^-2 Phi^T f_weight``), the spheres are moved with it, and plate and
+  cells then settle together for ``scene.settle_s`` before the excitation starts.
+  The plate's own weight is a static offset of a linear system and is left out.
+* Output: a virtual recording (13 sensors + base, ``scene.fs``) of the absolute
+  accelerations, averaged over each sample interval (a boxcar, identical on every
+  channel), in the recording schema (:mod:`dem.coupling.virtual`).
+
+The result states the cells each simulated cell stands for and the particle mass
+acting on the plate (attrs ``cells_per_representative``, ``particle_mass_kg``, per
+patch and in total).
+"""
+
+import math
+from pathlib import Path
+import sys
+import time
+
+import numpy as np
+from tqdm import tqdm
+
+from data.errors import InputError
+from dem.coupling._coupled_kernel import coupled_chunk
+from dem.coupling.checkpoint import fingerprint, load_checkpoint, save_checkpoint
+from dem.coupling.excitation import base_acceleration, random_grid
+from dem.coupling.modal import modal_plate, point_rows, propagator, sensor_rows
+from dem.coupling.scene import G, contact_model, impact_speed_estimate
+from dem.coupling.virtual import virtual_recording
+from dem.particles import kernels as K
+from dem.particles.engine import CellEnsemble
+
+#: Output samples per chunk of the time loop (the unit of progress and checkpoints).
+CHUNK_SAMPLES = 64
+_R2 = (0.7548776662466927, 0.5698402909980532)  # Roberts' R2 sequence constants
+
+
+def representative_points(patch, n):
+    """`n` well-spread points in `patch` (m), the first at its centre: ``(x, y)`` arrays."""
+    i = np.arange(n)
+    u = (0.5 + i * _R2[0]) % 1.0
+    v = (0.5 + i * _R2[1]) % 1.0
+    x0, x1, y0, y1 = patch.bounds()
+    return x0 + u * (x1 - x0), y0 + v * (y1 - y0)
+
+
+def cell_layout(scene):
+    """Representative cells of every filled patch.
+
+    Returns
+    -------
+    dict
+        ``x``, ``y`` (m), ``scale`` (cells represented), ``patch`` (index),
+        ``particles`` (per cell) arrays over the representative cells, and per-patch lists
+        ``cells_per_representative``, ``particle_mass_kg``, ``n_rep``.
+    """
+    xs, ys, scale, which, counts = [], [], [], [], []
+    per_rep, mass, nrep = [], [], []
+    for k, p in enumerate(scene.patches):
+        n = scene.n_rep(p)
+        per_rep.append(scene.cells_per_representative(p))
+        mass.append(scene.particle_mass_kg(p))
+        nrep.append(n)
+        if p.particles_per_cell == 0:
+            continue
+        x, y = representative_points(p, n)
+        xs.append(x)
+        ys.append(y)
+        scale.append(np.full(n, p.cells / n))
+        which.append(np.full(n, k))
+        counts.append(np.full(n, p.particles_per_cell))
+    cat = (lambda a, dt=float: np.concatenate(a) if a else np.zeros(0, dtype=dt))
+    return dict(x=cat(xs), y=cat(ys), scale=cat(scale), patch=cat(which, int), particles=cat(counts, int),
+                cells_per_representative=per_rep, particle_mass_kg=mass, n_rep=nrep)
+
+
+def _ensemble(scene, layout):
+    """Deposited and settled cells for the layout (None without particles)."""
+    if layout["particles"].size == 0:
+        return None
+    materials = {scene.patches[k].material for k in set(layout["patch"].tolist())}
+    if len(materials) > 1:
+        raise InputError(f"L2 runs one particle material per scene, got {', '.join(sorted(materials))}")
+    patch = scene.patches[int(layout["patch"][0])]
+    ens = CellEnsemble(layout["particles"], contact=contact_model(scene, patch), dt=scene.dt,
+                       impact_speed=impact_speed_estimate(scene), gravity=G)
+    ens.settle()
+    return ens
+
+
+def _run_settings(scene, n_total, n_settle):
+    return f"{scene.identity()}|chunk={CHUNK_SAMPLES}|steps={n_total}|settle={n_settle}|v1"
+
+
+def simulate_l2(scene, checkpoint=None, resume=False, checkpoint_every_s=180.0, progress=True,
+                stop_after_chunks=None):
+    """Run the coupled transient of `scene` and return its virtual recording.
+
+    Parameters
+    ----------
+    scene : dem.coupling.scene.Scene
+    checkpoint : str or os.PathLike, optional
+        Checkpoint file (``.npz``), written every `checkpoint_every_s` of wall time and
+        removed at the end of a completed run.
+    resume : bool
+        Continue from `checkpoint` (refused if it belongs to another scene).
+    checkpoint_every_s : float
+        Wall-clock seconds between checkpoints.
+    progress : bool
+        tqdm progress bar with ETA on stderr.
+    stop_after_chunks : int, optional
+        Stop (returning None) after this many chunks, having checkpointed: the state a
+        killed run leaves (for testing resumption).
+
+    Returns
+    -------
+    xarray.Dataset
+        Recording schema, unit g; attrs ``fidelity="L2"``, ``n_modes``, ``dt``,
+        ``cells_per_representative`` and ``n_rep`` (per patch), ``particle_mass_kg`` (total
+        on the plate), ``particles_per_cell`` (per patch), ``cpu_s`` and
+        ``particle_steps_per_s``.
+    """
+    t_start = time.process_time()
+    wall_start = time.perf_counter()
+    if resume and checkpoint is None:
+        raise InputError("--resume needs a checkpoint file")
+    plate, modes = modal_plate(scene)
+    sensors = scene.sensor_table()
+    layout = cell_layout(scene)
+    nm = modes.sizes["mode"]
+    sps = scene.steps_per_sample
+    dt = scene.dt
+    n_settle = sps * int(math.ceil(scene.settle_s / (sps * dt)))
+    n_exc = sps * int(math.ceil(scene.excitation.duration_s * scene.fs)) + sps
+    n_total = n_settle + n_exc
+    chunk = sps * CHUNK_SAMPLES
+    n_chunks = int(math.ceil(n_total / chunk))
+    A, B = propagator(modes.omega.values, modes.damping_ratio.values, dt)
+    gamma = np.ascontiguousarray(modes.participation.values)
+    rows = np.ascontiguousarray(point_rows(plate, modes, layout["x"], layout["y"]) if layout["x"].size
+                                else np.zeros((0, 3, nm)))
+    scale = layout["scale"]
+    fp = fingerprint(_run_settings(scene, n_total, n_settle))
+    grid = random_grid(scene.excitation, scene.fs) if scene.excitation.kind == "random" else None
+
+    ens = None
+    if resume:
+        st = load_checkpoint(checkpoint, fp)
+        arrays = [st[f"dem_{k}"] for k in range(9)]
+        q, qd, base = st["q"], st["qd"], st["base"]
+        out_qd, out_vb = list(st["out_qd"]), list(st["out_vb"])
+        first_chunk = int(st["chunk"])
+    else:
+        ens = _ensemble(scene, layout)
+        arrays = list(ens.arrays()) if ens is not None else _empty_dem()
+        q = np.zeros(nm)
+        qd = np.zeros(nm)
+        base = np.zeros(2)
+        if ens is not None:
+            # pre-deflect the plate by the settled particles' weight and move the spheres with it
+            weight = -ens.counts * ens.contact.mass * G
+            q = (rows[:, 0, :].T @ (scale * weight)) / modes.omega.values**2
+            kin = arrays[7]
+            kin[:, 0] = rows[:, 0, :] @ q
+            kin[:, 1] = rows[:, 1, :] @ q
+            kin[:, 2] = rows[:, 2, :] @ q
+            kin[:, 3:] = 0.0
+            ps = arrays[0]
+            ps[:, K.Z, :] += kin[:, 0:1]
+            ps[:, K.RZ, :] += kin[:, 0:1]  # the neighbour-list reference moves too
+            K.init_cells(*arrays)
+        out_qd, out_vb = [], []
+        first_chunk = 0
+    ps, hist_pp, hist_pw, nl, ip, cp, en, kin, reaction = arrays
+    bar = tqdm(total=n_chunks, initial=first_chunk, desc="L2 coupled transient", unit="chunk",
+               file=sys.stderr, disable=not progress, leave=False)
+    last_save = time.perf_counter()
+    buf_qd = np.zeros((CHUNK_SAMPLES + 1, nm))
+    buf_vb = np.zeros(CHUNK_SAMPLES + 1)
+    done_chunks = 0
+    for ch in range(first_chunk, n_chunks):
+        step0 = ch * chunk
+        n = min(chunk, n_total - step0)
+        t_mid = (np.arange(step0, step0 + n) + 0.5 - n_settle) * dt
+        a_mid = base_acceleration(scene.excitation, t_mid, grid, scene.fs)
+        k = coupled_chunk(n, step0, sps, A, B, gamma, rows, scale, a_mid, q, qd, base,
+                          ps, hist_pp, hist_pw, nl, ip, cp, en, kin, dt, reaction, buf_qd, buf_vb)
+        out_qd.extend(buf_qd[:k].copy())
+        out_vb.extend(buf_vb[:k].copy())
+        if not (np.isfinite(q).all() and np.isfinite(ps).all()):
+            raise FloatingPointError("the coupled transient became non-finite: reduce dt")
+        bar.update(1)
+        done_chunks += 1
+        last_chunk = ch == n_chunks - 1
+        stop = stop_after_chunks is not None and done_chunks >= stop_after_chunks and not last_chunk
+        if checkpoint is not None and not last_chunk and (
+                stop or time.perf_counter() - last_save >= checkpoint_every_s):
+            state = {f"dem_{i}": a for i, a in enumerate(arrays)}
+            state.update(q=q, qd=qd, base=base, out_qd=np.asarray(out_qd).reshape(-1, nm),
+                         out_vb=np.asarray(out_vb), chunk=np.int64(ch + 1))
+            save_checkpoint(checkpoint, fp, state)
+            last_save = time.perf_counter()
+        if stop:
+            bar.close()
+            return None
+    bar.close()
+    # samples: velocities at steps 0, sps, 2 sps, ...; keep those from the excitation start
+    vqd = np.asarray(out_qd).reshape(-1, nm)[n_settle // sps:]
+    vb = np.asarray(out_vb)[n_settle // sps:]
+    v_sens = vqd @ sensor_rows(plate, modes, sensors).T + vb[:, None]
+    fs = scene.fs
+    acc_s = np.diff(v_sens, axis=0).T * fs
+    acc_b = np.diff(vb) * fs
+    n_out = int(round(scene.excitation.duration_s * fs))
+    cpu = time.process_time() - t_start
+    wall = time.perf_counter() - wall_start
+    particles = int(ip[:, K.NP].sum()) if ip.shape[0] else 0
+    attrs = {
+        "fidelity": "L2",
+        "method": "coupled modal plate + DEM representative cells (one numba loop)",
+        "n_modes": int(nm),
+        "max_mode_hz": float(modes.frequency.values[-1]),
+        "dt": dt,
+        "contact": scene.contact,
+        "n_rep": np.asarray(layout["n_rep"], dtype=np.int64),
+        "cells_per_representative": np.asarray(layout["cells_per_representative"], dtype=float),
+        "particles_per_cell": np.asarray([p.particles_per_cell for p in scene.patches], dtype=np.int64),
+        "patch_particle_mass_kg": np.asarray(layout["particle_mass_kg"], dtype=float),
+        "particle_mass_kg": float(sum(layout["particle_mass_kg"])),
+        "simulated_particles": particles,
+        "cpu_s": cpu,
+        "wall_s": wall,
+        "particle_steps_per_s": particles * (n_total - first_chunk * chunk) / wall if particles else 0.0,
+    }
+    if checkpoint is not None:
+        Path(checkpoint).unlink(missing_ok=True)
+    return virtual_recording(acc_s[:, :n_out], acc_b[:n_out], sensors, fs, scene.excitation.describe(), attrs)
+
+
+def _empty_dem():
+    """Zero-cell DEM arrays (a bare plate)."""
+    return [np.zeros((0, K.NF, 1)), np.zeros((0, 1, 4)), np.zeros((0, 8, 4)), np.zeros((0, 1, 3), dtype=np.int32),
+            np.zeros((0, K.NIP), dtype=np.int64), np.zeros((0, K.NCP)), np.zeros((0, K.NE)), np.zeros((0, 6)),
+            np.zeros((0, 3))]
+
+
+__all__ = ["simulate_l2", "cell_layout", "representative_points", "CHUNK_SAMPLES"]

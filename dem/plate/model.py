@@ -1,0 +1,214 @@
+"""The clamped sandwich plate: mesh, section, assembled M and K, free DOFs, base excitation.
+
+Boundary conditions.  Every edge node's deflection ``UZ`` moves with the shaker
+fixture (the base).  By default (``edge_rotational_stiffness=None``) the edges are
+clamped: both rotations of every edge node are fixed as well.  With a finite edge
+rotational stiffness ``k_r`` (N m/rad per m of edge, >= 0) the rotation *normal* to
+each edge (``ROTX`` on the edges y = +-W/2, ``ROTY`` on x = +-L/2: the edge's
+slope) is a free DOF tied to the fixture by a distributed rotational spring, while
+the rotation *about the edge normal* (tangential, fixed by the clamped face) and
+both rotations of the four corner nodes stay fixed.  ``k_r = 0`` is the "hard"
+simple support of Mindlin theory; ``k_r -> inf`` recovers the clamp.
+
+"Free" DOFs are all DOFs not fixed to the base; "boundary" DOFs are the fixed ones.
+
+Base excitation (DESIGN.md eqs 2-4).  The base translates by ``z_b`` and does not
+rotate, so the boundary DOFs move by ``1_b z_b`` with ``1_b`` = 1 on boundary ``UZ``
+and 0 on boundary rotations.  The static transmission ``T`` solving
+``K_ss T + K_sb 1_b = 0`` is the rigid translation (1 on free ``UZ``, 0 on free
+rotations), exactly: a rigid translation strains neither the plate nor the edge
+springs.  The base load vector is ``r = M_ss T + M_sb 1_b`` so that the modal
+equations read ``q'' + 2 zeta Omega q' + Omega^2 q = -Phi^T r z_b'' + Phi^T f``.
+"""
+
+from dataclasses import dataclass, field
+
+import numpy as np
+import scipy.sparse as sp
+
+from data import PlateProperties, load_plate
+from data.errors import InputError
+from data.femodel import COMPONENTS, FEModel, dof_table
+from dem.plate.mesh import Mesh, parse_mesh_spec, rectangular_mesh
+from dem.plate.mitc4 import DOFS_PER_NODE, ROTX, ROTY, UZ, Assembler, element_matrices
+from dem.plate.section import Section, sandwich_section
+
+DEFAULT_MESH = "56x52"
+
+
+@dataclass
+class Plate:
+    """An assembled plate model.
+
+    Attributes
+    ----------
+    props : data.PlateProperties
+        The properties it was built from.
+    mesh : dem.plate.mesh.Mesh
+    section : dem.plate.section.Section
+    K, M : scipy.sparse.csr_matrix
+        Full stiffness and mass over all ``3 * n_nodes`` DOFs (DOF ``3 * node + c``,
+        c = 0, 1, 2 for UZ, ROTX, ROTY), edge springs included in K.
+    stiffness_parts : dict of scipy.sparse.csr_matrix
+        Free-free stiffness split by parameter: ``bending`` (proportional to the face
+        modulus), ``shear_x`` (to G_xz), ``shear_y`` (to G_yz) and, with edge springs,
+        ``edge`` (to k_r).  Their sum is ``fe.K``.
+    free, boundary : numpy.ndarray
+        Sorted global DOF numbers of the free and fixed DOFs.
+    fe : data.femodel.FEModel
+        M and K over the free DOFs with their DOF table.
+    transmission : numpy.ndarray
+        ``T`` over the free DOFs (rigid translation per unit base motion).
+    base_load : numpy.ndarray
+        ``r = M_ss T + M_sb 1_b`` over the free DOFs, kg.
+    edge_rotational_stiffness : float or None
+        N m/rad per m; None for clamped edges.
+    """
+
+    props: PlateProperties
+    mesh: Mesh
+    section: Section
+    K: sp.csr_matrix
+    M: sp.csr_matrix
+    stiffness_parts: dict
+    free: np.ndarray
+    boundary: np.ndarray
+    fe: FEModel
+    transmission: np.ndarray
+    base_load: np.ndarray
+    edge_rotational_stiffness: float | None = None
+    meta: dict = field(default_factory=dict)
+
+    @property
+    def total_mass(self):
+        """Mass of the whole plate (free and boundary DOFs), kg."""
+        return float(self.rigid_translation() @ (self.M @ self.rigid_translation()))
+
+    def rigid_translation(self):
+        """Full-DOF vector of a unit rigid translation (1 on every UZ, 0 on rotations)."""
+        u = np.zeros(self.M.shape[0])
+        u[UZ::DOFS_PER_NODE] = 1.0
+        return u
+
+    def expand(self, u_free):
+        """Scatter free-DOF vectors (``(n_free,)`` or ``(n_free, k)``) to all DOFs, zero on the boundary."""
+        u_free = np.asarray(u_free)
+        out = np.zeros((self.M.shape[0],) + u_free.shape[1:], dtype=u_free.dtype)
+        out[self.free] = u_free
+        return out
+
+
+def _edge_spring_matrix(mesh, k_r):
+    """Consistent distributed rotational spring on the edge-normal rotations, full DOFs."""
+    nx, ny = mesh.nx, mesh.ny
+    hx, hy = mesh.length / nx, mesh.width / ny
+    i = np.arange(nx)
+    j = np.arange(ny)
+    segments = [  # (node a, node b, component, length)
+        (i, i + 1, ROTX, hx),  # y = -W/2
+        (ny * (nx + 1) + i, ny * (nx + 1) + i + 1, ROTX, hx),  # y = +W/2
+        (j * (nx + 1), (j + 1) * (nx + 1), ROTY, hy),  # x = -L/2
+        (j * (nx + 1) + nx, (j + 1) * (nx + 1) + nx, ROTY, hy),  # x = +L/2
+    ]
+    rows, cols, vals = [], [], []
+    local = np.array([[2.0, 1.0], [1.0, 2.0]]) / 6.0
+    for a, b, comp, h in segments:
+        da, db = DOFS_PER_NODE * a + comp, DOFS_PER_NODE * b + comp
+        d = np.stack([da, db], axis=1)
+        rows.append(np.repeat(d, 2, axis=1).ravel())
+        cols.append(np.tile(d, (1, 2)).ravel())
+        vals.append(np.broadcast_to(k_r * h * local.ravel(), (d.shape[0], 4)).ravel())
+    n = DOFS_PER_NODE * mesh.n_nodes
+    return sp.coo_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))), shape=(n, n)).tocsr()
+
+
+def _fixed_dofs(mesh, sprung):
+    """Global DOFs fixed to the base: edge UZ, and edge rotations unless sprung (corners always)."""
+    nodes = np.arange(mesh.n_nodes)
+    i, j = nodes % (mesh.nx + 1), nodes // (mesh.nx + 1)
+    on_x_edge = (i == 0) | (i == mesh.nx)  # x = +-L/2: normal rotation ROTY
+    on_y_edge = (j == 0) | (j == mesh.ny)  # y = +-W/2: normal rotation ROTX
+    edge = on_x_edge | on_y_edge
+    fixed = np.zeros((mesh.n_nodes, DOFS_PER_NODE), dtype=bool)
+    fixed[edge, UZ] = True
+    if sprung:
+        fixed[on_x_edge, ROTX] = True  # tangential on x-edges (and corners)
+        fixed[on_y_edge, ROTY] = True  # tangential on y-edges (and corners)
+    else:
+        fixed[edge, ROTX] = True
+        fixed[edge, ROTY] = True
+    return np.flatnonzero(fixed.ravel())
+
+
+def build_plate(props=None, mesh=DEFAULT_MESH, edge_rotational_stiffness=None):
+    """Assemble the sandwich plate model.
+
+    Parameters
+    ----------
+    props : data.PlateProperties, optional
+        Geometry and materials; Table 1 by default.
+    mesh : str or (int, int)
+        ``"NXxNY"`` or ``(nx, ny)``: elements along X (length) and Y (width).
+        The default ``"56x52"`` (25 mm square elements) keeps the first 12
+        frequencies within 0.3% of the converged values (tests/bench/RESULTS_plate.md).
+    edge_rotational_stiffness : float, optional
+        Distributed rotational spring on the edge-normal rotations, N m/rad per m
+        (>= 0); None (default) clamps the edges.  See the module docstring.
+
+    Returns
+    -------
+    Plate
+    """
+    props = load_plate() if props is None else props
+    section = sandwich_section(props)
+    nx, ny = parse_mesh_spec(mesh)
+    k_r = edge_rotational_stiffness
+    if k_r is not None:
+        try:
+            k_r = float(k_r)
+        except (TypeError, ValueError):
+            raise InputError(f"edge rotational stiffness must be a number, got {k_r!r}") from None
+        if not (np.isfinite(k_r) and k_r >= 0):
+            raise InputError(f"edge rotational stiffness must be finite and >= 0 N m/rad/m, got {k_r!r}")
+    m = rectangular_mesh(props.length_m, props.width_m, nx, ny)
+    em = element_matrices(m.nodes[m.elements], section)
+    boundary = _fixed_dofs(m, sprung=k_r is not None)
+    free = np.setdiff1d(np.arange(DOFS_PER_NODE * m.n_nodes), boundary)
+    on_all, on_free = Assembler(m.elements, m.n_nodes), Assembler(m.elements, m.n_nodes, keep=free)
+    names = ("bending", "shear_x", "shear_y")
+    full = {name: on_all(em[name]) for name in names}
+    parts = {name: on_free(em[name]) for name in names}
+    if k_r is not None:
+        full["edge"] = _edge_spring_matrix(m, k_r)
+        parts["edge"] = full["edge"][free][:, free].tocsr()
+    K = sum(full.values()).tocsr()
+    M = on_all(em["mass"])
+
+    node = free // DOFS_PER_NODE
+    comp = np.asarray(COMPONENTS)[free % DOFS_PER_NODE]
+    dofs = dof_table(node, m.nodes[node, 0], m.nodes[node, 1], comp)
+    dofs.attrs.update(mesh=m.spec, node_numbering="0-based, node = j*(nx+1) + i")
+
+    meta = {
+        "source": "dem.plate MITC4 sandwich plate",
+        "mesh": m.spec,
+        "boundary": "clamped" if k_r is None else f"edge rotational springs {k_r:g} N m/rad/m",
+    }
+    fe = FEModel(M=on_free(em["mass"]), K=sum(parts.values()).tocsr(), dofs=dofs, meta=dict(meta))
+    rigid = np.zeros(M.shape[0])
+    rigid[UZ::DOFS_PER_NODE] = 1.0
+    return Plate(
+        props=props,
+        mesh=m,
+        section=section,
+        K=K,
+        M=M,
+        stiffness_parts=parts,
+        free=free,
+        boundary=boundary,
+        fe=fe,
+        transmission=rigid[free],
+        base_load=(M @ rigid)[free],
+        edge_rotational_stiffness=k_r,
+        meta=meta,
+    )

@@ -1,0 +1,91 @@
+"""Recordings as CSV: a time column and one column per channel.
+
+Format::
+
+    # excitation: linear sine sweep 100-1000 Hz
+    # start_timestamp: 2024-05-02T10:00:00
+    time [s],1Z [g],2Z [g],base [m/s2]
+    0.0,0.012,0.010,0.98
+    ...
+
+- Lines starting with ``#`` before the header are comments; ``# key: value``
+  comments set the recording attrs ``excitation`` and ``start_timestamp``.
+- The first column is the time (s), named ``time`` or ``t`` (optionally ``[s]``).
+- Every other header is ``NAME [UNIT]`` with UNIT "g" or "m/s2" (also "m/s^2");
+  a header without brackets is in g.  A channel named "base" or "ref*" is the default
+  reference (:func:`ema.recording.select_reference`).
+- The sampling rate comes from the time column, which must be uniform.
+"""
+
+import io
+import re
+
+import numpy as np
+
+from data.atomic import atomic_path
+from data.errors import InputError
+from ema import recording as _rec
+
+_HEADER = re.compile(r"^\s*(?P<name>[^\[\]]*?)\s*(?:\[(?P<unit>[^\]]*)\])?\s*$")
+
+
+def _split_header(text, source):
+    cells = [c.strip() for c in text.strip().split(",")]
+    names, units = [], []
+    for cell in cells:
+        m = _HEADER.match(cell)
+        if m is None or not m.group("name"):
+            raise InputError(f"{source}: bad column header {cell!r}; expected NAME [UNIT]")
+        names.append(m.group("name"))
+        units.append(m.group("unit"))
+    return names, units
+
+
+def read_recording_csv(path):
+    """Read a recording CSV (format in the module docstring).
+
+    Raises
+    ------
+    InputError
+        Missing time column, rows of different lengths, non-numeric cells,
+        non-uniform time, NaN samples (naming the channel), unknown units.
+    """
+    source = str(path)
+    with open(path, encoding="utf-8") as fh:
+        text = fh.read()
+    lines = text.splitlines()
+    attrs, i = {}, 0
+    while i < len(lines) and (lines[i].startswith("#") or not lines[i].strip()):
+        key, sep, value = lines[i].lstrip("#").partition(":")
+        if sep and key.strip() in ("excitation", "start_timestamp"):
+            attrs[key.strip()] = value.strip()
+        i += 1
+    if i >= len(lines):
+        raise InputError(f"{source}: no header line")
+    names, units = _split_header(lines[i], source)
+    if names[0].lower() not in ("time", "t") or units[0] not in (None, "s"):
+        raise InputError(f"{source}: first column must be the time in s (header 'time [s]'), got {lines[i].split(',')[0]!r}")
+    if len(names) < 2:
+        raise InputError(f"{source}: no channel columns")
+    try:
+        table = np.loadtxt(io.StringIO("\n".join(lines[i + 1:])), delimiter=",", ndmin=2, dtype=np.float64)
+    except ValueError as exc:
+        raise InputError(f"{source}: unreadable data ({str(exc).splitlines()[0]})") from None
+    if table.shape[1] != len(names):
+        raise InputError(f"{source}: {table.shape[1]} data columns for {len(names)} header names")
+    return _rec.make_recording(
+        table[:, 1:].T, names[1:], time=table[:, 0], unit=[u or "g" for u in units[1:]],
+        excitation=attrs.get("excitation", ""), start_timestamp=attrs.get("start_timestamp", ""), source=source,
+    )
+
+
+def write_recording_csv(rec, path):
+    """Write a recording as CSV (format in the module docstring), atomically."""
+    _rec.check_recording(rec)
+    header = ",".join(["time [s]"] + [f"{c} [{u}]" for c, u in zip(rec["channel"].values, rec["unit"].values)])
+    table = np.column_stack([rec["time"].values, rec["accel"].values.T.astype(np.float64)])
+    comments = [f"# excitation: {rec.attrs.get('excitation', '')}",
+                f"# start_timestamp: {rec.attrs.get('start_timestamp', '')}"]
+    with atomic_path(path) as tmp:
+        np.savetxt(tmp, table, delimiter=",", header="\n".join(comments + [header]), comments="",
+                   fmt=["%.12g"] + ["%.9g"] * rec.sizes["channel"])

@@ -1,0 +1,317 @@
+"""FRF estimation: H1, H2, Hv and coherence by Welch averaging.
+
+For base (shaker) excitation measured by a reference accelerometer the FRF of an
+accelerometer is a transmissibility (attrs ``function="transmissibility"``, units
+``"g/g"``).  All channels are converted to g, streamed in blocks of
+segments (:mod:`ema.spectra`) and reduced to averaged cross spectra with the
+references; the estimators are then cheap functions of those spectra
+(:func:`frf_from_spectra`), so H1, H2 and Hv of one recording cost one pass.
+
+Conventions (those of ``scipy.signal.csd(x, y)``, x = reference, y = response):
+``cross[f, c, r] = E[conj(X_r) X_c]``, densities one-sided in unit²/Hz.
+
+- H1 = S_xx⁻¹ S_xy (least squares with noise on the responses; several references),
+- H2 = S_yy / S_yx (noise on the reference; one reference only),
+- Hv = total least squares (eigenvector of the smallest eigenvalue of the
+  [x; y] cross-spectral matrix; several references),
+- coherence = multiple coherence of each response with all references
+  (ordinary coherence |S_xy|²/(S_xx S_yy) for one reference).
+"""
+
+import warnings
+
+import numpy as np
+import scipy.fft
+import xarray as xr
+
+from data.errors import InputError
+from ema import recording as _rec
+from ema import spectra
+
+SCHEMA = "frf"
+SCHEMA_VERSION = 1
+ESTIMATORS = ("H1", "H2", "Hv")
+
+#: Condition number of the reference cross-spectral matrix above which H1/Hv warn.
+REFERENCE_CONDITION = 1e8
+
+
+def _lines(nperseg, fs, band):
+    """Slice of rfft lines inside `band` (Hz); InputError if the band exceeds Nyquist."""
+    freqs = scipy.fft.rfftfreq(nperseg, 1.0 / fs)
+    if band is None:
+        return slice(0, freqs.size), freqs
+    fmin, fmax = (float(b) for b in band)
+    if not (0 <= fmin < fmax):
+        raise InputError(f"band must satisfy 0 <= FMIN < FMAX, got {fmin:g} {fmax:g}")
+    if fmax > fs / 2:
+        raise InputError(
+            f"sampling rate {fs:g} Hz is too low for the band up to {fmax:g} Hz "
+            f"(Nyquist {fs / 2:g} Hz; needs fs > {2 * fmax:g} Hz)"
+        )
+    lo = int(np.searchsorted(freqs, fmin - 1e-9 * fs))
+    hi = int(np.searchsorted(freqs, fmax + 1e-9 * fs, side="right"))
+    return slice(lo, hi), freqs[lo:hi]
+
+
+def _density(freqs, nperseg, fs, window):
+    """One-sided density factor per line (DC and Nyquist not doubled)."""
+    factor = np.full(freqs.size, spectra.psd_scale(window, fs))
+    edge = (freqs == 0) | ((nperseg % 2 == 0) & np.isclose(freqs, fs / 2))
+    factor[edge] /= 2
+    return factor
+
+
+def estimate_frf(rec, reference=None, *, resolution=0.5, window="hann", overlap=2 / 3, estimator="H1",
+                 band=None, keep_segments=False, block_segments=None, threads=None):
+    """Estimate FRFs (transmissibilities) of every response channel to the reference(s).
+
+    Parameters
+    ----------
+    rec : xarray.Dataset
+        A recording (:mod:`ema.recording`), in memory or lazily opened.
+    reference : str, int or sequence, optional
+        Reference channel name(s) or node(s); default rule in
+        :func:`ema.recording.select_reference`.
+    resolution : float
+        Line spacing Δf (Hz); nperseg = round(fs/Δf).  Default 0.5 Hz.
+    window : str
+        Window name (:func:`ema.spectra.get_window`).  Default "hann".
+    overlap : float
+        Segment overlap fraction.  Default 2/3; overlaps whose summed squared windows
+        ripple (50% with Hann) warn, because they bias swept peaks.
+    estimator : {"H1", "H2", "Hv"}
+        Estimator stored as ``frf``; the others follow from :func:`frf_from_spectra`.
+    band : (float, float), optional
+        Frequency band (Hz) kept; default 0 to fs/2.
+    keep_segments : bool
+        Also keep per-segment spectra ``segment_cross(segment, frequency, channel,
+        reference)`` and ``segment_auto(segment, frequency, channel)`` (densities of
+        each segment) for bootstrap intervals (:func:`frf_from_segments`).  Memory:
+        segments × lines × channels × (16·references + 8) bytes.
+    block_segments : int, optional
+        Segments per streamed block (default: 64 MB of samples).
+    threads : int, optional
+        FFT threads (default all cores).
+
+    Returns
+    -------
+    xarray.Dataset
+        ``frf(frequency, response, reference)`` complex128, ``coherence(frequency,
+        response)``, ``cross(frequency, channel, reference)`` and ``psd(frequency,
+        channel)`` (unit²/Hz); attrs schema, estimator, window, nperseg, overlap,
+        n_averages, fs, resolution, units, function.
+
+    Raises
+    ------
+    InputError
+        Missing reference, band above Nyquist, record shorter than a segment, NaN/inf
+        samples, unknown window or estimator.
+    """
+    _rec.check_recording(rec)
+    estimator = _check_estimator(estimator)
+    fs = float(rec.attrs["fs"])
+    names = [str(c) for c in rec["channel"].values]
+    refs = _rec.select_reference(rec, reference)
+    ref_idx = np.array([names.index(r) for r in refs], dtype=np.int64)
+    resp_idx = np.array([i for i, c in enumerate(names) if c not in refs], dtype=np.int64)
+    if estimator == "H2" and len(refs) > 1:
+        raise InputError("H2 needs exactly one reference; use H1 or Hv with several references")
+    n_samples = rec.sizes["time"]
+    nperseg, step, n_seg = spectra.segment_layout(n_samples, fs, resolution, overlap)
+    win = spectra.get_window(window, nperseg)
+    spectra.check_overlap(win, step, window, overlap)
+    lines, freqs = _lines(nperseg, fs, band)
+    unit = "g"  # transmissibility in g/g whatever the channels' units
+    scale = np.array([_rec.unit_factor(str(u), unit) for u in rec["unit"].values])
+    accel = rec["accel"]
+
+    def read(start, stop):
+        return accel.isel(time=slice(start, stop)).values
+
+    n_line = freqs.size
+    cross = np.zeros((len(names), len(refs), n_line), dtype=np.complex128)
+    auto = np.zeros((len(names), n_line))
+    seg_cross, seg_auto = [], []
+    for spec in spectra.iter_spectra(read, n_samples, scale, win, step, n_seg, lines, names,
+                                     block_segments=block_segments, threads=threads):
+        spectra.accumulate_cross(spec, ref_idx, cross, auto)
+        if keep_segments:
+            seg_cross.append(np.conj(spec[:, ref_idx, :]).transpose(0, 2, 1)[:, :, None, :]
+                             * spec.transpose(0, 2, 1)[:, :, :, None])
+            seg_auto.append((spec.real**2 + spec.imag**2).transpose(0, 2, 1))
+    density = _density(freqs, nperseg, fs, win)
+    cross_da = xr.DataArray((cross * (density / n_seg)).transpose(2, 0, 1),
+                            dims=("frequency", "channel", "reference"))
+    psd_da = xr.DataArray((auto * (density / n_seg)).T, dims=("frequency", "channel"),
+                          attrs={"units": f"({unit})^2/Hz"})
+    ds = xr.Dataset({"cross": cross_da, "psd": psd_da})
+    ds = ds.assign_coords(
+        frequency=("frequency", freqs, {"units": "Hz"}),
+        channel=("channel", np.asarray(names, dtype=object)),
+        reference=("reference", np.asarray(refs, dtype=object)),
+    )
+    if keep_segments:
+        ds["segment_cross"] = (("segment", "frequency", "channel", "reference"),
+                               np.concatenate(seg_cross) * density[None, :, None, None])
+        ds["segment_auto"] = (("segment", "frequency", "channel"),
+                              np.concatenate(seg_auto) * density[None, :, None])
+    ds.attrs = {
+        "schema": SCHEMA,
+        "schema_version": SCHEMA_VERSION,
+        "estimator": estimator,
+        "window": str(window).lower(),
+        "nperseg": nperseg,
+        "noverlap": nperseg - step,
+        "overlap": (nperseg - step) / nperseg,
+        "n_averages": n_seg,
+        "fs": fs,
+        "resolution": fs / nperseg,
+        "units": f"{unit}/{unit}",
+        "function": "transmissibility",
+        "detrend": "constant",
+        "excitation": str(rec.attrs.get("excitation", "")),
+    }
+    response_names = [names[i] for i in resp_idx]
+    meta = {k: ("response", rec[k].values[resp_idx]) for k in ("x", "y", "direction", "node") if k in rec.coords}
+    ref_meta = {f"reference_{k}": ("reference", rec[k].values[ref_idx])
+                for k in ("direction", "node") if k in rec.coords}
+    ds = ds.assign_coords(response=("response", np.asarray(response_names, dtype=object)), **meta, **ref_meta)
+    frf, coh = frf_from_spectra(ds, estimator)
+    ds["frf"] = frf
+    ds["coherence"] = coh
+    return ds
+
+
+def _check_estimator(estimator):
+    for e in ESTIMATORS:
+        if str(estimator).lower() == e.lower():
+            return e
+    raise InputError(f"unknown estimator {estimator!r}; expected one of {', '.join(ESTIMATORS)}")
+
+
+def frf_from_spectra(ds, estimator="H1", cross=None, psd=None):
+    """FRF and coherence from averaged spectra.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        An FRF dataset from :func:`estimate_frf` (for its coords and channel lists).
+    estimator : {"H1", "H2", "Hv"}
+    cross, psd : DataArray, optional
+        Averaged spectra to use instead of ``ds.cross`` and ``ds.psd`` (same dims),
+        e.g. a bootstrap average.
+
+    Returns
+    -------
+    frf : DataArray (frequency, response, reference), complex128
+    coherence : DataArray (frequency, response), float64
+        Multiple coherence of each response with all references.
+
+    Warns
+    -----
+    RuntimeWarning
+        If the references' cross-spectral matrix is ill-conditioned (coherent
+        references) at some lines: H1/Hv are then meaningless there.
+    """
+    estimator = _check_estimator(estimator)
+    cross = ds["cross"] if cross is None else cross
+    psd = ds["psd"] if psd is None else psd
+    refs = list(ds["reference"].values)
+    resp = list(ds["response"].values)
+    s_xx = cross.sel(channel=refs).values.transpose(0, 2, 1)  # [f, j, k] = E[conj(x_j) x_k]
+    s_xy = cross.sel(channel=resp).values.transpose(0, 2, 1)  # [f, j, i] = E[conj(x_j) y_i]
+    s_yy = psd.sel(channel=resp).values  # [f, i]
+    n_ref = len(refs)
+    if n_ref == 1:
+        h1 = s_xy[:, 0, :, None] / s_xx[:, 0, 0, None, None]
+    else:
+        cond = np.linalg.cond(s_xx)
+        bad = int(np.sum(~(cond < REFERENCE_CONDITION)))
+        if bad:
+            warnings.warn(f"reference channels are coherent at {bad} of {cond.size} lines "
+                          f"(condition number > {REFERENCE_CONDITION:g}): H1/Hv are unreliable there",
+                          RuntimeWarning, stacklevel=2)
+        with np.errstate(all="ignore"):
+            h1 = np.linalg.solve(s_xx, s_xy).transpose(0, 2, 1)  # [f, i, j]
+    with np.errstate(invalid="ignore", divide="ignore"):
+        coherence = np.einsum("fji,fij->fi", np.conj(s_xy), h1).real / s_yy
+        if estimator == "H1":
+            h = h1
+        elif estimator == "H2":
+            if n_ref != 1:
+                raise InputError("H2 needs exactly one reference; use H1 or Hv with several references")
+            h = (s_yy / np.conj(s_xy[:, 0, :]))[:, :, None]
+        else:
+            h = _hv(s_xx, s_xy, s_yy)
+    dims = ("frequency", "response", "reference")
+    frf = xr.DataArray(h, dims=dims, coords={k: ds.coords[k] for k in ds.coords
+                                            if set(ds.coords[k].dims) <= set(dims)},
+                       attrs={"units": ds.attrs.get("units", ""), "estimator": estimator,
+                              "long_name": ds.attrs.get("function", "frf")})
+    coh = xr.DataArray(coherence, dims=dims[:2], coords={k: ds.coords[k] for k in ds.coords
+                                                        if set(ds.coords[k].dims) <= set(dims[:2])},
+                       attrs={"units": "1", "long_name": "multiple coherence"})
+    return frf, coh
+
+
+def _hv(s_xx, s_xy, s_yy):
+    """Total-least-squares FRF per response: smallest eigenvector of the [x; y] spectral matrix."""
+    n_f, n_ref, n_resp = s_xy.shape
+    g = np.empty((n_f, n_resp, n_ref + 1, n_ref + 1), dtype=np.complex128)
+    g[:, :, :n_ref, :n_ref] = s_xx[:, None]
+    g[:, :, :n_ref, n_ref] = s_xy.transpose(0, 2, 1)
+    g[:, :, n_ref, :n_ref] = np.conj(s_xy.transpose(0, 2, 1))
+    g[:, :, n_ref, n_ref] = s_yy
+    # scale each matrix to unit trace so the eigen-solver sees well-balanced entries
+    trace = np.einsum("fiaa->fi", g).real
+    g /= np.where(trace > 0, trace, 1.0)[:, :, None, None]
+    _, vec = np.linalg.eigh(g)
+    v = vec[..., 0]  # eigenvector of the smallest eigenvalue, shape (f, i, n_ref + 1)
+    return -v[..., :n_ref] / v[..., n_ref:]
+
+
+def frf_from_segments(ds, weights=None, estimator=None):
+    """FRF and coherence from a weighted average of kept segment spectra (bootstrap).
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        From :func:`estimate_frf` with ``keep_segments=True``.
+    weights : array_like, shape (segment,), optional
+        Non-negative weights, e.g. multinomial counts of a bootstrap resample.  Note
+        that overlapping segments are correlated (2/3 overlap: neighbours share 2/3
+        of their samples): resample blocks of ⌈1/(1−overlap)⌉ consecutive segments
+        for honest intervals.
+    estimator : str, optional
+        Default: the dataset's estimator.
+
+    Returns
+    -------
+    frf, coherence : DataArray
+        As :func:`frf_from_spectra`.
+    """
+    if "segment_cross" not in ds:
+        raise InputError("the FRF was estimated without keep_segments=True: no segment spectra to resample")
+    n_seg = ds.sizes["segment"]
+    w = np.ones(n_seg) if weights is None else np.asarray(weights, dtype=float)
+    if w.shape != (n_seg,) or np.any(w < 0) or w.sum() <= 0:
+        raise InputError(f"weights must be {n_seg} non-negative numbers with a positive sum")
+    w = xr.DataArray(w / w.sum(), dims="segment")
+    cross = (ds["segment_cross"] * w).sum("segment")
+    psd = (ds["segment_auto"] * w).sum("segment")
+    return frf_from_spectra(ds, estimator or ds.attrs["estimator"], cross=cross, psd=psd)
+
+
+def check_frf(ds, source="frf"):
+    """Check that a Dataset follows the FRF schema (metadata only).
+
+    Raises
+    ------
+    InputError
+        If the schema name or the ``frf`` variable is wrong.
+    """
+    if ds.attrs.get("schema") != SCHEMA:
+        raise InputError(f"{source}: not an FRF dataset (attribute schema = {ds.attrs.get('schema')!r})")
+    if "frf" not in ds or ds["frf"].dims != ("frequency", "response", "reference"):
+        raise InputError(f"{source}: FRF dataset needs a variable frf(frequency, response, reference)")

@@ -1,0 +1,150 @@
+"""What goes into a correlation report: its inputs, its sections and its figures.
+
+:class:`ReportInputs` gathers xarray datasets (DESIGN.md "Data model") and the
+provenance (settings, commands, warnings); :func:`sections` turns them into an ordered
+list of :class:`Section` objects - the one description both the HTML and the PDF
+writers render, so the two cannot disagree.
+"""
+
+from dataclasses import dataclass, field
+
+import xarray as xr
+
+from data import load_damping_table
+from validation.report import figures
+from validation.report.tables import mode_table
+
+
+@dataclass
+class ReportInputs:
+    """Everything a report shows.
+
+    Attributes
+    ----------
+    test_frf : xarray.Dataset
+        Measured FRFs (frf schema).
+    modes : dict of str to xarray.Dataset
+        Identified modes per method ("lscf", "half-power", "circle").
+    model_frf : xarray.Dataset, optional
+        Model FRFs at the same channels (frf schema); attrs ``label`` names the model.
+    model_modes : xarray.Dataset, optional
+        Model modes (``frequency``, ``damping_ratio``, coord ``label``).
+    stabilization : xarray.Dataset, optional
+        LSCF poles over ``pole`` (``order``, ``frequency``, ``status``).
+    expanded : xarray.Dataset, optional
+        Expanded shapes ``shape(mode, dof)`` of the primary method's modes.
+    correlation : xarray.Dataset, optional
+        ``mac(mode, model_mode)`` and optional ``pair(mode)``.
+    damping_by_fill : xarray.DataArray, optional
+        This run's ``damping_ratio(fill_fraction, mode)`` in Table 5's mode numbering;
+        given only when the scene is the paper's (centre patch), then the Table 5
+        figure is drawn.
+    timings : xarray.Dataset, optional
+        ``cpu_s(method)`` (s) and ``damping_error(method)`` (relative; NaN = no reference).
+    sensors : xarray.Dataset, optional
+        Sensor layout, drawn on the shape contours.
+    plate_size : tuple of float, optional
+        (L, W) in m.
+    settings : dict
+        Processing settings, name -> value (shown first).
+    commands : list of str
+        Commands that reproduce every number of the report.
+    warnings : list of str
+        Run-level warnings (shown first).
+    title : str
+    channels : tuple of str
+        Channels of the FRF overlays.
+    """
+
+    test_frf: xr.Dataset
+    modes: dict
+    model_frf: xr.Dataset | None = None
+    model_modes: xr.Dataset | None = None
+    stabilization: xr.Dataset | None = None
+    expanded: xr.Dataset | None = None
+    correlation: xr.Dataset | None = None
+    damping_by_fill: xr.DataArray | None = None
+    timings: xr.Dataset | None = None
+    sensors: xr.Dataset | None = None
+    plate_size: tuple | None = None
+    settings: dict = field(default_factory=dict)
+    commands: list = field(default_factory=list)
+    warnings: list = field(default_factory=list)
+    title: str = "hcdamp test-vs-model correlation report"
+    channels: tuple = figures.PAPER_CHANNELS
+
+
+@dataclass
+class Section:
+    """One report section: a heading, an optional caption and either figures or a table."""
+
+    key: str
+    heading: str
+    caption: str = ""
+    figures: list = field(default_factory=list)  # [(caption, matplotlib Figure)]
+    table: xr.Dataset | None = None
+
+
+def sections(inputs):
+    """Return the report's sections in reading order (settings and warnings first).
+
+    Parameters
+    ----------
+    inputs : ReportInputs
+
+    Returns
+    -------
+    list of Section
+    """
+    table = mode_table(inputs.modes, inputs.model_modes, inputs.correlation, inputs.expanded)
+    primary = table.attrs["primary_method"]
+    out = [Section("settings", "Processing settings, commands and warnings")]
+
+    present = [c for c in inputs.channels if c in inputs.test_frf["response"].values]
+    missing = [c for c in inputs.channels if c not in present]
+    frf = Section("frf", "FRF overlays: test vs model",
+                  "Log magnitude, phase and coherence of the measured FRF"
+                  + (f" beside the model ({inputs.model_frf.attrs.get('label', 'model')})" if inputs.model_frf is not None else "")
+                  + (f". Channels not in the test: {', '.join(missing)}." if missing else "."))
+    for c in present:
+        frf.figures.append((f"FRF at {c}", figures.frf_overlay(inputs.test_frf, inputs.model_frf, c)))
+    out.append(frf)
+
+    if inputs.stabilization is not None:
+        out.append(Section("stabilization", "Stabilization diagram",
+                           "Poles of the LSCF fit per model order; the automatically selected modes as vertical lines.",
+                           [("Stabilization diagram", figures.stabilization_diagram(
+                               inputs.stabilization, inputs.test_frf, inputs.modes.get("lscf")))]))
+
+    out.append(Section("modes", "Mode table",
+                       f"Rows are the modes of the primary method ({primary}); other methods matched within "
+                       f"{100 * table.attrs['match_tolerance']:.0f}% in frequency. Intervals are the methods' own "
+                       "confidence intervals. Δf = (test − model)/model of the primary method.",
+                       table=table))
+
+    if inputs.correlation is not None and inputs.model_modes is not None:
+        mm = inputs.model_modes
+        out.append(Section("mac", "MAC matrix", "Modal assurance criterion between the expanded test shapes and the model shapes.",
+                           [("MAC", figures.mac_heatmap(
+                               inputs.correlation["mac"], inputs.modes[primary]["frequency"].values,
+                               mm["frequency"].values, mm["label"].values if "label" in mm.coords else None))]))
+
+    if inputs.expanded is not None:
+        out.append(Section("shapes", "Expanded mode shapes",
+                           "Out-of-plane component of the test shapes expanded onto the plate model, normalised to the largest "
+                           "displacement; dots are the sensors, the black line the nodal line.",
+                           [("Expanded shapes", figures.mode_shape_contours(
+                               inputs.expanded, inputs.sensors, plate_size=inputs.plate_size))]))
+
+    if inputs.damping_by_fill is not None:
+        t5 = load_damping_table()
+        out.append(Section("table5", "Damping vs fill fraction against the paper's Table 5",
+                           t5.attrs["source"] + "; this run as stars.",
+                           [("Damping vs fill", figures.damping_vs_fill(t5, inputs.damping_by_fill))]))
+
+    if inputs.timings is not None:
+        out.append(Section("speed", "Speed vs accuracy",
+                           "CPU time of each method of this run against its mean relative damping error where a reference "
+                           "exists (hollow markers: no reference). Dotted: Pareto front.",
+                           [("Speed vs accuracy", figures.speed_accuracy(inputs.timings))]))
+    return out

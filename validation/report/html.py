@@ -1,0 +1,77 @@
+"""Self-contained HTML rendering of the report: figures inlined as base64 PNG, no remote resources.
+
+The page needs no network and no files beside it: styles and the table-sorting
+script are inline, every figure is a ``data:image/png;base64`` URI.
+"""
+
+import base64
+import datetime as _dt
+import io
+from importlib import metadata, resources
+
+import jinja2
+
+from validation.report.tables import format_table
+
+#: Resolution of the embedded PNGs (dots per inch of the figures' inch sizes).
+DPI = 100
+
+
+def figure_png(fig, dpi=DPI):
+    """Return a matplotlib figure as PNG bytes."""
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=dpi)
+    return buf.getvalue()
+
+
+def png_data_uri(png):
+    """Return PNG bytes as a ``data:`` URI."""
+    return "data:image/png;base64," + base64.b64encode(png).decode("ascii")
+
+
+def _version():
+    try:
+        return metadata.version("hcdamp")
+    except metadata.PackageNotFoundError:
+        return "unknown"
+
+
+def render_html(inputs, sections):
+    """Return the report page as a string.
+
+    Parameters
+    ----------
+    inputs : validation.report.content.ReportInputs
+        For the title, settings, commands and warnings.
+    sections : list of validation.report.content.Section
+        What :func:`validation.report.content.sections` returned.
+
+    Returns
+    -------
+    str
+        One self-contained HTML document.
+    """
+    env = jinja2.Environment(
+        loader=jinja2.FunctionLoader(
+            lambda name: resources.files("validation.report").joinpath("templates", name).read_text()
+        ),
+        autoescape=True,
+        undefined=jinja2.StrictUndefined,
+    )
+    rendered = []
+    n_fig = 1
+    for s in sections:
+        headers, rows = format_table(s.table) if s.table is not None else ([], [])
+        images = [(caption, png_data_uri(figure_png(fig))) for caption, fig in s.figures]
+        rendered.append(dict(key=s.key, heading=s.heading, caption=s.caption, table=s.table,
+                             headers=headers, rows=rows, images=images, first_figure=n_fig))
+        n_fig += len(images)
+    return env.get_template("report.html.j2").render(
+        title=inputs.title,
+        version=_version(),
+        generated=_dt.datetime.now(_dt.timezone.utc).strftime("%Y-%m-%d %H:%M UTC"),
+        sections=rendered,
+        settings=[(str(k), str(v)) for k, v in inputs.settings.items()],
+        commands=list(inputs.commands),
+        warnings=list(inputs.warnings),
+    )
