@@ -226,14 +226,13 @@ def frf_from_spectra(ds, estimator="H1", cross=None, psd=None):
     if n_ref == 1:
         h1 = s_xy[:, 0, :, None] / s_xx[:, 0, 0, None, None]
     else:
-        cond = np.linalg.cond(s_xx)
-        bad = int(np.sum(~(cond < REFERENCE_CONDITION)))
-        if bad:
-            warnings.warn(f"reference channels are coherent at {bad} of {cond.size} lines "
-                          f"(condition number > {REFERENCE_CONDITION:g}): H1/Hv are unreliable there",
+        good = np.linalg.cond(s_xx) < REFERENCE_CONDITION
+        if not good.all():
+            warnings.warn(f"reference channels are coherent at {np.sum(~good)} of {good.size} lines "
+                          f"(condition number > {REFERENCE_CONDITION:g}): H1 is NaN and Hv unreliable there",
                           RuntimeWarning, stacklevel=2)
-        with np.errstate(all="ignore"):
-            h1 = np.linalg.solve(s_xx, s_xy).transpose(0, 2, 1)  # [f, i, j]
+        h1 = np.full((s_xy.shape[0], s_xy.shape[2], n_ref), np.nan + 0j)
+        h1[good] = np.linalg.solve(s_xx[good], s_xy[good]).transpose(0, 2, 1)  # [f, i, j]
     with np.errstate(invalid="ignore", divide="ignore"):
         coherence = np.einsum("fji,fij->fi", np.conj(s_xy), h1).real / s_yy
         if estimator == "H1":

@@ -41,6 +41,7 @@ def _toeplitz_index(p1, n_i):
     return j[None, :] - j[:, None]
 
 
+@threadpool_limits.wrap(limits=1, user_api="blas")  # threaded BLAS only loses on these small solves
 def poles_all_orders(values, frequency, max_order, min_order=2, step=1, weights=None):
     """LSCF poles and pole shape vectors for every denominator order up to `max_order`.
 
@@ -76,13 +77,7 @@ def poles_all_orders(values, frequency, max_order, min_order=2, step=1, weights=
         raise InputError(f"{n_f} lines are too few for LSCF order {max_order}; widen the band or lower the order")
     if weights is None:
         weights = 1.0 / np.sqrt(np.mean(np.abs(h) ** 2, axis=(0, 2)))
-    with threadpool_limits(1, user_api="blas"):  # threaded BLAS only loses on these small solves
-        return _poles(h, f, np.asarray(weights, dtype=float), max_order, min_order, step)
-
-
-def _poles(h, f, weights, max_order, min_order, step):
-    """Body of :func:`poles_all_orders` (single-threaded BLAS)."""
-    n_f, n_o, n_i = h.shape
+    weights = np.asarray(weights, dtype=float)
     h = h * weights[None, :, None]
     dt = 1.0 / (2.0 * (f[-1] - f[0]))
     theta = 2 * np.pi * (f - f[0]) * dt

@@ -17,6 +17,7 @@ minimise the weighted residual, which gives their covariance from the Jacobian.
 
 import numpy as np
 from scipy.optimize import least_squares
+from threadpoolctl import threadpool_limits
 
 from data.errors import InputError
 
@@ -89,27 +90,26 @@ def fit(values, frequency, fn, zeta, residuals=True):
             model.reshape((-1,) + trailing))
 
 
-def isolate(values, frequency, fn, zeta, index, residuals=True):
-    """Return the FRF with every term but mode `index` subtracted (background compensation).
+def isolate(values, frequency, fn, zeta, residuals=True):
+    """Return, for every mode, the FRF with all other terms subtracted (background compensation).
 
     Parameters
     ----------
     values, frequency, fn, zeta, residuals
         As for :func:`fit`.
-    index : int
-        The mode to keep.
 
     Returns
     -------
-    isolated : ndarray, shape like `values`
-        A_index g_index(ω) plus the fit residual (noise and model error).
+    isolated : ndarray, shape (R,) + values.shape
+        A_r g_r(ω) plus the fit residual (noise and model error), per mode r.
     constants : ndarray, shape (R, ...)
         Modal constants of the fit.
     """
+    values = np.asarray(values)
     constants, _, model = fit(values, frequency, fn, zeta, residuals)
-    g = modal_basis(frequency, [fn[index]], [zeta[index]])[:, 0]
-    own = g.reshape((-1,) + (1,) * (np.ndim(values) - 1)) * constants[index]
-    return np.asarray(values) - model + own, constants
+    g = modal_basis(frequency, fn, zeta).T.reshape((len(fn), -1) + (1,) * (values.ndim - 1))
+    own = g * constants[:, None]
+    return (values - model)[None] + own, constants
 
 
 def column_weights(values, model):
@@ -121,6 +121,7 @@ def column_weights(values, model):
     return 1.0 / np.maximum(sigma, floor)
 
 
+@threadpool_limits.wrap(limits=1, user_api="blas")  # threaded BLAS loses on these small problems
 def refine(values, frequency, fn, zeta, residuals=True, enbw_bins=HANN_ENBW_BINS):
     """Refine poles by weighted nonlinear least squares (variable projection), with covariance.
 
@@ -183,4 +184,5 @@ def refine(values, frequency, fn, zeta, residuals=True, enbw_bins=HANN_ENBW_BINS
         "model": model,
         "weights": weights.reshape(trailing),
         "success": bool(sol.success),
+        "nfev": int(sol.nfev),
     }

@@ -214,7 +214,11 @@ def harmonic_balance(modes, phi_points, phi_sensors, points, maps, frequency_hz,
     Hinv = 1.0 / (Om[None] ** 2 - w[:, None] ** 2 + 2j * zeta[None] * Om[None] * w[:, None])  # (F, K)
     a0 = Ab * (1.0 + w[:, None] ** 2 * ((Hinv * gam[None]) @ phi_p.T))  # (F, P)
     Gm = w[:, None, None] ** 2 * ((phi_p[None] * Hinv[:, None, :]) @ phi_p.T)  # (F, P, P)
-    u, a, conv, iters, branches = _solve_branches(Gm, a0, mass, functions, group, f, tol, max_iter)
+    if mass.size:
+        u, a, conv, iters, branches = _solve_branches(Gm, a0, mass, functions, group, f, tol, max_iter)
+    else:  # bare plate: nothing to iterate
+        u, a = np.zeros((f.size, 0)), np.zeros((f.size, 0), complex)
+        conv, iters, branches = np.ones(f.size, bool), np.zeros(f.size, int), np.ones(f.size, int)
     D, _ = _dynamic_mass(functions, group, mass, u, f)
     Q = -Hinv * (gam[None] * Ab + (D * a) @ phi_p)  # (F, K)
     a_s = Ab - w[:, None] ** 2 * (Q @ phi_s.T)
@@ -261,7 +265,7 @@ def harmonic_balance(modes, phi_points, phi_sensors, points, maps, frequency_hz,
             "cpu_s": time.process_time() - t0,
             "assumptions": (
                 "single harmonic, modes superposed at one frequency; vertical wall motion only (tilt neglected); "
-                "each point's cells move with the point's amplitude; maps: " + maps[0].attrs.get("assumptions", "")
+                "each point's cells move with the point's amplitude; maps: " + (maps[0].attrs.get("assumptions", "") if maps else "none")
             ),
         },
     )
@@ -397,7 +401,7 @@ def equivalent_modes(modes, phi_points, solution, targets, max_iter=30):
         out["frequency"].append(fc)
         out["damping_ratio"].append(z)
         out["rigid_frequency"].append(f_rigid)
-        out["cell_accel"].append(float(solution["cell_accel"].values[i].max()))
+        out["cell_accel"].append(float(solution["cell_accel"].values[i].max(initial=0.0)))
         out["resolved"].append(bool(resolved))
     return xr.Dataset(
         {
@@ -420,3 +424,77 @@ def _quadratic_eig(M, C, Kmat):
     lam, vec = np.linalg.eig(A)
     keep = lam.imag > 0
     return lam[keep], vec[:n, keep]
+
+
+def target_modes(modes, labels):
+    """0-based positions in `modes` of the (m,n) `labels` that are retained (lowest first)."""
+    found = list(modes["label"].values)
+    return [found.index(lab) for lab in labels if lab in found]
+
+
+def solve_scene(scene, maps=None, frequency_hz=None, n_side=DEFAULT_POINTS_PER_SIDE, bound="mean", build=False,
+                plate_and_modes=None, resolution_hz=0.5):
+    """L1 for a scene: harmonic balance of its modal plate with the patches' maps.
+
+    Parameters
+    ----------
+    scene : dem.coupling.scene.Scene
+        Its excitation must be a sweep or stepped sine (the describing function is
+        harmonic); ``amplitude_g`` is the base amplitude, ``f0_hz..f1_hz`` the band.
+    maps : sequence of xarray.Dataset, optional
+        One map per patch with particles (default: :func:`dem.coupling.surrogate.load_map`
+        for each patch's fill, material and the scene's contact model).
+    frequency_hz : array_like, optional
+        Frequencies (default: the excitation band at `resolution_hz`; the stepped-sine
+        frequencies for a stepped sine).
+    n_side : int
+        Representative points per patch side.
+    bound : {"mean", "lo", "hi"}
+        Map damping estimate.
+    build : bool
+        Build missing maps (minutes) instead of failing.
+    plate_and_modes : tuple, optional
+        ``(plate, modes)`` from :func:`dem.coupling.modal.modal_plate` to reuse.
+    resolution_hz : float
+        Default frequency step, Hz.
+
+    Returns
+    -------
+    solution : xarray.Dataset
+        :func:`harmonic_balance` output (attrs add ``cells_per_patch``,
+        ``particle_mass_per_patch_kg``).
+    modes_l1 : xarray.Dataset
+        :func:`equivalent_modes` of the scene's excited-mode labels.
+    """
+    from dem.coupling.modal import modal_plate, point_rows, sensor_rows
+    from dem.coupling.surrogate import load_map
+
+    exc = scene.excitation
+    if exc.kind == "random":
+        raise InputError("L1 (harmonic balance) needs a sweep or stepped-sine excitation, not random")
+    if frequency_hz is None:
+        if exc.kind == "stepped-sine":
+            frequency_hz = np.sort(np.asarray(exc.frequencies_hz, float))
+        else:
+            lo, hi = sorted((exc.f0_hz, exc.f1_hz))
+            frequency_hz = np.arange(lo, hi + 1e-9, resolution_hz)
+    patches = [p for p in scene.patches if p.particles_per_cell > 0]
+    if maps is None:
+        maps = [load_map(p.fill, p.material, scene.contact, build=build) for p in patches]
+    if len(maps) != len(patches):
+        raise InputError(f"{len(patches)} patches with particles need as many maps, got {len(maps)}")
+    plate, modes = plate_and_modes if plate_and_modes is not None else modal_plate(scene)
+    points = patch_points(patches, n_side)
+    phi_p = point_rows(plate, modes, points["x"].values, points["y"].values)[:, 0, :]
+    sensors = scene.sensor_table()
+    phi_s = sensor_rows(plate, modes, sensors)
+    sol = harmonic_balance(modes, phi_p, phi_s, points, maps, frequency_hz, base_accel_g=exc.amplitude_g,
+                           bound=bound, sensor_names=list(sensors["channel"].values))
+    sol = sol.assign_coords(response_x=("response", sensors["x"].values), response_y=("response", sensors["y"].values))
+    sol.attrs["cells_per_patch"] = [int(p.cells) for p in patches]
+    sol.attrs["particle_mass_per_patch_kg"] = [float(points["particle_mass_kg"].values[points["patch"].values == i].sum())
+                                               for i in range(len(patches))]
+    sol.attrs["points_per_patch"] = int(n_side) ** 2
+    sol.attrs["excitation"] = exc.describe()
+    modes_l1 = equivalent_modes(modes, phi_p, sol, target_modes(modes, list(scene.excited_damping)))
+    return sol, modes_l1

@@ -11,7 +11,8 @@ TOML layout (every table optional except ``[[patch]]`` for a treated plate)::
     [damping]          other = 0.015; [damping.modes] "(1,1)" = 0.0227 ... (default: Table 3)
     [[patch]]          centre_m = [x, y]; size_m = [a, b]; fill = 0.75; material = "acrylic";
                        cells = 2400; n_rep = 100 or "auto"
-    [particles]        contact = "coulomb" | "mindlin"; dt_s = "auto" or seconds;
+    [particles]        contact = "coulomb" | "mindlin"; dt_s = "auto" (the largest
+                       1/(fs k) <= 1 us; 1/(8 fs) for a bare plate) or seconds;
                        target_accuracy = 0.1 (for n_rep = "auto"); settle_s = 0.05
     [excitation]       kind = "linear-sweep" | "log-sweep" | "stepped-sine" | "random";
                        amplitude_g; f0_hz, f1_hz with rate_hz_per_s (linear), rate_oct_per_min
@@ -42,6 +43,8 @@ PAPER_PATCH_CELLS = 2400
 EXCITATION_KINDS = ("linear-sweep", "log-sweep", "stepped-sine", "random")
 #: Largest default time step, s (DESIGN.md); "auto" picks the largest divisor of 1/fs below it.
 DEFAULT_DT_MAX_S = 1.0e-6
+#: Steps per output sample of a bare plate with ``dt_s = "auto"``.
+BARE_STEPS_PER_SAMPLE = 8
 
 
 def particles_per_cell(fill):
@@ -369,8 +372,13 @@ def scene_from_dict(d):
     _check_keys(output, {"fs_hz", "sensors"}, "output")
     fs = _number(output, "fs_hz", 12800.0, "output")
     dt = particles.get("dt_s", "auto")
+    patch_list = tuple(_patch(p, i) for i, p in enumerate(patches))
     if dt == "auto":
-        dt = 1.0 / (fs * math.ceil(1.0 / (fs * DEFAULT_DT_MAX_S) - 1e-9))
+        has_particles = any(p.particles_per_cell > 0 for p in patch_list)
+        # a bare plate needs no DEM step: the modal update is exact, 8 steps per sample
+        # keep the zero-order hold of the base acceleration within 0.02% at 1 kHz
+        per_sample = math.ceil(1.0 / (fs * DEFAULT_DT_MAX_S) - 1e-9) if has_particles else BARE_STEPS_PER_SAMPLE
+        dt = 1.0 / (fs * per_sample)
     else:
         dt = _number(particles, "dt_s", None, "particles")
     scene = Scene(
@@ -378,7 +386,7 @@ def scene_from_dict(d):
         mesh=str(plate.get("mesh", "28x26")),
         excited_damping=excited,
         other_damping=other,
-        patches=tuple(_patch(p, i) for i, p in enumerate(patches)),
+        patches=patch_list,
         contact=str(particles.get("contact", "coulomb")),
         dt=dt,
         settle_s=_number(particles, "settle_s", 0.05, "particles", allow_zero=True),

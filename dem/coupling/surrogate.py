@@ -76,26 +76,36 @@ class MapGrid:
     Attributes
     ----------
     accel_g : tuple of float
-        Peak wall accelerations, g (ascending, > 0).
+        Peak wall accelerations, g (ascending, > 0): log-like spacing 0.3-30 g, dense
+        over 1-8 g where the resonances limit themselves.
     frequency_hz : tuple of float
-        Excitation frequencies, Hz (ascending, > 0).
+        Excitation frequencies, Hz (ascending, > 0): whole numbers of 1 us steps per
+        cycle, log-spaced over the excited modes (140-880 Hz with particles).
     cells : int
-        Independent cells simulated at each grid point (their scatter gives the CI).
-    cycles : float
-        Vibration cycles simulated per point (settling excluded).
-    min_duration_s : float
-        Lower bound of the simulated vibration time per point, s.
+        Independent cells (own random packing) at each point.
+    cycles : int
+        Measured vibration cycles per point, in ``blocks`` equal blocks; each block of
+        each cell is one sample of the CI (batch means).
+    blocks : int
+        Blocks per cell.
+    rest_cycles : int
+        Measured cycles below 1 g (the bed rests on the floor: no scatter to average).
+    discard_cycles : int
+        Cycles run and dropped after the settled bed starts moving (lift-off transient).
     dt_s : float
         DEM time step, s.
     seed : int
-        Seed of the cells' initial packings.
+        Seed of the cells' random packings (shared by all points of a map, so that
+        neighbouring points differ by their physics, not by their packings).
     """
 
-    accel_g: tuple = (0.3, 0.6, 0.9, 1.2, 1.6, 2.1, 2.8, 3.8, 5.0, 7.0, 10.0, 15.0, 21.0, 30.0)
-    frequency_hz: tuple = (150.0, 350.0, 600.0, 900.0)
+    accel_g: tuple = (0.3, 0.7, 1.0, 1.3, 1.7, 2.2, 3.0, 4.0, 5.5, 7.5, 11.0, 16.0, 30.0)
+    frequency_hz: tuple = (125.0, 250.0, 500.0, 1000.0)
     cells: int = 4
-    cycles: float = 30.0
-    min_duration_s: float = 0.03
+    cycles: int = 16
+    blocks: int = 4
+    rest_cycles: int = 4
+    discard_cycles: int = 4
     dt_s: float = 1.0e-6
     seed: int = 0
 
@@ -104,14 +114,27 @@ class MapGrid:
             v = np.asarray(getattr(self, name), dtype=float)
             if v.ndim != 1 or v.size < 2 or not np.all(np.isfinite(v)) or np.any(v <= 0) or np.any(np.diff(v) <= 0):
                 raise InputError(f"map grid {name} must hold at least two positive ascending numbers, got {v.tolist()}")
-        if not (isinstance(self.cells, int) and self.cells >= 2):
-            raise InputError(f"map grid needs at least 2 cells per point for a confidence interval, got {self.cells!r}")
-        if not (self.cycles > 0 and self.min_duration_s >= 0 and self.dt_s > 0):
-            raise InputError("map grid cycles and dt_s must be positive and min_duration_s >= 0")
+        if not (isinstance(self.cells, int) and isinstance(self.blocks, int) and self.cells * self.blocks >= 3):
+            raise InputError(f"map grid needs cells x blocks >= 3 samples for a confidence interval, "
+                             f"got {self.cells!r} x {self.blocks!r}")
+        for name in ("cycles", "rest_cycles"):
+            v = getattr(self, name)
+            if not (isinstance(v, int) and v >= self.blocks):
+                raise InputError(f"map grid {name} must be an integer >= blocks ({self.blocks}), got {v!r}")
+        if not (isinstance(self.discard_cycles, int) and self.discard_cycles >= 0 and self.dt_s > 0):
+            raise InputError("map grid discard_cycles must be an integer >= 0 and dt_s positive")
 
-    def duration_s(self, frequency_hz):
-        """Simulated vibration time at `frequency_hz`, s."""
-        return max(self.cycles / frequency_hz, self.min_duration_s)
+    def measured_cycles(self, accel_g):
+        """Cycles measured at `accel_g` (fewer for a bed at rest below 1 g)."""
+        return self.rest_cycles if accel_g < 1.0 else self.cycles
+
+    def particle_steps(self, n_particles):
+        """Particle-steps the grid costs for `n_particles` per cell (settling excluded)."""
+        total = 0.0
+        for a in self.accel_g:
+            for f in self.frequency_hz:
+                total += (self.measured_cycles(a) + self.discard_cycles) / (f * self.dt_s)
+        return total * self.cells * n_particles
 
 
 DEFAULT_GRID = MapGrid()
@@ -132,30 +155,71 @@ def _check_contact(contact):
         raise InputError(f"contact model must be one of {', '.join(CONTACT_MODELS)}, got {contact!r}")
 
 
-def _point(task):
-    """Run the cell engine at one grid point; return its first-harmonic force per cell."""
-    from dem.particles import cell_response  # the engine is imported in the worker only
+def _settled_cells(n, material, contact, grid, impact_speed):
+    """A settled ensemble of ``grid.cells`` cells of `n` spheres (the map's initial state)."""
+    from dem.particles.engine import CellEnsemble, default_contact
 
-    n, material, contact, f, a, duration, cells, dt, seed = task
+    mats = load_materials()
+    model = default_contact(contact, particle=mats[material])
+    ens = CellEnsemble(n, cells=grid.cells, contact=model, dt=grid.dt_s, impact_speed=impact_speed,
+                       gravity=G, seed=grid.seed)
+    ens.settle()
+    return ens
+
+
+def _point(task):
+    """Run the settled cells at one grid point; first-harmonic wall force per cell and block.
+
+    The engine's ``Fz`` is the force of the particles on the walls (a resting bed
+    gives ``-m g``); against ``w = Z sin(wt)``: ``m_eq = F_sin / A`` and
+    ``c_eq = -F_cos / V`` (A = w^2 Z, V = w Z) with ``F_sin, F_cos`` the first-harmonic
+    coefficients of ``Fz`` minus its block mean.
+    """
+    ens, f, a, grid = task
+    ens = ens.copy()
     t0 = time.process_time()
-    r = cell_response(
-        n, frequency_hz=f, accel_g=a, duration_s=duration, cells=cells, contact=contact, dt=dt,
-        material=material, seed=seed,
-    )
-    return dict(
-        mass=float(r["equivalent_mass_kg"]),
-        mass_ci=tuple(r["equivalent_mass_ci_kg"]),
-        damping=float(r["equivalent_damping_n_s_per_m"]),
-        damping_ci=tuple(r["equivalent_damping_ci_n_s_per_m"]),
-        power=float(r["power_w"]),
-        power_ci=tuple(r["power_ci_w"]),
-        cpu_s=time.process_time() - t0,
-        particle_steps=float(r.get("particle_steps", n * cells * duration / dt)),
-    )
+    w = 2.0 * np.pi * f
+    accel = a * G
+    amp = accel / w**2
+    spc = 1.0 / (f * grid.dt_s)
+    ens.run_harmonic(amp, w, int(round(grid.discard_cycles * spc)))
+    cycles = grid.measured_cycles(a)
+    mass, damp, power = [], [], []
+    for _ in range(grid.blocks):
+        s0 = ens.step_count
+        nsteps = int(round(cycles / grid.blocks * spc))
+        e0 = ens.accumulated()["wall_work"].values
+        proj = ens.run_harmonic(amp, w, nsteps)
+        T = nsteps * grid.dt_s
+        t = (s0 + np.arange(1, nsteps + 1)) * grid.dt_s  # the kernel's sample times
+        mean = proj[:, 2] / T
+        fs = 2.0 / T * (proj[:, 0] - mean * grid.dt_s * np.sin(w * t).sum())
+        fc = 2.0 / T * (proj[:, 1] - mean * grid.dt_s * np.cos(w * t).sum())
+        mass.append(fs / accel)
+        damp.append(-fc / (w * amp))
+        power.append((ens.accumulated()["wall_work"].values - e0) / T)
+    ens.check_health()
+    return dict(mass=np.ravel(mass), damping=np.ravel(damp), power=np.ravel(power),
+                cpu_s=time.process_time() - t0,
+                particle_steps=float(ens.particle_steps * (ens.step_count)))
+
+
+def _mean_ci(samples, confidence=0.95):
+    from scipy import stats
+
+    x = np.asarray(samples, float)
+    m = x.mean()
+    half = stats.t.ppf(0.5 + confidence / 2, x.size - 1) * x.std(ddof=1) / np.sqrt(x.size)
+    return m, (m - half, m + half)
 
 
 def build_map(fill, material="acrylic", contact="coulomb", grid=DEFAULT_GRID, workers=1, progress=False):
     """Compute a describing-function map with the cell engine.
+
+    The cells are settled once under gravity; every grid point starts from that
+    settled state, drops ``grid.discard_cycles`` cycles and measures the first
+    harmonic of the wall force over ``grid.blocks`` blocks per cell.  The 95%
+    confidence intervals are Student-t intervals over the ``cells x blocks`` samples.
 
     Parameters
     ----------
@@ -177,49 +241,48 @@ def build_map(fill, material="acrylic", contact="coulomb", grid=DEFAULT_GRID, wo
     xarray.Dataset
         Schema ``describing_function`` over ``accel`` (g) and ``frequency`` (Hz):
         ``mass_ratio``, ``damping_ratio`` and their ``*_ci`` (over ``bound`` =
-        lo, hi; 95%), ``power`` (W per cell) with ``power_ci``; attrs with the
-        particles per cell, particle mass per cell, grid, cost and assumptions.
+        lo, hi; 95%), ``power`` (W per cell, from the walls' work) with ``power_ci``,
+        ``cpu_s``; attrs with the particles per cell, particle mass per cell, grid,
+        cost and assumptions.
     """
     n = particles_per_cell(fill)
     if n == 0:
         raise InputError("fill fraction 0 has no particles: the bare plate needs no describing function")
     _check_contact(contact)
+    if not (isinstance(workers, int) and workers >= 1):
+        raise InputError(f"workers must be a positive integer, got {workers!r}")
     m_cell = n * particle_mass_kg(material)
     accel = np.asarray(grid.accel_g, float)
     freq = np.asarray(grid.frequency_hz, float)
-    tasks = [
-        (n, material, contact, float(f), float(a), grid.duration_s(f), grid.cells, grid.dt_s, grid.seed + 1000 * j + i)
-        for i, a in enumerate(accel)
-        for j, f in enumerate(freq)
-    ]
     wall0 = time.perf_counter()
+    cpu0 = time.process_time()
+    # impact speeds reach about twice the wall's peak velocity (bed and wall approaching)
+    v_max = 2.0 * float(np.max(accel[:, None] * G / (2 * np.pi * freq[None, :])))
+    ens = _settled_cells(n, material, contact, grid, impact_speed=v_max)
+    tasks = [(ens, float(f), float(a), grid) for a in accel for f in freq]
     if workers > 1:
         with ProcessPoolExecutor(max_workers=workers) as pool:
             results = _progress(pool.map(_point, tasks), len(tasks), progress, n)
     else:
         results = _progress(map(_point, tasks), len(tasks), progress, n)
-    wall = time.perf_counter() - wall0
     shape = (accel.size, freq.size)
     omega = 2.0 * np.pi * freq[None, :]
-
-    def field(key, scale):
-        return np.array([r[key] for r in results]).reshape(shape) / scale
-
-    def bounds(key, scale):
-        return np.array([r[key] for r in results]).reshape(shape + (2,)) / scale[..., None]
-
-    ones = np.ones(shape)
-    ds = xr.Dataset(
+    out = {}
+    for key, scale in (("mass", m_cell * np.ones(shape)), ("damping", m_cell * omega * np.ones(shape)),
+                       ("power", np.ones(shape))):
+        stats = [_mean_ci(r[key]) for r in results]
+        out[key] = np.array([s[0] for s in stats]).reshape(shape) / scale
+        out[key + "_ci"] = np.array([s[1] for s in stats]).reshape(shape + (2,)) / scale[..., None]
+    dims, dims_b = ("accel", "frequency"), ("accel", "frequency", "bound")
+    return xr.Dataset(
         {
-            "mass_ratio": (("accel", "frequency"), field("mass", m_cell), {"units": "1", "long_name": "m_eq / m"}),
-            "mass_ratio_ci": (("accel", "frequency", "bound"), bounds("mass_ci", m_cell * ones), {"units": "1"}),
-            "damping_ratio": (("accel", "frequency"), field("damping", m_cell * omega),
-                              {"units": "1", "long_name": "c_eq / (m omega)"}),
-            "damping_ratio_ci": (("accel", "frequency", "bound"), bounds("damping_ci", m_cell * omega * ones),
-                                 {"units": "1"}),
-            "power": (("accel", "frequency"), field("power", 1.0), {"units": "W", "long_name": "mean power per cell"}),
-            "power_ci": (("accel", "frequency", "bound"), bounds("power_ci", ones), {"units": "W"}),
-            "cpu_s": (("accel", "frequency"), field("cpu_s", 1.0), {"units": "s"}),
+            "mass_ratio": (dims, out["mass"], {"units": "1", "long_name": "m_eq / m"}),
+            "mass_ratio_ci": (dims_b, out["mass_ci"], {"units": "1"}),
+            "damping_ratio": (dims, out["damping"], {"units": "1", "long_name": "c_eq / (m omega)"}),
+            "damping_ratio_ci": (dims_b, out["damping_ci"], {"units": "1"}),
+            "power": (dims, out["power"], {"units": "W", "long_name": "mean power per cell (wall work)"}),
+            "power_ci": (dims_b, out["power_ci"], {"units": "W"}),
+            "cpu_s": (dims, np.array([r["cpu_s"] for r in results]).reshape(shape), {"units": "s"}),
         },
         coords={
             "accel": ("accel", accel, {"units": "g", "long_name": "peak wall acceleration"}),
@@ -236,12 +299,13 @@ def build_map(fill, material="acrylic", contact="coulomb", grid=DEFAULT_GRID, wo
             "contact": contact,
             "confidence": 0.95,
             "assumptions": ASSUMPTIONS,
-            "wall_time_s": wall,
+            "wall_time_s": time.perf_counter() - wall0,
+            "cpu_s": time.process_time() - cpu0 + float(sum(r["cpu_s"] for r in results)) * (workers > 1),
             "particle_steps": float(sum(r["particle_steps"] for r in results)),
+            "workers": workers,
             **{f"grid_{k}": (list(v) if isinstance(v, tuple) else v) for k, v in asdict(grid).items()},
         },
     )
-    return ds
 
 
 def _progress(iterable, total, show, n):

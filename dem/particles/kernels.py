@@ -124,7 +124,7 @@ def build_pair_list(c, ps, nl, ip, cp):
     ip[c, NBUILD] += 1
 
 
-@njit(cache=True, nogil=True, fastmath=_FM)
+@njit(cache=True, nogil=True, fastmath=_FM, inline="always")
 def _mindlin(hist, c, k, vtx, vty, vtz, nx, ny, nz, fn, sq, q, kts, cts, mu, dt):
     """Cundall-Strack spring with LIGGGHTS' tangential damping and Coulomb cap."""
     hx = hist[c, k, 0]
@@ -157,7 +157,7 @@ def _mindlin(hist, c, k, vtx, vty, vtz, nx, ny, nz, fn, sq, q, kts, cts, mu, dt)
     return ftx, fty, ftz
 
 
-@njit(cache=True, nogil=True, fastmath=_FM)
+@njit(cache=True, nogil=True, fastmath=_FM, inline="always")
 def _coulomb(vtx, vty, vtz, fn, mu, mt, vreg, dt):
     """Regularised Coulomb friction -mu |F_n| v_t / max(|v_t|, v_reg), slip-reversal capped."""
     vt = math.sqrt(vtx * vtx + vty * vty + vtz * vtz)
@@ -167,13 +167,13 @@ def _coulomb(vtx, vty, vtz, fn, mu, mt, vreg, dt):
     return -coef * vtx, -coef * vty, -coef * vtz
 
 
-@njit(cache=True, nogil=True, fastmath=_FM)
-def _wall_contact(c, i, wall, nwx, nwy, nwz, s, rx, ry, rz, ps, hist_pw, cp, model,
-                  wd, sxd, syd, dt):
+@njit(cache=True, nogil=True, fastmath=_FM, inline="always")
+def _wall_contact(c, i, wall, nwx, nwy, nwz, s, rx, ry, rz, ps, hist_pw, cp, en, model,
+                  wd, sxd, syd, dt, reaction):
     """Force of wall `wall` (inward normal n_w, centre distance s < r) on particle i.
 
-    Adds force and torque to ``ps``; returns (wall power, normal-damping power,
-    tangential absorbed power, Fz, Mx, My on the wall, overlap).
+    Adds force and torque to ``ps``, the wall's reaction to ``reaction`` and the
+    energy rates (times dt) to ``en``.
     """
     rad = cp[c, RAD]
     delta = rad - s
@@ -214,15 +214,33 @@ def _wall_contact(c, i, wall, nwx, nwy, nwz, s, rx, ry, rz, ps, hist_pw, cp, mod
     ps[c, TX, i] -= s * (nwy * ftz - nwz * fty)
     ps[c, TY, i] -= s * (nwz * ftx - nwx * ftz)
     ps[c, TZ, i] -= s * (nwx * fty - nwy * ftx)
-    power = fx * vwx + fy * vwy + fz * vwz
-    tan = -(ftx * vtx + fty * vty + ftz * vtz)
+    en[c, E_WALL] += (fx * vwx + fy * vwy + fz * vwz) * dt
+    en[c, E_DAMP_PW] += fdamp * vn * dt
+    en[c, E_TAN_PW] -= (ftx * vtx + fty * vty + ftz * vtz) * dt
+    if delta > en[c, E_MAXOVERLAP]:
+        en[c, E_MAXOVERLAP] = delta
     # reaction on the wall: -f at q
-    mx = -(qy * fz - qz * fy)
-    my = -(qz * fx - qx * fz)
-    return power, fdamp * vn, tan, -fz, mx, my, delta
+    reaction[c, 0] -= fz
+    reaction[c, 1] -= qy * fz - qz * fy
+    reaction[c, 2] -= qz * fx - qx * fz
 
 
-@njit(cache=True, nogil=True, fastmath=_FM)
+@njit(cache=True, nogil=True, fastmath=_FM, inline="always")
+def _wall_pair(c, i, g, u, lim, h, nx, ny, nz, rx, ry, rz, ps, hist_pw, cp, en, model,
+               wd, sxd, syd, dt, reaction):
+    """Contact of particle i with wall 2g (u < -lim) or 2g+1 (u > lim); returns its mask bit."""
+    if u < -lim:
+        _wall_contact(c, i, 2 * g, nx, ny, nz, h + u, rx, ry, rz, ps, hist_pw, cp, en, model,
+                      wd, sxd, syd, dt, reaction)
+        return 1 << (2 * g)
+    if u > lim:
+        _wall_contact(c, i, 2 * g + 1, -nx, -ny, -nz, h - u, rx, ry, rz, ps, hist_pw, cp, en,
+                      model, wd, sxd, syd, dt, reaction)
+        return 1 << (2 * g + 1)
+    return 0
+
+
+@njit(cache=True, nogil=True, fastmath=_FM, inline="always")
 def _clear_wall_history(hist_pw, c, i, mask):
     for wall in range(NWALL):
         if mask & (1 << wall):
@@ -357,12 +375,12 @@ def forces_cell(c, ps, hist_pp, hist_pw, nl, ip, cp, en, kin, dt, reaction):
     hh = cp[c, HHEX]
     limz = hz - rad
     limh = hh - rad
-    pw = 0.0
-    dpw = 0.0
-    tpw = 0.0
-    fzw = 0.0
-    mxw = 0.0
-    myw = 0.0
+    reaction[c, 0] = 0.0
+    reaction[c, 1] = 0.0
+    reaction[c, 2] = 0.0
+    en[c, E_DAMP_PP] += dpp * dt
+    en[c, E_TAN_PP] += tpp * dt
+    en[c, E_MAXOVERLAP] = maxov
     for i in range(n):
         rx = ps[c, X, i]
         ry = ps[c, Y, i]
@@ -378,51 +396,18 @@ def forces_cell(c, ps, hist_pp, hist_pw, nl, ip, cp, en, kin, dt, reaction):
                     _clear_wall_history(hist_pw, c, i, old)
                 ps[c, WMASK, i] = 0.0
             continue
-        mask = 0
-        for g in range(4):
-            if g == 0:
-                u, lim, h, nx, ny, nz = u0, limz, hz, n0x, n0y, n0z
-            elif g == 1:
-                u, lim, h, nx, ny, nz = u1, limh, hh, n1x, n1y, n1z
-            elif g == 2:
-                u, lim, h, nx, ny, nz = u2, limh, hh, n2x, n2y, n2z
-            else:
-                u, lim, h, nx, ny, nz = u3, limh, hh, n3x, n3y, n3z
-            if u < -lim:  # wall 2g, inward normal +n
-                wall = 2 * g
-                s = h + u
-                sgn = 1.0
-            elif u > lim:  # wall 2g+1, inward normal -n
-                wall = 2 * g + 1
-                s = h - u
-                sgn = -1.0
-            else:
-                continue
-            mask |= 1 << wall
-            pwr, dmp, tan, fzc, mxc, myc, ov = _wall_contact(
-                c, i, wall, sgn * nx, sgn * ny, sgn * nz, s, rx, ry, rz, ps, hist_pw, cp,
-                model, wd, sxd, syd, dt)
-            pw += pwr
-            dpw += dmp
-            tpw += tan
-            fzw += fzc
-            mxw += mxc
-            myw += myc
-            if ov > maxov:
-                maxov = ov
+        mask = _wall_pair(c, i, 0, u0, limz, hz, n0x, n0y, n0z, rx, ry, rz, ps, hist_pw, cp, en,
+                          model, wd, sxd, syd, dt, reaction)
+        mask |= _wall_pair(c, i, 1, u1, limh, hh, n1x, n1y, n1z, rx, ry, rz, ps, hist_pw, cp, en,
+                           model, wd, sxd, syd, dt, reaction)
+        mask |= _wall_pair(c, i, 2, u2, limh, hh, n2x, n2y, n2z, rx, ry, rz, ps, hist_pw, cp, en,
+                           model, wd, sxd, syd, dt, reaction)
+        mask |= _wall_pair(c, i, 3, u3, limh, hh, n3x, n3y, n3z, rx, ry, rz, ps, hist_pw, cp, en,
+                           model, wd, sxd, syd, dt, reaction)
         ended = old & ~mask
         if ended != 0 and model == MINDLIN:
             _clear_wall_history(hist_pw, c, i, ended)
         ps[c, WMASK, i] = float(mask)
-    en[c, E_WALL] += pw * dt
-    en[c, E_DAMP_PP] += dpp * dt
-    en[c, E_DAMP_PW] += dpw * dt
-    en[c, E_TAN_PP] += tpp * dt
-    en[c, E_TAN_PW] += tpw * dt
-    en[c, E_MAXOVERLAP] = maxov
-    reaction[c, 0] = fzw
-    reaction[c, 1] = mxw
-    reaction[c, 2] = myw
 
 
 @njit(cache=True, nogil=True, fastmath=_FM)

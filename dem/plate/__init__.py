@@ -3,7 +3,7 @@
 Public API (SI units; plate frame with origin at the centre, X along L, Y along W;
 DOFs UZ, ROTX, ROTY per node, right-handed, thin limit ROTX = +dw/dy, ROTY = -dw/dx):
 
-``build_plate(props=None, mesh="56x52", edge_rotational_stiffness=None) -> Plate``
+``build_plate(props=None, mesh="112x104", edge_rotational_stiffness=None) -> Plate``
     Assembled model.  ``plate.fe`` is a :class:`data.femodel.FEModel` (M, K, DOF table)
     over the free DOFs; ``plate.K``/``plate.M`` are over all DOFs; ``plate.free`` /
     ``plate.boundary`` index them; ``plate.transmission`` (T) and ``plate.base_load``

@@ -61,7 +61,9 @@ def write_matrix_market(fe, folder):
     try:
         comment = " ".join(f"{k}={v}" for k, v in fe.meta.items())
         scipy.io.mmwrite(tmp / "M.mtx", fe.M, comment=f"hcdamp mass, kg / kg m^2; {comment}", symmetry="symmetric")
-        scipy.io.mmwrite(tmp / "K.mtx", fe.K, comment=f"hcdamp stiffness, N/m / N m/rad; {comment}", symmetry="symmetric")
+        scipy.io.mmwrite(
+            tmp / "K.mtx", fe.K, comment=f"hcdamp stiffness, N/m / N m/rad; {comment}", symmetry="symmetric"
+        )
         (tmp / "dofs.csv").write_text(_dofs_csv_text(fe.dofs))
         if not folder.exists():
             os.rename(tmp, folder)

@@ -104,7 +104,8 @@ class Mesh:
         if x.shape != y.shape:
             raise InputError("point coordinates x and y must have the same shape")
         tol = 1e-9 * max(self.length, self.width)
-        off = ~(np.isfinite(x) & np.isfinite(y) & (np.abs(x) <= self.length / 2 + tol) & (np.abs(y) <= self.width / 2 + tol))
+        inside = (np.abs(x) <= self.length / 2 + tol) & (np.abs(y) <= self.width / 2 + tol)
+        off = ~(np.isfinite(x) & np.isfinite(y) & inside)
         if off.any():
             k = int(np.flatnonzero(off)[0])
             raise InputError(

@@ -73,14 +73,15 @@ def _covariant_shear_rows(coords, xi, eta):
 
 def _mitc_shear_matrix(coords):
     """Assumed Cartesian shear strain rows at the 2x2 Gauss points, (e, g, 2, 12)."""
-    tying = {k: _covariant_shear_rows(coords, *p) for k, p in {"A": (0, -1), "B": (1, 0), "C": (0, 1), "D": (-1, 0)}.items()}
-    xi, eta = _GAUSS[:, 0], _GAUSS[:, 1]
-    g_xi = 0.5 * (1 - eta)[None, :, None] * tying["A"][:, None, 0] + 0.5 * (1 + eta)[None, :, None] * tying["C"][:, None, 0]
-    g_eta = 0.5 * (1 - xi)[None, :, None] * tying["D"][:, None, 1] + 0.5 * (1 + xi)[None, :, None] * tying["B"][:, None, 1]
+    # tying points: A, C (edge midpoints eta = -1, +1) for gamma_xi; D, B (xi = -1, +1) for gamma_eta
+    A, C = (_covariant_shear_rows(coords, 0, s)[:, None, 0] for s in (-1, 1))
+    D, B = (_covariant_shear_rows(coords, s, 0)[:, None, 1] for s in (-1, 1))
+    xi, eta = _GAUSS[:, 0][None, :, None], _GAUSS[:, 1][None, :, None]
+    g_xi = 0.5 * (1 - eta) * A + 0.5 * (1 + eta) * C
+    g_eta = 0.5 * (1 - xi) * D + 0.5 * (1 + xi) * B
     natural = np.stack([g_xi, g_eta], axis=2)  # (e, g, 2, 12): J @ gamma_cart
-    _, dN = shape_functions(xi, eta)
-    J = _jacobian(coords, dN)
-    return np.einsum("egik,egkd->egid", np.linalg.inv(J), natural), np.linalg.det(J)
+    _, dN = shape_functions(_GAUSS[:, 0], _GAUSS[:, 1])
+    return np.einsum("egik,egkd->egid", np.linalg.inv(_jacobian(coords, dN)), natural)
 
 
 def element_matrices(coords, section):
@@ -115,7 +116,7 @@ def element_matrices(coords, section):
     Bb[:, :, 2, :, ROTY] = -dNx[:, :, 1]  # psi_x,y
     Bb[:, :, 2, :, ROTX] = dNx[:, :, 0]  # psi_y,x
     Bb = Bb.reshape(ne, 4, 3, 12)
-    Bs, _ = _mitc_shear_matrix(coords)
+    Bs = _mitc_shear_matrix(coords)
 
     w = detJ[:, :, None, None]
     Kb = _gauss_sum(Bb, w * np.einsum("ij,egjq->egiq", section.bending_matrix(), Bb))

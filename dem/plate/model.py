@@ -33,7 +33,7 @@ from dem.plate.mesh import Mesh, parse_mesh_spec, rectangular_mesh
 from dem.plate.mitc4 import DOFS_PER_NODE, ROTX, ROTY, UZ, Assembler, element_matrices
 from dem.plate.section import Section, sandwich_section
 
-DEFAULT_MESH = "56x52"
+DEFAULT_MESH = "112x104"
 
 
 @dataclass
@@ -149,8 +149,10 @@ def build_plate(props=None, mesh=DEFAULT_MESH, edge_rotational_stiffness=None):
         Geometry and materials; Table 1 by default.
     mesh : str or (int, int)
         ``"NXxNY"`` or ``(nx, ny)``: elements along X (length) and Y (width).
-        The default ``"56x52"`` (25 mm square elements) keeps the first 12
-        frequencies within 0.3% of the converged values (tests/bench/RESULTS_plate.md).
+        The default ``"112x104"`` (12.5 mm square elements) keeps the first 12
+        frequencies within 0.17% of the converged values; ``"56x52"`` (25 mm, 4x
+        cheaper) is within 0.7% and ``"84x78"`` at 0.30% (convergence study in
+        tests/bench/RESULTS_plate.md).
     edge_rotational_stiffness : float, optional
         Distributed rotational spring on the edge-normal rotations, N m/rad per m
         (>= 0); None (default) clamps the edges.  See the module docstring.

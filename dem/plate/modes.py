@@ -136,7 +136,11 @@ def solve_modes(plate, count=12):
     return xr.Dataset(
         {
             "frequency": ("mode", freq, {"units": "Hz"}),
-            "shape": (("mode", "dof"), phi.T, {"units": "m/sqrt(kg) (UZ), rad/sqrt(kg) (ROTX, ROTY)", "normalisation": "mass"}),
+            "shape": (
+                ("mode", "dof"),
+                phi.T,
+                {"units": "m/sqrt(kg) (UZ), rad/sqrt(kg) (ROTX, ROTY)", "normalisation": "mass"},
+            ),
             "participation": ("mode", gamma, {"units": "sqrt(kg)", "definition": "Phi^T (M_ss T + M_sb 1_b)"}),
             "effective_mass_fraction": ("mode", gamma**2 / mass, {"units": "1"}),
         },

@@ -10,6 +10,7 @@ with model modes by their (m,n) label at every iteration, never by index.
 """
 
 from dataclasses import dataclass, replace
+import warnings
 
 import numpy as np
 import scipy.optimize
@@ -19,6 +20,9 @@ from data import PlateProperties, load_plate
 from data.errors import InputError
 from dem.plate.model import DEFAULT_MESH, build_plate
 from dem.plate.modes import half_wave_labels, solve_eigen
+
+#: a fitted change beyond this (relative) is flagged as physically doubtful
+PLAUSIBLE_CHANGE = 0.5
 
 #: updatable parameters: name -> (stiffness part, PlateProperties field or None, units)
 PARAMETERS = {
@@ -170,6 +174,17 @@ def update_plate(
     fitted = initial * np.exp(sol.x)
     at_bound = np.isclose(np.abs(sol.x), lim, rtol=1e-6)
     f0, f1 = model(x0)[0], model(sol.x)[0]
+    for name, change, bound in zip(params, fitted / initial - 1, at_bound):
+        if bound:
+            warnings.warn(
+                f"parameter {name} stopped at its bound (x{bounds_factor:g}): the fit is constrained", stacklevel=2
+            )
+        elif abs(change) > PLAUSIBLE_CHANGE and name != "kr":
+            warnings.warn(
+                f"parameter {name} changed by {change:+.0%}: implausible for a material constant, "
+                "the residuals may be absorbing missing physics",
+                stacklevel=2,
+            )
 
     new_props = replace(props, **{PARAMETERS[p][1]: v for p, v in zip(params, fitted) if PARAMETERS[p][1]})
     kr = fitted[list(params).index("kr")] if "kr" in params else edge_rotational_stiffness

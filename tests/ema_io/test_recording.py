@@ -63,7 +63,8 @@ def test_unit_spellings_and_conversion(small_recording):
     np.testing.assert_allclose(si["accel"].values[0], small_recording["accel"].values[0] * G, rtol=1e-6)
     np.testing.assert_array_equal(si["accel"].values[2], small_recording["accel"].values[2])
     back = ema.convert_units(si, "g")
-    np.testing.assert_allclose(back["accel"].values, small_recording["accel"].values, rtol=1e-6)
+    np.testing.assert_allclose(back["accel"].values[:2], small_recording["accel"].values[:2], rtol=1e-6)
+    np.testing.assert_allclose(back["accel"].values[2], small_recording["accel"].values[2] / G, rtol=1e-6)
 
 
 def test_reference_rule():

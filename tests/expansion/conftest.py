@@ -120,3 +120,55 @@ def plate_builder():
 def plate():
     """The nominal clamped plate on a 28x26 mesh (2025 DOFs)."""
     return build_test_plate(28, 26)
+
+
+def half_wave_labels(shapes, dofs, L=L_M, W=W_M, nmax=7):
+    """(m, n) half-wave labels of clamped-plate shapes by projection on sin(m pi x/L) sin(n pi y/W)."""
+    uz = dofs.component.values == "UZ"
+    x, y = dofs.x.values[uz] + L / 2, dofs.y.values[uz] + W / 2
+    basis = {(m, n): np.sin(m * np.pi * x / L) * np.sin(n * np.pi * y / W) for m in range(1, nmax) for n in range(1, nmax)}
+    out = []
+    for s in np.atleast_2d(shapes):
+        w = s[uz]
+        out.append("({},{})".format(*max(basis, key=lambda k: abs(w @ basis[k]) / np.linalg.norm(basis[k]))))
+    return out
+
+
+TARGETS = ("(1,1)", "(3,1)", "(1,3)", "(3,3)")
+
+
+def soft_patch(x, y):
+    """Core shear of the perturbed plate: -15% everywhere, halved in a 0.3 x 0.3 m patch at (0.3, 0.2) m."""
+    return np.where((np.abs(x - 0.3) < 0.15) & (np.abs(y - 0.2) < 0.15), 0.5, 1.0) * 0.85
+
+
+def layouts():
+    """Three 13-sensor layouts: the default, a grid, a seeded random one (m, plate frame)."""
+    from data import load_sensors
+
+    d = load_sensors()
+    default = np.column_stack([d.x.values, d.y.values])
+    gx, gy = np.meshgrid([-0.5, -0.17, 0.17, 0.5], [-0.4, 0.0, 0.4])
+    grid = np.vstack([np.column_stack([gx.ravel(), gy.ravel()]), [[0.02, 0.03]]])
+    rand = np.random.default_rng(7).uniform([-0.6, -0.55], [0.6, 0.55], size=(13, 2))
+    return {"default": default, "grid": grid, "random": rand}
+
+
+@pytest.fixture(scope="session")
+def scenario():
+    """Known-answer case on 28x26: nominal model, perturbed 'truth' (shear -15% + soft patch, density +5%)."""
+    from expansion.femodes import fe_modes
+
+    nominal = build_test_plate(28, 26)
+    truth = build_test_plate(28, 26, shear_factor=soft_patch, mass_factor=1.05)
+    fe_t = fe_modes(truth, fmax_hz=1100)
+    lab = half_wave_labels(fe_t["shape"].values, truth.dofs)
+    idx = [lab.index(t) for t in TARGETS]
+    return {"nominal": nominal, "truth": truth, "truth_modes": fe_t.isel(mode=idx),
+            "nominal_modes": fe_modes(nominal, fmax_hz=2000), "layouts": layouts(), "targets": TARGETS}
+
+
+@pytest.fixture(scope="session")
+def labels_of():
+    """The half-wave labelling function."""
+    return half_wave_labels

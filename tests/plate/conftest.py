@@ -6,14 +6,14 @@ from dem.plate import build_plate, solve_modes
 
 
 @pytest.fixture(scope="session")
-def default_plate():
-    """Table 1's clamped plate on the default mesh."""
-    return build_plate()
+def plate56():
+    """Table 1's clamped plate on the 56x52 mesh (25 mm elements; the default is finer and slower)."""
+    return build_plate(mesh="56x52")
 
 
 @pytest.fixture(scope="session")
-def default_modes(default_plate):
-    return solve_modes(default_plate, count=12)
+def modes56(plate56):
+    return solve_modes(plate56, count=12)
 
 
 @pytest.fixture(scope="session")

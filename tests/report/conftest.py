@@ -105,13 +105,16 @@ def report_inputs(plate_modes):
     stab_rows = []
     for order in range(4, 41, 2):
         for f in f_true:
-            stab_rows.append((order, f * (1 + 0.002 * rng.standard_normal()), "stable" if order > 10 else "f"))
-        stab_rows.append((order, rng.uniform(10, 1000), "new"))
+            stab_rows.append((order, f * (1 + 0.002 * rng.standard_normal()), True, order > 6, order > 10))
+        stab_rows.append((order, rng.uniform(10, 1000), False, False, False))
+    cols = list(zip(*stab_rows))
     stab = xr.Dataset(
         {
-            "order": ("pole", [r[0] for r in stab_rows]),
-            "frequency": ("pole", [r[1] for r in stab_rows], {"units": "Hz"}),
-            "status": ("pole", [r[2] for r in stab_rows]),
+            "order": ("pole", np.asarray(cols[0])),
+            "frequency": ("pole", np.asarray(cols[1]), {"units": "Hz"}),
+            "stable_frequency": ("pole", np.asarray(cols[2])),
+            "stable_damping": ("pole", np.asarray(cols[3])),
+            "stable": ("pole", np.asarray(cols[4])),
         }
     )
     props = load_plate()

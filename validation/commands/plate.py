@@ -1,13 +1,15 @@
-"""``hcdamp plate``: modes, model updating and FE export of the built-in sandwich plate."""
+"""``hcdamp plate``: modes, model updating and FE export of the built-in sandwich plate.
 
+:mod:`dem.plate` is imported when a subcommand runs, not when the parser is built.
+"""
+
+import contextlib
 import json
 import re
 import sys
+import warnings
 
-from data import load_bare_modes
 from data.errors import InputError
-from dem.plate import DEFAULT_MESH, build_plate, solve_modes, update_plate, write_matrix_market
-from dem.plate.update import PARAMETERS
 
 _LABEL = re.compile(r"\(\s*(\d+)\s*,\s*(\d+)\s*\)")
 
@@ -30,7 +32,7 @@ def _labels(text):
 
 
 def _add_model_options(p):
-    p.add_argument("--mesh", default=DEFAULT_MESH, help=f"elements NXxNY along L x W (default {DEFAULT_MESH})")
+    p.add_argument("--mesh", default=None, help="elements NXxNY along L x W (default: dem.plate.DEFAULT_MESH, 112x104)")
     p.add_argument(
         "--edge-stiffness",
         type=float,
@@ -55,7 +57,7 @@ def register(subparsers):
     _add_model_options(p)
     p.add_argument("--measured", required=True, help="measured frequencies, Hz, comma-separated")
     p.add_argument("--labels", default=None, help="their (m,n) labels, e.g. (1,1),(3,1) (default: Table 3's)")
-    p.add_argument("--params", default="gxz,gyz,ef", help=f"parameters to fit among {','.join(PARAMETERS)}")
+    p.add_argument("--params", default="gxz,gyz,ef", help="parameters to fit among gxz, gyz, ef, kr")
     p.add_argument("--bounds-factor", type=float, default=4.0, help="parameters stay within [p0/f, p0*f]")
     p.add_argument("--json", action="store_true", help="print one JSON document")
     p.set_defaults(func=run_update)
@@ -67,10 +69,29 @@ def register(subparsers):
     p.set_defaults(func=run_export)
 
 
+@contextlib.contextmanager
+def _warnings_to_stderr():
+    """Report the model's warnings as one ``hcdamp: warning:`` line each on stderr."""
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        yield
+    for w in caught:
+        print(f"hcdamp: warning: {w.message}", file=sys.stderr)
+
+
+def _plate(args):
+    from dem.plate import DEFAULT_MESH, build_plate
+
+    return build_plate(mesh=args.mesh or DEFAULT_MESH, edge_rotational_stiffness=args.edge_stiffness)
+
+
 def run_modes(args):
     """Print the plate's lowest modes."""
-    plate = build_plate(mesh=args.mesh, edge_rotational_stiffness=args.edge_stiffness)
-    ds = solve_modes(plate, count=args.count)
+    from dem.plate import solve_modes
+
+    plate = _plate(args)
+    with _warnings_to_stderr():
+        ds = solve_modes(plate, count=args.count)
     modes = [
         {
             "index": int(k),
@@ -96,6 +117,9 @@ def run_modes(args):
 
 def run_update(args):
     """Fit the chosen parameters and print residuals and parameter changes."""
+    from data import load_bare_modes
+    from dem.plate import DEFAULT_MESH, update_plate
+
     measured = _floats(args.measured, "--measured")
     if args.labels is None:
         table = load_bare_modes()
@@ -105,15 +129,15 @@ def run_update(args):
     else:
         labels = _labels(args.labels)
     params = tuple(p.strip() for p in args.params.split(",") if p.strip())
-    print(f"updating {', '.join(params)} on a {args.mesh} mesh ...", file=sys.stderr)
-    r = update_plate(
-        measured,
-        labels,
-        params=params,
-        mesh=args.mesh,
-        edge_rotational_stiffness=args.edge_stiffness,
-        bounds_factor=args.bounds_factor,
-    )
+    with _warnings_to_stderr():
+        r = update_plate(
+            measured,
+            labels,
+            params=params,
+            mesh=args.mesh or DEFAULT_MESH,
+            edge_rotational_stiffness=args.edge_stiffness,
+            bounds_factor=args.bounds_factor,
+        )
     f, p = r.frequencies, r.parameters
     out = {
         "mesh": f.attrs["mesh"],
@@ -158,7 +182,9 @@ def run_update(args):
 
 def run_export(args):
     """Write the plate's free-DOF M, K and DOF table as MatrixMarket files."""
-    plate = build_plate(mesh=args.mesh, edge_rotational_stiffness=args.edge_stiffness)
+    from dem.plate import write_matrix_market
+
+    plate = _plate(args)
     folder = write_matrix_market(plate.fe, args.folder)
     out = {"folder": str(folder), "files": ["M.mtx", "K.mtx", "dofs.csv"], "dofs": int(plate.free.size), "mesh": plate.mesh.spec}
     if args.json:

@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from data.atomic import atomic_path
-from validation.report.content import ReportInputs, Section, sections
+from validation.report.content import ReportInputs, Section, rasterize, sections
 from validation.report.html import render_html
 from validation.report.pdf import write_pdf
 
@@ -72,6 +72,7 @@ def write_report(inputs, out_dir):
     """
     out = Path(out_dir)
     secs = sections(inputs)
+    rasterize(secs)
     table = next(s.table for s in secs if s.table is not None)
     page = render_html(inputs, secs)
     paths = {k: out / f"report.{k}" for k in ("html", "pdf", "json")}

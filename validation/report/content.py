@@ -8,6 +8,8 @@ writers render, so the two cannot disagree.
 
 from dataclasses import dataclass, field
 
+import io
+
 import xarray as xr
 
 from data import load_damping_table
@@ -83,6 +85,27 @@ class Section:
     caption: str = ""
     figures: list = field(default_factory=list)  # [(caption, matplotlib Figure)]
     table: xr.Dataset | None = None
+    images: list = field(default_factory=list)  # [(caption, PNG bytes)], filled by rasterize()
+
+
+def rasterize(secs, dpi=100):
+    """Render every section's figures once to PNG (``Section.images``), the one raster both writers embed.
+
+    Parameters
+    ----------
+    secs : list of Section
+    dpi : int
+        Dots per inch of the figures' inch sizes.
+    """
+    for s in secs:
+        s.images = [(caption, figure_png(fig, dpi)) for caption, fig in s.figures]
+
+
+def figure_png(fig, dpi=100):
+    """Return a matplotlib figure as PNG bytes."""
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=dpi)
+    return buf.getvalue()
 
 
 def sections(inputs):

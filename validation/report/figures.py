@@ -7,14 +7,15 @@ DESIGN.md "Data model":
 
 * frf: ``frf(frequency, response, reference)`` complex, ``coherence(...)``;
 * modes: ``frequency(mode)`` (Hz), ``damping_ratio(mode)``, ``shape(mode, dof)``;
-* stabilization: long format over ``pole`` with ``order``, ``frequency`` (Hz),
-  ``damping_ratio`` and ``status`` (``"stable"``, ``"f"``, ``"fd"``, ``"new"`` ...);
+* stabilization (:func:`ema.stabilization.diagram`): over ``pole``, ``order``,
+  ``frequency`` (Hz) and booleans ``stable_frequency``, ``stable_damping``, ``stable``;
 * expanded shapes: ``shape(mode, dof)`` with dof coords ``x``, ``y`` (m) and
   ``component`` (only ``UZ`` is drawn).
 """
 
 import numpy as np
 from matplotlib.figure import Figure
+from matplotlib.ticker import FuncFormatter, NullFormatter
 from matplotlib.tri import Triangulation
 
 #: Channels the paper plots (its Figures 9-11).
@@ -37,6 +38,18 @@ def _pick_reference(frf, reference=None):
         return frf
     ref = reference if reference is not None else frf["reference"].values[0]
     return frf.sel(reference=ref)
+
+
+def _phase_deg(h):
+    """Phase in degrees with NaN at the ±180° wraps, so lines do not jump across the axis."""
+    ph = np.degrees(np.angle(h))
+    jump = np.flatnonzero(np.abs(np.diff(ph)) > 180)
+    return np.insert(ph, jump + 1, np.nan), jump + 1
+
+
+def _phase_plot(ax, f, h, **kw):
+    ph, at = _phase_deg(h)
+    ax.plot(np.insert(np.asarray(f, dtype=float), at, np.nan), ph, **kw)
 
 
 def frf_overlay(test, model=None, channel="1Z", reference=None):
@@ -64,14 +77,14 @@ def frf_overlay(test, model=None, channel="1Z", reference=None):
     f = t["frequency"].values
     h = t["frf"].sel(response=channel).values
     ax_mag.semilogy(f, np.abs(h), color="k", lw=1.0, label=f"test {channel}")
-    ax_ph.plot(f, np.degrees(np.angle(h)), color="k", lw=0.8, label="test")
+    _phase_plot(ax_ph, f, h, color="k", lw=0.8, label="test")
     if model is not None and channel in model["response"].values:
         m = _pick_reference(model, reference)
         hm = m["frf"].sel(response=channel).values
         fm = m["frequency"].values
         label = model.attrs.get("label", "model")
         ax_mag.semilogy(fm, np.abs(hm), color="C3", lw=1.2, ls="--", label=f"{label} {channel}")
-        ax_ph.plot(fm, np.degrees(np.angle(hm)), color="C3", lw=0.9, ls="--", label=label)
+        _phase_plot(ax_ph, fm, hm, color="C3", lw=0.9, ls="--", label=label)
     if "coherence" in t:
         ax_coh.plot(f, t["coherence"].sel(response=channel).values, color="C0", lw=0.8, label="coherence")
     ax_mag.set_ylabel(f"|H| ({units})" if units else "|H|")
@@ -90,13 +103,22 @@ def frf_overlay(test, model=None, channel="1Z", reference=None):
     return fig
 
 
+def pole_status(stab):
+    """Return per pole "stable" (f, ζ, MAC), "fd" (f and ζ), "f" (f only) or "new"."""
+    sf = np.asarray(stab["stable_frequency"].values, dtype=bool)
+    sd = np.asarray(stab["stable_damping"].values, dtype=bool)
+    st = np.asarray(stab["stable"].values, dtype=bool)
+    return np.where(st, "stable", np.where(sf & sd, "fd", np.where(sf, "f", "new")))
+
+
 def stabilization_diagram(stab, frf=None, selected=None):
     """Stabilization diagram: model order versus pole frequency, marked by status.
 
     Parameters
     ----------
     stab : xarray.Dataset
-        Over ``pole``: ``order`` (int), ``frequency`` (Hz), ``status`` (str).
+        Over ``pole``: ``order`` (int), ``frequency`` (Hz), booleans
+        ``stable_frequency``, ``stable_damping`` and ``stable`` (f, ζ and MAC).
     frf : xarray.Dataset, optional
         Drawn behind as the sum over channels of |H| (a mode indicator), right axis.
     selected : xarray.Dataset, optional
@@ -108,7 +130,7 @@ def stabilization_diagram(stab, frf=None, selected=None):
     """
     fig = Figure(figsize=(8.0, 4.8), layout="constrained")
     ax = fig.subplots()
-    status = np.asarray(stab["status"].values).astype(str)
+    status = pole_status(stab)
     styles = {
         "stable": dict(marker="o", color="C2", label="stable (f, ζ, MAC)"),
         "fd": dict(marker="x", color="C0", label="stable in f and ζ"),
@@ -292,24 +314,33 @@ def speed_accuracy(timings):
     """
     fig = Figure(figsize=(6.4, 4.4), layout="constrained")
     ax = fig.subplots()
-    cpu = np.asarray(timings["cpu_s"].values, dtype=float)
+    cpu = np.maximum(np.asarray(timings["cpu_s"].values, dtype=float), 1e-4)
     err = np.abs(np.asarray(timings["damping_error"].values, dtype=float)) * 100
     names = [str(m) for m in timings["method"].values]
     known = np.isfinite(err)
-    floor = np.nanmin(err[known]) / 3 if known.any() and np.nanmin(err[known]) > 0 else 1e-2
+    # Methods without a reference sit on a band below the lowest error, labelled as such.
+    band = np.nanmin(err[known]) / 4 if known.any() and np.nanmin(err[known]) > 0 else 1e-2
     for i, name in enumerate(names):
         st = _style(name, i)
-        y = err[i] if known[i] else floor
-        ax.scatter(max(cpu[i], 1e-4), y, s=60, marker=st["marker"], color=st["color"],
+        y = err[i] if known[i] else band
+        ax.scatter(cpu[i], y, s=60, marker=st["marker"], color=st["color"],
                    facecolors=st["color"] if known[i] else "none",
                    label=name if known[i] else f"{name} (no reference)")
-        ax.annotate(name, (max(cpu[i], 1e-4), y), textcoords="offset points", xytext=(6, 4), fontsize=8)
+        ax.annotate(name, (cpu[i], y), textcoords="offset points", xytext=(6, 4), fontsize=8)
+    if not known.all():
+        ax.axhline(band, color="0.7", lw=0.8, ls="--")
+        ax.annotate("no reference", (0.01, band), xycoords=("axes fraction", "data"), fontsize=7,
+                    color="0.4", va="bottom")
     front = pareto_front(cpu, err)
     if front.size > 1:
         order = front[np.argsort(cpu[front])]
-        ax.plot(np.maximum(cpu[order], 1e-4), err[order], "k:", lw=1, label="Pareto front")
+        ax.step(cpu[order], err[order], "k:", where="post", lw=1, label="Pareto front")
     ax.set_xscale("log")
     ax.set_yscale("log")
+    ax.margins(0.25)
+    for axis in (ax.xaxis, ax.yaxis):
+        axis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
+        axis.set_minor_formatter(NullFormatter())
     ax.set_xlabel("CPU time (s)")
     ax.set_ylabel("mean |damping error| (%)")
     ax.set_title("Speed vs accuracy of this run's methods")

@@ -6,23 +6,11 @@ script are inline, every figure is a ``data:image/png;base64`` URI.
 
 import base64
 import datetime as _dt
-import io
 from importlib import metadata, resources
 
 import jinja2
 
 from validation.report.tables import format_table
-
-#: Resolution of the embedded PNGs (dots per inch of the figures' inch sizes).
-DPI = 100
-
-
-def figure_png(fig, dpi=DPI):
-    """Return a matplotlib figure as PNG bytes."""
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=dpi)
-    return buf.getvalue()
-
 
 def png_data_uri(png):
     """Return PNG bytes as a ``data:`` URI."""
@@ -44,7 +32,8 @@ def render_html(inputs, sections):
     inputs : validation.report.content.ReportInputs
         For the title, settings, commands and warnings.
     sections : list of validation.report.content.Section
-        What :func:`validation.report.content.sections` returned.
+        What :func:`validation.report.content.sections` returned, rasterized
+        (:func:`validation.report.content.rasterize`).
 
     Returns
     -------
@@ -62,7 +51,7 @@ def render_html(inputs, sections):
     n_fig = 1
     for s in sections:
         headers, rows = format_table(s.table) if s.table is not None else ([], [])
-        images = [(caption, png_data_uri(figure_png(fig))) for caption, fig in s.figures]
+        images = [(caption, png_data_uri(png)) for caption, png in s.images]
         rendered.append(dict(key=s.key, heading=s.heading, caption=s.caption, table=s.table,
                              headers=headers, rows=rows, images=images, first_figure=n_fig))
         n_fig += len(images)

@@ -2,11 +2,14 @@
 
 Pages: the settings/commands/warnings text (as many pages as it needs), then per
 section its table (landscape, split over pages) and its figures, one per page, in
-the HTML's order.
+the HTML's order.  Figures are the same PNGs the HTML embeds (drawn once: drawing a
+figure costs far more than placing its raster on a page).
 """
 
+import io
 import textwrap
 
+import matplotlib.image
 from matplotlib.backends.backend_pdf import PdfPages
 from matplotlib.figure import Figure
 
@@ -57,6 +60,15 @@ def _table_pages(section):
     return pages
 
 
+def _image_page(heading, caption, png):
+    fig = Figure(figsize=PAGE)
+    fig.text(0.02, 0.96, f"{heading}: {caption}", fontsize=11, weight="bold")
+    ax = fig.add_axes([0.02, 0.02, 0.96, 0.9])
+    ax.imshow(matplotlib.image.imread(io.BytesIO(png), format="png"), interpolation="antialiased")
+    ax.axis("off")
+    return fig
+
+
 def write_pdf(inputs, sections, path):
     """Write the report as a PDF.
 
@@ -64,6 +76,7 @@ def write_pdf(inputs, sections, path):
     ----------
     inputs : validation.report.content.ReportInputs
     sections : list of validation.report.content.Section
+        Rasterized (:func:`validation.report.content.rasterize`).
     path : pathlib.Path
         Destination (write through :func:`data.atomic.atomic_path`).
 
@@ -76,9 +89,7 @@ def write_pdf(inputs, sections, path):
     for s in sections:
         if s.table is not None:
             pages += _table_pages(s)
-        for caption, fig in s.figures:
-            fig.suptitle(f"{s.heading}: {caption}", fontsize=10)
-            pages.append(fig)
+        pages += [_image_page(s.heading, caption, png) for caption, png in s.images]
     with PdfPages(path, metadata={"Title": inputs.title, "Creator": "hcdamp"}) as pdf:
         for fig in pages:
             pdf.savefig(fig)

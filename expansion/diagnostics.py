@@ -1,0 +1,126 @@
+"""How far an expanded shape can be trusted: noise gain, pinned-structure gap, SEREP condition.
+
+* Noise gain: ``sigma_max(M^1/2 T) / sqrt(m_total)`` -- the mass-weighted RMS deflection of
+  the expanded field per unit (Euclidean) sensor vector, in the worst direction.  It is
+  dimensionless and does not grow with the mesh (the raw |T| mixes metres and radians).
+  m_total is the translational mass of the model's UZ DOFs.
+* Pinned structure: the model with every sensor reading held at zero (C phi = 0).  EMS is
+  singular at its frequencies.  A pinned mode the sensors *couple to* has a nonzero
+  reaction at the sensors; one with zero reaction is also a free mode with nodes at every
+  sensor and makes EMS singular only at that exact frequency, without amplifying noise.
+  Point constraints have no limit in Mindlin theory (the pinned frequencies drift with
+  mesh refinement), so the spectrum is per layout *and* mesh.
+* Thresholds below come from the study in tests/bench/RESULTS_expansion.md.
+"""
+
+import numpy as np
+import xarray as xr
+
+from expansion.femodes import eigs_below
+
+# Thresholds (study: tests/bench/RESULTS_expansion.md, "Thresholds")
+MAX_NOISE_GAIN = 3.0  # EMS/static results above this amplify sensor noise beyond use
+MIN_PINNED_GAP = 0.06  # |f_pinned - f| / f below this: EMS near-singular
+MAX_STATIC_RATIO = 0.5  # static expansion: f / f_pinned,1 above this neglects inertia
+MAX_SEREP_CONDITION = 20.0  # cond_2(C Phi) above this: SEREP basis ill-conditioned
+COUPLING_FLOOR = 1e-6  # relative reaction below this: the pinned mode is also a free mode
+
+
+def total_mass(model):
+    """Translational mass of the model's UZ DOFs, kg (1^T M_zz 1)."""
+    uz = model.dofs["component"].values == "UZ"
+    return float(model.M[uz][:, uz].sum())
+
+
+def noise_gain(T, M, m_total):
+    """Mass-weighted noise gain sigma_max(M^1/2 T) / sqrt(m_total), dimensionless.
+
+    Parameters
+    ----------
+    T : numpy.ndarray
+        (n_dofs, n_sensors) transfer matrix, phi = T phi_m.
+    M : scipy.sparse matrix
+        (n_dofs, n_dofs) mass.
+    m_total : float
+        Reference mass, kg.
+    """
+    TMT = T.T @ (M @ T)
+    return float(np.sqrt(max(np.linalg.eigvalsh((TMT + TMT.T) / 2)[-1], 0.0) / m_total))
+
+
+def pinned_modes(model, elim, fmax_hz):
+    """Frequencies of the sensor-pinned structure below `fmax_hz`, and whether the sensors couple.
+
+    Parameters
+    ----------
+    model : data.femodel.FEModel
+    elim : expansion.constraint.Elimination
+        The same model with the sensor constraint eliminated.
+    fmax_hz : float
+
+    Returns
+    -------
+    xarray.Dataset
+        Over ``pinned``: ``frequency`` (Hz), ``coupling`` (relative reaction
+        |(K - lambda M) phi| / |lambda M phi|, 1), ``coupled`` (bool).
+    """
+    freq, psi = eigs_below(elim.K_r, elim.M_r, fmax_hz)
+    phi = elim.Q @ psi
+    lam = (2 * np.pi * freq) ** 2
+    Mphi = model.M @ phi
+    resid = model.K @ phi - Mphi * lam
+    coupling = np.linalg.norm(resid, axis=0) / np.maximum(np.linalg.norm(Mphi, axis=0) * lam, 1e-300)
+    return xr.Dataset(
+        {
+            "frequency": ("pinned", freq, {"units": "Hz"}),
+            "coupling": ("pinned", coupling, {"units": "1"}),
+            "coupled": ("pinned", coupling > COUPLING_FLOOR),
+        },
+        coords={"pinned": np.arange(1, freq.size + 1)},
+        attrs={"n_dofs": model.K.shape[0], "mesh": str(model.meta.get("mesh", ""))},
+    )
+
+
+def pinned_gap(frequency_hz, pinned):
+    """Signed relative gap (f_pinned - f) / f to the nearest coupled pinned frequency, per mode.
+
+    NaN where no coupled pinned mode was computed.
+    """
+    fp = pinned["frequency"].values[pinned["coupled"].values]
+    f = np.asarray(frequency_hz, dtype=float)
+    if fp.size == 0:
+        return np.full(f.size, np.nan)
+    d = (fp[None, :] - f[:, None]) / f[:, None]
+    return d[np.arange(f.size), np.argmin(np.abs(d), axis=1)]
+
+
+def ems_warning(gain, gap):
+    """Warning sentence for an EMS result, or "" if healthy."""
+    issues = []
+    if np.isfinite(gap) and abs(gap) < MIN_PINNED_GAP:
+        issues.append(f"the frequency is {100 * gap:+.1f}% from a pinned-structure frequency (< {100 * MIN_PINNED_GAP:.0f}%)")
+    if gain > MAX_NOISE_GAIN:
+        issues.append(f"the noise gain is {gain:.3g} (> {MAX_NOISE_GAIN:g})")
+    return ("EMS cannot be trusted: " + " and ".join(issues) + ".") if issues else ""
+
+
+def static_warning(frequency_hz, pinned, gain):
+    """Warning sentence for a static expansion, or "" if healthy."""
+    fp = pinned["frequency"].values[pinned["coupled"].values]
+    ratio = frequency_hz / fp[0] if fp.size else 0.0
+    issues = []
+    if ratio > MAX_STATIC_RATIO:
+        issues.append(f"the mode is at {ratio:.2f} x the first pinned frequency {fp[0]:.4g} Hz (inertia neglected)")
+    if gain > MAX_NOISE_GAIN:
+        issues.append(f"the noise gain is {gain:.3g} (> {MAX_NOISE_GAIN:g})")
+    return ("static expansion cannot be trusted: " + " and ".join(issues) + ".") if issues else ""
+
+
+def serep_warning(condition, n_basis, n_sensors):
+    """Warning sentence for a SEREP result, or "" if healthy."""
+    issues = []
+    if n_basis >= n_sensors:
+        issues.append(f"the basis has {n_basis} modes for {n_sensors} sensors (no redundancy: the fit follows the noise)")
+    if not condition <= MAX_SEREP_CONDITION:
+        issues.append(f"the basis condition number is {condition:.3g} (> {MAX_SEREP_CONDITION:g})")
+    return ("SEREP cannot be trusted: " + " and ".join(issues) + ".") if issues else ""

@@ -1,0 +1,90 @@
+"""EMS, expansion by mass and stiffness (paper eq. 18), for sensors on or off nodes.
+
+For a measured mode at angular frequency w the unmeasured part solves the dynamic
+stiffness with the sensor constraint (see :mod:`expansion.constraint`):
+``(K_r - w^2 M_r) psi = -(K_g - w^2 M_g) phi_m``, ``phi = Q psi + G phi_m``.
+K_r - w^2 M_r is symmetric *indefinite* (w lies above the lowest pinned frequencies), so
+it is factorised by sparse LU (SuperLU) in symmetric mode -- diagonal pivots where they
+pass a threshold test -- with a fill-reducing ordering computed once (minimum degree on
+A^T + A) and reused for every mode of the same layout: the sparsity pattern does not
+depend on w.  The whole transfer matrix ``T = phi / phi_m`` (n x m) is returned because
+the diagnostics (noise gain) need it; it costs one block solve with m right-hand sides.
+"""
+
+import numpy as np
+import scipy.sparse.linalg as sla
+
+from data.errors import InputError
+
+_PIVOT_THRESHOLD = 0.01  # SuperLU diag_pivot_thresh in symmetric mode
+
+
+def _factorise(A, perm):
+    """LU of A (csc) with the symmetric permutation `perm` (computed if None); returns (solve, perm)."""
+    opts = dict(options=dict(SymmetricMode=True), diag_pivot_thresh=_PIVOT_THRESHOLD)
+    if perm is None:
+        lu = sla.splu(A, permc_spec="MMD_AT_PLUS_A", **opts)
+        return lu.solve, lu.perm_c.copy()
+    inv = np.empty_like(perm)
+    inv[perm] = np.arange(perm.size)
+    lu = sla.splu(A[perm][:, perm].tocsc(), permc_spec="NATURAL", **opts)
+    return (lambda b: lu.solve(b[perm])[inv]), perm
+
+
+def transfer(elim, omega2, perm=None):
+    """Transfer matrix T (phi = T phi_m) of EMS at the squared angular frequency `omega2`.
+
+    Parameters
+    ----------
+    elim : expansion.constraint.Elimination
+        The model with the sensor constraint eliminated.
+    omega2 : float
+        (2 pi f)^2, rad^2/s^2; 0 gives static (Guyan) expansion.
+    perm : numpy.ndarray, optional
+        Fill-reducing ordering from an earlier call on the same elimination.
+
+    Returns
+    -------
+    T : numpy.ndarray
+        (n_dofs, n_sensors), units of the DOF (m, rad) per metre at the sensors.
+    perm : numpy.ndarray
+        The ordering, to pass to the next call.
+    """
+    A = (elim.K_r - omega2 * elim.M_r).tocsc()
+    try:
+        solve, perm = _factorise(A, perm)
+    except RuntimeError as exc:  # SuperLU: "Factor is exactly singular"
+        raise InputError(
+            f"EMS is singular at {np.sqrt(omega2) / 2 / np.pi:.6g} Hz: the frequency is a pinned-structure "
+            f"frequency of this sensor layout ({exc})"
+        ) from None
+    B = -(elim.K_g - omega2 * elim.M_g)
+    psi = solve(B)
+    return elim.Q @ psi + elim.G.toarray(), perm
+
+
+def ems(elim, frequency_hz, phi_m):
+    """Expand measured shapes by EMS, each at its own measured frequency.
+
+    Parameters
+    ----------
+    elim : expansion.constraint.Elimination
+    frequency_hz : array_like
+        (n_modes,) measured natural frequencies, Hz, > 0.
+    phi_m : array_like
+        (n_modes, n_sensors) real measured shapes (sensor readings, sign included).
+
+    Returns
+    -------
+    shapes : numpy.ndarray
+        (n_modes, n_dofs) expanded shapes; C shapes = phi_m exactly.
+    transfers : list of numpy.ndarray
+        Per mode, the transfer matrix T (n_dofs, n_sensors) for the diagnostics.
+    """
+    phi_m = np.asarray(phi_m, dtype=float)
+    shapes, transfers, perm = [], [], None
+    for f, pm in zip(np.asarray(frequency_hz, dtype=float), phi_m):
+        T, perm = transfer(elim, (2 * np.pi * f) ** 2, perm)
+        shapes.append(T @ pm)
+        transfers.append(T)
+    return np.array(shapes), transfers

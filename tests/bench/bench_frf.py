@@ -1,0 +1,100 @@
+"""FRF speed: hcdamp vs scipy.signal (csd/welch broadcast) vs sdypy-frf, side by side.
+
+14 channels (13 responses + base) x 60 s at 12.8 kHz, 0.5 Hz resolution (nperseg 25600),
+Hann, H1 + H2 + coherence.  Medians of ``--runs`` runs after one warm-up run (pyfftw
+plans/wisdom and numba compile excluded; they are cached between processes).
+
+Run:  /work/venv/bin/python tests/bench/bench_frf.py [--runs 5]
+"""
+
+import argparse
+import time
+import warnings
+
+import numpy as np
+import scipy.signal as ss
+from sdypy.FRF import FRF
+
+import ema
+
+FS, DURATION, N_RESP = 12800.0, 60.0, 13
+
+
+def make_data(seed=0):
+    rng = np.random.default_rng(seed)
+    n = int(FS * DURATION)
+    base = rng.standard_normal(n)
+    resp = np.empty((N_RESP, n))
+    for i in range(N_RESP):  # one lightly damped resonance per channel + noise
+        fn, zeta = 150.0 + 60.0 * i, 0.01
+        w = 2 * np.pi * fn / FS
+        r = np.exp(-zeta * w)
+        resp[i] = ss.lfilter([1 - r], [1, -2 * r * np.cos(w), r * r], base) + 0.05 * rng.standard_normal(n)
+    return np.vstack([resp, base]).astype(np.float32)
+
+
+def ours(rec, nperseg, noverlap):
+    ds = ema.estimate_frf(rec, resolution=FS / nperseg, overlap=noverlap / nperseg)
+    h2, _ = ema.frf_from_spectra(ds, "H2")
+    return ds["frf"].values[:, :, 0].T, h2.values[:, :, 0].T, ds["coherence"].values.T
+
+
+def with_scipy(data, nperseg, noverlap):
+    x = data[-1].astype(np.float64)
+    y = data[:-1].astype(np.float64)
+    kw = dict(fs=FS, window="hann", nperseg=nperseg, noverlap=noverlap)
+    _, pxy = ss.csd(x, y, **kw)
+    _, pxx = ss.welch(x, **kw)
+    _, pyy = ss.welch(y, **kw)
+    return pxy / pxx, pyy / np.conj(pxy), np.abs(pxy) ** 2 / (pxx * pyy)
+
+
+def with_sdypy(data, nperseg, noverlap):
+    x = data[-1].astype(np.float64)
+    y = data[:-1].astype(np.float64)
+    frf = FRF(int(FS), exc=x, resp=y[None, :, :], exc_type="a", resp_type="a", window="hann",
+              nperseg=nperseg, noverlap=noverlap)
+    # acceleration/acceleration: the accelerance form undoes sdypy-frf's conversion to receptance
+    return (frf.get_FRF("H1", frf_form="accelerance")[:, 0, :], frf.get_FRF("H2", frf_form="accelerance")[:, 0, :],
+            frf.get_coherence())
+
+
+def median_time(fn, runs):
+    fn()  # warm-up
+    times = []
+    for _ in range(runs):
+        t0 = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - t0)
+    return float(np.median(times)), times
+
+
+def main():
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--runs", type=int, default=5)
+    args = parser.parse_args()
+    data = make_data()
+    rec = ema.make_recording(data, [f"{i + 1}Z" for i in range(N_RESP)] + ["base"], FS)
+    nperseg = int(FS / 0.5)
+    rows = []
+    for label, noverlap in (("2/3", int(round(2 / 3 * nperseg))), ("1/2", nperseg // 2)):
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")  # 1/2 overlap warns (swept-peak bias), on purpose here
+            t_ours, _ = median_time(lambda: ours(rec, nperseg, noverlap), args.runs)
+            t_scipy, _ = median_time(lambda: with_scipy(data, nperseg, noverlap), args.runs)
+            t_sdypy, _ = median_time(lambda: with_sdypy(data, nperseg, noverlap), args.runs)
+            a, b, c = ours(rec, nperseg, noverlap), with_scipy(data, nperseg, noverlap), with_sdypy(data, nperseg, noverlap)
+        lines = slice(1, None)  # DC: sdypy-frf's accelerance conversion divides by w = 0
+        err_scipy = max(np.max(np.abs(p[:, lines] - q[:, lines]) / np.abs(q[:, lines])) for p, q in zip(a, b))
+        err_sdypy = max(np.max(np.abs(p[:, lines] - q[:, lines]) / np.abs(q[:, lines])) for p, q in zip(a, c))
+        rows.append((label, t_ours, t_scipy, t_sdypy, err_scipy, err_sdypy))
+    print("| overlap | hcdamp (s) | scipy.signal (s) | sdypy-frf (s) | scipy / hcdamp | sdypy-frf / hcdamp "
+          "| max rel. diff vs scipy | vs sdypy-frf |")
+    print("|---|---|---|---|---|---|---|---|")
+    for label, t_o, t_s, t_f, e_s, e_f in rows:
+        print(f"| {label} | {t_o:.3f} | {t_s:.3f} | {t_f:.3f} | {t_s / t_o:.2f}x | {t_f / t_o:.2f}x "
+              f"| {e_s:.1e} | {e_f:.1e} |")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,54 @@
+"""``hcdamp modal``: natural frequencies and damping ratios of an FRF file (LSCF, half-power, circle fit)."""
+
+import json
+import sys
+from pathlib import Path
+
+from data.errors import InputError
+from ema.modal import METHODS, identify
+from ema.modes import to_json, write
+from ema.netcdf import read_frf
+from ema.uff import read_frf_uff
+
+_READERS = {".nc": read_frf, ".nc4": read_frf, ".h5": read_frf, ".hdf5": read_frf,
+            ".uff": read_frf_uff, ".unv": read_frf_uff}
+_OUTPUTS = (".nc", ".h5", ".uff", ".unv", ".csv")
+
+
+def register(subparsers):
+    """Add ``hcdamp modal``."""
+    p = subparsers.add_parser("modal", help="modal identification of an FRF file (LSCF, half-power, circle fit)")
+    p.add_argument("frf", metavar="FRF", help="FRF file: .nc/.h5 (FRF schema) or .uff/.unv (dataset 58)")
+    p.add_argument("--method", default="lscf", choices=METHODS, help="identification method (default lscf)")
+    p.add_argument("--band", type=float, nargs=2, default=None, metavar=("FMIN", "FMAX"),
+                   help="frequency band in Hz (default: the whole FRF)")
+    p.add_argument("-o", "--output", default=None,
+                   help="write the modes: .nc/.h5 (modes schema), .uff/.unv (dataset 55) or .csv")
+    p.add_argument("--json", action="store_true", help="print one JSON document on stdout")
+    p.set_defaults(func=run)
+
+
+def run(args):
+    """Identify modes of ``args.frf`` and report (and optionally write) them."""
+    out = None if args.output is None else Path(args.output)
+    if out is not None and out.suffix.lower() not in _OUTPUTS:
+        raise InputError(f"{out}: unknown output format {out.suffix!r}; expected one of {', '.join(_OUTPUTS)}")
+    path = Path(args.frf)
+    reader = _READERS.get(path.suffix.lower())
+    if reader is None:
+        raise InputError(f"{path}: unknown FRF format {path.suffix!r}; expected one of {', '.join(_READERS)}")
+    modes = identify(reader(path), args.method, args.band)
+    if out is not None:
+        write(modes, out)
+    doc = to_json(modes)
+    if args.json:
+        print(json.dumps(doc))
+    else:
+        for m in doc["modes"]:
+            lo, hi = m["damping_ratio_ci"]
+            print(f"{m['frequency_hz']:10.3f} Hz  zeta {m['damping_ratio']:.5f} [{lo:.5f}, {hi:.5f}]"
+                  + (f"  WARNING: {m['warning']}" if m["warning"] else ""))
+    for m in doc["modes"]:
+        if m["warning"]:
+            print(f"hcdamp modal: {m['frequency_hz']:.1f} Hz: {m['warning']}", file=sys.stderr)
+    return 0

@@ -1,0 +1,230 @@
+"""``hcdamp simulate``: the virtual shaker test at fidelity L0, L1 or L2.
+
+L0 and L1 return model modes directly (L0: the loaded plate's eigenproblem; L1: the
+harmonic-balance surrogate of :mod:`dem.coupling.harmonic`).  L2 writes a virtual
+recording and, like a real test, identifies its modes through the EMA pipeline
+(:func:`ema.frf.estimate_frf`, then :func:`ema.modal.identify`).  ``-o`` writes the
+recording (L2) or the FRFs (L0, L1).
+
+Scene overrides on the command line edit the scene's TOML tables before validation:
+``--fill`` (every patch), ``--patch=X,Y`` (repeatable; replaces the patches, each like
+the scene's first patch or the paper's 250 x 250 mm, 2400 cells), ``--n-rep``,
+``--duration`` (simulated seconds of excitation) and ``--excitation KEY=VALUE,...``
+(keys of the ``[excitation]`` table; lists with ``/``, e.g.
+``kind=stepped-sine,frequencies_hz=150/160/170,dwell_s=0.5``).
+"""
+
+import json
+from pathlib import Path
+import sys
+import time
+import tomllib
+from importlib import resources
+
+import numpy as np
+
+from data.atomic import write_netcdf
+from data.errors import InputError
+
+FIDELITIES = ("L0", "L1", "L2")
+_TIMING_KEYS = ("rate_hz_per_s", "rate_oct_per_min", "duration_s")
+
+
+def register(subparsers):
+    p = subparsers.add_parser("simulate", help="virtual shaker test of a scene (L0 | L1 | L2)",
+                              description=__doc__.splitlines()[0])
+    p.add_argument("scene", nargs="?", help="scene TOML (default: data/scenes/paper_centre.toml)")
+    p.add_argument("--fill", type=float, help="fill fraction of every patch in [0, 1] (0 = bare plate)")
+    p.add_argument("--patch", action="append", metavar="X,Y", help="patch centre in m (repeatable; write --patch=X,Y)")
+    p.add_argument("--fidelity", choices=FIDELITIES, default="L0")
+    p.add_argument("--excitation", metavar="KEY=VALUE,...", help="override [excitation] keys")
+    p.add_argument("--duration", type=float, help="simulated seconds of excitation (settling excluded)")
+    p.add_argument("--n-rep", help="representative cells per patch (an integer or 'auto')")
+    p.add_argument("--resolution", type=float, default=0.5, help="FRF line spacing, Hz (default 0.5)")
+    p.add_argument("--method", choices=("lscf", "half-power", "circle"), default="lscf",
+                   help="L2 modal identification method (default lscf)")
+    p.add_argument("--checkpoint", help="L2 checkpoint file (default: OUT.ckpt.npz next to -o)")
+    p.add_argument("--resume", action="store_true", help="continue a killed L2 run from its checkpoint")
+    p.add_argument("-o", "--output", help="write the recording (L2) or FRFs (L0, L1), .nc")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.add_argument("--json", action="store_true", help="print one JSON document on stdout")
+    p.set_defaults(func=run)
+
+
+def _read_scene_dict(path):
+    if path is None:
+        text = resources.files("data").joinpath("scenes", "paper_centre.toml").read_text()
+        source = "data/scenes/paper_centre.toml"
+    else:
+        text, source = Path(path).read_text(), path
+    try:
+        d = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise InputError(f"{source} is not valid TOML: {exc}") from None
+    d.pop("title", None)
+    return d
+
+
+def _value(text):
+    if "/" in text:
+        return [_value(t) for t in text.split("/") if t]
+    for cast in (int, float):
+        try:
+            return cast(text)
+        except ValueError:
+            pass
+    return text
+
+
+def _parse_excitation(spec):
+    out = {}
+    for item in filter(None, (s.strip() for s in spec.split(","))):
+        key, sep, value = item.partition("=")
+        if not sep or not key.strip():
+            raise InputError(f"--excitation expects KEY=VALUE pairs separated by commas, got {item!r}")
+        out[key.strip()] = _value(value.strip())
+    return out
+
+
+def _centre(text):
+    try:
+        x, y = (float(v) for v in text.split(","))
+    except ValueError:
+        raise InputError(f"--patch expects X,Y in metres (e.g. --patch=0.47,0), got {text!r}") from None
+    return [x, y]
+
+
+def apply_overrides(d, fill=None, patches=None, n_rep=None, excitation=None, duration=None):
+    """Apply command-line overrides to a scene dict (TOML layout of :mod:`dem.coupling.scene`)."""
+    d = dict(d)
+    plist = [dict(p) for p in d.get("patch", [])]
+    if patches is not None:
+        template = dict(plist[0]) if plist else {}
+        plist = [dict(template, centre_m=_centre(c)) for c in patches]
+    if fill is not None:
+        if not plist:
+            plist = [{"centre_m": [0.0, 0.0]}]
+        for p in plist:
+            p["fill"] = fill
+    if n_rep is not None:
+        value = n_rep if n_rep == "auto" else _value(n_rep)
+        if not (value == "auto" or isinstance(value, int)):
+            raise InputError(f"--n-rep must be an integer or 'auto', got {n_rep!r}")
+        for p in plist:
+            p["n_rep"] = value
+    d["patch"] = plist
+    exc = dict(d.get("excitation", {}))
+    if excitation is not None:
+        new = _parse_excitation(excitation)
+        if "kind" in new and new["kind"] != exc.get("kind"):
+            exc = {k: v for k, v in exc.items() if k in ("amplitude_g",)}
+        if any(k in new for k in _TIMING_KEYS):
+            exc = {k: v for k, v in exc.items() if k not in _TIMING_KEYS}
+        exc.update(new)
+    if duration is not None:
+        if exc.get("kind") == "stepped-sine":
+            n = len(exc.get("frequencies_hz", [])) or 1
+            exc["dwell_s"] = duration / n
+        else:
+            exc = {k: v for k, v in exc.items() if k not in _TIMING_KEYS}
+            exc["duration_s"] = duration
+    d["excitation"] = exc
+    if "modes" in d and excitation is not None:
+        d["modes"] = {k: v for k, v in d["modes"].items() if k != "max_frequency_hz"}
+    return d
+
+
+def _patch_summary(scene):
+    return {
+        "particles_per_cell": [p.particles_per_cell for p in scene.patches],
+        "cells_per_representative": [scene.cells_per_representative(p) for p in scene.patches],
+        "particle_mass_kg": float(sum(scene.particle_mass_kg(p) for p in scene.patches)),
+    }
+
+
+def _excited(modes, labels):
+    """Rows of `modes` whose label is one of `labels` (lowest-frequency per label)."""
+    out = []
+    for label in labels:
+        hits = np.flatnonzero(modes.label.values == label)
+        if hits.size:
+            k = int(hits[0])
+            out.append({"frequency_hz": float(modes.frequency.values[k]),
+                        "damping_ratio": float(modes.damping_ratio.values[k]), "label": label})
+    return sorted(out, key=lambda m: m["frequency_hz"])
+
+
+def _run_l0(scene, args):
+    from dem.coupling.lumped import simulate_l0
+
+    modes, frf = simulate_l0(scene, resolution_hz=args.resolution)
+    return _excited(modes, list(scene.excited_damping)), frf
+
+
+def _run_l1(scene, args):
+    from dem.coupling.harmonic import solve_scene
+
+    sol, modes = solve_scene(scene, resolution_hz=args.resolution)
+    return _excited(modes, list(scene.excited_damping)), sol
+
+
+def _run_l2(scene, args):
+    from dem.coupling.lumped import loaded_modes
+    from dem.coupling.transient import simulate_l2
+    from ema.frf import estimate_frf
+    from ema.modal import identify
+
+    checkpoint = args.checkpoint
+    if checkpoint is None and args.output is not None:
+        checkpoint = str(args.output) + ".ckpt.npz"
+    if args.resume and checkpoint is None:
+        raise InputError("--resume needs --checkpoint PATH or -o OUT (checkpoint OUT.ckpt.npz)")
+    if args.resume and not Path(checkpoint).exists():
+        raise InputError(f"no checkpoint to resume at {checkpoint}")
+    rec = simulate_l2(scene, checkpoint=checkpoint, resume=args.resume, progress=not args.no_progress)
+    exc = scene.excitation
+    lo, hi = (min(exc.frequencies_hz), max(exc.frequencies_hz)) if exc.kind == "stepped-sine" else \
+        sorted((exc.f0_hz, exc.f1_hz))
+    frf = estimate_frf(rec, reference="base", resolution=args.resolution, band=(lo, hi))
+    found = identify(frf, method=args.method)
+    # name the identified modes after the nearest excited mode of the loaded plate (L0), within 10%
+    _, l0 = loaded_modes(scene)
+    ref = _excited(l0, list(scene.excited_damping))
+    modes = []
+    for k in range(found.sizes["mode"]):
+        f = float(found.frequency.values[k])
+        entry = {"frequency_hz": f, "damping_ratio": float(found.damping_ratio.values[k])}
+        if "damping_ratio_ci" in found:
+            entry["damping_ratio_ci"] = [float(v) for v in np.ravel(found.damping_ratio_ci.values[k])]
+        near = [r for r in ref if abs(r["frequency_hz"] - f) <= 0.1 * r["frequency_hz"]]
+        if near:
+            entry["label"] = min(near, key=lambda r: abs(r["frequency_hz"] - f))["label"]
+        modes.append(entry)
+    return modes, rec
+
+
+def run(args):
+    from dem.coupling.scene import scene_from_dict
+
+    t0 = time.process_time()
+    d = apply_overrides(_read_scene_dict(args.scene), fill=args.fill, patches=args.patch, n_rep=args.n_rep,
+                        excitation=args.excitation, duration=args.duration)
+    scene = scene_from_dict(d)
+    if args.resolution <= 0:
+        raise InputError(f"--resolution must be positive, got {args.resolution}")
+    if args.resume and args.fidelity != "L2":
+        raise InputError("--resume applies to --fidelity L2 only")
+    runner = {"L0": _run_l0, "L1": _run_l1, "L2": _run_l2}[args.fidelity]
+    modes, data = runner(scene, args)
+    if args.output:
+        write_netcdf(data, args.output)
+    out = {"fidelity": args.fidelity, "modes": modes, "cpu_s": time.process_time() - t0}
+    out.update(_patch_summary(scene))
+    out["n_rep"] = [scene.n_rep(p) for p in scene.patches]
+    if args.json:
+        print(json.dumps(out))
+    else:
+        for m in modes:
+            print(f"{m.get('label', '?'):>6}  {m['frequency_hz']:9.2f} Hz  zeta = {m['damping_ratio']:.4f}")
+        print(f"particle mass {out['particle_mass_kg']:.4f} kg, cpu {out['cpu_s']:.1f} s", file=sys.stderr)
+    return 0

@@ -1,0 +1,100 @@
+"""``hcdamp surrogate``: build describing-function maps (L1) and compare L1 with Table 5.
+
+``hcdamp surrogate build [--fill F ...] [-o FILE | --ship]`` runs the cell engine on the
+map grid and writes one HDF5 map per fill fraction (user cache by default, ``--ship``
+into ``data/maps/``).  ``hcdamp surrogate table5`` runs the harmonic balance of the
+paper's centre patch for the six fill fractions (and the two-patch case) and prints the
+comparison with Tables 3 and 5.
+"""
+
+import json
+import sys
+import time
+from pathlib import Path
+
+from data.errors import InputError
+from dem.coupling import surrogate
+from dem.coupling.scene import CONTACT_MODELS
+
+
+def register(subparsers):
+    """Add ``hcdamp surrogate build|table5``."""
+    top = subparsers.add_parser("surrogate", help="L1 surrogate: describing-function maps and harmonic balance")
+    sub = top.add_subparsers(dest="surrogate_command", required=True)
+
+    p = sub.add_parser("build", help="compute describing-function maps with the cell engine")
+    p.add_argument("--fill", type=float, nargs="+", default=list(surrogate.PAPER_FILLS),
+                   help="fill fractions in (0, 1] (default: the paper's six)")
+    p.add_argument("--material", default="acrylic", help="particle material of Table 2 (default acrylic)")
+    p.add_argument("--contact", default="coulomb", choices=CONTACT_MODELS, help="tangential contact model")
+    out = p.add_mutually_exclusive_group()
+    out.add_argument("-o", "--output", default=None, help="map file (one fill fraction only)")
+    out.add_argument("--ship", action="store_true", help="write into the package's data/maps/ folder")
+    p.add_argument("--workers", type=int, default=2, help="parallel processes (default 2)")
+    p.add_argument("--quick", action="store_true",
+                   help="a coarse 5 x 2 grid with 2 cells (tests and demos; not for results)")
+    p.add_argument("--json", action="store_true", help="print one JSON document")
+    p.set_defaults(func=run_build)
+
+    p = sub.add_parser("table5", help="L1 damping and frequencies beside the paper's Tables 3 and 5")
+    p.add_argument("--fill", type=float, nargs="+", default=list(surrogate.PAPER_FILLS))
+    p.add_argument("--mesh", default=None, help="plate mesh NXxNY (default: the scene's)")
+    p.add_argument("--points", type=int, default=None, help="representative points per patch side")
+    p.add_argument("--two-patch", action="store_true", help="also the centre + (L/3, 0) case at 75% and 86.1%")
+    p.add_argument("-o", "--output", default=None, help="write the comparison as NetCDF")
+    p.add_argument("--json", action="store_true", help="print one JSON document")
+    p.set_defaults(func=run_table5)
+
+
+QUICK_GRID = surrogate.MapGrid(accel_g=(0.5, 1.5, 3.0, 6.0, 12.0), frequency_hz=(125.0, 500.0), cells=2,
+                               cycles=6, blocks=2, rest_cycles=2, discard_cycles=2)
+
+
+def run_build(args):
+    if args.output and len(args.fill) != 1:
+        raise InputError("-o writes one map: give exactly one --fill (or omit -o to write the user cache)")
+    if args.workers < 1:
+        raise InputError(f"--workers must be a positive integer, got {args.workers}")
+    grid = QUICK_GRID if args.quick else surrogate.DEFAULT_GRID
+    for f in args.fill:
+        if surrogate.particles_per_cell(f) == 0:
+            raise InputError("fill fraction 0 has no particles: the bare plate needs no map")
+    surrogate.particle_mass_kg(args.material)
+    if args.ship:
+        folder = Path(surrogate.__file__).resolve().parents[2] / "data" / "maps"
+    else:
+        folder = surrogate.user_cache_dir()
+    done = []
+    t0 = time.perf_counter()
+    for f in args.fill:
+        n = surrogate.particles_per_cell(f)
+        path = Path(args.output) if args.output else folder / surrogate.map_filename(n, args.material, args.contact)
+        print(f"hcdamp: building map F = {f:g} ({n} particles per cell) -> {path}", file=sys.stderr)
+        ds = surrogate.build_map(f, args.material, args.contact, grid=grid, workers=args.workers,
+                                 progress=not args.json)
+        surrogate.write_map(ds, path)
+        done.append({"fill_fraction": f, "particles_per_cell": n, "path": str(path),
+                     "wall_time_s": ds.attrs["wall_time_s"], "particle_steps": ds.attrs["particle_steps"]})
+    summary = {"maps": done, "wall_time_s": time.perf_counter() - t0, "grid": "quick" if args.quick else "default"}
+    if args.json:
+        print(json.dumps(summary))
+    else:
+        for d in done:
+            print(f"F = {d['fill_fraction']:g}: {d['path']} ({d['wall_time_s']:.1f} s)")
+    return 0
+
+
+def run_table5(args):
+    from validation.sweep import table5_study  # heavy imports only when used
+
+    ds = table5_study(fills=args.fill, mesh=args.mesh, n_side=args.points, two_patch=args.two_patch)
+    if args.output:
+        from data.atomic import write_netcdf
+
+        write_netcdf(ds, args.output)
+    doc = ds.attrs["summary_json"]
+    if args.json:
+        print(doc)
+    else:
+        print(ds.attrs["summary_text"])
+    return 0

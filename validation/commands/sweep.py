@@ -1,0 +1,67 @@
+"""``hcdamp sweep``: parameter studies (fill x patch layout x fidelity) on dask.distributed."""
+
+import json
+import sys
+
+from data.errors import InputError
+from validation.sweep import FIDELITIES, run_sweep
+
+
+def _layout(text):
+    """``"X,Y"`` or ``"X,Y;X,Y"`` (m) -> tuple of centres."""
+    centres = []
+    for part in text.split(";"):
+        try:
+            x, y = (float(v) for v in part.split(","))
+        except ValueError:
+            raise InputError(f"--patch takes X,Y in metres (several patches: X,Y;X,Y), got {text!r}") from None
+        centres.append((x, y))
+    return tuple(centres)
+
+
+def register(subparsers):
+    """Add ``hcdamp sweep``."""
+    p = subparsers.add_parser("sweep", help="parameter study on dask.distributed, one file per case")
+    p.add_argument("scene", help="base scene TOML (its first patch is the template)")
+    p.add_argument("--fill", type=float, nargs="+", required=True, help="fill fractions in [0, 1]")
+    p.add_argument("--patch", action="append", default=None, metavar="X,Y[;X,Y]",
+                   help="a patch layout (centres in m; write --patch=X,Y), repeatable; default: the scene's")
+    p.add_argument("--fidelity", nargs="+", default=["L1"], choices=FIDELITIES, help="levels (default L1)")
+    p.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                   help="dask scheduler address (default: a LocalCluster on this machine)")
+    p.add_argument("--workers", type=int, default=2, help="LocalCluster worker processes (default 2)")
+    p.add_argument("-o", "--output", default="sweep", help="folder of the case files and sweep.nc")
+    p.add_argument("--json", action="store_true", help="print one JSON document")
+    p.set_defaults(func=run)
+
+
+def run(args):
+    from dem.coupling.scene import load_scene, particles_per_cell
+
+    for f in args.fill:
+        particles_per_cell(f)
+    if args.workers < 1:
+        raise InputError(f"--workers must be a positive integer, got {args.workers}")
+    layouts = [_layout(t) for t in args.patch] if args.patch else [()]
+    scene = load_scene(args.scene)
+    if not scene.patches and any(layouts):
+        raise InputError("the scene has no [[patch]] to use as the template of --patch layouts")
+    ds = run_sweep(scene, args.fill, layouts, args.output, fidelities=args.fidelity, scheduler=args.scheduler,
+                   n_workers=args.workers, progress=not args.json)
+    if args.json:
+        cases = []
+        for c in range(ds.sizes["case"]):
+            r = ds.isel(case=c)
+            cases.append({
+                "name": str(r.case.values), "fidelity": str(r.fidelity.values),
+                "fill_fraction": float(r.fill_fraction), "patches": json.loads(str(r.layout.values)),
+                "particle_mass_kg": float(r.particle_mass_kg), "cpu_s": float(r.cpu_s),
+                "modes": [{"label": str(lab), "frequency_hz": float(fr), "damping_ratio": float(z)}
+                          for lab, fr, z in zip(r.label.values, r.frequency.values, r.damping_ratio.values)],
+            })
+        print(json.dumps({"cases": cases, "ran": int(ds.attrs["ran"]), "skipped": int(ds.attrs["skipped"]),
+                          "output": f"{args.output}/sweep.nc"}))
+    else:
+        print(f"{ds.sizes['case']} cases ({ds.attrs['ran']} run, {ds.attrs['skipped']} resumed) -> "
+              f"{args.output}/sweep.nc", file=sys.stderr)
+    return 0

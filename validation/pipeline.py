@@ -1,0 +1,371 @@
+"""Test-to-report wiring: recording -> FRF -> modal identification (every method) ->
+expansion onto the built-in plate -> correlation against the model -> report inputs.
+
+Each stage is a function of xarray data and a :class:`Settings` (one frozen record of
+every processing choice, printed in the report), timed in CPU seconds so the report
+can chart speed against accuracy.  Stages that cost time write their result to a
+cache folder keyed by a hash of everything that decides it (:func:`cache_key`), so a
+second run with the same inputs and settings reuses them.
+"""
+
+import dataclasses
+import hashlib
+import json
+import time
+import warnings
+from pathlib import Path
+
+import numpy as np
+import xarray as xr
+
+from data import load_damping_table, load_plate
+from data.atomic import atomic_path, write_netcdf
+from data.errors import InputError
+from ema import lscf, resolution, stabilization
+from ema.frf import estimate_frf
+from ema.modal import METHODS, identify
+from ema.netcdf import read_frf, write_frf
+from expansion.correlate import correlate
+from expansion.expand import expand
+from expansion.measured import align_measured
+from expansion.sensors import map_sensors
+from validation.report import ReportInputs
+from validation.report.tables import primary_method
+
+#: Table 5's centre patch (m): a scene with exactly this patch is "the paper's".
+PAPER_PATCH = dict(centre=(0.0, 0.0), size=(0.25, 0.25), material="acrylic")
+
+
+@dataclasses.dataclass(frozen=True)
+class Settings:
+    """Every processing choice of a run (units in the names)."""
+
+    resolution_hz: float = 0.5
+    window: str = "hann"
+    overlap: float = 2 / 3
+    estimator: str = "H1"
+    band_hz: tuple = (100.0, 990.0)
+    methods: tuple = METHODS
+    max_order: int = 60
+    n_bootstrap: int = 40
+    expansion: str = "auto"
+
+    def __post_init__(self):
+        unknown = [m for m in self.methods if m not in METHODS]
+        if unknown or not self.methods:
+            raise InputError(f"unknown identification method(s) {unknown}; choose from {', '.join(METHODS)}")
+        lo, hi = self.band_hz
+        if not (0 < lo < hi):
+            raise InputError(f"band must be 0 < FMIN < FMAX Hz, got {lo} {hi}")
+
+    def as_dict(self):
+        return {k: (list(v) if isinstance(v, tuple) else v) for k, v in dataclasses.asdict(self).items()}
+
+    def commands(self, recording="recording.nc", frf="frf.nc"):
+        """The ``hcdamp`` commands that reproduce the test side of a run."""
+        lo, hi = self.band_hz
+        out = [f"hcdamp frf {recording} -o {frf} --resolution {self.resolution_hz:g} --window {self.window} "
+               f"--overlap {self.overlap:.4g} --estimator {self.estimator}"]
+        out += [f"hcdamp modal {frf} --method {m} --band {lo:g} {hi:g} -o modes_{m}.nc" for m in self.methods]
+        return out
+
+
+def cache_key(*parts):
+    """A short hash of JSON-serialisable parts (settings, scene identity, code version)."""
+    text = json.dumps(parts, sort_keys=True, default=str)
+    return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
+def _cached(path, compute, read, write):
+    """Return ``read(path)`` if it exists, else compute, write and return it (with a flag)."""
+    if path is not None and Path(path).is_file():
+        return read(path), True
+    value = compute()
+    if path is not None:
+        write(value, path)
+    return value, False
+
+
+def _read_modes(path):
+    with xr.open_dataset(path, engine="h5netcdf") as ds:
+        return ds.load()
+
+
+def stabilization_diagram(frf, band_hz, max_order):
+    """LSCF stabilization diagram of an FRF dataset over a band (the poles :func:`ema.modal.identify` selects from).
+
+    Returns
+    -------
+    xarray.Dataset
+        :func:`ema.stabilization.diagram` output.
+    """
+    da = frf["frf"].transpose("frequency", "response", "reference")
+    f = da["frequency"].values
+    sel = (f >= band_hz[0]) & (f <= band_hz[1])
+    values, f = np.asarray(da.values[sel]), f[sel]
+    variance = resolution.frf_kernel_variance(frf)
+    if variance is not None:
+        values = resolution.sharpen(values, f, variance)
+    order = int(min(max_order, values.shape[0] * values.shape[1] // (values.shape[1] + values.shape[2]) - 2))
+    return stabilization.diagram(lscf.poles_all_orders(values, f, order), (f[0], f[-1]))
+
+
+@dataclasses.dataclass
+class TestSide:
+    """The processed test: FRFs, modes per method, stabilization diagram, CPU seconds per stage."""
+
+    frf: xr.Dataset
+    modes: dict
+    stabilization: xr.Dataset
+    cpu_s: dict
+    reused: list
+
+
+def process_test(recording, settings, cache=None, progress=None):
+    """FRF estimation and modal identification by every method of `settings`.
+
+    Parameters
+    ----------
+    recording : xarray.Dataset
+        The recording schema (only read when the FRF is not cached).
+    settings : Settings
+    cache : pathlib.Path, optional
+        Folder for ``frf.nc`` and ``modes_<method>.nc`` (keyed by the caller).
+    progress : callable, optional
+        Called with a short label before each stage.
+
+    Returns
+    -------
+    TestSide
+    """
+    step = progress or (lambda label: None)
+    cpu, reused = {}, []
+    path = (lambda name: None if cache is None else Path(cache) / name)
+    step("FRF (Welch, H1)")
+    t = time.process_time()
+    frf, hit = _cached(path("frf.nc"), lambda: estimate_frf(
+        recording, resolution=settings.resolution_hz, window=settings.window, overlap=settings.overlap,
+        estimator=settings.estimator), read_frf, write_frf)
+    cpu["frf"] = time.process_time() - t
+    if hit:
+        reused.append("frf.nc")
+    modes = {}
+    for m in settings.methods:
+        step(f"modal identification: {m}")
+        t = time.process_time()
+        modes[m], hit = _cached(path(f"modes_{m}.nc"), lambda: identify(
+            frf, m, settings.band_hz, max_order=settings.max_order, n_bootstrap=settings.n_bootstrap),
+            _read_modes, write_netcdf)
+        if hit:
+            reused.append(f"modes_{m}.nc")
+            cpu[m] = float(modes[m].attrs.get("cpu_s", np.nan))
+        else:
+            cpu[m] = time.process_time() - t
+            modes[m].attrs["cpu_s"] = cpu[m]
+            if cache is not None:
+                write_netcdf(modes[m], path(f"modes_{m}.nc"))
+    step("stabilization diagram")
+    stab = stabilization_diagram(frf, settings.band_hz, settings.max_order)
+    return TestSide(frf=frf, modes=modes, stabilization=stab.drop_vars("shape"), cpu_s=cpu, reused=reused)
+
+
+@dataclasses.dataclass
+class ModelSide:
+    """The model a test is correlated against.
+
+    Attributes
+    ----------
+    fe : data.femodel.FEModel
+        The model's M, K (expansion target) and DOF table.
+    modes : xarray.Dataset
+        ``frequency``, ``damping_ratio``, ``shape(mode, dof)`` over ``fe``'s DOFs, coord ``label``.
+    frf : xarray.Dataset or None
+        Model transmissibilities at the sensors (frf schema), attrs ``label``.
+    label : str
+        What the model is, e.g. "L0: bare plate + rigidly attached particle mass".
+    cpu_s : float
+    outline : tuple
+        (xmin, xmax, ymin, ymax) of the clamped border, m.
+    """
+
+    fe: object
+    modes: xr.Dataset
+    frf: xr.Dataset | None
+    label: str
+    cpu_s: float
+    outline: tuple
+
+
+def model_from_scene(scene, fidelity="L0"):
+    """The scene's model at a fidelity level: FE model, modes with shapes, FRFs at the sensors.
+
+    Parameters
+    ----------
+    scene : dem.coupling.scene.Scene
+    fidelity : {"L0", "L1"}
+        L0: bare plate + rigidly attached particle mass (:func:`dem.coupling.lumped.simulate_l0`);
+        L1: harmonic balance with the describing-function maps
+        (:func:`dem.coupling.harmonic.solve_scene`); its excited modes' frequency and
+        damping replace the bare plate's, shapes stay the bare plate's.
+
+    Returns
+    -------
+    ModelSide
+
+    Raises
+    ------
+    InputError
+        Unknown fidelity, or L1 without a describing-function map for the scene's fill.
+    """
+    from dem.coupling.harmonic import solve_scene
+    from dem.coupling.lumped import simulate_l0
+    from dem.coupling.modal import modal_plate
+    from dem.plate import build_plate
+
+    t = time.process_time()
+    props = scene.plate_properties()
+    outline = (-props.length_m / 2, props.length_m / 2, -props.width_m / 2, props.width_m / 2)
+    if fidelity == "L0":
+        modes, frf = simulate_l0(scene, resolution_hz=0.5)
+        plate = build_plate(props, mesh=scene.mesh)
+        label = "L0: bare plate + rigidly attached particle mass"
+    elif fidelity == "L1":
+        plate, modes = modal_plate(scene)
+        frf, l1 = solve_scene(scene, plate_and_modes=(plate, modes))
+        f, z = modes["frequency"].values.copy(), modes["damping_ratio"].values.copy()
+        pos = {int(m): k for k, m in enumerate(modes["mode"].values)}
+        for m, fl, zl in zip(l1["mode"].values, l1["frequency"].values, l1["damping_ratio"].values):
+            f[pos[int(m)]], z[pos[int(m)]] = fl, zl
+        modes = modes.assign(frequency=("mode", f, {"units": "Hz"}), damping_ratio=("mode", z, {"units": "1"}))
+        frf = frf[["frf", "coherence"]].assign_attrs(frf.attrs)
+        label = "L1: harmonic balance with describing-function cells"
+    else:
+        raise InputError(f"unknown fidelity {fidelity!r} for the report model; use L0 or L1")
+    frf.attrs["label"] = fidelity
+    return ModelSide(fe=plate.fe, modes=modes, frf=frf, label=label, cpu_s=time.process_time() - t, outline=outline)
+
+
+def expand_and_correlate(test, model, sensors, settings):
+    """Expand the primary method's shapes onto the model and correlate them with the model modes.
+
+    Returns
+    -------
+    expanded : xarray.Dataset
+        :func:`expansion.expand.expand` output.
+    correlation : xarray.Dataset
+        ``mac(mode, model_mode)`` at the sensors and ``pair(mode)`` for the report, plus
+        the rest of :func:`expansion.correlate.correlate`'s output.
+    cpu_s : float
+    """
+    t = time.process_time()
+    primary = primary_method(test.modes)
+    measured = test.modes[primary]
+    smap = map_sensors(model.fe.dofs, sensors, outline=model.outline)
+    meas = measured.rename({"dof": "channel"}) if "dof" in measured.dims else measured
+    meas = meas.set_index(channel="channel") if "channel" not in meas.indexes else meas
+    expanded = expand(model.fe, smap, meas, method=settings.expansion)
+    f, phi_m, rows, _ = align_measured(meas, smap.channels)
+    C = smap.C[rows]
+    fe_shape = model.modes["shape"].values
+    corr = correlate(f, phi_m, model.modes["frequency"].values, np.asarray(C @ fe_shape.T).T,
+                     [smap.channels[r] for r in rows], expanded=expanded["shape"].values, fe_shape_full=fe_shape,
+                     M=model.fe.M)
+    corr = corr.rename({"test": "mode", "fe": "model_mode"})
+    return expanded, corr, time.process_time() - t
+
+
+def is_paper_scene(scene):
+    """True when the scene is Table 5's: one acrylic 250 x 250 mm patch at the plate centre."""
+    if len(scene.patches) != 1:
+        return False
+    p = scene.patches[0]
+    return (np.allclose(p.centre, PAPER_PATCH["centre"]) and np.allclose(p.size, PAPER_PATCH["size"])
+            and p.material == PAPER_PATCH["material"])
+
+
+def damping_by_fill(table, fill, label):
+    """This run's damping ratios in Table 5's mode numbering (by shape label), over one fill fraction."""
+    t5 = load_damping_table()
+    z = np.full(t5.sizes["mode"], np.nan)
+    labels = list(table["model_label"].values)
+    primary = table.attrs["primary_method"]
+    for k, lab in enumerate(t5["label"].values):
+        if lab in labels:
+            z[k] = float(table["damping_ratio"].sel({"method": primary}).values[labels.index(lab)])
+    return xr.DataArray(z[None, :], dims=("fill_fraction", "mode"),
+                        coords={"fill_fraction": [float(fill)], "mode": t5["mode"].values}, attrs={"label": label})
+
+
+def speed_accuracy(test, reference=None, extra=None):
+    """CPU time and mean relative damping error per method (``reference``: true ζ by frequency).
+
+    Parameters
+    ----------
+    test : TestSide
+    reference : xarray.Dataset, optional
+        ``frequency(mode)``, ``damping_ratio(mode)`` of the truth (a virtual test's own model).
+    extra : dict, optional
+        ``{name: cpu_s}`` of stages without a reference (drawn as such).
+
+    Returns
+    -------
+    xarray.Dataset
+        Over ``method``: ``cpu_s`` (s), ``damping_error`` (1, NaN without reference).
+    """
+    names, cpu, err = [], [], []
+    for m, ds in test.modes.items():
+        e = np.nan
+        if reference is not None and ds.sizes["mode"]:
+            fr, zr = reference["frequency"].values, reference["damping_ratio"].values
+            rel = []
+            for f, z in zip(ds["frequency"].values, ds["damping_ratio"].values):
+                k = int(np.argmin(np.abs(fr - f)))
+                if abs(fr[k] - f) < 0.03 * f and np.isfinite(z):
+                    rel.append(abs(z / zr[k] - 1))
+            e = float(np.mean(rel)) if rel else np.nan
+        names.append(m)
+        cpu.append(test.cpu_s[m])
+        err.append(e)
+    for name, c in (extra or {}).items():
+        names.append(name)
+        cpu.append(c)
+        err.append(np.nan)
+    return xr.Dataset({"cpu_s": ("method", cpu, {"units": "s"}), "damping_error": ("method", err, {"units": "1"})},
+                      coords={"method": names})
+
+
+def report_inputs(test, model, sensors, settings, *, expanded=None, correlation=None, timings=None,
+                  fill_curve=None, commands=(), warnings_=(), title=None, extra_settings=None):
+    """Assemble :class:`validation.report.ReportInputs` from the stages' outputs."""
+    props = load_plate()
+    run_warnings = list(warnings_)
+    for m, ds in test.modes.items():
+        if ds.sizes["mode"] == 0:
+            run_warnings.append(f"{m}: no modes identified in {settings.band_hz[0]:g}-{settings.band_hz[1]:g} Hz")
+    model_modes = model.modes[["frequency", "damping_ratio"]]
+    all_settings = {"model": model.label, **{k: v for k, v in settings.as_dict().items()},
+                    **(extra_settings or {})}
+    all_settings["cpu_s"] = ", ".join(f"{k} {v:.2f}" for k, v in test.cpu_s.items())
+    if test.reused:
+        all_settings["reused from cache"] = ", ".join(test.reused)
+    return ReportInputs(
+        test_frf=test.frf, modes=test.modes, model_frf=model.frf, model_modes=model_modes,
+        stabilization=test.stabilization, expanded=expanded, correlation=correlation,
+        damping_by_fill=fill_curve, timings=timings, sensors=sensors,
+        plate_size=(props.length_m, props.width_m), settings=all_settings, commands=list(commands),
+        warnings=run_warnings, title=title or "hcdamp test-vs-model correlation report",
+    )
+
+
+def write_json(doc, path):
+    """Write a JSON document atomically."""
+    with atomic_path(path) as tmp:
+        tmp.write_text(json.dumps(doc, indent=1, default=str), encoding="utf-8")
+
+
+def quiet(func, *args, **kwargs):
+    """Call `func` and return ``(result, [warning messages])`` instead of printing warnings."""
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        out = func(*args, **kwargs)
+    return out, [str(w.message) for w in caught]

@@ -1,0 +1,399 @@
+"""Parameter studies on dask.distributed, and the L1 comparison with the paper's Table 5.
+
+A sweep is the product of fill fractions x patch layouts (x fidelity) applied to a base
+scene.  Each case runs as one dask task (a ``LocalCluster`` of 2 single-threaded worker
+processes by default, or the scheduler at ``--scheduler ADDRESS``) and writes its own
+NetCDF file atomically; a case whose file exists and is complete (same scene identity)
+is skipped, so a killed sweep resumes where it stopped.  The case files are combined
+into one xarray Dataset over ``case`` (modal frequency and damping of the excited
+modes, the particle mass acting on the plate, cost).
+
+L1 cases identify damping from their FRFs like a test (:func:`ema.modal.identify`,
+half-power by default), beside the harmonic-balance solution's own linearised value
+(``damping_ratio_hb``).
+"""
+
+import hashlib
+import itertools
+import json
+import math
+import time
+import warnings
+from pathlib import Path
+
+import numpy as np
+import xarray as xr
+
+from data import load_bare_modes, load_damping_table
+from data.atomic import write_netcdf
+from data.errors import InputError
+
+FIDELITIES = ("L0", "L1", "L2")
+CASE_SCHEMA = "sweep_case"
+
+
+_MODES_CACHE = {}
+
+
+def _plate_and_modes(scene):
+    """The scene's plate and retained modes, cached per process (a dask worker keeps its own)."""
+    from dem.coupling.modal import modal_plate
+
+    key = _plate_key(scene)
+    if key not in _MODES_CACHE:
+        if len(_MODES_CACHE) >= 4:
+            _MODES_CACHE.clear()
+        _MODES_CACHE[key] = modal_plate(scene)
+    return _MODES_CACHE[key]
+
+
+def _plate_key(scene):
+    return repr((sorted(scene.plate_overrides.items()), scene.mesh, sorted(scene.excited_damping.items()),
+                 scene.other_damping, scene.max_mode_hz))
+
+
+def ema_modes(frf, modes_l1, method="half-power", tol=0.05):
+    """Identify the L1 FRFs like a test (:func:`ema.modal.identify`) and pair with the L1 modes.
+
+    Parameters
+    ----------
+    frf : xarray.Dataset
+        :func:`dem.coupling.harmonic.harmonic_balance` output.
+    modes_l1 : xarray.Dataset
+        :func:`dem.coupling.harmonic.equivalent_modes` output.
+    method : {"half-power", "lscf", "circle"}
+    tol : float
+        Relative frequency distance within which an identified mode pairs.
+
+    Returns
+    -------
+    frequency, damping : numpy.ndarray
+        Hz and 1 per L1 mode; NaN where the method found no mode nearby.
+    notes : list of str
+        The method's warning for the paired mode, or why nothing paired.
+    """
+    from ema.modal import identify
+
+    f = frf["frequency"].values
+    band = (max(f[0], 0.5 * modes_l1["frequency"].values.min()), f[-1])
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # the per-mode warnings are returned as notes
+        found = identify(frf, method, band=band, n_bootstrap=0)
+    fi, zi = found["frequency"].values, found["damping_ratio"].values
+    fr, zr, notes = [], [], []
+    for fn in modes_l1["frequency"].values:
+        d = np.abs(fi / fn - 1.0)
+        if d.size and d.min() <= tol:
+            j = int(np.argmin(d))
+            fr.append(fi[j]), zr.append(zi[j]), notes.append(str(found["warning"].values[j]))
+        else:
+            fr.append(np.nan), zr.append(np.nan), notes.append(f"{method}: no mode within {tol:.0%}")
+    return np.array(fr), np.array(zr), notes
+
+
+def l1_case(scene, n_side=None, bound="mean", ema_method="half-power"):
+    """Run L1 on a scene; return the per-mode result Dataset (frequencies, damping, cost) and the FRFs.
+
+    ``damping_ratio`` is the EMA of the FRFs with `ema_method` (None: skip it, and
+    ``damping_ratio`` is then the harmonic balance's linearised value).
+    """
+    from dem.coupling import harmonic
+
+    t0 = time.process_time()
+    pm = _plate_and_modes(scene)
+    t_modes = time.process_time() - t0
+    kw = {} if n_side is None else {"n_side": n_side}
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        sol, eq = harmonic.solve_scene(scene, plate_and_modes=pm, bound=bound, **kw)
+    for w in caught:
+        warnings.warn(str(w.message), w.category, stacklevel=2)
+    t_hb = time.process_time() - t0
+    if ema_method is None:
+        fh, zh, why = eq["frequency"].values, eq["damping_ratio"].values, ["no EMA"] * eq.sizes["mode"]
+    else:
+        fh, zh, why = ema_modes(sol, eq, ema_method)
+    ds = xr.Dataset(
+        {
+            "frequency": ("mode", eq["frequency"].values, {"units": "Hz", "method": "harmonic balance, linearised"}),
+            "damping_ratio": ("mode", zh, {"units": "1", "method": f"{ema_method} EMA of the L1 FRFs"}),
+            "frequency_ema": ("mode", fh, {"units": "Hz"}),
+            "damping_ratio_hb": ("mode", eq["damping_ratio"].values, {"units": "1"}),
+            "rigid_frequency": ("mode", eq["rigid_frequency"].values, {"units": "Hz", "long_name": "L0 value"}),
+            "cell_accel": ("mode", eq["cell_accel"].values, {"units": "g"}),
+            "ema_note": ("mode", np.array(why, dtype=object)),
+        },
+        coords={"mode": eq["mode"].values, "label": ("mode", eq["label"].values)},
+        attrs={
+            "fidelity": "L1",
+            "particle_mass_kg": sol.attrs["particle_mass_kg"],
+            "cells_per_patch": sol.attrs["cells_per_patch"],
+            "points_per_patch": sol.attrs["points_per_patch"],
+            "converged_all": sol.attrs["converged_all"],
+            "n_warnings": len(caught),
+            "warnings": " | ".join(str(w.message) for w in caught),
+            "cpu_s": time.process_time() - t0,
+            "cpu_modes_s": t_modes,
+            "cpu_l1_s": t_hb - t_modes,
+            "ema_method": str(ema_method),
+        },
+    )
+    return ds, sol
+
+
+def _case_id(scene, fidelity):
+    return hashlib.sha1((scene.identity() + fidelity).encode()).hexdigest()[:16]
+
+
+def run_case(scene, fidelity, path):
+    """Run one case and write it atomically to `path`; return the path.
+
+    L1 runs here; L0 and L2 call :mod:`dem.coupling.lumped` / the coupled transient
+    through ``validation.commands.simulate`` when those exist.
+    """
+    if fidelity == "L1":
+        ds, _ = l1_case(scene)
+    else:
+        ds = _other_fidelity(scene, fidelity)
+    ds.attrs.update(
+        schema=CASE_SCHEMA, schema_version=1, case_id=_case_id(scene, fidelity), complete=1,
+        fill_fraction=float(scene.patches[0].fill) if scene.patches else 0.0,
+        patches=json.dumps([list(p.centre) for p in scene.patches]),
+    )
+    write_netcdf(ds, path)
+    return str(path)
+
+
+def _other_fidelity(scene, fidelity):
+    try:
+        from validation.commands import simulate
+    except ImportError:
+        raise InputError(f"fidelity {fidelity} is not available in this build (no simulate module)") from None
+    runner = getattr(simulate, "simulate_modes", None)
+    if runner is None:
+        raise InputError(f"fidelity {fidelity} cannot run in a sweep yet (validation.commands.simulate has no "
+                         "simulate_modes(scene, fidelity) -> Dataset)")
+    return runner(scene, fidelity)
+
+
+def case_complete(path, scene, fidelity):
+    """True if `path` holds a complete case file of this scene and fidelity."""
+    path = Path(path)
+    if not path.is_file():
+        return False
+    try:
+        with xr.open_dataset(path, engine="h5netcdf") as ds:
+            return ds.attrs.get("complete") == 1 and ds.attrs.get("case_id") == _case_id(scene, fidelity)
+    except (OSError, ValueError):
+        return False
+
+
+def sweep_cases(scene, fills, layouts, fidelities=("L1",)):
+    """The case list: (name, scene, fidelity) for fills x layouts x fidelities.
+
+    Parameters
+    ----------
+    scene : dem.coupling.scene.Scene
+        Base scene (its first patch is the template of every patch).
+    fills : sequence of float
+    layouts : sequence of sequence of (x, y)
+        Patch centres of each layout (m); empty: keep the scene's patches.
+    fidelities : sequence of str
+    """
+    for fid in fidelities:
+        if fid not in FIDELITIES:
+            raise InputError(f"fidelity must be one of {', '.join(FIDELITIES)}, got {fid!r}")
+    cases = []
+    for fill, layout, fid in itertools.product(fills, layouts, fidelities):
+        sc = scene.with_patches(layout) if layout else scene
+        sc = sc.with_fill(fill)
+        tag = "_".join(f"{x:+.3f},{y:+.3f}" for x, y in (p.centre for p in sc.patches)) or "bare"
+        cases.append((f"{fid}_F{fill:.3f}_{tag}", sc, fid))
+    return cases
+
+
+def run_sweep(scene, fills, layouts, out_dir, fidelities=("L1",), scheduler=None, n_workers=2, progress=True):
+    """Run a parameter study on dask.distributed and combine it.
+
+    Parameters
+    ----------
+    scene : dem.coupling.scene.Scene
+    fills : sequence of float
+        Fill fractions in [0, 1].
+    layouts : sequence of sequence of (x, y)
+        Patch layouts (centres, m).
+    out_dir : str or Path
+        Folder of the case files (``<case>.nc``) and ``sweep.nc``.
+    fidelities : sequence of str
+    scheduler : str, optional
+        Address of a running dask scheduler (``tcp://host:8786``); default a
+        ``LocalCluster`` of `n_workers` single-threaded processes.
+    n_workers : int
+    progress : bool
+        Report finished cases on stderr.
+
+    Returns
+    -------
+    xarray.Dataset
+        All cases over ``case`` (coords ``fill_fraction``, ``layout``, ``fidelity``),
+        also written to ``out_dir/sweep.nc``; attrs ``ran``, ``skipped``.
+    """
+    import sys
+
+    from dask.distributed import Client, LocalCluster, as_completed
+
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    cases = sweep_cases(scene, fills, layouts, fidelities)
+    todo = [(name, sc, fid) for name, sc, fid in cases if not case_complete(out / f"{name}.nc", sc, fid)]
+    skipped = len(cases) - len(todo)
+    if todo:
+        cluster = None
+        if scheduler is None:
+            cluster = LocalCluster(n_workers=n_workers, threads_per_worker=1, processes=True,
+                                   dashboard_address=None)
+            client = Client(cluster)
+        else:
+            try:
+                client = Client(scheduler, timeout=10)
+            except (OSError, TimeoutError) as exc:
+                raise InputError(f"cannot reach the dask scheduler at {scheduler}: {exc}") from None
+        try:
+            futures = [client.submit(run_case, sc, fid, str(out / f"{name}.nc"), key=f"case-{name}", pure=False)
+                       for name, sc, fid in todo]
+            for i, fut in enumerate(as_completed(futures), 1):
+                path = fut.result()
+                if progress:
+                    print(f"hcdamp sweep: {i}/{len(todo)} done ({Path(path).name})", file=sys.stderr)
+        finally:
+            client.close()
+            if cluster is not None:
+                cluster.close()
+    combined = combine_cases([out / f"{name}.nc" for name, _, _ in cases])
+    combined.attrs.update(ran=len(todo), skipped=skipped)
+    write_netcdf(combined, out / "sweep.nc")
+    return combined
+
+
+def combine_cases(paths):
+    """Concatenate case files over a new ``case`` dim with their parameters as coords."""
+    parts = []
+    for p in paths:
+        with xr.open_dataset(p, engine="h5netcdf") as ds:
+            ds = ds.load()
+        keep = [v for v in ds.data_vars if ds[v].dims == ("mode",) and ds[v].dtype.kind == "f"]
+        part = ds[keep].expand_dims(case=[Path(p).stem])
+        part = part.assign_coords(
+            fill_fraction=("case", [ds.attrs["fill_fraction"]]),
+            layout=("case", [ds.attrs["patches"]]),
+            fidelity=("case", [ds.attrs["fidelity"]]),
+            particle_mass_kg=("case", [float(ds.attrs["particle_mass_kg"])]),
+            cpu_s=("case", [float(ds.attrs["cpu_s"])]),
+        )
+        parts.append(part)
+    return xr.concat(parts, dim="case", coords="different", compat="equals", join="outer")
+
+
+def table5_study(fills, mesh=None, n_side=None, two_patch=False, ci=False, ema_method="half-power"):
+    """L1 for the paper's centre patch at each fill, beside Tables 3 and 5.
+
+    Parameters
+    ----------
+    fills : sequence of float
+        Fill fractions (0 gives the bare plate).
+    mesh : str, optional
+        Plate mesh (default: the paper scene's).
+    n_side : int, optional
+        Representative points per patch side.
+    two_patch : bool
+        Add the centre + (L/3, 0) layout at 75% and 86.1%.
+    ci : bool
+        Also solve with the maps' damping CI ends (3x the cost).
+    ema_method : str or None
+        EMA of the L1 FRFs (None: the harmonic balance's linearised damping only).
+
+    Returns
+    -------
+    xarray.Dataset
+        Over ``case`` x ``mode``: L1 ``frequency``, ``damping_ratio`` (half-power),
+        ``damping_ratio_hb``, the paper's ``exp``/``comp`` damping and Table 3's bare
+        values, the relative ``error_exp``; attrs ``summary_text`` and ``summary_json``.
+    """
+    from dataclasses import replace
+
+    from dem.coupling.scene import load_scene, validate_scene
+
+    t0 = time.perf_counter()
+    base = load_scene()
+    if mesh is not None:
+        base = validate_scene(replace(base, mesh=mesh))
+    L = base.plate_properties().length_m
+    runs = [(f, ((0.0, 0.0),)) for f in fills]
+    if two_patch:
+        runs += [(f, ((0.0, 0.0), (L / 3, 0.0))) for f in (0.75, 0.861)]
+    t5 = load_damping_table()
+    t3 = load_bare_modes()
+    rows = []
+    for fill, layout in runs:
+        sc = base.with_patches(layout).with_fill(fill)
+        ds, _ = l1_case(sc, n_side=n_side, ema_method=ema_method)
+        if ci:
+            lo, _ = l1_case(sc, n_side=n_side, bound="lo", ema_method=None)
+            hi, _ = l1_case(sc, n_side=n_side, bound="hi", ema_method=None)
+            ds["damping_ratio_hb_ci"] = (("mode", "bound"), np.stack([lo.damping_ratio_hb.values,
+                                                                      hi.damping_ratio_hb.values], axis=1))
+        labels = list(ds["label"].values)
+        near = np.abs(t5.fill_fraction.values - fill) < 1e-6
+        exp = np.full(len(labels), np.nan)
+        comp = np.full(len(labels), np.nan)
+        if near.any() and len(layout) == 1:
+            row = t5.isel(fill_fraction=int(np.flatnonzero(near)[0]))
+            for i, lab in enumerate(labels):
+                hit = np.flatnonzero(row.label.values == lab)
+                if hit.size:
+                    exp[i], comp[i] = float(row.exp.values[hit[0]]), float(row.comp.values[hit[0]])
+        bare_f = np.array([float(t3.frequency.values[list(t3.label.values).index(lab)]) if lab in t3.label.values
+                           else np.nan for lab in labels])
+        ds["exp"] = ("mode", exp)
+        ds["comp"] = ("mode", comp)
+        ds["table3_frequency"] = ("mode", bare_f, {"units": "Hz"})
+        ds["error_exp"] = ("mode", ds["damping_ratio"].values / exp - 1.0)
+        ds["error_exp_hb"] = ("mode", ds["damping_ratio_hb"].values / exp - 1.0)
+        ds = ds.drop_vars("ema_note").expand_dims(case=[len(rows)])
+        ds = ds.assign_coords(fill_fraction=("case", [fill]), layout=("case", [json.dumps(layout)]),
+                              particle_mass_kg=("case", [ds.attrs["particle_mass_kg"]]))
+        rows.append(ds)
+    out = xr.concat(rows, dim="case", combine_attrs="drop_conflicts")
+    out.attrs["wall_s"] = time.perf_counter() - t0
+    out.attrs["summary_text"], out.attrs["summary_json"] = _summaries(out)
+    return out
+
+
+def _summaries(ds):
+    lines = ["fill  layout  mass_kg | mode   f_T3   f_L1   f_L0 | zeta_exp zeta_comp zeta_L1(hp) zeta_L1(hb) err_exp"]
+    doc = {"cases": [], "wall_s": ds.attrs["wall_s"]}
+    for c in range(ds.sizes["case"]):
+        r = ds.isel(case=c)
+        n_patch = len(json.loads(str(r.layout.values)))
+        case = {"fill_fraction": float(r.fill_fraction), "patches": n_patch,
+                "particle_mass_kg": float(r.particle_mass_kg), "modes": []}
+        for m in range(r.sizes["mode"]):
+            v = {k: float(r[k].values[m]) for k in ("table3_frequency", "frequency", "rigid_frequency", "exp",
+                                                   "comp", "damping_ratio", "damping_ratio_hb", "error_exp")}
+            v["label"] = str(r.label.values[m])
+            case["modes"].append(v)
+            lines.append(
+                f"{float(r.fill_fraction):5.3f} {n_patch:>4}p {float(r.particle_mass_kg):7.3f} | {v['label']:5} "
+                f"{v['table3_frequency']:6.1f} {v['frequency']:6.1f} {v['rigid_frequency']:6.1f} | "
+                f"{v['exp']:8.4f} {v['comp']:9.4f} {v['damping_ratio']:11.4f} {v['damping_ratio_hb']:11.4f} "
+                f"{v['error_exp']:+8.1%}")
+        doc["cases"].append(case)
+    centre = [c for c in doc["cases"] if c["patches"] == 1 and any(math.isclose(c["fill_fraction"], f)
+                                                                   for f in (0.5, 0.75, 0.861))]
+    errs = [abs(m["error_exp"]) for c in centre for m in c["modes"] if math.isfinite(m["error_exp"])]
+    if errs:
+        doc["mean_abs_error_exp"] = float(np.mean(errs))
+        doc["max_abs_error_exp"] = float(np.max(errs))
+        lines.append(f"mean |error| vs experiment at 50/75/86.1%: {np.mean(errs):.1%} (max {np.max(errs):.1%})")
+    lines.append(f"wall time {ds.attrs['wall_s']:.1f} s")
+    return "\n".join(lines), json.dumps(doc)
