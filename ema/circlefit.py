@@ -17,26 +17,29 @@ import numpy as np
 
 #: Fewest lines a circle fit accepts.
 MIN_POINTS = 5
-#: Gauss-Newton iterations of the angle fit (it converges in 3-5 from the circle's start).
+#: Most Gauss-Newton iterations of the angle fit (it converges in 3-5 from the circle's start).
 GAUSS_NEWTON_STEPS = 20
 
 
 def fit_circle(z):
-    """Algebraic (Kåsa) circle through complex points `z`; returns (centre, radius)."""
+    """Algebraic (Kåsa) circles through complex points `z` (..., K); returns (centre, radius) per row."""
+    z = np.asarray(z)
     x, y = z.real, z.imag
-    a = np.stack([x, y, np.ones_like(x)], axis=1)
-    sol, *_ = np.linalg.lstsq(a, x**2 + y**2, rcond=None)
-    centre = 0.5 * (sol[0] + 1j * sol[1])
-    return centre, np.sqrt(sol[2] + abs(centre) ** 2)
+    a = np.stack([x, y, np.ones_like(x)], axis=-1)  # (..., K, 3)
+    rhs = (x**2 + y**2)[..., None]
+    at = np.swapaxes(a, -1, -2)
+    sol = np.linalg.solve(at @ a, at @ rhs)[..., 0]
+    centre = 0.5 * (sol[..., 0] + 1j * sol[..., 1])
+    return centre, np.sqrt(sol[..., 2] + np.abs(centre) ** 2)
 
 
 def estimate(h, frequency, fn0, zeta0):
-    """Circle-fit natural frequency and damping ratio of one isolated mode.
+    """Circle-fit natural frequency and damping ratio of one isolated mode, per FRF column.
 
     Parameters
     ----------
-    h : array_like, shape (F,)
-        Isolated modal FRF (complex), resolution-corrected.
+    h : array_like, shape (F, C)
+        Isolated modal FRFs (complex), resolution-corrected.
     frequency : array_like, shape (F,)
         Line frequencies (Hz).
     fn0, zeta0 : float
@@ -44,41 +47,46 @@ def estimate(h, frequency, fn0, zeta0):
 
     Returns
     -------
-    fn : float
-        Natural frequency (Hz), NaN on failure.
-    zeta : float
-        Damping ratio, NaN on failure.
-    reason : str
-        "" or why the fit failed.
+    fn : ndarray, shape (C,)
+        Natural frequencies (Hz), NaN where the fit failed.
+    zeta : ndarray, shape (C,)
+        Damping ratios, NaN likewise.
+    reasons : list of str
+        Why fits failed (empty if none did).
     """
     f = np.asarray(frequency, dtype=float)
+    h = np.asarray(h).reshape(f.size, -1)
+    n_col = h.shape[1]
     w = 2 * np.pi * f
     sel = np.flatnonzero(np.abs(f - fn0) <= 1.5 * zeta0 * fn0)
     if sel.size < MIN_POINTS:
         k = np.argmin(np.abs(f - fn0))
         sel = np.arange(max(k - 2, 0), min(k + 3, f.size))
         if sel.size < MIN_POINTS:
-            return np.nan, np.nan, "fewer than five lines around the resonance"
-    y = 1j * np.asarray(h)[sel] / w[sel]
-    centre, _ = fit_circle(y)
+            nan = np.full(n_col, np.nan)
+            return nan, nan.copy(), ["fewer than five lines around the resonance"]
     ws = w[sel]
+    y = (1j * h[sel] / ws[:, None]).T  # (C, K) mobility form
+    centre, _ = fit_circle(y)
     # start: with the background subtracted the circle passes through the origin, so the
     # resonance point is the antipode of the origin, at angle arg(centre) from the centre
-    p = np.array([np.angle(centre), 2 * np.pi * fn0, zeta0])
+    p = np.stack([np.angle(centre), np.full(n_col, 2 * np.pi * fn0), np.full(n_col, zeta0)], axis=1)
+    ok = np.ones(n_col, bool)
     for _ in range(GAUSS_NEWTON_STEPS):
-        psi_r, om, zeta = p
-        delta = np.angle((y - centre) * np.exp(-1j * psi_r))  # ψ_k − ψ_r, wrapped
+        psi_r, om, zeta = (p[:, i:i + 1] for i in range(3))
+        delta = np.angle((y - centre[:, None]) * np.exp(-1j * psi_r))  # ψ_k − ψ_r, wrapped
         nu = (ws**2 - om**2) / (2 * zeta * om * ws)
         res = delta + 2 * np.arctan(nu)
         dnu = 2 / (1 + nu**2)
-        jac = np.stack([-np.ones_like(ws), dnu * -(ws**2 + om**2) / (2 * zeta * om**2 * ws), dnu * -nu / zeta], axis=1)
-        step, *_ = np.linalg.lstsq(jac, -res, rcond=None)
-        p = p + step
-        if not (p[2] > 0 and p[1] > 0):
-            return np.nan, np.nan, "the circle fit did not converge to a resonance inside its lines"
-        if np.all(np.abs(step[1:] / p[1:]) < 1e-10):
+        jac = np.stack([-np.ones_like(nu), dnu * -(ws**2 + om**2) / (2 * zeta * om**2 * ws), dnu * -nu / zeta],
+                       axis=-1)  # (C, K, 3)
+        jt = np.swapaxes(jac, -1, -2)
+        step = np.linalg.solve(jt @ jac, -(jt @ res[..., None]))[..., 0]
+        p = np.where(ok[:, None], p + step, p)
+        ok &= (p[:, 1] > 0) & (p[:, 2] > 0)
+        if np.all(np.abs(step[ok][:, 1:] / p[ok][:, 1:]) < 1e-10):
             break
-    psi_r, om, zeta = p
-    if not ws[0] < om < ws[-1]:
-        return np.nan, np.nan, "the circle fit did not converge to a resonance inside its lines"
-    return om / (2 * np.pi), zeta, ""
+    om, zeta = p[:, 1], p[:, 2]
+    ok &= (ws[0] < om) & (om < ws[-1])
+    reasons = [] if ok.all() else ["the circle fit did not converge to a resonance inside its lines"]
+    return np.where(ok, om / (2 * np.pi), np.nan), np.where(ok, zeta, np.nan), reasons

@@ -60,8 +60,8 @@ def _crossing(x, y, level, side):
     return x[1] + (-b + side * np.sqrt(disc)) / (2 * a)
 
 
-def estimate(h, frequency, fn0, zeta0, variance=0.0):
-    """Half-power natural frequency and damping ratio of one isolated mode in one FRF column.
+def _estimate_one(h, frequency, fn0, zeta0, variance):
+    """Half-power estimate on one FRF column (see :func:`estimate`).
 
     Parameters
     ----------
@@ -110,3 +110,32 @@ def estimate(h, frequency, fn0, zeta0, variance=0.0):
     zeta_m, om = exact_zeta(np.sqrt(w_lo), np.sqrt(w_hi))
     fn = om / (2 * np.pi)
     return fn, correct_resolution(zeta_m, fn, variance), ""
+
+
+def estimate(h, frequency, fn0, zeta0, variance=0.0):
+    """Half-power natural frequency and damping ratio of one isolated mode, per FRF column.
+
+    Parameters
+    ----------
+    h : array_like, shape (F, C)
+        Isolated modal FRFs (complex).
+    frequency : array_like, shape (F,)
+        Line frequencies (Hz).
+    fn0, zeta0 : float
+        Current estimate (selects the peak within ±3 half-bandwidths).
+    variance : float
+        Window kernel variance σ² (Hz²) for the resolution correction (0: none).
+
+    Returns
+    -------
+    fn : ndarray, shape (C,)
+        Natural frequencies (Hz), NaN where the −3 dB points were not found.
+    zeta : ndarray, shape (C,)
+        Damping ratios, NaN likewise.
+    reasons : list of str
+        Why estimates failed (empty if none did).
+    """
+    h = np.asarray(h).reshape(len(frequency), -1)
+    got = [_estimate_one(h[:, c], frequency, fn0, zeta0, variance) for c in range(h.shape[1])]
+    return (np.array([g[0] for g in got]), np.array([g[1] for g in got]),
+            sorted({g[2] for g in got if g[2]}))

@@ -32,6 +32,10 @@ from ema import circlefit, halfpower, lscf, lsfd, peaks, resolution, stabilizati
 from ema.modes import make_modes
 
 METHODS = ("lscf", "half-power", "circle")
+#: Largest Δf/(ζf) each method accepts without a warning: DESIGN's ζf/2 for half-power (its
+#: bias formula holds there); the sharpened data of LSCF and the circle fit keep an
+#: O((Δf/ζf)⁴) residual bias that reaches ~1% at 0.42 (measured), hence ζf/3.
+RESOLUTION = {"half-power": 1 / 2, "circle": 1 / 3, "lscf": 1 / 3}
 #: Channels whose modal constant is at least this fraction of the largest take part in SDOF estimates.
 STRONG = 0.3
 #: Relative model misfit near a resonance above which a mode is flagged.
@@ -172,17 +176,15 @@ def _sdof_pass(values, f, fn, zeta, estimator):
         iso = isolated[r]
         amp = np.abs(const[r])
         strong = np.flatnonzero(amp >= STRONG * amp.max())
-        got = [estimator(iso[:, c], f, fn[r], zeta[r]) for c in strong]
-        ests = np.array([g[:2] for g in got], dtype=float)
-        why = sorted({g[2] for g in got if g[2]})
-        ok = np.isfinite(ests[:, 1])
+        ef, ez, why = estimator(iso[:, strong], f, fn[r], zeta[r])
+        ok = np.isfinite(ez)
         if ok.any():
             w = amp[strong][ok] ** 2
-            new_f[r] = np.sum(w * ests[ok, 0]) / w.sum()
-            new_z[r] = np.sum(w * ests[ok, 1]) / w.sum()
+            new_f[r] = np.sum(w * ef[ok]) / w.sum()
+            new_z[r] = np.sum(w * ez[ok]) / w.sum()
         else:
             new_f[r], new_z[r] = np.nan, np.nan
-        reasons.append(why)
+        reasons.append(list(why))
     return new_f, new_z, reasons
 
 
@@ -200,7 +202,7 @@ def _sdof(values, corrected, f, estimator, background, n_bootstrap, seed, iterat
     cols = values.reshape(values.shape[0], -1)
     for r, k in enumerate(idx):  # start: naive half-power on the strongest column, no compensation
         c = np.argmax(np.abs(cols[k]))
-        z = halfpower.estimate(cols[:, c] - (background or 0.0), f, fn[r], 0.01)[1]
+        z = halfpower.estimate(cols[:, c] - (background or 0.0), f, fn[r], 0.01)[1][0]
         zeta[r] = z if np.isfinite(z) and 0 < z < 0.3 else 0.01
     for _ in range(iterations):
         new_f, new_z, reasons = _sdof_pass(values, f, fn, zeta, estimator)
@@ -238,9 +240,9 @@ def _checks(method, values, model, const, f, fn, zeta, zeta_ci, coh, dofs, reaso
     for r in range(fn.size):
         w = list(reasons[r])
         bw = zeta[r] * fn[r]
-        if df > bw / 2:
-            w.append(f"frequency resolution {df:.3g} Hz is coarser than half the half-power bandwidth "
-                     f"(zeta*f/2 = {bw / 2:.3g} Hz); damping is unreliable")
+        if df > RESOLUTION[method] * bw:
+            w.append(f"frequency resolution {df:.3g} Hz is too coarse for this mode (more than "
+                     f"{RESOLUTION[method]:.2g} of zeta*f = {bw:.3g} Hz); damping is unreliable")
         factor = 1.0 if method == "lscf" else 1.5
         close = [j for j in range(fn.size) if j != r and abs(fn[j] - fn[r]) < factor * (bw + zeta[j] * fn[j])]
         if close:

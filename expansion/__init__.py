@@ -1,1 +1,49 @@
-"""expansion."""
+"""Expansion of measured mode shapes onto an FE model, and test-FE correlation.
+
+Takes any :class:`data.femodel.FEModel` (M, K over the free DOFs + DOF table) -- the
+built-in plate, MatrixMarket, ANSYS -- never builds one (no import of dem or ema).
+
+Public API (SI units):
+
+``map_sensors(dofs, sensors, outline=None) -> SensorMap``  (expansion.sensors)
+    Sensor rows C (phi_sensor = C phi) through bilinear (tensor grid) or Delaunay-linear
+    shape functions of the DOF table's UZ nodes; ``read_sensor_table(text)`` reads
+    ``name,x,y[,direction]`` or ``name,node[,direction]``.
+``expand(model, smap, modes, method="auto", noise=0.02, fe=None, serep_basis=None) -> Dataset``
+    (expansion.expand)  EMS / SEREP / static / auto with per-mode ``method_used``,
+    ``reason``, ``noise_gain``, ``gap``, ``serep_condition``, ``warning``.
+``fe_modes(model, fmax_hz=None, count=None)``  (expansion.femodes)
+``pinned_modes(model, elim, fmax_hz)``, ``noise_gain(T, M, m_total)``  (expansion.diagnostics)
+``mac``, ``pair_modes``, ``comac``, ``orthogonality``, ``correlate``  (expansion.correlate)
+``effective_independence(Phi_c, n_sensors)``, ``check_layout(Phi_s, rms)``  (expansion.placement)
+Lower level: ``eliminate(K, M, C)`` (expansion.constraint), ``ems``/``transfer``
+(expansion.ems), ``serep``/``auto_basis``/``mdre`` (expansion.serep), ``static``.
+"""
+
+from expansion.correlate import comac, correlate, mac, orthogonality, pair_modes
+from expansion.diagnostics import noise_gain, pinned_modes
+from expansion.expand import METHODS, expand
+from expansion.femodes import fe_modes
+from expansion.measured import measured_modes, real_shapes
+from expansion.placement import check_layout, effective_independence
+from expansion.sensors import SensorMap, map_sensors, read_sensor_table
+
+__all__ = [
+    "METHODS",
+    "SensorMap",
+    "check_layout",
+    "comac",
+    "correlate",
+    "effective_independence",
+    "expand",
+    "fe_modes",
+    "mac",
+    "map_sensors",
+    "measured_modes",
+    "noise_gain",
+    "orthogonality",
+    "pair_modes",
+    "pinned_modes",
+    "read_sensor_table",
+    "real_shapes",
+]

@@ -27,6 +27,7 @@ import numpy as np
 import xarray as xr
 from tqdm import tqdm
 
+from data.atomic import write_netcdf
 from data.errors import InputError
 from dem.coupling.modal import sensor_rows
 from dem.coupling.scene import load_scene
@@ -50,6 +51,20 @@ def _version():
         return "unknown"
 
 
+def maps_identity(scene):
+    """Name and size of the describing-function map each patch would use (None if none): part of the cache key."""
+    from dem.coupling.surrogate import map_filename, shipped_map_path, user_cache_dir
+
+    out = []
+    for p in scene.patches:
+        name = map_filename(p.particles_per_cell, p.material, scene.contact)
+        user = user_cache_dir() / name
+        shipped = shipped_map_path(p.particles_per_cell, p.material, scene.contact)
+        found = user if user.is_file() else shipped
+        out.append(None if found is None else (name, len(found.read_bytes())))
+    return out
+
+
 def virtual_test_model(scene):
     """The modal model of the virtual test at the scene's sensors, at the best available fidelity.
 
@@ -64,6 +79,7 @@ def virtual_test_model(scene):
     notes : list of str
         Why L0 was used, and the model's own warnings.
     cpu_s : float
+        CPU seconds of the model.
     """
     notes = []
     try:
@@ -122,11 +138,11 @@ def run_demo(out="hcdamp-out", scene=None, settings=None, duration_s=None, noise
     scene = load_scene() if scene is None else scene
     if duration_s is not None:
         scene = scene.with_excitation(duration_s=float(duration_s))
-    settings = settings or pipeline.Settings()
     exc = scene.excitation
+    settings = settings or pipeline.Settings(frf_band_hz=(min(exc.f0_hz, exc.f1_hz), exc.top_frequency_hz))
     if exc.kind != "linear-sweep":
         raise InputError(f"the demo sweeps the plate; the scene's excitation is {exc.kind!r}")
-    key = pipeline.cache_key(scene.identity(), settings.as_dict(), noise, seed, _version())
+    key = pipeline.cache_key(scene.identity(), maps_identity(scene), settings.as_dict(), noise, seed, _version())
     cache = out / "cache" / key
     cache.mkdir(parents=True, exist_ok=True)
     bar = tqdm(total=9 + len(settings.methods), desc="demo", file=sys.stderr, disable=not progress,
@@ -137,9 +153,15 @@ def run_demo(out="hcdamp-out", scene=None, settings=None, duration_s=None, noise
         bar.update(1)
 
     step("virtual test model")
-    truth, fidelity, notes, cpu_model = virtual_test_model(scene)
-    rec_nc, rec_uff = cache / "recording.nc", cache / "recording.uff"
+    rec_nc, rec_uff, truth_nc = cache / "recording.nc", cache / "recording.uff", cache / "truth.nc"
     reused = []
+    if truth_nc.is_file():
+        truth = xr.load_dataset(truth_nc, engine="h5netcdf")
+        fidelity, notes = truth.attrs["fidelity"], [n for n in truth.attrs["notes"].split("\n") if n]
+        reused.append("truth.nc")
+    else:
+        truth, fidelity, notes, _ = virtual_test_model(scene)
+        write_netcdf(truth.assign_attrs(notes="\n".join(notes)), truth_nc)
     step(f"simulating the {fidelity} sweep test")
     if rec_nc.is_file() and rec_uff.is_file():
         reused += ["recording.nc", "recording.uff"]

@@ -45,6 +45,7 @@ class Settings:
     overlap: float = 2 / 3
     estimator: str = "H1"
     band_hz: tuple = (100.0, 990.0)
+    frf_band_hz: tuple | None = None
     methods: tuple = METHODS
     max_order: int = 60
     n_bootstrap: int = 40
@@ -59,13 +60,15 @@ class Settings:
             raise InputError(f"band must be 0 < FMIN < FMAX Hz, got {lo} {hi}")
 
     def as_dict(self):
-        return {k: (list(v) if isinstance(v, tuple) else v) for k, v in dataclasses.asdict(self).items()}
+        return {k: (list(v) if isinstance(v, tuple) else round(v, 6) if isinstance(v, float) else v)
+                for k, v in dataclasses.asdict(self).items()}
 
     def commands(self, recording="recording.nc", frf="frf.nc"):
         """The ``hcdamp`` commands that reproduce the test side of a run."""
         lo, hi = self.band_hz
+        band = "" if self.frf_band_hz is None else f" --band {self.frf_band_hz[0]:g} {self.frf_band_hz[1]:g}"
         out = [f"hcdamp frf {recording} -o {frf} --resolution {self.resolution_hz:g} --window {self.window} "
-               f"--overlap {self.overlap:.4g} --estimator {self.estimator}"]
+               f"--overlap {self.overlap:.4g} --estimator {self.estimator}{band}"]
         out += [f"hcdamp modal {frf} --method {m} --band {lo:g} {hi:g} -o modes_{m}.nc" for m in self.methods]
         return out
 
@@ -121,18 +124,22 @@ class TestSide:
     reused: list
 
 
-def process_test(recording, settings, cache=None, progress=None):
+def process_test(data, settings, cache=None, progress=None, given=None):
     """FRF estimation and modal identification by every method of `settings`.
 
     Parameters
     ----------
-    recording : xarray.Dataset
-        The recording schema (only read when the FRF is not cached).
+    data : xarray.Dataset
+        A recording (recording schema; only read when the FRF is not cached) or an FRF
+        dataset (frf schema: used as it is).
     settings : Settings
     cache : pathlib.Path, optional
         Folder for ``frf.nc`` and ``modes_<method>.nc`` (keyed by the caller).
     progress : callable, optional
         Called with a short label before each stage.
+    given : dict, optional
+        ``{method: modes}`` already identified (used instead of identifying; ``cpu_s``
+        from their attrs).
 
     Returns
     -------
@@ -141,21 +148,28 @@ def process_test(recording, settings, cache=None, progress=None):
     step = progress or (lambda label: None)
     cpu, reused = {}, []
     path = (lambda name: None if cache is None else Path(cache) / name)
-    step("FRF (Welch, H1)")
     t = time.process_time()
-    frf, hit = _cached(path("frf.nc"), lambda: estimate_frf(
-        recording, resolution=settings.resolution_hz, window=settings.window, overlap=settings.overlap,
-        estimator=settings.estimator), read_frf, write_frf)
+    if "frf" in data:
+        frf = data
+    else:
+        step(f"FRF (Welch, {settings.estimator})")
+        frf, hit = _cached(path("frf.nc"), lambda: estimate_frf(
+            data, resolution=settings.resolution_hz, window=settings.window, overlap=settings.overlap,
+            estimator=settings.estimator, band=settings.frf_band_hz), read_frf, write_frf)
+        if hit:
+            reused.append("frf.nc")
     cpu["frf"] = time.process_time() - t
-    if hit:
-        reused.append("frf.nc")
-    modes = {}
+    modes = dict(given or {})
+    for m in modes:
+        cpu[m] = float(modes[m].attrs.get("cpu_s", np.nan))
     for m in settings.methods:
+        if m in modes:
+            continue
         step(f"modal identification: {m}")
         t = time.process_time()
         modes[m], hit = _cached(path(f"modes_{m}.nc"), lambda: identify(
             frf, m, settings.band_hz, max_order=settings.max_order, n_bootstrap=settings.n_bootstrap),
-            _read_modes, write_netcdf)
+            _read_modes, lambda value, p: None)
         if hit:
             reused.append(f"modes_{m}.nc")
             cpu[m] = float(modes[m].attrs.get("cpu_s", np.nan))
@@ -261,10 +275,8 @@ def expand_and_correlate(test, model, sensors, settings):
     primary = primary_method(test.modes)
     measured = test.modes[primary]
     smap = map_sensors(model.fe.dofs, sensors, outline=model.outline)
-    meas = measured.rename({"dof": "channel"}) if "dof" in measured.dims else measured
-    meas = meas.set_index(channel="channel") if "channel" not in meas.indexes else meas
-    expanded = expand(model.fe, smap, meas, method=settings.expansion)
-    f, phi_m, rows, _ = align_measured(meas, smap.channels)
+    expanded = expand(model.fe, smap, measured, method=settings.expansion)
+    f, phi_m, rows, _ = align_measured(measured, smap.channels)
     C = smap.C[rows]
     fe_shape = model.modes["shape"].values
     corr = correlate(f, phi_m, model.modes["frequency"].values, np.asarray(C @ fe_shape.T).T,
@@ -369,3 +381,138 @@ def quiet(func, *args, **kwargs):
         warnings.simplefilter("always")
         out = func(*args, **kwargs)
     return out, [str(w.message) for w in caught]
+
+
+def model_from_spec(spec, fidelity="L0", fmax_hz=2000.0):
+    """The model named on the command line: "builtin"/"paper", a scene TOML, or a FE model folder.
+
+    Parameters
+    ----------
+    spec : str
+        ``"builtin"`` or ``"paper"`` (the embedded paper scene), a ``.toml`` scene file, or a
+        folder with ``M.mtx``, ``K.mtx``, ``dofs.csv``.
+    fidelity : {"L0", "L1"}
+        For scenes.
+    fmax_hz : float
+        For a FE folder: model modes up to this frequency, Hz.
+
+    Returns
+    -------
+    model : ModelSide
+    scene : dem.coupling.scene.Scene or None
+    """
+    from dem.coupling.scene import load_scene
+    from dem.plate import read_matrix_market
+    from expansion.femodes import fe_modes
+
+    path = Path(spec)
+    if spec in ("builtin", "paper") or path.suffix.lower() == ".toml":
+        scene = load_scene(None if spec in ("builtin", "paper") else path)
+        return model_from_scene(scene, fidelity), scene
+    if path.is_dir():
+        t = time.process_time()
+        fe = read_matrix_market(path)
+        modes = fe_modes(fe, fmax_hz=fmax_hz)
+        modes["damping_ratio"] = ("mode", np.full(modes.sizes["mode"], np.nan), {"units": "1"})
+        return ModelSide(fe=fe, modes=modes, frf=None, label=f"FE model {path} (undamped)",
+                         cpu_s=time.process_time() - t, outline=None), None
+    if not path.exists():
+        raise FileNotFoundError(2, "No such file or directory", str(path))
+    raise InputError(f"{spec}: the model must be 'builtin', a scene .toml or a folder with M.mtx, K.mtx, dofs.csv")
+
+
+def load_test(path):
+    """Open a test file: an FRF dataset (.nc/.h5 with ``frf``) or any recording :func:`ema.io.read_recording` reads.
+
+    Returns
+    -------
+    kind : {"frf", "recording"}
+    data : xarray.Dataset
+    """
+    from ema.io import read_recording
+
+    path = Path(path)
+    if not path.is_file():
+        raise FileNotFoundError(2, "No such file or directory", str(path))
+    if path.suffix.lower() in (".nc", ".nc4", ".h5", ".hdf5"):
+        try:
+            with xr.open_dataset(path, engine="h5netcdf") as ds:
+                is_frf = "frf" in ds
+        except (OSError, ValueError) as exc:
+            raise InputError(f"{path}: not a readable NetCDF/HDF5 file ({exc})") from None
+        if is_frf:
+            return "frf", read_frf(path)
+    return "recording", read_recording(path)
+
+
+def report_from_files(test_path, model_spec, out, settings=None, fidelity="L0", modes_paths=(), sensors=None,
+                      command="", progress=None):
+    """``hcdamp report``: process a test file, correlate it with a model, write the report.
+
+    Parameters
+    ----------
+    test_path : str or os.PathLike
+        Recording (.uff/.unv/.nc/.h5/.csv) or FRF dataset (.nc/.h5).
+    model_spec : str
+        See :func:`model_from_spec`.
+    out : str or os.PathLike
+        Report folder.
+    settings : Settings, optional
+    fidelity : str
+        Scene model fidelity.
+    modes_paths : sequence of path
+        Identified modes files (modes schema) to use instead of identifying them; their
+        attrs ``method`` names the method.
+    sensors : xarray.Dataset, optional
+        Sensor layout (default: the scene's, else :func:`data.load_sensors`).
+    command : str
+        The command line, printed in the report.
+    progress : callable, optional
+
+    Returns
+    -------
+    dict
+        :func:`validation.report.write_report` output.
+    """
+    from data import load_sensors
+    from validation.report import write_report
+    from validation.report.tables import mode_table
+
+    settings = settings or Settings()
+    step = progress or (lambda label: None)
+    if model_spec not in ("builtin", "paper") and not Path(model_spec).exists():
+        raise FileNotFoundError(2, "No such file or directory", str(model_spec))
+    given = {}
+    for p in modes_paths:
+        if not Path(p).is_file():
+            raise FileNotFoundError(2, "No such file or directory", str(p))
+        ds = _read_modes(p)
+        if ds.attrs.get("schema") != "modes" or "frequency" not in ds:
+            raise InputError(f"{p}: not a modes file (schema 'modes')")
+        given[str(ds.attrs.get("method", Path(p).stem))] = ds
+    kind, data = load_test(test_path)
+    step("model")
+    model, notes = quiet(model_from_spec, model_spec, fidelity, 2 * settings.band_hz[1])
+    model, scene = model
+    if sensors is None:
+        sensors = scene.sensor_table() if scene is not None else load_sensors()
+    try:
+        test = process_test(data, settings, progress=step, given=given)
+    finally:
+        data.close()
+    step("expansion and correlation")
+    (expanded, corr, cpu_exp), caught = quiet(expand_and_correlate, test, model, sensors, settings)
+    notes += caught
+    table = mode_table(test.modes, model.modes, corr, expanded)
+    fill_curve = None
+    if scene is not None and is_paper_scene(scene):
+        fill_curve = damping_by_fill(table, scene.patches[0].fill, f"this test vs {fidelity} model scene")
+    timings = speed_accuracy(test, extra={f"expansion ({settings.expansion})": cpu_exp, f"model": model.cpu_s})
+    commands = ([command] if command else []) + (settings.commands(str(test_path)) if kind == "recording"
+                                                 else settings.commands(frf=str(test_path))[1:])
+    inputs = report_inputs(test, model, sensors, settings, expanded=expanded, correlation=corr, timings=timings,
+                           fill_curve=fill_curve, commands=commands, warnings_=notes,
+                           extra_settings={"test": str(test_path), "model spec": model_spec,
+                                           "modes given": ", ".join(map(str, modes_paths)) or "none"})
+    step("report")
+    return write_report(inputs, out)

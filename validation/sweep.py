@@ -123,7 +123,8 @@ def l1_case(scene, n_side=None, bound="mean", ema_method="half-power"):
             "cell_accel": ("mode", eq["cell_accel"].values, {"units": "g"}),
             "ema_note": ("mode", np.array(why, dtype=object)),
         },
-        coords={"mode": eq["mode"].values, "label": ("mode", eq["label"].values)},
+        coords={"mode": np.arange(1, eq.sizes["mode"] + 1), "label": ("mode", eq["label"].values),
+                "plate_mode": ("mode", eq["mode"].values)},
         attrs={
             "fidelity": "L1",
             "particle_mass_kg": sol.attrs["particle_mass_kg"],
@@ -148,8 +149,8 @@ def _case_id(scene, fidelity):
 def run_case(scene, fidelity, path):
     """Run one case and write it atomically to `path`; return the path.
 
-    L1 runs here; L0 and L2 call :mod:`dem.coupling.lumped` / the coupled transient
-    through ``validation.commands.simulate`` when those exist.
+    L1 runs here; L0 and L2 run through ``hcdamp simulate``'s runners (L2: virtual
+    recording -> FRF -> LSCF, like a test).
     """
     if fidelity == "L1":
         ds, _ = l1_case(scene)
@@ -165,15 +166,29 @@ def run_case(scene, fidelity, path):
 
 
 def _other_fidelity(scene, fidelity):
-    try:
-        from validation.commands import simulate
-    except ImportError:
-        raise InputError(f"fidelity {fidelity} is not available in this build (no simulate module)") from None
-    runner = getattr(simulate, "simulate_modes", None)
-    if runner is None:
-        raise InputError(f"fidelity {fidelity} cannot run in a sweep yet (validation.commands.simulate has no "
-                         "simulate_modes(scene, fidelity) -> Dataset)")
-    return runner(scene, fidelity)
+    """L0 or L2 through ``hcdamp simulate``'s runners, as a per-mode Dataset like :func:`l1_case`'s."""
+    from types import SimpleNamespace
+
+    from validation.commands import simulate
+
+    t0 = time.process_time()
+    args = SimpleNamespace(resolution=0.5, method="lscf", checkpoint=None, resume=False, output=None,
+                           no_progress=True)
+    runner = {"L0": simulate._run_l0, "L2": simulate._run_l2}[fidelity]
+    found, _ = runner(scene, args)
+    labels = list(scene.excited_damping)
+    freq = np.full(len(labels), np.nan)
+    zeta = np.full(len(labels), np.nan)
+    for m in found:
+        if m.get("label") in labels:
+            k = labels.index(m["label"])
+            freq[k], zeta[k] = m["frequency_hz"], m["damping_ratio"]
+    return xr.Dataset(
+        {"frequency": ("mode", freq, {"units": "Hz"}), "damping_ratio": ("mode", zeta, {"units": "1"})},
+        coords={"mode": np.arange(1, len(labels) + 1), "label": ("mode", labels)},
+        attrs={"fidelity": fidelity, "particle_mass_kg": float(sum(scene.particle_mass_kg(p) for p in scene.patches)),
+               "cpu_s": time.process_time() - t0},
+    )
 
 
 def case_complete(path, scene, fidelity):
@@ -370,7 +385,8 @@ def table5_study(fills, mesh=None, n_side=None, two_patch=False, ci=False, ema_m
 
 
 def _summaries(ds):
-    lines = ["fill  layout  mass_kg | mode   f_T3   f_L1   f_L0 | zeta_exp zeta_comp zeta_L1(hp) zeta_L1(hb) err_exp"]
+    lines = ["fill  layout  mass_kg | mode   f_T3   f_L1   f_L0 | zeta_exp zeta_comp zeta_L1(ema) zeta_L1(hb) "
+             "err(ema) err(hb) | cell_g"]
     doc = {"cases": [], "wall_s": ds.attrs["wall_s"]}
     for c in range(ds.sizes["case"]):
         r = ds.isel(case=c)
@@ -379,21 +395,26 @@ def _summaries(ds):
                 "particle_mass_kg": float(r.particle_mass_kg), "modes": []}
         for m in range(r.sizes["mode"]):
             v = {k: float(r[k].values[m]) for k in ("table3_frequency", "frequency", "rigid_frequency", "exp",
-                                                   "comp", "damping_ratio", "damping_ratio_hb", "error_exp")}
+                                                   "comp", "damping_ratio", "damping_ratio_hb", "error_exp",
+                                                   "error_exp_hb", "cell_accel")}
             v["label"] = str(r.label.values[m])
             case["modes"].append(v)
             lines.append(
                 f"{float(r.fill_fraction):5.3f} {n_patch:>4}p {float(r.particle_mass_kg):7.3f} | {v['label']:5} "
                 f"{v['table3_frequency']:6.1f} {v['frequency']:6.1f} {v['rigid_frequency']:6.1f} | "
-                f"{v['exp']:8.4f} {v['comp']:9.4f} {v['damping_ratio']:11.4f} {v['damping_ratio_hb']:11.4f} "
-                f"{v['error_exp']:+8.1%}")
+                f"{v['exp']:8.4f} {v['comp']:9.4f} {v['damping_ratio']:12.4f} {v['damping_ratio_hb']:11.4f} "
+                f"{v['error_exp']:+8.1%} {v['error_exp_hb']:+7.1%} | {v['cell_accel']:5.2f}")
         doc["cases"].append(case)
     centre = [c for c in doc["cases"] if c["patches"] == 1 and any(math.isclose(c["fill_fraction"], f)
                                                                    for f in (0.5, 0.75, 0.861))]
-    errs = [abs(m["error_exp"]) for c in centre for m in c["modes"] if math.isfinite(m["error_exp"])]
-    if errs:
-        doc["mean_abs_error_exp"] = float(np.mean(errs))
-        doc["max_abs_error_exp"] = float(np.max(errs))
-        lines.append(f"mean |error| vs experiment at 50/75/86.1%: {np.mean(errs):.1%} (max {np.max(errs):.1%})")
+    for key, name in (("error_exp", "EMA of the L1 FRFs"), ("error_exp_hb", "harmonic balance, linearised")):
+        errs = [abs(m[key]) for c in centre for m in c["modes"] if math.isfinite(m[key])]
+        total = sum(len(c["modes"]) for c in centre)
+        if errs:
+            doc[f"mean_abs_{key}"] = float(np.mean(errs))
+            doc[f"max_abs_{key}"] = float(np.max(errs))
+            doc[f"n_{key}"] = len(errs)
+            lines.append(f"mean |error| vs experiment at 50/75/86.1% ({name}): {np.mean(errs):.1%} "
+                         f"(max {np.max(errs):.1%}; {len(errs)} of {total} modes identified)")
     lines.append(f"wall time {ds.attrs['wall_s']:.1f} s")
     return "\n".join(lines), json.dumps(doc)

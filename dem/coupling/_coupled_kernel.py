@@ -16,14 +16,19 @@ At every ``sps``-th step (the output samples) the modal velocities and the base
 velocity are stored; the recording is their difference quotient (a boxcar average of
 the acceleration over each sample interval, identical on every channel, so it cancels
 in the transmissibility and keeps impact spikes from aliasing).
+
+The loop is serial: every step couples all cells through the plate, and a parallel
+region per step (~1 us of simulated time, ~100 us of work for 100 cells) costs more in
+thread wake-ups than it gains on a shared 2-core machine.  Run independent scenes in
+parallel instead (``hcdamp sweep``).
 """
 
-from numba import njit, prange
+from numba import njit
 
 from dem.particles.kernels import step_cell
 
 
-@njit(cache=True, nogil=True, parallel=True)
+@njit(cache=True, nogil=True)
 def coupled_chunk(n_steps, step0, sps, A, B, gamma, rows, scale, accel_mid, q, qd, base,
                   ps, hist_pp, hist_pw, nl, ip, cp, en, kin, dt, reaction, out_qd, out_vb):
     """Advance plate and cells `n_steps` steps from global step `step0`.
@@ -111,6 +116,6 @@ def coupled_chunk(n_steps, step0, sps, A, B, gamma, rows, scale, accel_mid, q, q
             kin[c, 3] = wd
             kin[c, 4] = sxd
             kin[c, 5] = syd
-        for c in prange(nc):
+        for c in range(nc):
             step_cell(c, ps, hist_pp, hist_pw, nl, ip, cp, en, kin, dt, reaction)
     return k_out

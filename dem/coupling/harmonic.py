@@ -376,15 +376,20 @@ def equivalent_modes(modes, phi_points, solution, targets, max_iter=30):
     out = {k: [] for k in ("frequency", "damping_ratio", "rigid_frequency", "cell_accel", "resolved")}
     step = np.median(np.diff(f)) if f.size > 1 else 1.0
 
-    def eig(m_eq, c_eq, k):
+    def eig(m_eq, c_eq, ref):
+        """The eigenpair closest in shape to `ref` (modal coordinates; an int k: the k-th bare mode)."""
         M = np.eye(K) + P.T @ (m_eq[:, None] * P)
         C = np.diag(2 * zeta * Om) + P.T @ (c_eq[:, None] * P)
         lam, vec = _quadratic_eig(M, C, np.diag(Om**2))
-        j = np.argmax(np.abs(vec[k]) / np.linalg.norm(vec, axis=0))
-        return np.abs(lam[j]) / (2 * np.pi), -lam[j].real / np.abs(lam[j])
+        vec = vec / np.linalg.norm(vec, axis=0)
+        if isinstance(ref, (int, np.integer)):
+            j = np.argmax(np.abs(vec[ref]))
+        else:
+            j = np.argmax(np.abs(ref.conj() @ vec))
+        return np.abs(lam[j]) / (2 * np.pi), -lam[j].real / np.abs(lam[j]), vec[:, j]
 
     for k in targets:
-        f_rigid, _ = eig(mass, np.zeros_like(mass), k)
+        f_rigid, _, v = eig(mass, np.zeros_like(mass), k)
         fc, z, resolved, seen = f_rigid, np.nan, False, []
         for _ in range(max_iter):
             i = int(np.argmin(np.abs(f - fc)))
@@ -392,7 +397,7 @@ def equivalent_modes(modes, phi_points, solution, targets, max_iter=30):
                 resolved = abs(f[i] - fc) <= 2 * step or seen[-1] == i
                 break
             seen.append(i)
-            fc, z = eig(Dsol[i].real, -Dsol[i].imag * 2 * np.pi * f[i], k)
+            fc, z, v = eig(Dsol[i].real, -Dsol[i].imag * 2 * np.pi * f[i], v)  # follow the shape
         if not resolved or not (f[0] <= fc <= f[-1]):
             resolved = False
             warnings.warn(f"mode {modes['label'].values[k]}: the resonance of the linearised cells did not "

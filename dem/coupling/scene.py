@@ -487,9 +487,10 @@ def validate_scene(scene):
             f"output rate {scene.fs:g} Hz is not an integer number of {scene.dt:.6g} s steps "
             f"(1/(fs dt) = {ratio:.4f}); use dt_s = \"auto\" or 1/(fs k)"
         )
-    if scene.patches:
+    filled = [p for p in scene.patches if p.particles_per_cell > 0]
+    if filled:
         v = impact_speed_estimate(scene)
-        for p in scene.patches:
+        for p in filled:
             limit = contact_model(scene, p).shortest_contact_time(v) / 10.0
             if scene.dt > limit:
                 raise InputError(

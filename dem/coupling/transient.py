@@ -175,9 +175,14 @@ def simulate_l2(scene, checkpoint=None, resume=False, checkpoint_every_s=180.0, 
             kin[:, 1] = rows[:, 1, :] @ q
             kin[:, 2] = rows[:, 2, :] @ q
             kin[:, 3:] = 0.0
+            # rigid motion of each cell: p -> p + (0, 0, w) + theta x p, theta = (dw/dy, -dw/dx, 0)
             ps = arrays[0]
-            ps[:, K.Z, :] += kin[:, 0:1]
-            ps[:, K.RZ, :] += kin[:, 0:1]  # the neighbour-list reference moves too
+            w, sx, sy = kin[:, 0:1], kin[:, 1:2], kin[:, 2:3]
+            for fx, fy, fz in ((K.X, K.Y, K.Z), (K.RX, K.RY, K.RZ)):  # the neighbour-list reference too
+                x, y, z = ps[:, fx, :].copy(), ps[:, fy, :].copy(), ps[:, fz, :].copy()
+                ps[:, fx, :] = x - sx * z
+                ps[:, fy, :] = y - sy * z
+                ps[:, fz, :] = z + w + sx * x + sy * y
             K.init_cells(*arrays)
         out_qd, out_vb = [], []
         first_chunk = 0

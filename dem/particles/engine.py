@@ -7,7 +7,6 @@ one material; cells never interact.
 """
 
 import math
-import time
 import warnings
 
 import numpy as np
@@ -283,7 +282,7 @@ class CellEnsemble:
         return out
 
     def settle(self, max_time=0.2, chunk=0.005, kinetic_tol=1e-3):
-        """Let the spheres come to rest under gravity with the walls at rest.
+        """Let the spheres come to rest under gravity, the walls held where they are.
 
         Runs chunks of `chunk` seconds until the mean kinetic energy per sphere is below
         `kinetic_tol` m g r in every cell, or `max_time` (s) has passed.  The step counter
@@ -298,9 +297,9 @@ class CellEnsemble:
         ref = kinetic_tol * ct.mass * max(self.gravity, 1.0) * ct.radius
         steps = max(1, int(round(chunk / self.dt)))
         elapsed = 0.0
-        self.kin[:] = 0.0
+        self.kin[:, 3:] = 0.0
         while elapsed < max_time:
-            K.run_harmonic(*self.arrays(), 0.0, 0.0, 0, steps, self.dt, np.zeros((self.cells, 3)))
+            K.run_steady(*self.arrays(), steps, self.dt)
             elapsed += steps * self.dt
             self.check_health()
             e = self.stored_energy()
@@ -319,9 +318,3 @@ class CellEnsemble:
             setattr(new, name, getattr(self, name).copy())
         return new
 
-
-def timed(func):
-    """Run `func()` and return (result, wall-clock seconds)."""
-    t0 = time.perf_counter()
-    out = func()
-    return out, time.perf_counter() - t0

@@ -494,6 +494,14 @@ def run_harmonic(ps, hist_pp, hist_pw, nl, ip, cp, en, kin, reaction, amp, omega
 
 
 @njit(cache=True, nogil=True, parallel=True)
+def run_steady(ps, hist_pp, hist_pw, nl, ip, cp, en, kin, reaction, nsteps, dt):
+    """Advance every cell `nsteps` steps with its walls held at ``kin`` (rates as given)."""
+    for c in prange(ps.shape[0]):
+        for s in range(nsteps):
+            step_cell(c, ps, hist_pp, hist_pw, nl, ip, cp, en, kin, dt, reaction)
+
+
+@njit(cache=True, nogil=True, parallel=True)
 def run_prescribed(ps, hist_pp, hist_pw, nl, ip, cp, en, kin, reaction, kin_series, dt,
                    reaction_series):
     """Advance every cell through ``kin_series`` (nsteps, 6), the same motion for all cells.

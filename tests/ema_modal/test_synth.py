@@ -13,12 +13,13 @@ from ema import synth
 def test_time_response_matches_ode_integration():
     """One mode, no noise: the sampled response equals a tight RK45 integration of the ODE."""
     modes = synth.default_modes(weak=False).isel(mode=[0])
-    fs, dur, f0, f1, amp = 12800.0, 100.0, 10.0, 1000.0, 0.5
+    fs, dur, f0, amp = 12800.0, 0.2, 150.0, 0.5
+    f1 = f0 + 9.9 * dur  # the default sweep rate, 9.9 Hz/s, through the (1,1) resonance region
     rec = synth.simulate_sweep(modes, fs=fs, duration=dur, f0=f0, f1=f1, amplitude=amp, noise=0.0)
     om = 2 * np.pi * modes["frequency"].values[0]
     z = modes["damping_ratio"].values[0]
     a = modes["modal_constant"].values[0, 0]  # channel 1Z
-    n = 2560  # first 0.2 s
+    n = 2560  # 0.2 s
 
     def u(t):
         return amp * np.sin(synth.sweep_phase(t, f0, f1, dur))
@@ -37,13 +38,14 @@ def test_time_response_matches_ode_integration():
 
 
 def test_welch_frf_of_sweep_matches_analytic_transmissibility(sweep, modes):
-    """scipy Welch (independent of ema.frf) on the sweep reproduces T(f) to 1% away from peaks,
+    """scipy Welch (independent of ema.frf) on the sweep reproduces T(f) to 1% of its peak (inside
+    the sweep, 130-980 Hz: the lines near the sweep's end are only partly excited),
     and at the peaks shows exactly the Hann smoothing of DESIGN.md (|H| lowered by σ²/(ζf)²)."""
     x = sweep["accel"].values.astype(float)
     nper = 25600
     f, sxy = csd(x[-1][None], x[:-1], fs=12800.0, window="hann", nperseg=nper, noverlap=17067)
     _, sxx = welch(x[-1], fs=12800.0, window="hann", nperseg=nper, noverlap=17067)
-    sel = (f >= 120) & (f <= 1000)
+    sel = (f >= 130) & (f <= 980)
     h = (sxy / sxx)[:, sel]
     t = synth.transmissibility(modes, f[sel]).values[:, :, 0].T
     assert np.max(np.abs(h - t) / np.abs(t).max(axis=1, keepdims=True)) < 0.01

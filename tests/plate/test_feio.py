@@ -78,7 +78,8 @@ def _as_ansys(fe, coupled=False):
         K = K + sp.csr_matrix(([1e3, 1e3], ([rows[0], inplane[0]], [inplane[0], rows[0]])), shape=(n, n))
     M = P @ fe.M @ P.T + 1e-3 * E / 1e6
     dof_ref = np.array(list(index.keys()))
-    coords = {int(nd): (float(x), float(y)) for nd, x, y in zip(fe.dofs.node.values, fe.dofs.x.values, fe.dofs.y.values)}
+    table = zip(fe.dofs.node.values, fe.dofs.x.values, fe.dofs.y.values)
+    coords = {int(nd): (float(x), float(y)) for nd, x, y in table}
     return dof_ref, sp.triu(K).tocsc(), sp.triu(M).tocsc(), coords
 
 

@@ -68,18 +68,18 @@ def test_free_patch_has_exactly_three_rigid_modes():
 
 
 def test_mass_integrals_exact():
+    """Consistent mass integrates rigid translation (any mesh) and rotation (rectangles) exactly."""
     s = sandwich_section()
+    area = 1.4 * 1.3
     m, nodes = _distorted_mesh(seed=2)
     _, M = _assembled(nodes, m.elements, s)
-    x, y = nodes[:, 0], nodes[:, 1]
-    t = np.column_stack([np.ones_like(x), 0 * x, 0 * x]).ravel()
-    assert t @ (M @ t) == pytest.approx(s.mass_per_area * 1.4 * 1.3, rel=1e-12)
-    r = np.column_stack([y, np.ones_like(x), 0 * x]).ravel()  # rigid rotation about X
+    t = np.column_stack([np.ones(m.n_nodes), np.zeros(m.n_nodes), np.zeros(m.n_nodes)]).ravel()
+    assert t @ (M @ t) == pytest.approx(s.mass_per_area * area, rel=1e-12)
     rect = rectangular_mesh(1.4, 1.3, 5, 4)
     _, M0 = _assembled(rect.nodes, rect.elements, s)
-    r0 = np.column_stack([rect.nodes[:, 1], np.ones(rect.n_nodes), np.zeros(rect.n_nodes)]).ravel()
-    assert r0 @ (M0 @ r0) == pytest.approx(s.mass_per_area * 1.4 * 1.3**3 / 12 + s.rotary_inertia * 1.4 * 1.3, rel=1e-12)
-    assert r @ (M @ r) > 0
+    r = np.column_stack([rect.nodes[:, 1], np.ones(rect.n_nodes), np.zeros(rect.n_nodes)]).ravel()  # about X
+    exact = s.mass_per_area * 1.4 * 1.3**3 / 12 + s.rotary_inertia * area
+    assert r @ (M0 @ r) == pytest.approx(exact, rel=1e-12)
 
 
 def test_free_dof_matrices_symmetric_positive_definite(small_plate):

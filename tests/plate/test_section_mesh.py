@@ -37,7 +37,10 @@ def test_mesh_spec_parsing():
     assert parse_mesh_spec((10, 12)) == (10, 12)
 
 
-@pytest.mark.parametrize("spec", ["56", "5y3", "56x", "x52", "-3x4", "1x5", "0x0", "2.5x3", (2.5, 3), (4,), "abc", None])
+BAD_SPECS = ["56", "5y3", "56x", "x52", "-3x4", "1x5", "0x0", "2.5x3", (2.5, 3), (4,), "abc", None]
+
+
+@pytest.mark.parametrize("spec", BAD_SPECS)
 def test_bad_mesh_spec_is_input_error(spec):
     with pytest.raises(InputError):
         parse_mesh_spec(spec)

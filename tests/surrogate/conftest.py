@@ -23,6 +23,8 @@ def small_scene_dict(fill=0.75, mesh="12x12", f0=100.0, f1=300.0):
         "plate": {"mesh": mesh},
         "patch": [{"centre_m": [0.0, 0.0], "fill": fill}],
         "excitation": {"kind": "linear-sweep", "amplitude_g": 0.5, "f0_hz": f0, "f1_hz": f1, "rate_hz_per_s": 10.0},
+        "modes": {"max_frequency_hz": 1500.0},
+        "particles": {"dt_s": 1.0 / (12800 * 79)},  # the DEM step of a treated scene, also for fill 0
     }
 
 

@@ -101,10 +101,20 @@ def run_modes(args):
             "effective_mass_fraction": float(e),
         }
         for k, f, lab, g, e in zip(
-            ds.mode.values, ds.frequency.values, ds.label.values, ds.participation.values, ds.effective_mass_fraction.values
+            ds.mode.values,
+            ds.frequency.values,
+            ds.label.values,
+            ds.participation.values,
+            ds.effective_mass_fraction.values,
         )
     ]
-    out = {"mass_kg": ds.attrs["mass_kg"], "dofs": ds.attrs["n_dofs"], "mesh": ds.attrs["mesh"], "boundary": ds.attrs["boundary"], "modes": modes}
+    out = {
+        "mass_kg": ds.attrs["mass_kg"],
+        "dofs": ds.attrs["n_dofs"],
+        "mesh": ds.attrs["mesh"],
+        "boundary": ds.attrs["boundary"],
+        "modes": modes,
+    }
     if args.json:
         print(json.dumps(out))
         return 0
@@ -172,7 +182,10 @@ def run_update(args):
         return 0
     print(" label   measured   initial    fitted  residual")
     for m in out["modes"]:
-        print(f" {m['label']:6s} {m['measured_hz']:9.2f} {m['initial_hz']:9.2f} {m['fitted_hz']:9.2f} {m['residual']:+9.2%}")
+        print(
+            f" {m['label']:6s} {m['measured_hz']:9.2f} {m['initial_hz']:9.2f} {m['fitted_hz']:9.2f}"
+            f" {m['residual']:+9.2%}"
+        )
     print(" param        initial         fitted   change")
     for q in out["params"]:
         flag = "  (at bound)" if q["at_bound"] else ""
@@ -186,7 +199,12 @@ def run_export(args):
 
     plate = _plate(args)
     folder = write_matrix_market(plate.fe, args.folder)
-    out = {"folder": str(folder), "files": ["M.mtx", "K.mtx", "dofs.csv"], "dofs": int(plate.free.size), "mesh": plate.mesh.spec}
+    out = {
+        "folder": str(folder),
+        "files": ["M.mtx", "K.mtx", "dofs.csv"],
+        "dofs": int(plate.free.size),
+        "mesh": plate.mesh.spec,
+    }
     if args.json:
         print(json.dumps(out))
     else:

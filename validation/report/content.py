@@ -10,6 +10,7 @@ from dataclasses import dataclass, field
 
 import io
 
+import numpy as np
 import xarray as xr
 
 from data import load_damping_table
@@ -101,6 +102,31 @@ def rasterize(secs, dpi=100):
         s.images = [(caption, figure_png(fig, dpi)) for caption, fig in s.figures]
 
 
+#: The MAC heat map shows model modes up to this multiple of the highest test frequency ...
+MAC_BAND = 1.15
+#: ... that are paired or reach this MAC with some test mode.
+MAC_SHOW = 0.1
+
+
+def mac_columns(mac, model_frequency, test_frequency, paired):
+    """Positions of the model modes worth a column of the MAC heat map.
+
+    Parameters
+    ----------
+    mac : numpy.ndarray
+        (test, model) MAC.
+    model_frequency, test_frequency : numpy.ndarray
+        Hz.
+    paired : numpy.ndarray
+        1-based paired model modes per test mode (0 = none).
+    """
+    keep = np.zeros(model_frequency.size, bool)
+    keep[[p - 1 for p in paired if p > 0]] = True
+    top = MAC_BAND * np.max(test_frequency, initial=0.0)
+    keep |= (model_frequency <= top) & (np.max(mac, axis=0, initial=0.0) > MAC_SHOW)
+    return np.flatnonzero(keep)
+
+
 def figure_png(fig, dpi=100):
     """Return a matplotlib figure as PNG bytes."""
     buf = io.BytesIO()
@@ -147,10 +173,17 @@ def sections(inputs):
 
     if inputs.correlation is not None and inputs.model_modes is not None:
         mm = inputs.model_modes
-        out.append(Section("mac", "MAC matrix", "Modal assurance criterion between the expanded test shapes and the model shapes.",
+        cols = mac_columns(inputs.correlation["mac"].values, mm["frequency"].values,
+                           inputs.modes[primary]["frequency"].values, table["model_mode"].values)
+        mac = inputs.correlation["mac"].isel({inputs.correlation["mac"].dims[1]: cols})
+        shown = ("" if cols.size == mm.sizes["mode"] else
+                 f" Shown: the {cols.size} of {mm.sizes['mode']} model modes up to {MAC_BAND:g}x the highest test "
+                 f"frequency, paired or with MAC > {MAC_SHOW:g}.")
+        out.append(Section("mac", "MAC matrix", "Modal assurance criterion between the test shapes and the model shapes "
+                           "at the sensors." + shown,
                            [("MAC", figures.mac_heatmap(
-                               inputs.correlation["mac"], inputs.modes[primary]["frequency"].values,
-                               mm["frequency"].values, mm["label"].values if "label" in mm.coords else None))]))
+                               mac, inputs.modes[primary]["frequency"].values, mm["frequency"].values[cols],
+                               mm["label"].values[cols] if "label" in mm.coords else None))]))
 
     if inputs.expanded is not None:
         out.append(Section("shapes", "Expanded mode shapes",

@@ -1,0 +1,83 @@
+"""L2 coupled transient: bare-plate exactness, static balance, rigid-bed limit, resumption."""
+
+import numpy as np
+import pytest
+
+from data.errors import InputError
+from dem.coupling.lumped import simulate_l0
+from dem.coupling.scene import scene_from_dict
+from dem.coupling.transient import simulate_l2
+
+MESH = {"mesh": "14x13"}
+
+
+def _phasor(rec, channel, f, t_from):
+    t = rec.time.values
+    keep = t >= t_from
+    x = rec.accel.sel(channel=channel).values[keep].astype(float)
+    e = np.exp(-2j * np.pi * f * t[keep])
+    return 2 * np.mean(x * e)
+
+
+def _tiny(patches, excitation, settle=0.0, max_hz=600.0):
+    return scene_from_dict({
+        "plate": MESH, "patch": patches, "excitation": excitation, "modes": {"max_frequency_hz": max_hz},
+        "particles": {"settle_s": settle},
+    })
+
+
+def test_bare_plate_steady_state_matches_analytic_transmissibility():
+    f = 140.0
+    exc = {"kind": "stepped-sine", "frequencies_hz": [f], "dwell_s": 0.4, "amplitude_g": 0.5}
+    scene = _tiny([], exc)
+    rec = simulate_l2(scene, progress=False)
+    _, frf = simulate_l0(scene, resolution_hz=1.0)
+    # analytic at exactly f: L0 with no particles is the same modal plate
+    H = frf.frf.sel(reference="base").interp(frequency=f).values
+    names = list(frf.response.values)
+    for ch in ("1Z", "2Z", "6Z"):
+        ratio = _phasor(rec, ch, f, 0.25) / _phasor(rec, "base", f, 0.25)
+        assert ratio == pytest.approx(H[names.index(ch)], rel=5e-3)
+    assert rec.attrs["particle_mass_kg"] == 0.0
+
+
+def test_settled_bed_on_predeflected_plate_starts_at_rest():
+    # 2 representative cells standing for 2400; base motion negligible: the plate must not ring
+    patches = [{"centre_m": [0.0, 0.0], "fill": 0.75, "n_rep": 2}]
+    exc = {"kind": "stepped-sine", "frequencies_hz": [100.0], "dwell_s": 0.01, "amplitude_g": 1e-6}
+    rec = simulate_l2(_tiny(patches, exc), progress=False)
+    # unbalanced weight of 0.32 kg would ring mode 1 at ~0.3 g
+    assert np.abs(rec.accel.sel(channel="1Z").values).max() < 3e-3
+    assert rec.attrs["particle_mass_kg"] == pytest.approx(0.3203, rel=1e-3)
+    assert rec.attrs["cells_per_representative"][0] == 1200.0
+
+
+def test_resume_gives_the_identical_recording(tmp_path):
+    patches = [{"centre_m": [0.0, 0.0], "fill": 0.139, "n_rep": 2, "cells": 50}]
+    exc = {"kind": "stepped-sine", "frequencies_hz": [150.0], "dwell_s": 0.012, "amplitude_g": 2.0}
+    scene = _tiny(patches, exc, settle=0.002)
+    full = simulate_l2(scene, progress=False)
+    ckpt = tmp_path / "run.ckpt.npz"
+    assert simulate_l2(scene, checkpoint=ckpt, progress=False, stop_after_chunks=2) is None
+    assert ckpt.exists()
+    other = _tiny(patches, dict(exc, amplitude_g=1.0), settle=0.002)
+    with pytest.raises(InputError, match="another scene"):
+        simulate_l2(other, checkpoint=ckpt, resume=True, progress=False)
+    resumed = simulate_l2(scene, checkpoint=ckpt, resume=True, progress=False)
+    assert np.array_equal(full.accel.values, resumed.accel.values)
+    assert not ckpt.exists()
+
+
+@pytest.mark.slow
+def test_resting_bed_acts_as_rigid_mass():
+    # below 1 g at the cells the bed rests on the floor: L2 -> L0 (rigidly attached mass)
+    f = 100.0
+    patches = [{"centre_m": [0.0, 0.0], "fill": 0.75, "n_rep": 4}]
+    exc = {"kind": "stepped-sine", "frequencies_hz": [f], "dwell_s": 0.2, "amplitude_g": 0.05}
+    scene = _tiny(patches, exc, settle=0.01)
+    rec = simulate_l2(scene, progress=False)
+    _, frf = simulate_l0(scene, resolution_hz=1.0)
+    H = frf.frf.sel(reference="base", response="1Z").interp(frequency=f).values
+    ratio = _phasor(rec, "1Z", f, 0.1) / _phasor(rec, "base", f, 0.1)
+    assert abs(ratio) < 1.0 / 0.05  # the cells stay below 1 g
+    assert ratio == pytest.approx(H, rel=0.02)

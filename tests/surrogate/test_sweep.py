@@ -1,0 +1,69 @@
+"""``hcdamp sweep``: a small parameter study on a 2-worker LocalCluster, resumable, combined."""
+
+import json
+
+import numpy as np
+import pytest
+import xarray as xr
+
+from dem.coupling import surrogate
+from validation.cli import main
+
+SCENE = """
+[plate]
+mesh = "10x10"
+[[patch]]
+centre_m = [0.0, 0.0]
+fill = 0.75
+[particles]
+dt_s = {dt!r}
+[excitation]
+kind = "linear-sweep"
+amplitude_g = 0.5
+f0_hz = 120.0
+f1_hz = 260.0
+rate_hz_per_s = 10.0
+"""
+
+
+@pytest.fixture
+def sweep_setup(tmp_path, monkeypatch, tiny_map):
+    cache = tmp_path / "cache"
+    monkeypatch.setenv("HCDAMP_CACHE", str(cache))  # inherited by the LocalCluster's worker processes
+    surrogate.write_map(tiny_map, cache / "maps" / surrogate.map_filename(27))
+    scene = tmp_path / "scene.toml"
+    scene.write_text(SCENE.format(dt=1.0 / (12800 * 79)))
+    return scene, tmp_path / "out"
+
+
+def test_small_sweep_runs_resumes_and_combines(sweep_setup, capsys):
+    scene, out = sweep_setup
+    argv = ["sweep", str(scene), "--fill", "0", "0.75", "--patch=0,0", "-o", str(out), "--workers", "2", "--json"]
+    assert main(argv) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert doc["ran"] == 2 and doc["skipped"] == 0 and len(doc["cases"]) == 2
+    ds = xr.open_dataset(out / "sweep.nc", engine="h5netcdf").load()
+    bare = ds.where(ds.fill_fraction == 0, drop=True).isel(case=0)
+    treated = ds.where(ds.fill_fraction == 0.75, drop=True).isel(case=0)
+    m11 = int(np.flatnonzero(ds.label.values == "(1,1)")[0])
+    assert float(bare.damping_ratio_hb[m11]) == pytest.approx(0.0227, rel=1e-9)  # Table 3, linear plate
+    assert float(treated.particle_mass_kg) == pytest.approx(2400 * 27 * 1180 * 4 / 3 * np.pi * 1e-9, rel=1e-9)
+    assert float(treated.damping_ratio_hb[m11]) > float(bare.damping_ratio_hb[m11])
+    assert len(list(out.glob("L1_*.nc"))) == 2
+    assert main(argv) == 0  # resumed: every case file is complete
+    doc = json.loads(capsys.readouterr().out)
+    assert doc["ran"] == 0 and doc["skipped"] == 2
+
+
+@pytest.mark.parametrize("extra", [
+    ["--fill", "1.2"],
+    ["--fill", "0.5", "--patch=0.7,0"],
+    ["--fill", "0.5", "--patch=abc"],
+    ["--fill", "0.5", "--scheduler", "tcp://127.0.0.1:9"],
+])
+def test_sweep_bad_input(sweep_setup, extra, capsys):
+    scene, out = sweep_setup
+    status = main(["sweep", str(scene), "-o", str(out)] + extra)
+    err = capsys.readouterr().err.strip().splitlines()
+    assert status == 2 and len(err) == 1 and err[0].startswith("hcdamp: error:")
+    assert not (out / "sweep.nc").exists()

@@ -1,0 +1,36 @@
+"""L1 with the shipped maps on the paper's scene: the bare plate reproduces Table 3; particles add
+damping and mass.  The comparison with Table 5 itself is reported (RESULTS_surrogate.md), not
+asserted: the paper's values are the target of a comparison, never of a fit."""
+
+import numpy as np
+import pytest
+
+from data import load_bare_modes
+from validation.sweep import table5_study
+
+
+@pytest.fixture(scope="module")
+def table(tmp_path_factory):
+    import os
+
+    os.environ["HCDAMP_CACHE"] = str(tmp_path_factory.mktemp("empty_cache"))  # the shipped maps only
+    try:
+        return table5_study([0.0, 0.75])
+    finally:
+        del os.environ["HCDAMP_CACHE"]
+
+
+def test_bare_plate_reproduces_table3(table):
+    bare = table.isel(case=0)
+    t3 = load_bare_modes()
+    np.testing.assert_allclose(bare.damping_ratio_hb, t3.damping_ratio, rtol=1e-9)  # exactly Table 3
+    np.testing.assert_allclose(bare.damping_ratio, t3.damping_ratio, rtol=0.03)  # EMA of the L1 FRFs
+    np.testing.assert_allclose(bare.frequency, t3.frequency, rtol=0.05)
+
+
+def test_particles_add_damping_and_mass(table):
+    bare, treated = table.isel(case=0), table.isel(case=1)
+    assert float(treated.particle_mass_kg) == pytest.approx(0.3203, rel=1e-3)  # 2400 cells x 27 spheres
+    assert (treated.damping_ratio_hb > bare.damping_ratio_hb).all()
+    assert (treated.rigid_frequency < bare.frequency).all()  # L0: attached mass lowers every mode
+    assert np.isfinite(treated.cell_accel).all() and (treated.cell_accel > 0).all()

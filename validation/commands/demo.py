@@ -1,0 +1,45 @@
+"""``hcdamp demo``: the paper's test simulated, processed, correlated and reported, end to end."""
+
+import json
+import sys
+
+from validation.demo import NOISE, run_demo
+
+
+def register(subparsers):
+    """Add ``hcdamp demo``."""
+    p = subparsers.add_parser("demo", help="virtual test of the paper's plate (centre patch, 75%%) -> EMA -> "
+                                           "expansion -> correlation -> report")
+    p.add_argument("--out", default="hcdamp-out", metavar="DIR", help="output folder (default ./hcdamp-out)")
+    p.add_argument("--duration", type=float, default=None, metavar="S",
+                   help="sweep duration in s (default: the scene's, 99 s at 10 Hz/s)")
+    p.add_argument("--noise", type=float, default=NOISE,
+                   help=f"measurement noise as a fraction of channel RMS (default {NOISE})")
+    p.add_argument("--seed", type=int, default=0, help="noise seed (default 0)")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
+    p.add_argument("--json", action="store_true", help="print one JSON summary on stdout")
+    p.set_defaults(func=run)
+
+
+def run(args):
+    """Run the demo; print the report path (or a JSON summary)."""
+    res = run_demo(args.out, duration_s=args.duration, noise=args.noise, seed=args.seed,
+                   progress=not args.no_progress)
+    table = res["table"]
+    primary = table.attrs["primary_method"]
+    if args.json:
+        print(json.dumps({
+            "report": str(res["report"]), "pdf": str(res["pdf"]), "fidelity": res["fidelity"],
+            "recording": [str(res["recording_nc"]), str(res["recording_uff"])], "reused": res["reused"],
+            "wall_s": round(res["wall_s"], 2),
+            "modes": [{"frequency_hz": float(f), "damping_ratio": float(z), "model_label": str(lab)}
+                      for f, z, lab in zip(table["frequency"].sel({"method": primary}).values,
+                                           table["damping_ratio"].sel({"method": primary}).values,
+                                           table["model_label"].values)],
+        }))
+    else:
+        print(f"virtual test: {res['fidelity']}; reused from cache: {', '.join(res['reused']) or 'nothing'}; "
+              f"{res['wall_s']:.0f} s", file=sys.stderr)
+        print(f"report: {res['report']}")
+        print(f"pdf:    {res['pdf']}")
+    return 0
