@@ -11,8 +11,8 @@ interpolated −3 dB points,
 so no O(ζ²) error is made.  1/m² is quadratic in ω², so the peak and the crossings are
 interpolated with a quadratic in (ω², 1/m²) through neighbouring lines (exact for an
 SDOF).  The window smoothing widens the bandwidth by Δζ/ζ = 2σ²/(ζf)² (Hann:
-(2/3)(Δf/(ζf))², :mod:`ema.resolution`); it is inverted by the fixed point
-ζ = ζ_m/(1 + 2σ²/(ζf)²).
+(2/3)(Δf/(ζf))², :mod:`ema.resolution`); it is inverted exactly (the fixed point of
+ζ = ζ_m/(1 + 2σ²/(ζf)²) is a quadratic root).
 """
 
 import numpy as np
@@ -25,8 +25,12 @@ def exact_zeta(w1, w2):
     return zeta, np.sqrt((w1**2 + w2**2) / (2 * (1 - 2 * zeta**2)))
 
 
-def correct_resolution(zeta_m, fn, variance, iterations=30):
-    """Invert the window bias ζ_m = ζ (1 + 2σ²/(ζ fn)²) for ζ (fixed point).
+def correct_resolution(zeta_m, fn, variance):
+    """Invert the window bias ζ_m = ζ (1 + 2σ²/(ζ fn)²) for ζ.
+
+    The fixed point of ζ = ζ_m/(1 + 2σ²/(ζf)²) solves ζ² − ζ_m ζ + 2σ²/f² = 0; the larger
+    root is the one continuous with ζ = ζ_m at σ = 0.  NaN when no root exists (the bias
+    is too large to invert: Δf/(ζf) beyond ~0.7 for Hann).
 
     Parameters
     ----------
@@ -37,10 +41,8 @@ def correct_resolution(zeta_m, fn, variance, iterations=30):
     variance : float
         Window kernel variance σ² (Hz²); 0 disables the correction.
     """
-    zeta = zeta_m
-    for _ in range(iterations):
-        zeta = zeta_m / (1 + 2 * variance / (zeta * fn) ** 2)
-    return zeta
+    disc = zeta_m**2 - 8 * variance / fn**2
+    return 0.5 * (zeta_m + np.sqrt(disc)) if disc >= 0 else np.nan
 
 
 def _parabola(x, y):
@@ -109,7 +111,10 @@ def _estimate_one(h, frequency, fn0, zeta0, variance):
     w_hi = _crossing(w2[hi - 2:hi + 1], inv[hi - 2:hi + 1], level, +1)
     zeta_m, om = exact_zeta(np.sqrt(w_lo), np.sqrt(w_hi))
     fn = om / (2 * np.pi)
-    return fn, correct_resolution(zeta_m, fn, variance), ""
+    zeta = correct_resolution(zeta_m, fn, variance)
+    if np.isnan(zeta):
+        return np.nan, np.nan, "the window's resolution bias is too large to correct"
+    return fn, zeta, ""
 
 
 def estimate(h, frequency, fn0, zeta0, variance=0.0):

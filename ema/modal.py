@@ -12,7 +12,8 @@
   subtracted by LSFD, iterated to a fixed point (:mod:`ema.halfpower`,
   :mod:`ema.circlefit`); channels where the mode is strong are combined, weighted by
   |A|².  Confidence intervals: wild residual bootstrap (the LSFD residual, times random
-  unit phases per line, added to the fitted model; the estimator re-run on each replica).
+  unit phases per line, replaces the data's noise; the estimator re-run on each replica),
+  estimate ± 1.96 bootstrap standard deviations.
   Both capture noise, not systematic error.
 
 The window's resolution bias (:mod:`ema.resolution`) is removed from the data for LSCF
@@ -222,13 +223,14 @@ def _sdof(values, corrected, f, estimator, background, n_bootstrap, seed, iterat
         phase = np.exp(2j * np.pi * rng.random(resid.shape))
         bf, bz, _ = _sdof_pass(cols + resid * (phase - 1), f, fn, zeta, estimator)
         boot.append((bf, bz))
-    boot = np.array(boot)  # (B, 2, R)
+    boot = np.array(boot).reshape(n_bootstrap, 2, fn.size)  # (B, 2, R)
     with np.errstate(invalid="ignore"):
-        q = np.nanpercentile(boot, [2.5, 97.5], axis=0) if n_bootstrap else np.full((2, 2, fn.size), np.nan)
+        sd = np.nanstd(boot, axis=0, ddof=1) if n_bootstrap > 1 else np.full((2, fn.size), np.nan)
     return {
         "frequency": fn, "damping_ratio": zeta, "reasons": reasons,
-        "frequency_ci": q[:, 0, :].T, "damping_ratio_ci": q[:, 1, :].T,
-        "ci": f"wild residual bootstrap, {n_bootstrap} replicas (noise only), 95%",
+        "frequency_ci": np.stack([fn - _Z95 * sd[0], fn + _Z95 * sd[0]], axis=1),
+        "damping_ratio_ci": np.stack([zeta - _Z95 * sd[1], zeta + _Z95 * sd[1]], axis=1),
+        "ci": f"wild residual bootstrap, {n_bootstrap} replicas, estimate +- 1.96 sd (noise only), 95%",
     }
 
 

@@ -276,6 +276,8 @@ def iter_spectra(read, n_samples, scale, window, step, n_segments, lines, channe
     block_segments = int(min(block_segments, 1 << int(np.ceil(np.log2(n_segments)))))
     plan = RealFFT.cached((block_segments, n_ch, nperseg), threads)
     w_spec = scipy.fft.rfft(window)[lines]
+    leak = np.flatnonzero(np.abs(w_spec) > 1e-12 * window.sum())  # lines where a mean leaks (Hann: 0, 1)
+    w_leak = w_spec[leak]
     scale = np.asarray(scale, dtype=np.float64)[:, None]
     for first in range(0, n_segments, block_segments):
         count = min(block_segments, n_segments - first)
@@ -287,12 +289,16 @@ def iter_spectra(read, n_samples, scale, window, step, n_segments, lines, channe
             names = [str(c) for c, b in zip(channels, bad) if b]
             raise InputError(f"NaN or infinite samples in channel(s) {', '.join(names)}")
         segs = np.lib.stride_tricks.sliding_window_view(raw, nperseg, axis=1)[:, ::step][:, :count]
-        means = segs.mean(axis=-1).T  # (segment, channel)
         np.multiply(segs.transpose(1, 0, 2), window, out=plan.input[:count])
         if count < block_segments:
             plan.input[count:] = 0.0
         spec = plan()[:count, :, lines]
-        spec -= means[:, :, None] * w_spec
+        if leak.size:
+            # segment means from one cumulative sum over the block: (segment, channel)
+            csum = np.concatenate([np.zeros((n_ch, 1)), np.cumsum(raw, axis=1)], axis=1)
+            starts = np.arange(count) * step
+            means = ((csum[:, starts + nperseg] - csum[:, starts]) / nperseg).T
+            spec[:, :, leak] -= means[:, :, None] * w_leak
         yield spec
 
 

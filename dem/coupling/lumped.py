@@ -131,7 +131,8 @@ def simulate_l0(scene, resolution_hz=0.5):
     ----------
     scene : dem.coupling.scene.Scene
     resolution_hz : float
-        Frequency spacing of the FRFs, Hz, over the excitation band.
+        Frequency spacing of the FRFs, Hz, over the excitation band (a stepped sine:
+        its own frequencies).
 
     Returns
     -------
@@ -144,7 +145,10 @@ def simulate_l0(scene, resolution_hz=0.5):
     plate, modes = loaded_modes(scene)
     sensors = scene.sensor_table()
     exc = scene.excitation
-    freq = np.arange(min(exc.f0_hz, exc.f1_hz), exc.top_frequency_hz + resolution_hz / 2, resolution_hz)
+    if exc.kind == "stepped-sine":
+        freq = np.unique(exc.frequencies_hz)
+    else:
+        freq = np.arange(min(exc.f0_hz, exc.f1_hz), exc.top_frequency_hz + resolution_hz / 2, resolution_hz)
     H = transmissibility(modes, sensor_rows(plate, modes, sensors), freq)
     frf = frf_dataset(H, freq, sensors, {"fidelity": "L0", "particle_mass_kg": modes.attrs["particle_mass_kg"],
                                           "method": "L0: bare plate + rigidly attached particle mass"})

@@ -150,12 +150,16 @@ def simulate_l2(scene, checkpoint=None, resume=False, checkpoint_every_s=180.0, 
     rows = np.ascontiguousarray(point_rows(plate, modes, layout["x"], layout["y"]) if layout["x"].size
                                 else np.zeros((0, 3, nm)))
     scale = layout["scale"]
+    srows = sensor_rows(plate, modes, sensors)
     fp = fingerprint(_run_settings(scene, n_total, n_settle))
     grid = random_grid(scene.excitation, scene.fs) if scene.excitation.kind == "random" else None
 
     ens = None
     if resume:
         st = load_checkpoint(checkpoint, fp)
+        # the modal basis too: eigsh starts from a random vector, so a re-solve may differ
+        # in the last bits (or rotate within near-degenerate pairs)
+        A, B, gamma, rows, srows = st["A"], st["B"], st["gamma"], st["rows"], st["srows"]
         arrays = [st[f"dem_{k}"] for k in range(9)]
         q, qd, base = st["q"], st["qd"], st["base"]
         out_qd, out_vb = list(st["out_qd"]), list(st["out_vb"])
@@ -211,7 +215,8 @@ def simulate_l2(scene, checkpoint=None, resume=False, checkpoint_every_s=180.0, 
         if checkpoint is not None and not last_chunk and (
                 stop or time.perf_counter() - last_save >= checkpoint_every_s):
             state = {f"dem_{i}": a for i, a in enumerate(arrays)}
-            state.update(q=q, qd=qd, base=base, out_qd=np.asarray(out_qd).reshape(-1, nm),
+            state.update(A=A, B=B, gamma=gamma, rows=rows, srows=srows, q=q, qd=qd, base=base,
+                         out_qd=np.asarray(out_qd).reshape(-1, nm),
                          out_vb=np.asarray(out_vb), chunk=np.int64(ch + 1))
             save_checkpoint(checkpoint, fp, state)
             last_save = time.perf_counter()
@@ -222,7 +227,7 @@ def simulate_l2(scene, checkpoint=None, resume=False, checkpoint_every_s=180.0, 
     # samples: velocities at steps 0, sps, 2 sps, ...; keep those from the excitation start
     vqd = np.asarray(out_qd).reshape(-1, nm)[n_settle // sps:]
     vb = np.asarray(out_vb)[n_settle // sps:]
-    v_sens = vqd @ sensor_rows(plate, modes, sensors).T + vb[:, None]
+    v_sens = vqd @ srows.T + vb[:, None]
     fs = scene.fs
     acc_s = np.diff(v_sens, axis=0).T * fs
     acc_b = np.diff(vb) * fs

@@ -149,34 +149,50 @@ class Assembler:
         ``(n_elements, 4)`` node numbers.
     n_nodes : int
         Number of nodes (``3 * n_nodes`` DOFs).
-    keep : numpy.ndarray, optional
-        Sorted global DOFs to keep (e.g. the free DOFs); rows and columns of the
-        result follow this order.  All DOFs by default.
 
     Notes
     -----
     Each call is one :func:`numpy.bincount` over the element entries, so assembling
-    several matrices on one mesh (stiffness parts, mass) sorts the indices only once.
+    several matrices on one mesh (stiffness parts, mass) sorts the indices only once;
+    :meth:`restriction` extracts a principal submatrix (e.g. the free DOFs) of any
+    matrix with this pattern by a precomputed mask.
     """
 
-    def __init__(self, elements, n_nodes, keep=None):
+    def __init__(self, elements, n_nodes):
         dofs = element_dofs(elements)
-        n_full = DOFS_PER_NODE * n_nodes
-        number = np.arange(n_full) if keep is None else np.full(n_full, -1)
-        if keep is not None:
-            number[keep] = np.arange(len(keep))
-        self.n = n_full if keep is None else len(keep)
-        rows = np.broadcast_to(number[dofs][:, :, None], (dofs.shape[0], 12, 12)).ravel()
-        cols = np.broadcast_to(number[dofs][:, None, :], (dofs.shape[0], 12, 12)).ravel()
-        self._mask = (rows >= 0) & (cols >= 0)
-        keys, self._slot = np.unique(rows[self._mask] * self.n + cols[self._mask], return_inverse=True)
+        self.n = DOFS_PER_NODE * n_nodes
+        rows = np.broadcast_to(dofs[:, :, None], (dofs.shape[0], 12, 12)).ravel()
+        cols = np.broadcast_to(dofs[:, None, :], (dofs.shape[0], 12, 12)).ravel()
+        keys, self._slot = np.unique(rows * self.n + cols, return_inverse=True)
+        self._rows = keys // self.n
         self._indices = (keys % self.n).astype(np.int32)
-        self._indptr = np.concatenate([[0], np.cumsum(np.bincount(keys // self.n, minlength=self.n))]).astype(np.int32)
+        self._indptr = np.concatenate([[0], np.cumsum(np.bincount(self._rows, minlength=self.n))]).astype(np.int32)
 
     def __call__(self, matrices):
         """Return the CSR sum of ``(n_elements, 12, 12)`` element matrices."""
-        data = np.bincount(self._slot, weights=matrices.ravel()[self._mask], minlength=self._indices.size)
+        data = np.bincount(self._slot, weights=matrices.ravel(), minlength=self._indices.size)
         return sp.csr_matrix((data, self._indices.copy(), self._indptr.copy()), shape=(self.n, self.n))
+
+    def restriction(self, keep):
+        """Return ``f(A) = A[keep][:, keep]`` for CSR matrices ``A`` made by this assembler.
+
+        Parameters
+        ----------
+        keep : numpy.ndarray
+            Sorted DOF numbers to keep.
+        """
+        number = np.full(self.n, -1)
+        number[keep] = np.arange(len(keep))
+        r, c = number[self._rows], number[self._indices]
+        mask = (r >= 0) & (c >= 0)
+        indices = c[mask].astype(np.int32)
+        indptr = np.concatenate([[0], np.cumsum(np.bincount(r[mask], minlength=len(keep)))]).astype(np.int32)
+        shape = (len(keep), len(keep))
+
+        def restrict(A):
+            return sp.csr_matrix((A.data[mask], indices.copy(), indptr.copy()), shape=shape)
+
+        return restrict
 
 
 def assemble(elements, matrices, n_nodes):

@@ -176,15 +176,15 @@ def build_plate(props=None, mesh=DEFAULT_MESH, edge_rotational_stiffness=None):
     em = element_matrices(m.nodes[m.elements], section)
     boundary = _fixed_dofs(m, sprung=k_r is not None)
     free = np.setdiff1d(np.arange(DOFS_PER_NODE * m.n_nodes), boundary)
-    on_all, on_free = Assembler(m.elements, m.n_nodes), Assembler(m.elements, m.n_nodes, keep=free)
-    names = ("bending", "shear_x", "shear_y")
-    full = {name: on_all(em[name]) for name in names}
-    parts = {name: on_free(em[name]) for name in names}
+    assemble = Assembler(m.elements, m.n_nodes)
+    restrict = assemble.restriction(free)
+    full = {name: assemble(em[name]) for name in ("bending", "shear_x", "shear_y")}
+    parts = {name: restrict(A) for name, A in full.items()}
     if k_r is not None:
         full["edge"] = _edge_spring_matrix(m, k_r)
         parts["edge"] = full["edge"][free][:, free].tocsr()
     K = sum(full.values()).tocsr()
-    M = on_all(em["mass"])
+    M = assemble(em["mass"])
 
     node = free // DOFS_PER_NODE
     comp = np.asarray(COMPONENTS)[free % DOFS_PER_NODE]
@@ -196,7 +196,7 @@ def build_plate(props=None, mesh=DEFAULT_MESH, edge_rotational_stiffness=None):
         "mesh": m.spec,
         "boundary": "clamped" if k_r is None else f"edge rotational springs {k_r:g} N m/rad/m",
     }
-    fe = FEModel(M=on_free(em["mass"]), K=sum(parts.values()).tocsr(), dofs=dofs, meta=dict(meta))
+    fe = FEModel(M=restrict(M), K=sum(parts.values()).tocsr(), dofs=dofs, meta=dict(meta))
     rigid = np.zeros(M.shape[0])
     rigid[UZ::DOFS_PER_NODE] = 1.0
     return Plate(

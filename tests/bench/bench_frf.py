@@ -8,6 +8,7 @@ Run:  /work/venv/bin/python tests/bench/bench_frf.py [--runs 5]
 """
 
 import argparse
+import sys
 import time
 import warnings
 
@@ -53,7 +54,7 @@ def with_sdypy(data, nperseg, noverlap):
     x = data[-1].astype(np.float64)
     y = data[:-1].astype(np.float64)
     frf = FRF(int(FS), exc=x, resp=y[None, :, :], exc_type="a", resp_type="a", window="hann",
-              nperseg=nperseg, noverlap=noverlap)
+              nperseg=nperseg, noverlap=noverlap, fft_len=nperseg)
     # acceleration/acceleration: the accelerance form undoes sdypy-frf's conversion to receptance
     return (frf.get_FRF("H1", frf_form="accelerance")[:, 0, :], frf.get_FRF("H2", frf_form="accelerance")[:, 0, :],
             frf.get_coherence())
@@ -88,6 +89,7 @@ def main():
         err_scipy = max(np.max(np.abs(p[:, lines] - q[:, lines]) / np.abs(q[:, lines])) for p, q in zip(a, b))
         err_sdypy = max(np.max(np.abs(p[:, lines] - q[:, lines]) / np.abs(q[:, lines])) for p, q in zip(a, c))
         rows.append((label, t_ours, t_scipy, t_sdypy, err_scipy, err_sdypy))
+        print(rows[-1], file=sys.stderr, flush=True)
     print("| overlap | hcdamp (s) | scipy.signal (s) | sdypy-frf (s) | scipy / hcdamp | sdypy-frf / hcdamp "
           "| max rel. diff vs scipy | vs sdypy-frf |")
     print("|---|---|---|---|---|---|---|---|")

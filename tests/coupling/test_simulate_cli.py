@@ -39,7 +39,7 @@ def test_l0_particles_lower_the_frequencies(capsys):
         (["--patch=0.7,0"], "reaches off"),
         (["--patch=0,0", "--patch=0.1,0"], "overlaps"),
         (["--patch", "a,b"], "X,Y"),
-        (["--excitation", "kind=linear-sweep,f0_hz=10,f1_hz=3000,duration_s=1"], "Nyquist|retained"),
+        (["--excitation", "kind=linear-sweep,f0_hz=10,f1_hz=7000,duration_s=1"], "Nyquist"),
         (["--excitation", "f1_hz"], "KEY=VALUE"),
         (["--resume"], "L2"),
     ],

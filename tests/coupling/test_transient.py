@@ -5,8 +5,10 @@ import pytest
 
 from data.errors import InputError
 from dem.coupling.lumped import simulate_l0
-from dem.coupling.scene import scene_from_dict
-from dem.coupling.transient import simulate_l2
+from dem.coupling.modal import modal_plate, point_rows, sensor_rows
+from dem.coupling.scene import G, scene_from_dict
+from dem.coupling.transient import cell_layout, simulate_l2
+from dem.particles.engine import CellEnsemble
 
 MESH = {"mesh": "14x13"}
 
@@ -31,9 +33,8 @@ def test_bare_plate_steady_state_matches_analytic_transmissibility():
     exc = {"kind": "stepped-sine", "frequencies_hz": [f], "dwell_s": 0.4, "amplitude_g": 0.5}
     scene = _tiny([], exc)
     rec = simulate_l2(scene, progress=False)
-    _, frf = simulate_l0(scene, resolution_hz=1.0)
-    # analytic at exactly f: L0 with no particles is the same modal plate
-    H = frf.frf.sel(reference="base").interp(frequency=f).values
+    _, frf = simulate_l0(scene)  # a stepped sine: the FRF at its frequency, same modal plate
+    H = frf.frf.sel(reference="base", frequency=f).values
     names = list(frf.response.values)
     for ch in ("1Z", "2Z", "6Z"):
         ratio = _phasor(rec, ch, f, 0.25) / _phasor(rec, "base", f, 0.25)
@@ -45,9 +46,17 @@ def test_settled_bed_on_predeflected_plate_starts_at_rest():
     # 2 representative cells standing for 2400; base motion negligible: the plate must not ring
     patches = [{"centre_m": [0.0, 0.0], "fill": 0.75, "n_rep": 2}]
     exc = {"kind": "stepped-sine", "frequencies_hz": [100.0], "dwell_s": 0.01, "amplitude_g": 1e-6}
-    rec = simulate_l2(_tiny(patches, exc), progress=False)
-    # unbalanced weight of 0.32 kg would ring mode 1 at ~0.3 g
-    assert np.abs(rec.accel.sel(channel="1Z").values).max() < 3e-3
+    scene = _tiny(patches, exc)
+    rec = simulate_l2(scene, progress=False)
+    # the same weight released on an undeflected plate would start it ringing at
+    # a(t=0) = Phi_s Omega^2 q_static at the centre
+    plate, modes = modal_plate(scene)
+    layout = cell_layout(scene)
+    rows = point_rows(plate, modes, layout["x"], layout["y"])
+    weight = -layout["particles"] * CellEnsemble(1, dt=scene.dt).contact.mass * G * layout["scale"]
+    a_unbalanced = abs(sensor_rows(plate, modes, scene.sensor_table())[0] @ (rows[:, 0, :].T @ weight)) / G
+    assert a_unbalanced > 0.1
+    assert np.abs(rec.accel.sel(channel="1Z").values).max() < 0.1 * a_unbalanced
     assert rec.attrs["particle_mass_kg"] == pytest.approx(0.3203, rel=1e-3)
     assert rec.attrs["cells_per_representative"][0] == 1200.0
 
@@ -76,8 +85,8 @@ def test_resting_bed_acts_as_rigid_mass():
     exc = {"kind": "stepped-sine", "frequencies_hz": [f], "dwell_s": 0.2, "amplitude_g": 0.05}
     scene = _tiny(patches, exc, settle=0.01)
     rec = simulate_l2(scene, progress=False)
-    _, frf = simulate_l0(scene, resolution_hz=1.0)
-    H = frf.frf.sel(reference="base", response="1Z").interp(frequency=f).values
+    _, frf = simulate_l0(scene)
+    H = frf.frf.sel(reference="base", response="1Z", frequency=f).values
     ratio = _phasor(rec, "1Z", f, 0.1) / _phasor(rec, "base", f, 0.1)
     assert abs(ratio) < 1.0 / 0.05  # the cells stay below 1 g
     assert ratio == pytest.approx(H, rel=0.02)

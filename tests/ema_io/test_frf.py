@@ -198,19 +198,7 @@ def test_keep_segments_and_bootstrap(small_recording):
         ema.frf_from_segments(ema.estimate_frf(small_recording, resolution=2.0))
 
 
-def test_streaming_is_exact_and_memory_bounded(small_recording, tmp_path):
-    """Blocks of 1 segment give the same FRF as one block; a lazily opened file is never held whole."""
-    one = ema.estimate_frf(small_recording, block_segments=1)
-    many = ema.estimate_frf(small_recording, block_segments=64)
-    np.testing.assert_allclose(one["frf"].values, many["frf"].values, rtol=1e-12)
-    rng = np.random.default_rng(0)
-    fs, n_ch = 4096.0, 8
-    rec = ema.make_recording(rng.standard_normal((n_ch, int(100 * fs))).astype(np.float32),
-                             [f"{i}Z" for i in range(1, n_ch)] + ["base"], fs)
-    path = tmp_path / "long.nc"
-    ema.write_recording(rec, path)
-    size64 = rec["accel"].size * 8
-    del rec
+def _peak_allocation(path):
     lazy = ema.open_recording(path)
     ema.estimate_frf(lazy, block_segments=4)  # plans and compiles outside the measurement
     tracemalloc.start()
@@ -218,7 +206,26 @@ def test_streaming_is_exact_and_memory_bounded(small_recording, tmp_path):
     peak = tracemalloc.get_traced_memory()[1]
     tracemalloc.stop()
     lazy.close()
-    assert peak < 0.35 * size64 / 2  # well under the float32 recording itself
+    return peak
+
+
+def test_streaming_is_exact_and_memory_bounded(small_recording, tmp_path):
+    """Blocks of 1 segment give the same FRF as one block; memory does not grow with the duration."""
+    one = ema.estimate_frf(small_recording, block_segments=1)
+    many = ema.estimate_frf(small_recording, block_segments=64)
+    np.testing.assert_allclose(one["frf"].values, many["frf"].values, rtol=1e-12)
+    rng = np.random.default_rng(0)
+    fs, n_ch = 4096.0, 8
+    peaks, sizes = [], []
+    for duration in (40, 120):
+        rec = ema.make_recording(rng.standard_normal((n_ch, int(duration * fs))).astype(np.float32),
+                                 [f"{i}Z" for i in range(1, n_ch)] + ["base"], fs)
+        ema.write_recording(rec, tmp_path / f"{duration}.nc")
+        sizes.append(rec["accel"].nbytes)
+        del rec
+        peaks.append(_peak_allocation(tmp_path / f"{duration}.nc"))
+    assert peaks[1] < 1.1 * peaks[0]  # 3x the samples, same memory
+    assert peaks[1] < 0.25 * sizes[1]  # well under the float32 recording itself
 
 
 def test_nan_in_lazy_recording_names_channel(tmp_path):

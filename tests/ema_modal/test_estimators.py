@@ -43,12 +43,16 @@ def test_sharpen_undoes_hann_smoothing_of_a_resonance():
 
 @pytest.mark.parametrize("ratio", [0.1, 0.25, 0.4])
 def test_halfpower_resolution_correction(ratio):
-    """DESIGN: ζ_m = ζ(1 + (2/3)(Δf/ζf)²) inverted to < 0.2% up to Δf/(ζf) = 0.4."""
+    """DESIGN: ζ_m = ζ(1 + (2/3)(Δf/ζf)²) inverted (exactly) up to Δf/(ζf) = 0.4."""
     fn, zeta = 500.0, 0.01
     df = ratio * zeta * fn
     variance = df**2 / 3
     zeta_m = zeta * (1 + 2 * variance / (zeta * fn) ** 2)
-    assert halfpower.correct_resolution(zeta_m, fn, variance) == pytest.approx(zeta, rel=2e-3)
+    assert halfpower.correct_resolution(zeta_m, fn, variance) == pytest.approx(zeta, rel=1e-12)
+
+
+def test_halfpower_refuses_an_uninvertible_bias():
+    assert np.isnan(halfpower.correct_resolution(0.01, 500.0, (0.8 * 0.01 * 500.0) ** 2 / 3))
 
 
 @pytest.mark.parametrize("zeta", [0.005, 0.02, 0.1])

@@ -1,7 +1,8 @@
 """Where each method breaks, it must say so: a warning or an InputError, never a silent wrong number.
 
-A result is *honest* for a true mode when the mode is reported and either carries a warning or
-meets the method's accuracy target (and, without a warning, its interval is not absurdly wide).
+A result is *honest* for a true mode when the reported mode nearest to it either carries a
+warning or meets the method's accuracy target (a mode merged into a neighbour must leave
+that neighbour warned).
 """
 
 import numpy as np
@@ -21,7 +22,9 @@ def _check_honest(md, method, true_f, true_z, must_warn=()):
     k = nearest(md["frequency"].values, true_f)
     for j, (i, f0, z0) in enumerate(zip(k, true_f, true_z)):
         f, z, w = md["frequency"].values[i], md["damping_ratio"].values[i], str(md["warning"].values[i])
-        assert abs(f / f0 - 1) < 0.01, f"{method}: mode {f0} Hz not reported"
+        if abs(f / f0 - 1) > 0.005:
+            assert w, f"{method}: mode {f0} Hz silently missing (nearest {f:.1f} Hz has no warning)"
+            continue
         if j in must_warn:
             assert w, f"{method}: {f0} Hz should warn"
         if not w:

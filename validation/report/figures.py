@@ -87,6 +87,9 @@ def frf_overlay(test, model=None, channel="1Z", reference=None):
         _phase_plot(ax_ph, fm, hm, color="C3", lw=0.9, ls="--", label=label)
     if "coherence" in t:
         ax_coh.plot(f, t["coherence"].sel(response=channel).values, color="C0", lw=0.8, label="coherence")
+        ax_coh.legend(loc="lower right")
+    else:
+        ax_coh.text(0.5, 0.5, "no coherence in the test data", transform=ax_coh.transAxes, ha="center", va="center")
     ax_mag.set_ylabel(f"|H| ({units})" if units else "|H|")
     ax_mag.set_title(f"FRF at {channel} (reference {t['reference'].item() if 'reference' in t.coords else '-'})")
     ax_mag.legend(loc="upper right")
@@ -99,7 +102,6 @@ def frf_overlay(test, model=None, channel="1Z", reference=None):
     ax_coh.set_ylim(0, 1.05)
     ax_coh.set_xlabel("frequency (Hz)")
     ax_coh.grid(True, alpha=0.3)
-    ax_coh.legend(loc="lower right")
     return fig
 
 

@@ -1,0 +1,139 @@
+"""Modal identification: speed and accuracy of hcdamp's three methods against sdypy-ema, side by side.
+
+Run by hand:  /work/venv/bin/python tests/bench/bench_modal.py [--runs 5]
+Writes a Markdown table to stdout (copied into tests/bench/RESULTS_modal.md).
+
+Data: the exact base-excited sweep of :mod:`ema.synth` (paper's four modes + six weak ones,
+13 channels + base, 100 s, 1% noise), processed by :func:`ema.frf.estimate_frf` (Hann, 0.5 Hz,
+2/3 overlap) to 13 FRFs x 1761 lines (120-1000 Hz); and 130 analytic FRFs (13 x 10 grid,
+1% complex noise) for the large LSCF case.  Peer: sdypy-ema 0.31 LSCF (its `pol_order_high=N`
+computes denominator orders 2, 4, ..., 2N; ours is run on the same orders), poles picked by
+hand at the true frequencies (`select_closest_poles`), and its LSFD.
+"""
+
+import argparse
+import statistics
+import time
+import warnings
+
+import numpy as np
+
+from data import read_sensors_csv
+from ema import halfpower, lscf, modal, synth
+from ema.frf import estimate_frf
+from sdypy import EMA
+
+TRUE_F = np.array([162.7, 541.4, 601.3, 884.5])
+TRUE_Z = np.array([0.0227, 0.0142, 0.0158, 0.0098])
+
+
+def median_time(fn, runs):
+    times, out = [], None
+    for _ in range(runs):
+        t0 = time.perf_counter()
+        out = fn()
+        times.append(time.perf_counter() - t0)
+    return statistics.median(times), out
+
+
+def errors(f, z):
+    k = [int(np.argmin(np.abs(np.asarray(f) - t))) for t in TRUE_F]
+    f, z = np.asarray(f)[k], np.asarray(z)[k]
+    return np.max(np.abs(f / TRUE_F - 1)) * 100, np.abs(z / TRUE_Z - 1) * 100
+
+
+def sdypy_poles(h, f, order):
+    m = EMA.Model(frf=h.T, freq=f, lower=f[0], upper=f[-1], pol_order_high=order, frf_form="accelerance")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        m.get_poles(show_progress=False)
+    return m
+
+
+def naive_half_power(h, f):
+    """Classic −3 dB on the raw |H| of the strongest channel: (f2 − f1)/(2 f_peak), linear interpolation."""
+    fn, zeta = [], []
+    for t in TRUE_F:
+        k = np.argmin(np.abs(f - t))
+        c = np.argmax(np.abs(h[k]))
+        mag = np.abs(h[:, c])
+        win = np.flatnonzero(np.abs(f - t) < 20)
+        p = win[np.argmax(mag[win])]
+        lvl = mag[p] / np.sqrt(2)
+        lo = p
+        while mag[lo] > lvl:
+            lo -= 1
+        hi = p
+        while mag[hi] > lvl:
+            hi += 1
+        f1 = np.interp(lvl, [mag[lo], mag[lo + 1]], [f[lo], f[lo + 1]])
+        f2 = np.interp(lvl, [mag[hi], mag[hi - 1]], [f[hi], f[hi - 1]])
+        fn.append(f[p])
+        zeta.append((f2 - f1) / (2 * f[p]))
+    return np.array(fn), np.array(zeta)
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--runs", type=int, default=5)
+    args = ap.parse_args()
+    rec = synth.simulate_sweep(duration=100.0, noise=0.01, seed=1)
+    frf = estimate_frf(rec, band=(120.0, 1000.0))
+    f = frf["frequency"].values
+    h = frf["frf"].values  # (1761, 13, 1)
+    rows = []
+
+    # --- LSCF poles only, 13 FRFs, sdypy order 60 (denominator orders 2..120 step 2)
+    t_peer, peer = median_time(lambda: sdypy_poles(h[:, :, 0], f, 60), args.runs)
+    t_ours, _ = median_time(lambda: lscf.poles_all_orders(h, f, 120, step=2), args.runs)
+    rows.append(("LSCF poles, 13 FRFs x 1761 lines, orders 2..120 step 2", t_ours, t_peer))
+    t_ours60, _ = median_time(lambda: lscf.poles_all_orders(h, f, 60), args.runs)
+
+    # --- LSCF poles, 130 FRFs, sdypy order 120 (orders 2..240 step 2)
+    xs, ys = np.meshgrid(np.linspace(-0.6, 0.6, 13), np.linspace(-0.55, 0.55, 10))
+    text = "name,x,y\n" + "\n".join(f"P{i},{x},{y}" for i, (x, y) in enumerate(zip(xs.ravel(), ys.ravel())))
+    big_modes = synth.default_modes(read_sensors_csv(text))
+    rng = np.random.default_rng(0)
+    hb = synth.transmissibility(big_modes, f).values
+    hb = hb + 0.01 * np.abs(hb).mean() * (rng.standard_normal(hb.shape) + 1j * rng.standard_normal(hb.shape))
+    runs_big = max(1, min(args.runs, 3))
+    t_peer_b, _ = median_time(lambda: sdypy_poles(hb[:, :, 0], f, 120), runs_big)
+    t_ours_b, _ = median_time(lambda: lscf.poles_all_orders(hb, f, 240, step=2), runs_big)
+    rows.append(("LSCF poles, 130 FRFs x 1761 lines, orders 2..240 step 2", t_ours_b, t_peer_b))
+
+    # --- accuracy, 13 FRFs
+    acc = []
+    for method in ("lscf", "circle", "half-power"):
+        t, md = median_time(lambda: modal.identify(frf, method), args.runs)
+        fe, ze = errors(md["frequency"].values, md["damping_ratio"].values)
+        acc.append((f"hcdamp {method} (automatic, with 95% CI)", t, fe, ze))
+
+    def peer_full():
+        m = sdypy_poles(h[:, :, 0], f, 60)
+        m.select_closest_poles(TRUE_F, f_window=10)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            m.get_constants(whose_poles="own", FRF_ind="all")
+        return m
+
+    t, m = median_time(peer_full, args.runs)
+    fe, ze = errors(m.nat_freq, m.nat_xi)
+    acc.append(("sdypy-ema LSCF order 60 + LSFD, poles picked by hand at the true f", t, fe, ze))
+    t, (fn, zn) = median_time(lambda: naive_half_power(h[:, :, 0], f), args.runs)
+    fe, ze = errors(fn, zn)
+    acc.append(("naive half-power (raw |H|, no compensation/correction)", t, fe, ze))
+
+    print("| case | hcdamp (s) | sdypy-ema (s) | speed-up |")
+    print("|---|---|---|---|")
+    for name, a, b in rows:
+        print(f"| {name} | {a:.3f} | {b:.3f} | {b / a:.1f}x |")
+    print(f"| LSCF poles, 13 FRFs, orders 1..60 (every order, our default) | {t_ours60:.3f} | - | - |")
+    print()
+    print("| method | time (s) | max freq. error (%) | damping error per mode 162.7/541.4/601.3/884.5 Hz (%) |")
+    print("|---|---|---|---|")
+    for name, t, fe, ze in acc:
+        print(f"| {name} | {t:.3f} | {fe:.4f} | {' / '.join(f'{v:+.2f}' for v in ze)} |")
+
+
+if __name__ == "__main__":
+    main()

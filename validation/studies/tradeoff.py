@@ -1,0 +1,132 @@
+"""Speed versus accuracy of the EMA methods: damping error against CPU time over their knobs.
+
+The reference is exact: an :func:`ema.synth.simulate_sweep` recording of the synth's
+default modal model (the paper's four excited modes with Table 3's damping, plus six
+weak ones) with white measurement noise.  For each FRF resolution and segment overlap
+the FRF is estimated once and every method identifies the modes in the band; a case's
+cost is the FRF's CPU time plus the method's, its error the mean relative damping error
+over the four excited modes (a mode not found counts as a 100% error, so a method cannot
+look accurate by dropping modes).
+"""
+
+import time
+import warnings
+
+import numpy as np
+import xarray as xr
+from matplotlib.figure import Figure
+
+from data import load_bare_modes
+from ema.frf import estimate_frf
+from ema.modal import METHODS, identify
+from ema.synth import default_modes, simulate_sweep
+from validation.report.figures import pareto_front
+
+#: A test mode is the reference mode when their frequencies agree within this fraction.
+MATCH = 0.03
+
+
+def damping_error(modes, truth):
+    """Mean relative damping error over the reference modes (a missing mode counts as 1) and the found count."""
+    f, z = modes["frequency"].values, modes["damping_ratio"].values
+    errs = []
+    for fr, zr in zip(truth["frequency"].values, truth["damping_ratio"].values):
+        k = int(np.argmin(np.abs(f - fr))) if f.size else -1
+        ok = k >= 0 and abs(f[k] - fr) <= MATCH * fr and np.isfinite(z[k])
+        errs.append(abs(z[k] / zr - 1) if ok else 1.0)
+    return float(np.mean(errs)), int(sum(e < 1.0 for e in errs))
+
+
+def ema_tradeoff(resolutions=(1.0, 0.5, 0.25), overlaps=(0.5, 2 / 3), methods=METHODS, duration_s=60.0,
+                 noise=0.02, seed=0, band_hz=(100.0, 990.0), progress=None):
+    """Damping error and CPU time of every (method, resolution, overlap) on an exact virtual sweep.
+
+    Parameters
+    ----------
+    resolutions : sequence of float
+        FRF line spacings, Hz.
+    overlaps : sequence of float
+        Segment overlap fractions.
+    methods : sequence of str
+        Identification methods.
+    duration_s : float
+        Sweep length (10 -> 1000 Hz), s.
+    noise : float
+        Measurement noise, fraction of channel RMS.
+    seed : int
+    band_hz : (float, float)
+        Identification band, Hz.
+    progress : callable, optional
+        Called with a label per case.
+
+    Returns
+    -------
+    xarray.Dataset
+        Over ``case``: ``method``, ``resolution_hz``, ``overlap``, ``cpu_s`` (FRF + method,
+        s), ``damping_error`` (1), ``found`` (of the 4 reference modes), ``warning``;
+        attrs describe the reference; ``pareto`` marks the cases on the front.
+    """
+    step = progress or (lambda label: None)
+    truth = default_modes()
+    ref = truth.where(truth["label"].isin(list(load_bare_modes()["label"].values)), drop=True)
+    rec = simulate_sweep(truth, duration=duration_s, noise=noise, seed=seed)
+    rows = []
+    for res in resolutions:
+        for ov in overlaps:
+            step(f"FRF {res:g} Hz, overlap {ov:.3g}")
+            with warnings.catch_warnings(record=True) as caught:
+                warnings.simplefilter("always")
+                t = time.process_time()
+                frf = estimate_frf(rec, resolution=res, overlap=ov)
+                cpu_frf = time.process_time() - t
+            frf_notes = [str(w.message) for w in caught]
+            for m in methods:
+                step(f"{m} at {res:g} Hz, overlap {ov:.3g}")
+                with warnings.catch_warnings(record=True) as caught:
+                    warnings.simplefilter("always")
+                    t = time.process_time()
+                    modes = identify(frf, m, band_hz)
+                    cpu = time.process_time() - t
+                err, found = damping_error(modes, ref)
+                notes = frf_notes + [str(w.message) for w in caught]
+                rows.append((m, res, ov, cpu_frf + cpu, err, found, "; ".join(notes)))
+    cols = list(zip(*rows))
+    ds = xr.Dataset(
+        {"method": ("case", list(cols[0])), "resolution_hz": ("case", np.asarray(cols[1]), {"units": "Hz"}),
+         "overlap": ("case", np.asarray(cols[2])), "cpu_s": ("case", np.asarray(cols[3]), {"units": "s"}),
+         "damping_error": ("case", np.asarray(cols[4]), {"units": "1"}), "found": ("case", np.asarray(cols[5])),
+         "warning": ("case", list(cols[6]))},
+        coords={"case": np.arange(len(rows))},
+        attrs={"reference": "ema.synth default modes (Table 3), exact linear sweep 10-1000 Hz",
+               "duration_s": duration_s, "noise": noise, "seed": seed, "band_hz": list(band_hz)},
+    )
+    front = np.zeros(len(rows), bool)
+    front[pareto_front(ds["cpu_s"].values, ds["damping_error"].values)] = True
+    ds["pareto"] = ("case", front)
+    return ds
+
+
+def tradeoff_figure(ds):
+    """CPU time vs damping error of the cases, coloured by method, Pareto front marked."""
+    fig = Figure(figsize=(7.2, 4.8), layout="constrained")
+    ax = fig.subplots()
+    markers = {r: mk for r, mk in zip(sorted(set(ds["resolution_hz"].values)), "osD^v<>")}
+    for i, m in enumerate(dict.fromkeys(ds["method"].values)):
+        sel = ds["method"].values == m
+        for r, mk in markers.items():
+            s = sel & (ds["resolution_hz"].values == r)
+            if s.any():
+                ax.scatter(ds["cpu_s"].values[s], 100 * ds["damping_error"].values[s], marker=mk, color=f"C{i}",
+                           s=40, label=f"{m}, Δf = {r:g} Hz")
+    front = np.flatnonzero(ds["pareto"].values)
+    order = front[np.argsort(ds["cpu_s"].values[front])]
+    ax.step(ds["cpu_s"].values[order], 100 * ds["damping_error"].values[order], "k:", where="post",
+            label="Pareto front")
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel("CPU time, FRF + identification (s)")
+    ax.set_ylabel("mean |damping error| of the 4 excited modes (%)")
+    ax.set_title(f"EMA speed vs accuracy ({ds.attrs['duration_s']:g} s sweep, {ds.attrs['noise']:.0%} noise)")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=7, ncol=2)
+    return fig
