@@ -75,8 +75,8 @@ def estimate_frf(rec, reference=None, *, resolution=0.5, window="hann", overlap=
         :func:`ema.recording.select_reference`.
     resolution : float
         Line spacing Δf (Hz); nperseg = round(fs/Δf).  Default 0.5 Hz.
-    window : str
-        Window name (:func:`ema.spectra.get_window`).  Default "hann".
+    window : str or array_like
+        Window name or samples (:func:`ema.spectra.get_window`).  Default "hann".
     overlap : float
         Segment overlap fraction.  Default 2/3; overlaps whose summed squared windows
         ripple (50% with Hann) warn, because they bias swept peaks.
@@ -120,6 +120,7 @@ def estimate_frf(rec, reference=None, *, resolution=0.5, window="hann", overlap=
     n_samples = rec.sizes["time"]
     nperseg, step, n_seg = spectra.segment_layout(n_samples, fs, resolution, overlap)
     win = spectra.get_window(window, nperseg)
+    window = window.lower() if isinstance(window, str) else "custom"
     spectra.check_overlap(win, step, window, overlap)
     lines, freqs = _lines(nperseg, fs, band)
     unit = "g"  # transmissibility in g/g whatever the channels' units
@@ -160,7 +161,7 @@ def estimate_frf(rec, reference=None, *, resolution=0.5, window="hann", overlap=
         "schema": SCHEMA,
         "schema_version": SCHEMA_VERSION,
         "estimator": estimator,
-        "window": str(window).lower(),
+        "window": window,
         "nperseg": nperseg,
         "noverlap": nperseg - step,
         "overlap": (nperseg - step) / nperseg,

@@ -14,7 +14,10 @@
   |A|².  Confidence intervals: wild residual bootstrap (the LSFD residual, times random
   unit phases per line, replaces the data's noise; the estimator re-run on each replica),
   estimate ± 1.96 bootstrap standard deviations.
-  Both capture noise, not systematic error.
+  Both capture noise, not systematic error.  A bootstrap over Welch segments
+  (``ema.frf.estimate_frf(keep_segments=True)``) is not used: with a sine sweep each line
+  is excited by only ~3 of the ~150 segments, so ~5% of resampled replicas leave a line
+  unexcited (Poisson(3) = 0) and its FRF undefined.
 
 The window's resolution bias (:mod:`ema.resolution`) is removed from the data for LSCF
 and the circle fit, and by the bandwidth formula for half-power.  Every mode carries a

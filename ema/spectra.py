@@ -39,16 +39,22 @@ def get_window(name, nperseg):
 
     Parameters
     ----------
-    name : str
+    name : str or array_like
         Any window name :func:`scipy.signal.get_window` knows without extra
-        parameters ("hann", "hamming", "blackman", "flattop", "boxcar", ...).
+        parameters ("hann", "hamming", "blackman", "flattop", "boxcar", ...), or the
+        window's samples (e.g. ``numpy.hanning(n)``, the symmetric Hann other tools use).
     nperseg : int
 
     Raises
     ------
     InputError
-        Unknown window name.
+        Unknown window name, or window samples of the wrong length.
     """
+    if not isinstance(name, str):
+        w = np.asarray(name, dtype=np.float64)
+        if w.shape != (int(nperseg),) or not np.all(np.isfinite(w)) or w.sum() <= 0:
+            raise InputError(f"window samples must be {nperseg} finite values with a positive sum")
+        return w
     try:
         return scipy.signal.get_window(str(name).lower(), int(nperseg), fftbins=True).astype(np.float64)
     except (ValueError, TypeError) as exc:
@@ -262,6 +268,12 @@ def iter_spectra(read, n_samples, scale, window, step, n_segments, lines, channe
     ndarray, shape (segments_in_block, channel, line)
         Complex spectra (the same buffer is reused between blocks: copy to keep).
 
+    Raises
+    ------
+    InputError
+        NaN or infinite samples inside a segment (naming the channels); samples after
+        the last segment are not read.
+
     Notes
     -----
     Each segment is detrended by its mean before windowing, as ``scipy.signal.csd``
@@ -278,27 +290,22 @@ def iter_spectra(read, n_samples, scale, window, step, n_segments, lines, channe
     w_spec = scipy.fft.rfft(window)[lines]
     leak = np.flatnonzero(np.abs(w_spec) > 1e-12 * window.sum())  # lines where a mean leaks (Hann: 0, 1)
     w_leak = w_spec[leak]
-    scale = np.asarray(scale, dtype=np.float64)[:, None]
+    scale = np.asarray(scale, dtype=np.float64)
+    sums = np.empty((block_segments, n_ch))
+    finite = np.empty(n_ch, dtype=np.bool_)
     for first in range(0, n_segments, block_segments):
         count = min(block_segments, n_segments - first)
         start = first * step
-        stop = start + (count - 1) * step + nperseg
-        raw = np.asarray(read(start, stop), dtype=np.float64) * scale
-        bad = ~np.isfinite(raw).all(axis=1)
-        if bad.any():
-            names = [str(c) for c, b in zip(channels, bad) if b]
+        raw = np.asarray(read(start, start + (count - 1) * step + nperseg))
+        if raw.dtype not in (np.float32, np.float64):
+            raw = raw.astype(np.float64)
+        window_segments(raw, step, count, window, scale, plan.input, sums, finite)
+        if not finite.all():
+            names = [str(c) for c, ok in zip(channels, finite) if not ok]
             raise InputError(f"NaN or infinite samples in channel(s) {', '.join(names)}")
-        segs = np.lib.stride_tricks.sliding_window_view(raw, nperseg, axis=1)[:, ::step][:, :count]
-        np.multiply(segs.transpose(1, 0, 2), window, out=plan.input[:count])
-        if count < block_segments:
-            plan.input[count:] = 0.0
         spec = plan()[:count, :, lines]
-        if leak.size:
-            # segment means from one cumulative sum over the block: (segment, channel)
-            csum = np.concatenate([np.zeros((n_ch, 1)), np.cumsum(raw, axis=1)], axis=1)
-            starts = np.arange(count) * step
-            means = ((csum[:, starts + nperseg] - csum[:, starts]) / nperseg).T
-            spec[:, :, leak] -= means[:, :, None] * w_leak
+        if leak.size:  # mean removal in the frequency domain: X - mean * W
+            spec[:, :, leak] -= (sums[:count] / nperseg)[:, :, None] * w_leak
         yield spec
 
 
@@ -332,3 +339,47 @@ def accumulate_cross(spec, refs, cross, auto):
             for r in range(refs.size):
                 for k in range(n_line):
                     cross[c, r, k] += spec[s, refs[r], k].conjugate() * spec[s, c, k]
+
+
+@numba.njit(parallel=True, cache=True)
+def window_segments(raw, step, count, window, scale, out, sums, finite):
+    """Cut, scale and window segments in one pass; also segment sums and a finiteness flag.
+
+    Parameters
+    ----------
+    raw : float32 or float64 array, shape (channel, time)
+        Samples of the block.
+    step, count : int
+        Samples between segment starts; segments in the block.
+    window : float64 array, shape (nperseg,)
+    scale : float64 array, shape (channel,)
+        Unit factors.
+    out : float64 array, shape (block_segments, channel, nperseg)
+        ``out[s, c] = scale[c] * raw[c, s*step : s*step + nperseg] * window``; rows
+        ``count:`` are zeroed.
+    sums : float64 array, shape (block_segments, channel)
+        Sum of each scaled (unwindowed) segment.
+    finite : bool array, shape (channel,)
+        False where a channel has a NaN or infinite sample in the block.
+    """
+    n_block, n_ch, n = out.shape
+    for c in range(n_ch):
+        finite[c] = True
+    for job in numba.prange(n_block * n_ch):
+        s = job // n_ch
+        c = job % n_ch
+        if s >= count:
+            for k in range(n):
+                out[s, c, k] = 0.0
+            sums[s, c] = 0.0
+            continue
+        f = scale[c]
+        base = s * step
+        total = 0.0
+        for k in range(n):
+            v = raw[c, base + k] * f
+            total += v
+            out[s, c, k] = v * window[k]
+        sums[s, c] = total
+        if not np.isfinite(total):
+            finite[c] = False

@@ -27,7 +27,7 @@ import numpy as np
 import xarray as xr
 from tqdm import tqdm
 
-from data.atomic import write_netcdf
+from data.atomic import atomic_path, write_netcdf
 from data.errors import InputError
 from dem.coupling.modal import sensor_rows
 from dem.coupling.scene import load_scene
@@ -195,11 +195,19 @@ def run_demo(out="hcdamp-out", scene=None, settings=None, duration_s=None, noise
     if pipeline.is_paper_scene(scene):
         fill_curve = pipeline.damping_by_fill(table, scene.patches[0].fill, f"this run (virtual test {fidelity})")
     lo, hi = settings.band_hz
-    commands = [f"hcdamp demo --out {out}   # this report, end to end (cache {cache})"]
+    sensors_csv = cache / "sensors.csv"
+    with atomic_path(sensors_csv) as tmp:
+        tmp.write_text("name,x,y,direction\n" + "".join(
+            f"{c},{x!r},{y!r},{d}\n" for c, x, y, d in zip(sensors["channel"].values, sensors["x"].values,
+                                                           sensors["y"].values, sensors["direction"].values)))
+    fill = scene.patches[0].fill
+    commands = [f"hcdamp demo --out {out}   # this report, end to end (cache {cache})",
+                f"hcdamp simulate --fidelity {fidelity} --fill {fill:g} --json   # the virtual test's modes"]
     commands += settings.commands(recording=str(rec_nc), frf=str(cache / "frf.nc"))
-    commands += [f"hcdamp simulate --fidelity L0 --fill {scene.patches[0].fill:g} --json   # the model",
+    commands += [f"hcdamp simulate --fidelity L0 --fill {fill:g} --json   # the model",
                  f"hcdamp expand {cache / ('modes_' + table.attrs['primary_method'] + '.nc')} --model builtin "
-                 f"--sensors data/sensors.csv --method {settings.expansion} --json"]
+                 f"--mesh {scene.mesh} --sensors {sensors_csv} --method {settings.expansion} --json",
+                 "hcdamp reproduce table5   # Table 5 at every fill fraction (L1)"]
     inputs = pipeline.report_inputs(
         test, model, sensors, settings, expanded=expanded, correlation=corr, timings=timings,
         fill_curve=fill_curve, commands=commands,

@@ -319,14 +319,14 @@ def _warn(f, conv, u, functions, group):
             RuntimeWarning, stacklevel=3,
         )
     for g, fn in enumerate(functions):
-        lo, hi = fn.accel_range_g
+        hi = fn.accel_range_g[1]
         uu = u[:, group == g]
         if uu.size and uu.max() > hi:
             warnings.warn(
                 f"patch {g}: cells reach {uu.max():.3g} g, beyond the map's largest {hi:g} g: "
                 f"the describing function is extrapolated (held at {hi:g} g)", RuntimeWarning, stacklevel=3,
             )
-        flo, fhi = fn.frequency_range_hz
+        fhi = fn.frequency_range_hz[1]
         if f.max() > fhi * 1.2:
             warnings.warn(
                 f"patch {g}: frequencies up to {f.max():g} Hz exceed the map's {fhi:g} Hz "

@@ -46,7 +46,6 @@ import math
 import os
 from pathlib import Path
 import time
-import warnings
 
 import numpy as np
 from scipy.interpolate import PchipInterpolator

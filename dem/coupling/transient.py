@@ -42,6 +42,8 @@ from dem.particles.engine import CellEnsemble
 
 #: Output samples per chunk of the time loop (the unit of progress and checkpoints).
 CHUNK_SAMPLES = 64
+#: Largest coupling block, steps (the cells run this many steps between plate updates).
+MAX_BLOCK = 8
 _R2 = (0.7548776662466927, 0.5698402909980532)  # Roberts' R2 sequence constants
 
 
@@ -99,7 +101,7 @@ def _ensemble(scene, layout):
 
 
 def _run_settings(scene, n_total, n_settle):
-    return f"{scene.identity()}|chunk={CHUNK_SAMPLES}|steps={n_total}|settle={n_settle}|v1"
+    return f"{scene.identity()}|chunk={CHUNK_SAMPLES}|block={MAX_BLOCK}|steps={n_total}|settle={n_settle}|v2"
 
 
 def simulate_l2(scene, checkpoint=None, resume=False, checkpoint_every_s=180.0, progress=True,
@@ -144,6 +146,7 @@ def simulate_l2(scene, checkpoint=None, resume=False, checkpoint_every_s=180.0, 
     n_exc = sps * int(math.ceil(scene.excitation.duration_s * scene.fs)) + sps
     n_total = n_settle + n_exc
     chunk = sps * CHUNK_SAMPLES
+    block = max(b for b in range(1, MAX_BLOCK + 1) if sps % b == 0)
     n_chunks = int(math.ceil(n_total / chunk))
     A, B = propagator(modes.omega.values, modes.damping_ratio.values, dt)
     gamma = np.ascontiguousarray(modes.participation.values)
@@ -161,7 +164,7 @@ def simulate_l2(scene, checkpoint=None, resume=False, checkpoint_every_s=180.0, 
         # in the last bits (or rotate within near-degenerate pairs)
         A, B, gamma, rows, srows = st["A"], st["B"], st["gamma"], st["rows"], st["srows"]
         arrays = [st[f"dem_{k}"] for k in range(9)]
-        q, qd, base = st["q"], st["qd"], st["base"]
+        q, qd, base, g_dem = st["q"], st["qd"], st["base"], st["g_dem"]
         out_qd, out_vb = list(st["out_qd"]), list(st["out_vb"])
         first_chunk = int(st["chunk"])
     else:
@@ -170,10 +173,12 @@ def simulate_l2(scene, checkpoint=None, resume=False, checkpoint_every_s=180.0, 
         q = np.zeros(nm)
         qd = np.zeros(nm)
         base = np.zeros(2)
+        g_dem = np.zeros(nm)
         if ens is not None:
             # pre-deflect the plate by the settled particles' weight and move the spheres with it
             weight = -ens.counts * ens.contact.mass * G
-            q = (rows[:, 0, :].T @ (scale * weight)) / modes.omega.values**2
+            g_dem = rows[:, 0, :].T @ (scale * weight)
+            q = g_dem / modes.omega.values**2
             kin = arrays[7]
             kin[:, 0] = rows[:, 0, :] @ q
             kin[:, 1] = rows[:, 1, :] @ q
@@ -202,7 +207,7 @@ def simulate_l2(scene, checkpoint=None, resume=False, checkpoint_every_s=180.0, 
         n = min(chunk, n_total - step0)
         t_mid = (np.arange(step0, step0 + n) + 0.5 - n_settle) * dt
         a_mid = base_acceleration(scene.excitation, t_mid, grid, scene.fs)
-        k = coupled_chunk(n, step0, sps, A, B, gamma, rows, scale, a_mid, q, qd, base,
+        k = coupled_chunk(n, step0, sps, block, A, B, gamma, rows, scale, a_mid, q, qd, base, g_dem,
                           ps, hist_pp, hist_pw, nl, ip, cp, en, kin, dt, reaction, buf_qd, buf_vb)
         out_qd.extend(buf_qd[:k].copy())
         out_vb.extend(buf_vb[:k].copy())
@@ -215,7 +220,7 @@ def simulate_l2(scene, checkpoint=None, resume=False, checkpoint_every_s=180.0, 
         if checkpoint is not None and not last_chunk and (
                 stop or time.perf_counter() - last_save >= checkpoint_every_s):
             state = {f"dem_{i}": a for i, a in enumerate(arrays)}
-            state.update(A=A, B=B, gamma=gamma, rows=rows, srows=srows, q=q, qd=qd, base=base,
+            state.update(A=A, B=B, gamma=gamma, rows=rows, srows=srows, q=q, qd=qd, base=base, g_dem=g_dem,
                          out_qd=np.asarray(out_qd).reshape(-1, nm),
                          out_vb=np.asarray(out_vb), chunk=np.int64(ch + 1))
             save_checkpoint(checkpoint, fp, state)

@@ -8,9 +8,10 @@ the force is not clamped at zero at the end of contact (it is not, here).
 
 Tangential: ``"coulomb"`` is the paper's eq 16 regularised below ``v_reg`` and capped
 so that the slip cannot reverse in a step; ``"mindlin"`` is a Cundall-Strack spring
-k_t = 8 G* sqrt(R* d) with the LIGGGHTS tangential damping
-2 sqrt(5/6) |beta| sqrt(k_t m*), beta = ln e / sqrt(ln^2 e + pi^2), capped at mu |F_n|
-(LIGGGHTS' ``hertz tangential history``, whose normal law equals eq 13/15 exactly).
+k_t = 8 G* sqrt(R* d) whose force is capped at mu |F_n|,
+plus, while the contact sticks, the LIGGGHTS tangential damping
+2 sqrt(5/6) |beta| sqrt(k_t m*), beta = ln e / sqrt(ln^2 e + pi^2) (LIGGGHTS 3.8
+``hertz tangential history``, whose normal law equals eq 13/15 exactly).
 """
 
 from dataclasses import dataclass

@@ -21,8 +21,9 @@ for the hexagon wall pairs with in-plane inward normals +/-(0, 1), +/-(cos30, si
 
 Contact law (DESIGN.md, "Particles in cells"): F_n = k_n d^(3/2) + c_n d^(1/4) dd/dt
 with c_n = alpha sqrt(m* k_n), not clamped; tangential either regularised Coulomb
-(``model`` 0) or a Mindlin/Cundall-Strack spring k_t = KT sqrt(d) with tangential
-damping CT d^(1/4) (LIGGGHTS' ``tangential history``), capped at mu |F_n| (``model`` 1).
+(``model`` 0) or a Mindlin/Cundall-Strack spring k_t = KT sqrt(d) capped at mu |F_n|,
+with tangential damping CT d^(1/4) while sticking (LIGGGHTS' ``tangential history``,
+``model`` 1).
 Torques use the lever arms of eq 6: r - d/2 (pairs) and r - d (walls).
 
 State layout (structure of arrays; float64 unless said; ``ncell`` cells of up to
@@ -126,7 +127,12 @@ def build_pair_list(c, ps, nl, ip, cp):
 
 @njit(cache=True, nogil=True, fastmath=_FM, inline="always")
 def _mindlin(hist, c, k, vtx, vty, vtz, nx, ny, nz, fn, sq, q, kts, cts, mu, dt):
-    """Cundall-Strack spring with LIGGGHTS' tangential damping and Coulomb cap."""
+    """Cundall-Strack spring capped at mu |F_n|; tangential damping while sticking.
+
+    As LIGGGHTS 3.8 ``tangential history``: the history is projected on the tangent
+    plane, the spring force k_t xi is capped (the history rescaled to the cap) and the
+    damping -gamma_t v_t is added only when the contact sticks.
+    """
     hx = hist[c, k, 0]
     hy = hist[c, k, 1]
     hz = hist[c, k, 2]
@@ -135,10 +141,9 @@ def _mindlin(hist, c, k, vtx, vty, vtz, nx, ny, nz, fn, sq, q, kts, cts, mu, dt)
     hy += vty * dt - hn * ny
     hz += vtz * dt - hn * nz
     kt = kts * sq
-    gt = cts * q
-    ftx = -(kt * hx + gt * vtx)
-    fty = -(kt * hy + gt * vty)
-    ftz = -(kt * hz + gt * vtz)
+    ftx = -kt * hx
+    fty = -kt * hy
+    ftz = -kt * hz
     ft2 = ftx * ftx + fty * fty + ftz * ftz
     fc = mu * abs(fn)
     if ft2 > fc * fc:
@@ -146,10 +151,14 @@ def _mindlin(hist, c, k, vtx, vty, vtz, nx, ny, nz, fn, sq, q, kts, cts, mu, dt)
         ftx *= s
         fty *= s
         ftz *= s
-        ikt = 1.0 / kt
-        hx = -(ftx + gt * vtx) * ikt
-        hy = -(fty + gt * vty) * ikt
-        hz = -(ftz + gt * vtz) * ikt
+        hx *= s
+        hy *= s
+        hz *= s
+    else:
+        gt = cts * q
+        ftx -= gt * vtx
+        fty -= gt * vty
+        ftz -= gt * vtz
     hist[c, k, 0] = hx
     hist[c, k, 1] = hy
     hist[c, k, 2] = hz
@@ -458,10 +467,10 @@ def step_cells(ps, hist_pp, hist_pw, nl, ip, cp, en, kin, dt, reaction):
         step_cell(c, ps, hist_pp, hist_pw, nl, ip, cp, en, kin, dt, reaction)
 
 
-@njit(cache=True, nogil=True, parallel=True)
+@njit(cache=True, nogil=True)
 def init_cells(ps, hist_pp, hist_pw, nl, ip, cp, en, kin, reaction):
     """Build neighbour lists and evaluate the forces of the initial state (no time advance)."""
-    for c in prange(ps.shape[0]):
+    for c in range(ps.shape[0]):
         build_pair_list(c, ps, nl, ip, cp)
         forces_cell(c, ps, hist_pp, hist_pw, nl, ip, cp, en, kin, 0.0, reaction)
 
@@ -501,15 +510,15 @@ def run_steady(ps, hist_pp, hist_pw, nl, ip, cp, en, kin, reaction, nsteps, dt):
             step_cell(c, ps, hist_pp, hist_pw, nl, ip, cp, en, kin, dt, reaction)
 
 
-@njit(cache=True, nogil=True, parallel=True)
+@njit(cache=True, nogil=True)
 def run_prescribed(ps, hist_pp, hist_pw, nl, ip, cp, en, kin, reaction, kin_series, dt,
                    reaction_series):
     """Advance every cell through ``kin_series`` (nsteps, 6), the same motion for all cells.
 
     Row s holds the kinematics of step s (layout of ``kin``); the reactions are written
-    to ``reaction_series`` (nsteps, ncell, 3).
+    to ``reaction_series`` (nsteps, ncell, 3).  Serial over cells (tests, short runs).
     """
-    for c in prange(ps.shape[0]):
+    for c in range(ps.shape[0]):
         for s in range(kin_series.shape[0]):
             for k in range(6):
                 kin[c, k] = kin_series[s, k]

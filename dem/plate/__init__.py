@@ -1,11 +1,13 @@
 """The honeycomb sandwich plate: MITC4 Mindlin-Reissner FE model, modes, updating, FE I/O.
 
 Public API (SI units; plate frame with origin at the centre, X along L, Y along W;
-DOFs UZ, ROTX, ROTY per node, right-handed, thin limit ROTX = +dw/dy, ROTY = -dw/dx):
+DOFs UZ, ROTX, ROTY per node, right-handed, thin limit ROTX = +dw/dy, ROTY = -dw/dx;
+nodes numbered from 0 row by row, global DOF ``3 * node + (0, 1, 2)``):
 
 ``build_plate(props=None, mesh="112x104", edge_rotational_stiffness=None) -> Plate``
-    Assembled model.  ``plate.fe`` is a :class:`data.femodel.FEModel` (M, K, DOF table)
-    over the free DOFs; ``plate.K``/``plate.M`` are over all DOFs; ``plate.free`` /
+    Assembled model (``DEFAULT_MESH`` = "112x104": first 12 frequencies within 0.17% of
+    converged; "56x52" is 4x cheaper and within 0.7%).  ``plate.fe`` is a
+    :class:`data.femodel.FEModel` (M, K, DOF table) over the free DOFs; ``plate.K``/``plate.M`` are over all DOFs; ``plate.free`` /
     ``plate.boundary`` index them; ``plate.transmission`` (T) and ``plate.base_load``
     (``M_ss T + M_sb 1_b``) describe base excitation; ``plate.total_mass`` in kg;
     ``plate.expand(u_free)`` scatters to all DOFs.
@@ -15,9 +17,13 @@ DOFs UZ, ROTX, ROTY per node, right-handed, thin limit ROTX = +dw/dy, ROTY = -dw
 ``point_operator(plate_or_mesh, x, y, slopes="rotation") -> PointOperator``
     Sparse rows ``.w``, ``.dwdx``, ``.dwdy`` (n_points x n_dofs) at arbitrary points;
     transposes give consistent nodal loads.
-``update_plate(measured_hz, labels, params=("gxz", "gyz", "ef"), ...) -> UpdateResult``
-    Gauss-Newton fit of G_xz, G_yz, E_f (and edge stiffness) to measured frequencies,
-    modes paired by label.
+``update_plate(measured_hz, labels, params=("gxz", "gyz", "ef"), props=None, mesh=DEFAULT_MESH,
+edge_rotational_stiffness=None, bounds_factor=4.0) -> UpdateResult``
+    Bounded Gauss-Newton fit of G_xz, G_yz, E_f (and edge stiffness "kr") to measured
+    frequencies with analytic sensitivities, modes paired by label; ``.frequencies`` and
+    ``.parameters`` Datasets, ``.props`` updated.
+``solve_eigen(K, M, count) -> (frequency_hz, phi)``
+    The shift-invert Lanczos used by :func:`solve_modes`, for any FE model.
 ``write_matrix_market(fe, folder)``, ``read_matrix_market(folder)``, ``read_ansys_full(path)``
     FE model exchange (``M.mtx``, ``K.mtx``, ``dofs.csv``; ANSYS ``.full``).
 """

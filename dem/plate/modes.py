@@ -48,8 +48,8 @@ def solve_eigen(K, M, count, shift_hz=1.0):
     lam, phi = spla.eigsh(K.tocsc(), k=int(count), M=M.tocsc(), sigma=sigma, which="LM")
     order = np.argsort(lam)
     lam, phi = lam[order], phi[:, order]
-    if lam[0] <= 0:
-        raise InputError("the stiffness matrix is singular or indefinite: the plate is not held")
+    if lam[0] <= 1e-9 * abs(lam[-1]):
+        raise InputError("the stiffness matrix is singular or indefinite (rigid-body modes): the plate is not held")
     phi = phi / np.sqrt(np.einsum("ik,ik->k", phi, M @ phi))
     return np.sqrt(lam) / (2 * np.pi), phi
 

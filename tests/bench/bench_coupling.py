@@ -26,6 +26,7 @@ from dem.coupling.transient import cell_layout
 from dem.particles.engine import CellEnsemble
 
 STEPS = 4000
+BLOCK = 8  # dem.coupling.transient.MAX_BLOCK for 80 steps per sample
 REPEATS = 5
 
 
@@ -67,11 +68,11 @@ def main():
         ens = ens0.copy()
         exc = _scene(0.5 if kind == "driven" else 1e-6).excitation
         a_mid = base_acceleration(exc, t)
-        q, qd, base = np.zeros(nm), np.zeros(nm), np.zeros(2)
+        q, qd, base, g_dem = np.zeros(nm), np.zeros(nm), np.zeros(2), np.zeros(nm)
         out_qd, out_vb = np.zeros((STEPS // scene.steps_per_sample + 2, nm)), np.zeros(STEPS // scene.steps_per_sample + 2)
         arr = ens.arrays()
         t0 = time.perf_counter()
-        coupled_chunk(STEPS, 0, scene.steps_per_sample, A, B, gamma, rows, layout["scale"], a_mid, q, qd, base,
+        coupled_chunk(STEPS, 0, scene.steps_per_sample, BLOCK, A, B, gamma, rows, layout["scale"], a_mid, q, qd, base, g_dem,
                       *arr[:8], scene.dt, arr[8], out_qd, out_vb)
         return time.perf_counter() - t0
 

@@ -8,7 +8,6 @@ Truth: the built-in plate perturbed from nominal (G_xz -15%, G_yz +10%, densitie
 model.  For each layout (default, grid, seeded random) and mode: EMS full-field MAC
 (mass-weighted) against the truth, noise gain, pinned gap; static MAC vs f / f_pinned,1;
 auto's MAC.  Prints the table rows and the separation the thresholds rest on.
-Peer side by side: SEREP on the same data (what auto falls back to).
 """
 
 import argparse
@@ -57,7 +56,7 @@ def main():
     fe = fe_modes(nominal.fe, fmax_hz=2.0 * ft.max())
     rows = []
     print(f"mesh {a.mesh}, truth frequencies {np.round(ft, 1).tolist()} Hz")
-    print("layout,mode,ems_mac,noise_gain,gap,auto_method,auto_mac,serep_mac,static_mac,f_over_fp1")
+    print("layout,mode,ems_mac,noise_gain,gap,auto_method,auto_mac,static_mac,f_over_fp1")
     for k, (name, xy) in enumerate(layouts(a.layouts).items()):
         sens = xr.Dataset(coords={"channel": [f"{i + 1}Z" for i in range(13)], "x": ("channel", xy[:, 0]),
                                   "y": ("channel", xy[:, 1]), "direction": ("channel", ["+Z"] * 13)})
@@ -66,12 +65,12 @@ def main():
         rng = np.random.default_rng(100 + k)
         phi = phi + 0.02 * np.abs(phi).max(axis=1, keepdims=True) * rng.standard_normal(phi.shape)
         md = measured_modes(ft, phi, sm.channels)
-        r = {m: expand(nominal.fe, sm, md, method=m, fe=fe) for m in ("ems", "auto", "serep", "static")}
+        r = {m: expand(nominal.fe, sm, md, method=m, fe=fe) for m in ("ems", "auto", "static")}
         fp1 = r["ems"].pinned_frequency.values[r["ems"].pinned_coupled.values][0]
         for i, t in enumerate(TARGETS):
             macs = {m: float(mac(r[m].shape.values[i], St[i], truth.fe.M)[0, 0]) for m in r}
-            row = (name, t, macs["ems"], float(r["ems"].noise_gain[i]), float(r["ems"].gap[i]),
-                   str(r["auto"].method_used[i]), macs["auto"], macs["serep"], macs["static"], ft[i] / fp1)
+            row = (name, t, macs["ems"], float(r["ems"].noise_gain.values[i]), float(r["ems"].gap.values[i]),
+                   str(r["auto"].method_used.values[i]), macs["auto"], macs["static"], float(ft[i] / fp1))
             rows.append(row)
             print(",".join(f"{v:.4f}" if isinstance(v, float) else str(v) for v in row))
     ems_mac = np.array([r[2] for r in rows])
@@ -89,8 +88,8 @@ def main():
     auto_mac = np.array([r[6] for r in rows])
     print(f"auto: min MAC {auto_mac.min():.4f}, cases below 0.97: {(auto_mac < 0.97).sum()}; "
           f"methods {dict(zip(*np.unique([r[5] for r in rows], return_counts=True)))}")
-    ratio = np.array([r[9] for r in rows])
-    smac = np.array([r[8] for r in rows])
+    ratio = np.array([r[8] for r in rows])
+    smac = np.array([r[7] for r in rows])
     for lo, hi in ((0, 0.3), (0.3, 0.5), (0.5, 0.7), (0.7, 10)):
         sel = (ratio >= lo) & (ratio < hi)
         if sel.any():

@@ -34,8 +34,8 @@ def make_data(seed=0):
     return np.vstack([resp, base]).astype(np.float32)
 
 
-def ours(rec, nperseg, noverlap):
-    ds = ema.estimate_frf(rec, resolution=FS / nperseg, overlap=noverlap / nperseg)
+def ours(rec, nperseg, noverlap, window="hann"):
+    ds = ema.estimate_frf(rec, resolution=FS / nperseg, overlap=noverlap / nperseg, window=window)
     h2, _ = ema.frf_from_spectra(ds, "H2")
     return ds["frf"].values[:, :, 0].T, h2.values[:, :, 0].T, ds["coherence"].values.T
 
@@ -85,13 +85,15 @@ def main():
             t_scipy, _ = median_time(lambda: with_scipy(data, nperseg, noverlap), args.runs)
             t_sdypy, _ = median_time(lambda: with_sdypy(data, nperseg, noverlap), args.runs)
             a, b, c = ours(rec, nperseg, noverlap), with_scipy(data, nperseg, noverlap), with_sdypy(data, nperseg, noverlap)
+            # sdypy-frf windows with numpy.hanning (symmetric Hann): compare at its definition
+            a_sym = ours(rec, nperseg, noverlap, window=np.hanning(nperseg))
         lines = slice(1, None)  # DC: sdypy-frf's accelerance conversion divides by w = 0
         err_scipy = max(np.max(np.abs(p[:, lines] - q[:, lines]) / np.abs(q[:, lines])) for p, q in zip(a, b))
-        err_sdypy = max(np.max(np.abs(p[:, lines] - q[:, lines]) / np.abs(q[:, lines])) for p, q in zip(a, c))
+        err_sdypy = max(np.max(np.abs(p[:, lines] - q[:, lines]) / np.abs(q[:, lines])) for p, q in zip(a_sym, c))
         rows.append((label, t_ours, t_scipy, t_sdypy, err_scipy, err_sdypy))
         print(rows[-1], file=sys.stderr, flush=True)
     print("| overlap | hcdamp (s) | scipy.signal (s) | sdypy-frf (s) | scipy / hcdamp | sdypy-frf / hcdamp "
-          "| max rel. diff vs scipy | vs sdypy-frf |")
+          "| max rel. diff vs scipy | vs sdypy-frf (symmetric Hann) |")
     print("|---|---|---|---|---|---|---|---|")
     for label, t_o, t_s, t_f, e_s, e_f in rows:
         print(f"| {label} | {t_o:.3f} | {t_s:.3f} | {t_f:.3f} | {t_s / t_o:.2f}x | {t_f / t_o:.2f}x "

@@ -11,7 +11,14 @@ computes denominator orders 2, 4, ..., 2N; ours is run on the same orders), pole
 hand at the true frequencies (`select_closest_poles`), and its LSFD.
 """
 
-import argparse
+import os
+
+# Both codes run with single-threaded BLAS: on a shared, loaded machine threaded BLAS on these small
+# matrices is 10-100x slower for either code (hcdamp limits itself with threadpoolctl anyway).
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+os.environ.setdefault("OMP_NUM_THREADS", "1")
+
+import argparse  # noqa: E402
 import statistics
 import time
 import warnings
@@ -19,7 +26,7 @@ import warnings
 import numpy as np
 
 from data import read_sensors_csv
-from ema import halfpower, lscf, modal, synth
+from ema import lscf, modal, synth
 from ema.frf import estimate_frf
 from sdypy import EMA
 

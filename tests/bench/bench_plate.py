@@ -11,11 +11,14 @@ Peers on the same mesh and plate (Table 1, clamped):
   reduced integration of the shear, 1 point, since skfem has no MITC4 element);
 * naive: our MITC4 element matrices computed element by element in a Python loop.
 
-Each timing is the median of ``--repeats`` runs in this process; all contenders
-use the same ``scipy.sparse.linalg.eigsh`` shift-invert call for the 12 modes.
+Each timing is the median of ``--repeats`` interleaved runs in this process, as wall
+time and as process CPU time (the fairer figure on a shared, oversubscribed machine);
+all contenders use the same ``scipy.sparse.linalg.eigsh`` shift-invert call for the
+12 modes.
 """
 
 import argparse
+import os
 import platform
 import statistics
 import time
@@ -29,13 +32,11 @@ from dem.plate.mitc4 import Assembler, element_matrices
 from dem.plate.model import _fixed_dofs
 
 
-def _median_time(fn, repeats):
-    times, out = [], None
-    for _ in range(repeats):
-        t = time.perf_counter()
-        out = fn()
-        times.append(time.perf_counter() - t)
-    return statistics.median(times), out
+def _timed(fn):
+    """Run ``fn()``; return (wall s, process CPU s, result)."""
+    w, c = time.perf_counter(), time.process_time()
+    out = fn()
+    return time.perf_counter() - w, time.process_time() - c, out
 
 
 def ours(mesh):
@@ -104,45 +105,51 @@ def eig12(KM):
 
 
 def compare(meshes, repeats):
-    rows = []
+    """Interleaved repeats (A, B, C, A, B, C, ...) so that load drift hits every contender alike."""
     contenders = [("hcdamp MITC4 (vectorised)", ours), ("scikit-fem SRI", skfem_plate), ("naive loop MITC4", naive)]
+    print("mesh     contender                     dofs   assembly wall/cpu s   eigsh12 wall/cpu s   f1, f12 Hz")
     for mesh in meshes:
-        for name, fn in contenders:
-            if fn is naive and parse_mesh_spec(mesh)[0] > 60:
-                continue  # the loop is the point of comparison on the small mesh only
-            t_asm, KM = _median_time(lambda: fn(mesh), repeats)
-            t_eig, f = _median_time(lambda: eig12(KM), repeats)
-            rows.append((mesh, name, KM[0].shape[0], t_asm, t_eig, f))
-            print(f"{mesh:8s} {name:28s} dofs={KM[0].shape[0]:6d} assembly={t_asm:7.3f} s eigsh12={t_eig:7.3f} s "
-                  f"f1={f[0]:.2f} f12={f[-1]:.2f} Hz", flush=True)
-    return rows
+        runs = {name: [] for name, _ in contenders}
+        for _ in range(repeats):
+            for name, fn in contenders:
+                if fn is naive and parse_mesh_spec(mesh)[0] > 60:
+                    continue  # the loop is the point of comparison on the small mesh only
+                wa, ca, KM = _timed(lambda: fn(mesh))
+                we, ce, f = _timed(lambda: eig12(KM))
+                runs[name].append((wa, ca, we, ce, KM[0].shape[0], f))
+        for name, r in runs.items():
+            if not r:
+                continue
+            wa, ca, we, ce = (statistics.median(x[i] for x in r) for i in range(4))
+            f = r[0][5]
+            print(f"{mesh:8s} {name:28s} {r[0][4]:6d}   {wa:8.3f} / {ca:7.3f}    {we:8.3f} / {ce:7.3f}   "
+                  f"{f[0]:.2f}, {f[-1]:.2f}", flush=True)
 
 
 def convergence(meshes):
-    print("mesh      dofs  assembly_s  eigsh12_s  frequencies (Hz)")
+    print("mesh      dofs  assembly wall/cpu s  eigsh12 wall/cpu s  frequencies (Hz)")
     out = []
     for mesh in meshes:
-        t_asm, p = _median_time(lambda: build_plate(mesh=mesh), 1)
-        t_eig, f = _median_time(lambda: solve_eigen(p.fe.K, p.fe.M, 12)[0], 1)
-        out.append((mesh, p.free.size, t_asm, t_eig, f))
-        print(f"{mesh:8s} {p.free.size:6d} {t_asm:10.3f} {t_eig:10.3f}  " + " ".join(f"{v:.3f}" for v in f), flush=True)
-    (n1, f1), (n2, f2) = [(parse_mesh_spec(r[0])[0], r[4]) for r in out[-2:]]
+        wa, ca, p = _timed(lambda: build_plate(mesh=mesh))
+        we, ce, f = _timed(lambda: solve_eigen(p.fe.K, p.fe.M, 12)[0])
+        out.append((mesh, f))
+        print(f"{mesh:8s} {p.free.size:6d} {wa:8.3f} / {ca:7.3f} {we:8.3f} / {ce:7.3f}  " + " ".join(f"{v:.3f}" for v in f),
+              flush=True)
+    (n1, f1), (n2, f2) = [(parse_mesh_spec(m)[0], f) for m, f in out[-2:]]
     r = (n1 / n2) ** 2
     f0 = (f2 - r * f1) / (1 - r)  # Richardson, O(h^2)
     print("Richardson-extrapolated:", " ".join(f"{v:.2f}" for v in f0))
-    for mesh, n, ta, te, f in out:
+    for mesh, f in out:
         err = 100 * (f / f0 - 1)
         print(f"{mesh:8s} max error {err.max():.3f} %  per mode " + " ".join(f"{v:.3f}" for v in err))
 
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--repeats", type=int, default=5)
     ap.add_argument("--convergence", action="store_true", help="also run the mesh convergence study")
     args = ap.parse_args()
     cpu = next((ln.split(":", 1)[1].strip() for ln in open("/proc/cpuinfo") if ln.startswith("model name")), "?")
-    import os
-
     print(f"python {platform.python_version()}, nproc {os.cpu_count()}, CPU {cpu}, load {os.getloadavg()}")
     build_plate(mesh="6x6")  # warm imports
     compare(["56x52", "112x104"], args.repeats)

@@ -79,7 +79,7 @@ def median_time(fn, n=3):
 
 
 def bench_solver():
-    scene, modes, pts, phi_p, phi_s, maps = setup()
+    _, modes, pts, phi_p, phi_s, maps = setup()
     f = np.arange(10.0, 1000.01, 0.5)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
@@ -110,7 +110,7 @@ def bench_l1_vs_l2(sim_s=0.004):
     n_particles = sum(scene.n_rep(p) * p.particles_per_cell for p in scene.patches)
     l2_full = steps * n_particles / rate
     t = time.process_time()
-    sol, eq = harmonic.solve_scene(scene)
+    harmonic.solve_scene(scene)
     l1 = time.process_time() - t
     return {"l2_short_run_cpu_s": l2_short, "l2_short_sim_s": sim_s, "l2_particle_steps_per_s": rate,
             "l2_full_sweep_cpu_s_estimate": l2_full, "l1_cpu_s": l1, "l1_over_l2_cost_ratio": l2_full / l1}

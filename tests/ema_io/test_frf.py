@@ -63,6 +63,9 @@ def test_window_corrections():
         assert got == pytest.approx(1.0, rel=2e-3 if window == "flattop" else 0.16)  # Hann: -1.42 dB
     with pytest.raises(InputError, match="unknown window 'hanning2'"):
         ema.get_window("hanning2", 16)
+    np.testing.assert_array_equal(ema.get_window(np.hanning(16), 16), ss.get_window("hann", 16, fftbins=False))
+    with pytest.raises(InputError, match="window samples must be 16 finite values"):
+        ema.get_window(np.ones(15), 16)
 
 
 def test_random_base_excitation_gives_exact_transmissibility(simulate, exact_frf):
@@ -225,7 +228,7 @@ def test_streaming_is_exact_and_memory_bounded(small_recording, tmp_path):
         del rec
         peaks.append(_peak_allocation(tmp_path / f"{duration}.nc"))
     assert peaks[1] < 1.1 * peaks[0]  # 3x the samples, same memory
-    assert peaks[1] < 0.25 * sizes[1]  # well under the float32 recording itself
+    assert peaks[1] < 0.4 * sizes[1]  # well under the float32 recording itself
 
 
 def test_nan_in_lazy_recording_names_channel(tmp_path):

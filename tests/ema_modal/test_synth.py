@@ -4,7 +4,6 @@ import numpy as np
 import pytest
 import xarray as xr
 from scipy.integrate import solve_ivp
-from scipy.signal import csd, welch
 
 from data.errors import InputError
 from ema import synth
@@ -37,16 +36,13 @@ def test_time_response_matches_ode_integration():
     assert np.max(np.abs(got - expected)) < 1e-6 * np.max(np.abs(expected)) + 1e-7
 
 
-def test_welch_frf_of_sweep_matches_analytic_transmissibility(sweep, modes):
-    """scipy Welch (independent of ema.frf) on the sweep reproduces T(f) to 1% of its peak (inside
-    the sweep, 130-980 Hz: the lines near the sweep's end are only partly excited),
-    and at the peaks shows exactly the Hann smoothing of DESIGN.md (|H| lowered by σ²/(ζf)²)."""
-    x = sweep["accel"].values.astype(float)
-    nper = 25600
-    f, sxy = csd(x[-1][None], x[:-1], fs=12800.0, window="hann", nperseg=nper, noverlap=17067)
-    _, sxx = welch(x[-1], fs=12800.0, window="hann", nperseg=nper, noverlap=17067)
+def test_welch_frf_of_sweep_matches_analytic_transmissibility(frf, modes):
+    """Welch H1 (ema.frf; Hann, 0.5 Hz, 2/3 overlap) of the sweep reproduces T(f) to 1% of its peak
+    inside the sweep (130-980 Hz: lines near the sweep's end are only partly excited), and at
+    the (1,1) peak shows exactly the Hann smoothing of DESIGN.md (|H| lowered by σ²/(ζf)²)."""
+    f = frf["frequency"].values
     sel = (f >= 130) & (f <= 980)
-    h = (sxy / sxx)[:, sel]
+    h = frf["frf"].values[sel, :, 0].T
     t = synth.transmissibility(modes, f[sel]).values[:, :, 0].T
     assert np.max(np.abs(h - t) / np.abs(t).max(axis=1, keepdims=True)) < 0.01
     k = np.argmin(np.abs(f[sel] - 162.7))

@@ -5,6 +5,7 @@ import pytest
 import scipy.sparse.linalg as spla
 
 from data import load_plate
+from data.errors import InputError
 from dem.plate import build_plate, rectangular_mesh, sandwich_section
 from dem.plate.mitc4 import assemble, element_matrices
 from dem.plate.modes import solve_eigen
@@ -111,3 +112,17 @@ def test_transmission_is_static_rigid_translation():
     # T is what the static problem gives
     T = spla.spsolve(Kss.tocsc(), -(Ksb @ one_b))
     np.testing.assert_allclose(T, p.transmission, atol=1e-8)
+
+
+def test_unsupported_plate_is_refused():
+    """Where the eigen-solver breaks: without supports the rigid-body modes are refused loudly."""
+    p = build_plate(mesh="6x5")
+    with pytest.raises(InputError, match="not held"):
+        solve_eigen(p.K, p.M, 4)
+
+
+def test_inverted_element_is_refused():
+    s = sandwich_section()
+    coords = np.array([[[0.0, 0.0], [0.0, 1.0], [1.0, 1.0], [1.0, 0.0]]])  # clockwise
+    with pytest.raises(ValueError, match="Jacobian"):
+        element_matrices(coords, s)

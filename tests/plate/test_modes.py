@@ -120,3 +120,9 @@ def test_default_mesh_meets_acceptance_and_is_converged_to_0p3_percent():
     ansys = load_ansys_modes()
     for label, f_ansys in zip(ansys.label.values, ansys.frequency.values):
         assert ours[label] == pytest.approx(f_ansys, rel=0.03), label
+
+
+def test_unresolved_modes_warn_about_their_labels():
+    """Where labelling breaks: modes a 3x3 mesh cannot resolve are flagged with a warning."""
+    with pytest.warns(UserWarning, match="not a clean half-wave pattern"):
+        solve_modes(build_plate(mesh="3x3"), count=8)

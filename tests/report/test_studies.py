@@ -9,15 +9,16 @@ from data import load_bare_modes
 from data.errors import InputError
 from validation.cli import main
 from validation.studies.reproduce import table4, table5
+from validation.studies.stability import resolution_map
 from validation.studies.tradeoff import damping_error, ema_tradeoff
 
 
 def test_table4_pairs_by_label_within_the_papers_accuracy():
-    ds = table4(mesh="28x26")
-    # The paper's ANSYS model and ours are different discretisations of Table 1: every paired
-    # mode agrees within 3%; (1,1) is DESIGN.md's 165.6 Hz (converged MITC4) within 0.5%.
+    ds = table4()
+    # The paper's ANSYS shell model and our MITC4 sandwich plate (56x52) are different models of
+    # Table 1: every paired mode agrees within 2%; (1,1) is DESIGN.md's 165.6 Hz within 0.5%.
     err = ds["error_vs_ansys_percent"].values
-    assert np.all(np.isfinite(err)) and np.all(np.abs(err) < 3.0)
+    assert np.all(np.isfinite(err)) and np.all(np.abs(err) < 2.0)
     assert float(ds["ours"].sel(mode=1)) == pytest.approx(165.6, rel=5e-3)
     # Our (1,4) mode has no ANSYS counterpart (DESIGN.md): it must be reported as unpaired.
     assert "(1,4)" in [str(u) for u in ds.attrs["unpaired"]]
@@ -72,3 +73,24 @@ def test_ema_tradeoff_small_grid(tmp_path):
                  "--duration", "20", "-o", str(tmp_path)]) == 0
     doc = json.loads((tmp_path / "tradeoff_ema.json").read_text())
     assert len(doc["cases"]) == 1 and (tmp_path / "tradeoff_ema.png").stat().st_size > 10_000
+
+
+def test_resolution_warning_thresholds_against_the_map(tmp_path, capsys):
+    """ema.modal.RESOLUTION against the measured map: quiet and accurate below, warned above."""
+    ds = resolution_map(ratios=(0.2, 0.33, 1.0), noise=0.005)
+    for j, m in enumerate(ds["method"].values):
+        thr = float(ds["threshold"].values[j])
+        err = ds["damping_error"].values[:, j]
+        warned = ds["warned"].values[:, j]
+        below = ds["ratio"].values < thr
+        # Below its threshold a method is accurate to 1.5% and silent...
+        assert np.all(np.abs(err[below]) < 0.015), (m, err)
+        assert not warned[below].any(), m
+        # ... and at Δf = ζf (2x to 3x the thresholds) it is off by > 5% and says so.
+        assert abs(err[-1]) > 0.05 and warned[-1], (m, err[-1])
+    assert main(["study", "stability", "--ratio", "0.2", "--methods", "half-power", "--noise", "0.005",
+                 "-o", str(tmp_path)]) == 0
+    doc = json.loads((tmp_path / "stability_ema.json").read_text())
+    assert doc["cases"][0]["warned"] is False and abs(doc["cases"][0]["damping_error"]) < 0.015
+    assert main(["study", "stability", "--resolution", "0.5", "0.25", "-o", str(tmp_path / "bad")]) == 2
+    assert not (tmp_path / "bad").exists()

@@ -37,7 +37,7 @@ def test_held_outside_the_grid_with_zero_slope(synthetic_map):
 
 def test_rigid_map_is_the_particle_mass():
     fn = DescribingFunction(rigid_map(0.75))
-    v, d = fn.dynamic_mass_ratio(np.geomspace(0.2, 50, 7), 300.0)
+    v, _ = fn.dynamic_mass_ratio(np.geomspace(0.2, 50, 7), 300.0)
     np.testing.assert_allclose(v, 1.0)
     assert fn.mass_kg == pytest.approx(27 * 1180 * 4 / 3 * np.pi * 1e-9, rel=1e-12)
 

@@ -82,7 +82,7 @@ def test_solution_is_a_fixed_point_of_the_describing_function(small_scene, small
 
 
 def test_particles_add_damping_and_bare_plate_is_exact(small_scene_factory, small_plate, synthetic_map):
-    plate, modes = small_plate
+    _, modes = small_plate
     bare = small_scene_factory(fill=0.0)
     with pytest.warns(RuntimeWarning, match="did not settle inside the solved band"):  # 3 modes above 300 Hz
         sol, eq = harmonic.solve_scene(bare, plate_and_modes=small_plate)

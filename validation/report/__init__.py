@@ -19,6 +19,9 @@ from validation.report.content import ReportInputs, Section, rasterize, sections
 from validation.report.html import render_html
 from validation.report.pdf import write_pdf
 
+#: Reports are documents to share: rw-r--r-- (the atomic temporary file is created 0600).
+READABLE = 0o644
+
 __all__ = ["ReportInputs", "Section", "sections", "write_report", "table_json"]
 
 
@@ -78,11 +81,14 @@ def write_report(inputs, out_dir):
     paths = {k: out / f"report.{k}" for k in ("html", "pdf", "json")}
     with atomic_path(paths["html"]) as tmp:
         tmp.write_text(page, encoding="utf-8")
+        tmp.chmod(READABLE)
     with atomic_path(paths["pdf"]) as tmp:
         n_pages = write_pdf(inputs, secs, tmp)
+        tmp.chmod(READABLE)
     doc = {"title": inputs.title, "settings": {str(k): str(v) for k, v in inputs.settings.items()},
            "commands": list(inputs.commands), "warnings": list(inputs.warnings),
            "primary_method": table.attrs["primary_method"], "modes": table_json(table)}
     with atomic_path(paths["json"]) as tmp:
         tmp.write_text(json.dumps(doc, indent=1), encoding="utf-8")
+        tmp.chmod(READABLE)
     return dict(paths, pdf_pages=n_pages, figures=sum(len(s.figures) for s in secs), table=table)

@@ -6,7 +6,8 @@ weak ones) with white measurement noise.  For each FRF resolution and segment ov
 the FRF is estimated once and every method identifies the modes in the band; a case's
 cost is the FRF's CPU time plus the method's, its error the mean relative damping error
 over the four excited modes (a mode not found counts as a 100% error, so a method cannot
-look accurate by dropping modes).
+look accurate by dropping modes).  Each resolution's FFT is planned once before timing
+(pyfftw wisdom), so a case's cost is the steady-state cost.
 """
 
 import time
@@ -15,6 +16,7 @@ import warnings
 import numpy as np
 import xarray as xr
 from matplotlib.figure import Figure
+from matplotlib.ticker import FuncFormatter
 
 from data import load_bare_modes
 from ema.frf import estimate_frf
@@ -76,6 +78,8 @@ def ema_tradeoff(resolutions=(1.0, 0.5, 0.25), overlaps=(0.5, 2 / 3), methods=ME
             step(f"FRF {res:g} Hz, overlap {ov:.3g}")
             with warnings.catch_warnings(record=True) as caught:
                 warnings.simplefilter("always")
+                estimate_frf(rec.isel(time=slice(0, 4 * int(rec.attrs["fs"] / res))), resolution=res, overlap=ov)
+                caught.clear()  # the warm-up plans the FFT (pyfftw wisdom): not part of a case's cost
                 t = time.process_time()
                 frf = estimate_frf(rec, resolution=res, overlap=ov)
                 cpu_frf = time.process_time() - t
@@ -120,10 +124,14 @@ def tradeoff_figure(ds):
                            s=40, label=f"{m}, Δf = {r:g} Hz")
     front = np.flatnonzero(ds["pareto"].values)
     order = front[np.argsort(ds["cpu_s"].values[front])]
-    ax.step(ds["cpu_s"].values[order], 100 * ds["damping_error"].values[order], "k:", where="post",
-            label="Pareto front")
+    ax.step(ds["cpu_s"].values[order], 100 * ds["damping_error"].values[order], "k:", where="post")
+    ax.scatter(ds["cpu_s"].values[order], 100 * ds["damping_error"].values[order], s=130, facecolors="none",
+               edgecolors="k", label="Pareto front")
     ax.set_xscale("log")
     ax.set_yscale("log")
+    for axis in (ax.xaxis, ax.yaxis):
+        axis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
+        axis.set_minor_formatter(FuncFormatter(lambda v, _: f"{v:g}" if str(f"{v:g}")[0] in "25" else ""))
     ax.set_xlabel("CPU time, FRF + identification (s)")
     ax.set_ylabel("mean |damping error| of the 4 excited modes (%)")
     ax.set_title(f"EMA speed vs accuracy ({ds.attrs['duration_s']:g} s sweep, {ds.attrs['noise']:.0%} noise)")

@@ -1,0 +1,21 @@
+"""Peer agreement of the cell DEM with LIGGGHTS 3.8 on the same scene (slow).
+
+Scene (/work/shared/peers/liggghts): one closed cell, 36 acrylic spheres, Hertz-Tsuji +
+Mindlin history, 160 Hz, dt = 1 us.  LIGGGHTS gives 42.8 +/- 3.5 uW at 5 g over 1 s
+(our own run of the deck on this machine: 46.9 +/- 3.6 uW) and 21.0 +/- 0.2 uW at 2 g.
+"""
+
+import pytest
+
+from dem.particles.response import cell_response
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("accel_g, liggghts_uw", [(5.0, 42.8), (2.0, 21.0)])
+def test_power_matches_liggghts_within_15_percent(accel_g, liggghts_uw):
+    ds = cell_response(1.0, 160, accel_g, duration_s=0.5, cells=4, contact="mindlin")
+    assert ds.attrs["cycles"] * ds.attrs["cells"] == 320
+    assert float(ds.power_w) * 1e6 == pytest.approx(liggghts_uw, rel=0.15)
+    # the interval is honest: it brackets the estimate and is narrower than the tolerance
+    lo, hi = ds.power_ci_w.values * 1e6
+    assert lo < float(ds.power_w) * 1e6 < hi and hi - lo < 0.3 * liggghts_uw
