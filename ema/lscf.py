@@ -22,11 +22,17 @@ i.e. every order of the stabilization diagram costs one cumulative sum after a s
 O(N_o p³) pass, instead of O(N_o p³) per order.
 """
 
+import os
+from concurrent.futures import ThreadPoolExecutor
+
 import numpy as np
 from scipy.linalg import solve_triangular
 from threadpoolctl import threadpool_limits
 
 from data.errors import InputError
+
+#: Outputs (the strongest) on which pole shapes are evaluated for the MAC stability criterion.
+SHAPE_OUTPUTS = 32
 
 
 def _lag_matrix(theta, max_lag):
@@ -64,7 +70,8 @@ def poles_all_orders(values, frequency, max_order, min_order=2, step=1, weights=
     -------
     list of dict
         One per order: ``order``, ``poles`` (complex, rad/s, Im > 0, stable), ``shapes``
-        (n_outputs, n_poles) complex residue-shape vectors (arbitrary scale per pole).
+        (n_sub, n_poles) complex residue-shape vectors (arbitrary scale per pole) on the
+        outputs ``outputs`` (the :data:`SHAPE_OUTPUTS` strongest, all if fewer).
     """
     h = np.asarray(values)
     if h.ndim != 3:
@@ -101,17 +108,19 @@ def poles_all_orders(values, frequency, max_order, min_order=2, step=1, weights=
     t = t_lag[:, :, idx]  # (i, i', j, l)
     t = t.transpose(2, 0, 3, 1).reshape(p1 * n_i, p1 * n_i)
     # G_o = L^{-1} S_o; C_k = Σ_o G_o[k]^T G_o[k]; cumulative over k
-    g = solve_triangular(chol, np.moveaxis(s, 0, 1).reshape(p1, n_o * p1 * n_i), lower=True)
-    g = g.reshape(p1, n_o, p1 * n_i)
-    c_cum = np.cumsum(np.matmul(g.transpose(0, 2, 1), g), axis=0)
-    out = []
-    for p in range(max(min_order, 1), max_order + 1, step):
+    g = (chol_inv_t.T @ np.moveaxis(s, 0, 1).reshape(p1, n_o * p1 * n_i)).reshape(p1, n_o, p1 * n_i)
+    c_cum = np.cumsum(np.ascontiguousarray(g.transpose(0, 2, 1)) @ g, axis=0)
+    # pole shapes only serve the MAC stability criterion: a subset of the strongest outputs suffices
+    sub = np.sort(np.argsort(-np.sum(np.abs(h) ** 2, axis=(0, 2)))[:SHAPE_OUTPUTS])
+    g_sub = np.ascontiguousarray(g[:, sub, :])
+
+    def one(p):
         m = p * n_i
         mp = t[: m + n_i, : m + n_i] - c_cum[p, : m + n_i, : m + n_i]
         try:
             alpha = np.linalg.solve(mp[:m, :m], -mp[:m, m:])  # (p n_i, n_i), A_p = I
         except np.linalg.LinAlgError:
-            continue
+            return None
         comp = np.zeros((m, m))
         comp[:-n_i, n_i:] = np.eye(m - n_i)
         comp[-n_i:, :] = -alpha.reshape(p, n_i, n_i).transpose(1, 0, 2).reshape(n_i, m)  # [-A_0 ... -A_{p-1}]
@@ -125,13 +134,16 @@ def poles_all_orders(values, frequency, max_order, min_order=2, step=1, weights=
         lam = np.log(zr) / dt + 2j * np.pi * f[0]
         # numerator β_o = -R_p^{-1} S_o,p α (normal equations), shapes B_o(z_r) v_r
         full = np.vstack([alpha, np.eye(n_i)])  # (m + n_i, n_i)
-        ga = g[: p + 1, :, : m + n_i] @ full  # (p+1, o, n_i)
-        beta = -chol_inv_t[: p + 1, : p + 1] @ ga.reshape(p + 1, -1)
-        beta = beta.reshape(p + 1, n_o, n_i)
+        ga = g_sub[: p + 1, :, : m + n_i] @ full  # (p+1, o, n_i)
+        beta = (-chol_inv_t[: p + 1, : p + 1] @ ga.reshape(p + 1, -1)).reshape(p + 1, sub.size, n_i)
         zpow = zr[None, :] ** np.arange(p + 1)[:, None]  # (p+1, poles)
         shapes = np.einsum("joi,jr,ir->or", beta, zpow, vec, optimize=True)
-        out.append({"order": p, "poles": lam, "shapes": shapes / np.asarray(weights)[:, None]})
-    return out
+        return {"order": p, "poles": lam, "shapes": shapes / weights[sub, None], "outputs": sub}
+
+    # orders are independent: solve them in parallel (LAPACK releases the GIL; one BLAS thread each)
+    with ThreadPoolExecutor(max_workers=os.cpu_count() or 1) as pool:
+        out = list(pool.map(one, range(max(min_order, 1), max_order + 1, step)))
+    return [o for o in out if o is not None]
 
 
 def pole_frequency_damping(poles):

@@ -284,8 +284,9 @@ def iter_spectra(read, n_samples, scale, window, step, n_segments, lines, channe
     nperseg = window.size
     if block_segments is None:
         block_segments = max(1, BLOCK_BYTES // (8 * n_ch * nperseg))
-    # powers of two up to the budget, so that few block shapes need an FFTW plan
-    block_segments = int(min(block_segments, 1 << int(np.ceil(np.log2(n_segments)))))
+    # equal blocks (the last one pads at most n_blocks - 1 empty segments through the FFT)
+    n_blocks = -(-n_segments // max(1, int(block_segments)))
+    block_segments = -(-n_segments // n_blocks)
     plan = RealFFT.cached((block_segments, n_ch, nperseg), threads)
     w_spec = scipy.fft.rfft(window)[lines]
     leak = np.flatnonzero(np.abs(w_spec) > 1e-12 * window.sum())  # lines where a mean leaks (Hann: 0, 1)
@@ -333,12 +334,11 @@ def accumulate_cross(spec, refs, cross, auto):
     n_seg, n_ch, n_line = spec.shape
     for c in numba.prange(n_ch):
         for s in range(n_seg):
-            for k in range(n_line):
+            for k in range(n_line):  # one read of spec[s, c] for the auto and all cross spectra
                 v = spec[s, c, k]
                 auto[c, k] += v.real * v.real + v.imag * v.imag
-            for r in range(refs.size):
-                for k in range(n_line):
-                    cross[c, r, k] += spec[s, refs[r], k].conjugate() * spec[s, c, k]
+                for r in range(refs.size):
+                    cross[c, r, k] += spec[s, refs[r], k].conjugate() * v
 
 
 @numba.njit(parallel=True, cache=True)

@@ -34,7 +34,7 @@ def diagram(orders, band, tol_frequency=0.005, tol_damping=0.05, tol_mac=0.95, m
     xarray.Dataset
         Over ``pole``: ``frequency`` (Hz), ``damping_ratio``, ``order``, booleans
         ``stable_frequency``, ``stable_damping``, ``stable_mac``, ``stable`` (all three),
-        and ``shape(pole, response)`` complex.
+        and ``shape(pole, output)`` complex on the FRF outputs listed in attrs ``outputs``.
     """
     rows = []
     prev = None
@@ -63,9 +63,9 @@ def diagram(orders, band, tol_frequency=0.005, tol_damping=0.05, tol_mac=0.95, m
             "stable_damping": ("pole", cat[4]),
             "stable_mac": ("pole", cat[5]),
             "stable": ("pole", cat[3] & cat[4] & cat[5]),
-            "shape": (("pole", "response"), shapes),
+            "shape": (("pole", "output"), shapes),
         },
-        attrs={"tol_frequency": tol_frequency, "tol_damping": tol_damping, "tol_mac": tol_mac,
+        attrs={"outputs": [int(i) for i in orders[0]["outputs"]] if orders else [],"tol_frequency": tol_frequency, "tol_damping": tol_damping, "tol_mac": tol_mac,
                "max_damping": max_damping, "n_orders": len(orders), "band": list(band)},
     )
 
@@ -90,7 +90,7 @@ def select(diag, min_fraction=0.3, tol_cluster=0.005, edge=0.01):
     xarray.Dataset
         Over ``mode``: ``frequency``, ``damping_ratio`` (of the representative pole),
         ``frequency_spread``, ``damping_spread`` (cluster standard deviations), ``count``
-        (orders in the cluster), ``shape(mode, response)``.
+        (orders in the cluster), ``shape(mode, output)`` (outputs as in the diagram).
     """
     lo, hi = diag.attrs["band"]
     margin = edge * (hi - lo)
@@ -119,9 +119,9 @@ def select(diag, min_fraction=0.3, tol_cluster=0.005, edge=0.01):
             "frequency_spread": ("mode", np.array([p[1] for p in picked]), {"units": "Hz"}),
             "damping_spread": ("mode", np.array([p[2] for p in picked])),
             "count": ("mode", np.array([p[3] for p in picked], dtype=int)),
-            "shape": (("mode", "response"), diag["shape"].values[best]),
+            "shape": (("mode", "output"), diag["shape"].values[best]),
         },
-        attrs={"min_fraction": min_fraction, "tol_cluster": tol_cluster},
+        attrs={"min_fraction": min_fraction, "tol_cluster": tol_cluster, "outputs": diag.attrs["outputs"]},
     )
 
 

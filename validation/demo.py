@@ -27,6 +27,7 @@ import numpy as np
 import xarray as xr
 from tqdm import tqdm
 
+from data import load_damping_table
 from data.atomic import atomic_path, write_netcdf
 from data.errors import InputError
 from dem.coupling.modal import sensor_rows
@@ -37,6 +38,7 @@ from ema.synth import simulate_sweep
 from ema.uff import write_recording_uff
 from validation import pipeline
 from validation.report import write_report
+from validation.studies.reproduce import table5
 
 #: Measurement noise: white, this fraction of each channel's RMS (a 2% noise floor).
 NOISE = 0.02
@@ -145,7 +147,7 @@ def run_demo(out="hcdamp-out", scene=None, settings=None, duration_s=None, noise
     key = pipeline.cache_key(scene.identity(), maps_identity(scene), settings.as_dict(), noise, seed, _version())
     cache = out / "cache" / key
     cache.mkdir(parents=True, exist_ok=True)
-    bar = tqdm(total=9 + len(settings.methods), desc="demo", file=sys.stderr, disable=not progress,
+    bar = tqdm(total=10 + len(settings.methods), desc="demo", file=sys.stderr, disable=not progress,
                bar_format="{desc}: {n_fmt}/{total_fmt} [{elapsed}] {postfix}")
 
     def step(label):
@@ -185,15 +187,26 @@ def run_demo(out="hcdamp-out", scene=None, settings=None, duration_s=None, noise
     sensors = scene.sensor_table()
     (expanded, corr, cpu_exp), caught = pipeline.quiet(pipeline.expand_and_correlate, test, model, sensors, settings)
     notes += caught
-    step("report")
-    timings = pipeline.speed_accuracy(test, reference=truth,
+    timings = pipeline.speed_accuracy(test, reference=truth, band_hz=settings.band_hz,
                                       extra={f"expansion ({settings.expansion})": cpu_exp, "model L0": model.cpu_s})
     from validation.report.tables import mode_table
 
     table = mode_table(test.modes, model.modes, corr, expanded)
     fill_curve = None
     if pipeline.is_paper_scene(scene):
-        fill_curve = pipeline.damping_by_fill(table, scene.patches[0].fill, f"this run (virtual test {fidelity})")
+        step("L1 model at every fill fraction of Table 5")
+        fill_curve = [pipeline.damping_by_fill(table, scene.patches[0].fill, f"this run (virtual test {fidelity})")]
+        t5_nc = cache / "table5_model.nc"
+        if t5_nc.is_file():
+            model_t5 = xr.load_dataset(t5_nc, engine="h5netcdf")
+            reused.append("table5_model.nc")
+        else:
+            model_t5 = table5(fills=[f for f in load_damping_table()["fill_fraction"].values if f > 0])
+            write_netcdf(model_t5, t5_nc)
+        if np.isfinite(model_t5["ours"].values).any():
+            fill_curve.append(model_t5["ours"].assign_attrs(label="L1 model (hcdamp reproduce table5)"))
+        notes += [f"L1 at fill {f:g}: {n}" for f, n in zip(model_t5["fill_fraction"].values, model_t5["note"].values)
+                  if n]
     lo, hi = settings.band_hz
     sensors_csv = cache / "sensors.csv"
     with atomic_path(sensors_csv) as tmp:
@@ -218,6 +231,7 @@ def run_demo(out="hcdamp-out", scene=None, settings=None, duration_s=None, noise
                         "noise": f"{noise:.1%} of channel RMS, seed {seed}", "recording": f"{rec_nc} ; {rec_uff}",
                         "mesh": scene.mesh},
     )
+    step("report")
     paths = write_report(inputs, out)
     bar.close()
     return {"report": paths["html"], "pdf": paths["pdf"], "recording_nc": rec_nc, "recording_uff": rec_uff,

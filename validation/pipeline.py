@@ -19,7 +19,7 @@ import numpy as np
 import xarray as xr
 
 from data import load_damping_table, load_plate
-from data.atomic import atomic_path, write_netcdf
+from data.atomic import write_netcdf
 from data.errors import InputError
 from ema import lscf, resolution, stabilization
 from ema.frf import estimate_frf
@@ -114,7 +114,7 @@ def stabilization_diagram(frf, band_hz, max_order):
 
 
 @dataclasses.dataclass
-class TestSide:
+class MeasuredSide:
     """The processed test: FRFs, modes per method, stabilization diagram, CPU seconds per stage."""
 
     frf: xr.Dataset
@@ -143,7 +143,7 @@ def process_test(data, settings, cache=None, progress=None, given=None):
 
     Returns
     -------
-    TestSide
+    MeasuredSide
     """
     step = progress or (lambda label: None)
     cpu, reused = {}, []
@@ -180,7 +180,7 @@ def process_test(data, settings, cache=None, progress=None, given=None):
                 write_netcdf(modes[m], path(f"modes_{m}.nc"))
     step("stabilization diagram")
     stab = stabilization_diagram(frf, settings.band_hz, settings.max_order)
-    return TestSide(frf=frf, modes=modes, stabilization=stab.drop_vars("shape"), cpu_s=cpu, reused=reused)
+    return MeasuredSide(frf=frf, modes=modes, stabilization=stab.drop_vars("shape"), cpu_s=cpu, reused=reused)
 
 
 @dataclasses.dataclass
@@ -308,42 +308,67 @@ def damping_by_fill(table, fill, label):
                         coords={"fill_fraction": [float(fill)], "mode": t5["mode"].values}, attrs={"label": label})
 
 
-def speed_accuracy(test, reference=None, extra=None):
-    """CPU time and mean relative damping error per method (``reference``: true ζ by frequency).
+def damping_error(modes, truth, match=0.03):
+    """Mean relative damping error over the reference modes, a missing mode counting as 1 (100%).
 
     Parameters
     ----------
-    test : TestSide
+    modes, truth : xarray.Dataset
+        ``frequency(mode)`` (Hz) and ``damping_ratio(mode)``: identified and reference.
+    match : float
+        A mode is the reference mode when the frequencies agree within this fraction.
+
+    Returns
+    -------
+    error : float
+    found : int
+        Reference modes found.
+    """
+    f, z = modes["frequency"].values, modes["damping_ratio"].values
+    errs = []
+    for fr, zr in zip(truth["frequency"].values, truth["damping_ratio"].values):
+        k = int(np.argmin(np.abs(f - fr))) if f.size else -1
+        ok = k >= 0 and abs(f[k] - fr) <= match * fr and np.isfinite(z[k])
+        errs.append(abs(z[k] / zr - 1) if ok else 1.0)
+    return float(np.mean(errs)) if errs else np.nan, int(sum(e < 1.0 for e in errs))
+
+
+def speed_accuracy(test, reference=None, band_hz=None, extra=None):
+    """CPU time and mean relative damping error (:func:`damping_error`) per identification method.
+
+    Parameters
+    ----------
+    test : MeasuredSide
     reference : xarray.Dataset, optional
         ``frequency(mode)``, ``damping_ratio(mode)`` of the truth (a virtual test's own model).
+    band_hz : (float, float), optional
+        Only reference modes in this band count.
     extra : dict, optional
         ``{name: cpu_s}`` of stages without a reference (drawn as such).
 
     Returns
     -------
     xarray.Dataset
-        Over ``method``: ``cpu_s`` (s), ``damping_error`` (1, NaN without reference).
+        Over ``method``: ``cpu_s`` (s), ``damping_error`` (1, NaN without reference),
+        ``found`` (reference modes found, -1 without reference).
     """
-    names, cpu, err = [], [], []
+    if reference is not None and band_hz is not None:
+        f = reference["frequency"].values
+        reference = reference.isel(mode=np.flatnonzero((f >= band_hz[0]) & (f <= band_hz[1])))
+    names, cpu, err, found = [], [], [], []
     for m, ds in test.modes.items():
-        e = np.nan
-        if reference is not None and ds.sizes["mode"]:
-            fr, zr = reference["frequency"].values, reference["damping_ratio"].values
-            rel = []
-            for f, z in zip(ds["frequency"].values, ds["damping_ratio"].values):
-                k = int(np.argmin(np.abs(fr - f)))
-                if abs(fr[k] - f) < 0.03 * f and np.isfinite(z):
-                    rel.append(abs(z / zr[k] - 1))
-            e = float(np.mean(rel)) if rel else np.nan
+        e, n = damping_error(ds, reference) if reference is not None else (np.nan, -1)
         names.append(m)
         cpu.append(test.cpu_s[m])
         err.append(e)
+        found.append(n)
     for name, c in (extra or {}).items():
         names.append(name)
         cpu.append(c)
         err.append(np.nan)
-    return xr.Dataset({"cpu_s": ("method", cpu, {"units": "s"}), "damping_error": ("method", err, {"units": "1"})},
-                      coords={"method": names})
+        found.append(-1)
+    return xr.Dataset({"cpu_s": ("method", cpu, {"units": "s"}), "damping_error": ("method", err, {"units": "1"}),
+                       "found": ("method", found)}, coords={"method": names})
 
 
 def report_inputs(test, model, sensors, settings, *, expanded=None, correlation=None, timings=None,
@@ -367,12 +392,6 @@ def report_inputs(test, model, sensors, settings, *, expanded=None, correlation=
         plate_size=(props.length_m, props.width_m), settings=all_settings, commands=list(commands),
         warnings=run_warnings, title=title or "hcdamp test-vs-model correlation report",
     )
-
-
-def write_json(doc, path):
-    """Write a JSON document atomically."""
-    with atomic_path(path) as tmp:
-        tmp.write_text(json.dumps(doc, indent=1, default=str), encoding="utf-8")
 
 
 def quiet(func, *args, **kwargs):
@@ -507,7 +526,7 @@ def report_from_files(test_path, model_spec, out, settings=None, fidelity="L0", 
     fill_curve = None
     if scene is not None and is_paper_scene(scene):
         fill_curve = damping_by_fill(table, scene.patches[0].fill, f"this test vs {fidelity} model scene")
-    timings = speed_accuracy(test, extra={f"expansion ({settings.expansion})": cpu_exp, f"model": model.cpu_s})
+    timings = speed_accuracy(test, extra={f"expansion ({settings.expansion})": cpu_exp, "model": model.cpu_s})
     commands = ([command] if command else []) + (settings.commands(str(test_path)) if kind == "recording"
                                                  else settings.commands(frf=str(test_path))[1:])
     inputs = report_inputs(test, model, sensors, settings, expanded=expanded, correlation=corr, timings=timings,

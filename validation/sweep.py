@@ -270,7 +270,7 @@ def run_sweep(scene, fills, layouts, out_dir, fidelities=("L1",), scheduler=None
             client = Client(cluster)
         else:
             try:
-                client = Client(scheduler, timeout=10)
+                client = Client(scheduler, timeout=3)
             except (OSError, TimeoutError) as exc:
                 raise InputError(f"cannot reach the dask scheduler at {scheduler}: {exc}") from None
         try:
@@ -398,6 +398,8 @@ def _summaries(ds):
                                                    "comp", "damping_ratio", "damping_ratio_hb", "error_exp",
                                                    "error_exp_hb", "cell_accel")}
             v["label"] = str(r.label.values[m])
+            if "damping_ratio_hb_ci" in r:
+                v["damping_ratio_hb_ci"] = [float(x) for x in r["damping_ratio_hb_ci"].values[m]]
             case["modes"].append(v)
             lines.append(
                 f"{float(r.fill_fraction):5.3f} {n_patch:>4}p {float(r.particle_mass_kg):7.3f} | {v['label']:5} "

@@ -104,6 +104,48 @@ def _run_settings(scene, n_total, n_settle):
     return f"{scene.identity()}|chunk={CHUNK_SAMPLES}|block={MAX_BLOCK}|steps={n_total}|settle={n_settle}|v2"
 
 
+def predeflect(ens, rows, scale, omega):
+    """Pre-deflect the plate by the settled particles' weight and move the cells with it.
+
+    Parameters
+    ----------
+    ens : dem.particles.engine.CellEnsemble
+        Settled cells (walls at rest); their particles and walls are moved rigidly
+        (``p -> p + (0, 0, w) + theta x p``, ``theta = (dw/dy, -dw/dx, 0)``) in place and
+        their forces re-evaluated.
+    rows : numpy.ndarray
+        ``(ncell, 3, nm)`` modal rows at the cells.
+    scale : numpy.ndarray
+        Cells each representative stands for.
+    omega : numpy.ndarray
+        ``(nm,)`` natural circular frequencies, rad/s.
+
+    Returns
+    -------
+    q : numpy.ndarray
+        Static modal displacement ``Omega^-2 Phi^T f_weight``.
+    g_dem : numpy.ndarray
+        Modal force of the weight ``Phi^T f_weight``.
+    """
+    weight = -ens.counts * ens.contact.mass * ens.gravity
+    g_dem = rows[:, 0, :].T @ (scale * weight)
+    q = g_dem / omega**2
+    arrays = ens.arrays()
+    kin, ps = arrays[7], arrays[0]
+    kin[:, 0] = rows[:, 0, :] @ q
+    kin[:, 1] = rows[:, 1, :] @ q
+    kin[:, 2] = rows[:, 2, :] @ q
+    kin[:, 3:] = 0.0
+    w, sx, sy = kin[:, 0:1], kin[:, 1:2], kin[:, 2:3]
+    for fx, fy, fz in ((K.X, K.Y, K.Z), (K.RX, K.RY, K.RZ)):  # the neighbour-list reference too
+        x, y, z = ps[:, fx, :].copy(), ps[:, fy, :].copy(), ps[:, fz, :].copy()
+        ps[:, fx, :] = x - sx * z
+        ps[:, fy, :] = y - sy * z
+        ps[:, fz, :] = z + w + sx * x + sy * y
+    K.init_cells(*arrays)
+    return q, g_dem
+
+
 def simulate_l2(scene, checkpoint=None, resume=False, checkpoint_every_s=180.0, progress=True,
                 stop_after_chunks=None):
     """Run the coupled transient of `scene` and return its virtual recording.
@@ -175,24 +217,7 @@ def simulate_l2(scene, checkpoint=None, resume=False, checkpoint_every_s=180.0, 
         base = np.zeros(2)
         g_dem = np.zeros(nm)
         if ens is not None:
-            # pre-deflect the plate by the settled particles' weight and move the spheres with it
-            weight = -ens.counts * ens.contact.mass * G
-            g_dem = rows[:, 0, :].T @ (scale * weight)
-            q = g_dem / modes.omega.values**2
-            kin = arrays[7]
-            kin[:, 0] = rows[:, 0, :] @ q
-            kin[:, 1] = rows[:, 1, :] @ q
-            kin[:, 2] = rows[:, 2, :] @ q
-            kin[:, 3:] = 0.0
-            # rigid motion of each cell: p -> p + (0, 0, w) + theta x p, theta = (dw/dy, -dw/dx, 0)
-            ps = arrays[0]
-            w, sx, sy = kin[:, 0:1], kin[:, 1:2], kin[:, 2:3]
-            for fx, fy, fz in ((K.X, K.Y, K.Z), (K.RX, K.RY, K.RZ)):  # the neighbour-list reference too
-                x, y, z = ps[:, fx, :].copy(), ps[:, fy, :].copy(), ps[:, fz, :].copy()
-                ps[:, fx, :] = x - sx * z
-                ps[:, fy, :] = y - sy * z
-                ps[:, fz, :] = z + w + sx * x + sy * y
-            K.init_cells(*arrays)
+            q, g_dem = predeflect(ens, rows, scale, modes.omega.values)
         out_qd, out_vb = [], []
         first_chunk = 0
     ps, hist_pp, hist_pw, nl, ip, cp, en, kin, reaction = arrays
@@ -269,4 +294,4 @@ def _empty_dem():
             np.zeros((0, 3))]
 
 
-__all__ = ["simulate_l2", "cell_layout", "representative_points", "CHUNK_SAMPLES"]
+__all__ = ["simulate_l2", "cell_layout", "representative_points", "predeflect", "CHUNK_SAMPLES", "MAX_BLOCK"]

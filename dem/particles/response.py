@@ -96,9 +96,11 @@ def cell_response(fill, frequency_hz, accel_g, duration_s=1.0, cells=8, contact=
     Returns
     -------
     xarray.Dataset
-        Scalars ``power_w`` (mean over cells and cycles, from the dissipation),
-        ``power_ci_w`` (bound: lo, hi; 95 % t-interval over batch means),
-        ``power_wall_w`` (from the wall work), ``power_normal_damping_w``,
+        Scalars ``power_w`` (mean power lost by the walls, i.e. by the structure, over cells
+        and cycles; equals 1/2 c_eq (A omega)^2), ``power_ci_w`` (bound: lo, hi; 95 %
+        t-interval over batch means), ``power_dissipated_w`` (normal damping + friction;
+        differs from ``power_w`` by the bed's energy change, e.g. compaction, and the
+        discretisation error, see ``energy_balance_error``), ``power_normal_damping_w``,
         ``power_friction_w``, ``power_particle_particle_w``, ``power_particle_wall_w``,
         ``equivalent_mass_kg``, ``equivalent_damping_n_s_per_m``,
         ``energy_balance_error`` (|W - D - dE| / W), ``particle_steps_per_s``,
@@ -154,12 +156,12 @@ def cell_response(fill, frequency_hz, accel_g, duration_s=1.0, cells=8, contact=
     mech, elt = stored[:, 0], stored[:, 1]
     friction = np.diff(tan_pp + tan_pw, axis=0) - np.diff(elt, axis=0)
     normal = np.diff(damp_pp + damp_pw, axis=0)
-    cycle_power = ((normal + friction) / period).T  # (cell, cycle)
+    cycle_power = (np.diff(wall, axis=0) / period).T  # (cell, cycle): what the walls lose
     window = ncycles * period
-    total = lambda a: float((a[-1] - a[0]).mean()) / window  # noqa: E731
     dissipated = normal.sum(0) + friction.sum(0)
     work = wall[-1] - wall[0]
-    balance = np.abs(work - dissipated - (mech[-1] - mech[0])).sum() / max(np.abs(work).sum(), 1e-300)
+    balance = np.abs(work - dissipated - (mech[-1] - mech[0] + elt[-1] - elt[0])).sum() / max(np.abs(work).sum(),
+                                                                                           1e-300)
 
     # batch means: >= 20 units over cells x blocks of cycles when there are enough cycles
     blocks = max(1, min(ncycles, math.ceil(20 / cells)))
@@ -171,16 +173,17 @@ def cell_response(fill, frequency_hz, accel_g, duration_s=1.0, cells=8, contact=
     f_cos = 2 * proj[:, 1] / (window_steps * dt)
     m_eq = f_sin / (amp * omega**2)
     c_eq = -f_cos / (amp * omega)
-    pp_power = total(damp_pp) + float((np.diff(tan_pp, axis=0).sum(0)).mean()) / window
+    pp_power = float((damp_pp[-1] - damp_pp[0] + tan_pp[-1] - tan_pp[0]).mean()) / window
     steps_per_s = ens.particle_steps * window_steps / busy
 
     cell = np.arange(cells)
     scalar = lambda v, units, desc: ((), float(v), {"units": units, "long_name": desc})  # noqa: E731
     ds = xr.Dataset(
         {
-            "power_w": scalar(power, "W", "mean dissipated power per cell"),
+            "power_w": scalar(power, "W", "mean power the walls lose to the particles, per cell"),
             "power_ci_w": (("bound",), np.array(ci), {"units": "W", "long_name": "95% confidence interval"}),
-            "power_wall_w": scalar(total(wall), "W", "mean power input by the walls per cell"),
+            "power_dissipated_w": scalar(dissipated.mean() / window, "W",
+                                         "normal damping + friction dissipation per cell"),
             "power_normal_damping_w": scalar(normal.sum(0).mean() / window, "W", "normal damping"),
             "power_friction_w": scalar(friction.sum(0).mean() / window, "W", "tangential (friction) dissipation"),
             "power_particle_particle_w": scalar(pp_power, "W", "dissipated in particle-particle contacts"),

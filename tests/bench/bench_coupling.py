@@ -3,8 +3,9 @@
 Both advance the SAME settled ensemble of 100 cells x 27 particles (75% fill) for the
 same number of steps, on one thread (the coupled loop is serial by design; the bare
 engine's ``run_prescribed`` is parallel over cells, so it is also timed on 2 threads for
-context).  "rest": walls at rest / base amplitude 1e-6 g (identical DEM work, the
-difference is the pure coupling cost: 30 modes, wall kinematics, consistent loads).
+context).  "rest": walls at rest / base amplitude 1e-6 g on the plate pre-deflected by the
+particles' weight (identical DEM work; the difference is the pure coupling cost: 30
+modes, wall kinematics, consistent loads).
 "driven": bare cells under a prescribed 160 Hz, 2 g motion; coupled cells on the plate
 under a 0.5 g, 160 Hz base sine (comparable bed activity, not identical).
 
@@ -22,11 +23,10 @@ from dem.coupling._coupled_kernel import coupled_chunk
 from dem.coupling.excitation import base_acceleration
 from dem.coupling.modal import modal_plate, point_rows, propagator
 from dem.coupling.scene import G, contact_model, impact_speed_estimate, scene_from_dict
-from dem.coupling.transient import cell_layout
+from dem.coupling.transient import MAX_BLOCK, cell_layout, predeflect
 from dem.particles.engine import CellEnsemble
 
 STEPS = 4000
-BLOCK = 8  # dem.coupling.transient.MAX_BLOCK for 80 steps per sample
 REPEATS = 5
 
 
@@ -68,11 +68,12 @@ def main():
         ens = ens0.copy()
         exc = _scene(0.5 if kind == "driven" else 1e-6).excitation
         a_mid = base_acceleration(exc, t)
-        q, qd, base, g_dem = np.zeros(nm), np.zeros(nm), np.zeros(2), np.zeros(nm)
+        q, g_dem = predeflect(ens, rows, layout["scale"], modes.omega.values)
+        qd, base = np.zeros(nm), np.zeros(2)
         out_qd, out_vb = np.zeros((STEPS // scene.steps_per_sample + 2, nm)), np.zeros(STEPS // scene.steps_per_sample + 2)
         arr = ens.arrays()
         t0 = time.perf_counter()
-        coupled_chunk(STEPS, 0, scene.steps_per_sample, BLOCK, A, B, gamma, rows, layout["scale"], a_mid, q, qd, base, g_dem,
+        coupled_chunk(STEPS, 0, scene.steps_per_sample, MAX_BLOCK, A, B, gamma, rows, layout["scale"], a_mid, q, qd, base, g_dem,
                       *arr[:8], scene.dt, arr[8], out_qd, out_vb)
         return time.perf_counter() - t0
 

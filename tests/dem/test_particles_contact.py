@@ -10,6 +10,7 @@ import pytest
 
 from data import ContactPair
 from dem.particles.contact import damping_alpha
+from dem.particles import kernels as K
 from dem.particles.engine import CellEnsemble, default_contact
 
 R = 1e-3
@@ -88,3 +89,19 @@ def test_elastic_frictionless_cell_conserves_energy():
     e1, _ = total()
     assert (ens.accumulated().max_overlap_ratio > 0).all()  # there were collisions
     assert np.abs((e1 - e0) / k0).max() < 1e-6
+
+
+@pytest.mark.parametrize("tangential", ["mindlin", "coulomb"])
+def test_sliding_sphere_ends_rolling_at_five_sevenths(tangential):
+    """A sphere launched sliding on the floor: friction and the eq-6 torque bring it to
+    rolling without slip at v = (5/7) v0 (solid sphere), whatever the tangential model."""
+    pos = np.zeros((1, 1, 3))
+    pos[0, 0, 0], pos[0, 0, 2] = -1.3e-3, -HALF_H + R  # touching the floor
+    ens = CellEnsemble(1, 1, contact=default_contact(tangential), positions=pos)
+    ens.settle(max_time=0.05)
+    ens.set_velocities(np.array([[[0.05, 0.0, 0.0]]]))
+    ens.run_prescribed(np.zeros((30000, 6)))
+    v = ens.velocities()[0, 0]
+    omega_y = ens.ps[0, K.WY, 0]
+    assert v[0] / 0.05 == pytest.approx(5 / 7, rel=1e-4)
+    assert omega_y * R == pytest.approx(v[0], rel=1e-4)

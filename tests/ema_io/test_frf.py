@@ -63,7 +63,7 @@ def test_window_corrections():
         assert got == pytest.approx(1.0, rel=2e-3 if window == "flattop" else 0.16)  # Hann: -1.42 dB
     with pytest.raises(InputError, match="unknown window 'hanning2'"):
         ema.get_window("hanning2", 16)
-    np.testing.assert_array_equal(ema.get_window(np.hanning(16), 16), ss.get_window("hann", 16, fftbins=False))
+    np.testing.assert_allclose(ema.get_window(np.hanning(16), 16), ss.get_window("hann", 16, fftbins=False), atol=1e-15)
     with pytest.raises(InputError, match="window samples must be 16 finite values"):
         ema.get_window(np.ones(15), 16)
 

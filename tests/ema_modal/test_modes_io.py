@@ -58,9 +58,9 @@ def test_cli_json_contract(frf, tmp_path, capsys):
     path = tmp_path / "frf.nc"
     write_frf(frf, path)
     out = tmp_path / "modes.nc"
-    assert main(["modal", str(path), "--method", "half-power", "--band", "130", "950", "-o", str(out), "--json"]) == 0
+    assert main(["modal", str(path), "--method", "lscf", "--band", "130", "950", "-o", str(out), "--json"]) == 0
     doc = json.loads(capsys.readouterr().out)
-    assert doc["method"] == "half-power"
+    assert doc["method"] == "lscf"
     f = [m["frequency_hz"] for m in doc["modes"]]
     assert np.allclose(sorted(f)[:1], [162.7], rtol=5e-4) and len(f) >= 4
     for m in doc["modes"]:

@@ -170,3 +170,13 @@ def test_phase_is_broken_at_wraps():
     h = np.exp(1j * np.radians([170.0, 179.0, -179.0, -170.0]))
     ph, at = _phase_deg(h)
     assert at.tolist() == [2] and np.isnan(ph[2]) and ph.size == 5
+
+
+def test_mac_columns_keep_paired_and_correlated_modes_in_band():
+    from validation.report.content import mac_columns
+
+    mac = np.array([[0.95, 0.02, 0.30, 0.9], [0.01, 0.05, 0.02, 0.0]])
+    model_f = np.array([160.0, 320.0, 540.0, 2000.0])
+    test_f = np.array([162.0, 600.0])
+    # paired 1 and 2; model 3 correlates (0.30) in band; model 4 correlates but lies above 1.15 x 600 Hz
+    assert mac_columns(mac, model_f, test_f, np.array([1, 2])).tolist() == [0, 1, 2]

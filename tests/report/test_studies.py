@@ -10,7 +10,8 @@ from data.errors import InputError
 from validation.cli import main
 from validation.studies.reproduce import table4, table5
 from validation.studies.stability import resolution_map
-from validation.studies.tradeoff import damping_error, ema_tradeoff
+from validation.pipeline import damping_error
+from validation.studies.tradeoff import ema_tradeoff
 
 
 def test_table4_pairs_by_label_within_the_papers_accuracy():

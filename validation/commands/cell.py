@@ -39,7 +39,7 @@ def run(args):
                        contact=args.contact, dt=args.dt, warmup_cycles=args.warmup, seed=args.seed,
                        progress=sys.stderr.isatty() or args.duration * args.cells > 2)
     out = {k: _finite(float(ds[k])) for k in (
-        "power_w", "power_wall_w", "power_normal_damping_w", "power_friction_w", "power_particle_particle_w",
+        "power_w", "power_dissipated_w", "power_normal_damping_w", "power_friction_w", "power_particle_particle_w",
         "power_particle_wall_w", "equivalent_mass_kg", "equivalent_damping_n_s_per_m", "energy_balance_error",
         "particle_steps_per_s", "max_overlap_ratio")}
     out["power_ci_w"] = [_finite(float(v)) for v in ds.power_ci_w.values]

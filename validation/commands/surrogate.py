@@ -41,6 +41,9 @@ def register(subparsers):
     p.add_argument("--mesh", default=None, help="plate mesh NXxNY (default: the scene's)")
     p.add_argument("--points", type=int, default=None, help="representative points per patch side")
     p.add_argument("--two-patch", action="store_true", help="also the centre + (L/3, 0) case at 75% and 86.1%")
+    p.add_argument("--ema", default="half-power", choices=("half-power", "lscf", "circle", "none"),
+                   help="EMA of the L1 FRFs (none: the harmonic balance's linearised damping only)")
+    p.add_argument("--ci", action="store_true", help="also solve with the maps' damping CI ends (3x the cost)")
     p.add_argument("-o", "--output", default=None, help="write the comparison as NetCDF")
     p.add_argument("--json", action="store_true", help="print one JSON document")
     p.set_defaults(func=run_table5)
@@ -87,7 +90,8 @@ def run_build(args):
 def run_table5(args):
     from validation.sweep import table5_study  # heavy imports only when used
 
-    ds = table5_study(fills=args.fill, mesh=args.mesh, n_side=args.points, two_patch=args.two_patch)
+    ds = table5_study(fills=args.fill, mesh=args.mesh, n_side=args.points, two_patch=args.two_patch, ci=args.ci,
+                      ema_method=None if args.ema == "none" else args.ema)
     if args.output:
         from data.atomic import write_netcdf
 

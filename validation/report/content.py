@@ -38,10 +38,10 @@ class ReportInputs:
         Expanded shapes ``shape(mode, dof)`` of the primary method's modes.
     correlation : xarray.Dataset, optional
         ``mac(mode, model_mode)`` and optional ``pair(mode)``.
-    damping_by_fill : xarray.DataArray, optional
-        This run's ``damping_ratio(fill_fraction, mode)`` in Table 5's mode numbering;
-        given only when the scene is the paper's (centre patch), then the Table 5
-        figure is drawn.
+    damping_by_fill : xarray.DataArray or list of them, optional
+        This run's ``damping_ratio(fill_fraction, mode)`` in Table 5's mode numbering
+        (and e.g. the model's curve over all fills); given only when the scene is the
+        paper's (centre patch), then the Table 5 figure is drawn.
     timings : xarray.Dataset, optional
         ``cpu_s(method)`` (s) and ``damping_error(method)`` (relative; NaN = no reference).
     sensors : xarray.Dataset, optional
@@ -66,7 +66,7 @@ class ReportInputs:
     stabilization: xr.Dataset | None = None
     expanded: xr.Dataset | None = None
     correlation: xr.Dataset | None = None
-    damping_by_fill: xr.DataArray | None = None
+    damping_by_fill: xr.DataArray | list | None = None
     timings: xr.Dataset | None = None
     sensors: xr.Dataset | None = None
     plate_size: tuple | None = None
@@ -195,12 +195,13 @@ def sections(inputs):
     if inputs.damping_by_fill is not None:
         t5 = load_damping_table()
         out.append(Section("table5", "Damping vs fill fraction against the paper's Table 5",
-                           t5.attrs["source"] + "; this run as stars.",
+                           t5.attrs["source"] + "; this run's identified damping as stars.",
                            [("Damping vs fill", figures.damping_vs_fill(t5, inputs.damping_by_fill))]))
 
     if inputs.timings is not None:
         out.append(Section("speed", "Speed vs accuracy",
-                           "CPU time of each method of this run against its mean relative damping error where a reference "
-                           "exists (hollow markers: no reference). Dotted: Pareto front.",
+                           "CPU time of each method of this run against its mean relative damping error over the reference "
+                           "modes in the band, a missed mode counting as 100% (hollow markers: no reference). Dotted: "
+                           "Pareto front.",
                            [("Speed vs accuracy", figures.speed_accuracy(inputs.timings))]))
     return out

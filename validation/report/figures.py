@@ -14,6 +14,7 @@ DESIGN.md "Data model":
 """
 
 import numpy as np
+import xarray as xr
 from matplotlib.figure import Figure
 from matplotlib.ticker import FuncFormatter, NullFormatter
 from matplotlib.tri import Triangulation
@@ -265,21 +266,23 @@ def mode_shape_contours(expanded, sensors=None, max_modes=6, plate_size=None):
     return fig
 
 
-def damping_vs_fill(table5, ours=None):
+def damping_vs_fill(table5, ours=()):
     """Damping ratio versus fill fraction, per mode: the paper's Table 5 and this run.
 
     Parameters
     ----------
     table5 : xarray.Dataset
         :func:`data.load_damping_table` (``exp``, ``comp`` over fill_fraction, mode).
-    ours : xarray.DataArray, optional
-        ``damping_ratio(fill_fraction, mode)`` of this run, same ``mode`` numbering
-        (NaN where a mode was not identified); attrs ``label`` names the source.
+    ours : xarray.DataArray or sequence of them
+        ``damping_ratio(fill_fraction, mode)`` series, same ``mode`` numbering (NaN where
+        a mode was not identified); attrs ``label`` names each.  A single fill fraction
+        is drawn as stars, several as a line.
 
     Returns
     -------
     matplotlib.figure.Figure
     """
+    series = [ours] if isinstance(ours, xr.DataArray) else list(ours)
     modes = table5["mode"].values
     fig = Figure(figsize=(8.0, 5.6), layout="constrained")
     axes = fig.subplots(2, 2, sharex=True).ravel()
@@ -288,16 +291,17 @@ def damping_vs_fill(table5, ours=None):
         lab = table5["label"].sel(mode=m).item()
         ax.plot(ff, table5["exp"].sel(mode=m).values * 100, "ko", label="paper, test")
         ax.plot(ff, table5["comp"].sel(mode=m).values * 100, "s--", color="0.5", mfc="none", label="paper, DEM-FE")
-        if ours is not None:
-            o = ours.sel(mode=m)
-            ax.plot(o["fill_fraction"].values * 100, o.values * 100, "*", color="C3", ms=11,
-                    label=ours.attrs.get("label", "this run"))
+        for i, o in enumerate(series):
+            o = o.sel(mode=m)
+            style = dict(marker="*", ls="none", ms=11) if o.sizes["fill_fraction"] == 1 else dict(marker="^", ls="-")
+            ax.plot(o["fill_fraction"].values * 100, o.values * 100, color=f"C{3 + i}",
+                    label=o.attrs.get("label", "this run"), **style)
         ax.set_title(f"mode {m} {lab}", fontsize=9)
         ax.set_ylabel("ζ (%)")
         ax.grid(True, alpha=0.3)
     for ax in axes[2:]:
         ax.set_xlabel("fill fraction (%)")
-    axes[0].legend(fontsize=8)
+    axes[0].legend(fontsize=7)
     return fig
 
 

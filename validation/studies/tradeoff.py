@@ -19,25 +19,12 @@ from matplotlib.figure import Figure
 from matplotlib.ticker import FuncFormatter
 
 from data import load_bare_modes
+from data.errors import InputError
 from ema.frf import estimate_frf
 from ema.modal import METHODS, identify
 from ema.synth import default_modes, simulate_sweep
+from validation.pipeline import damping_error
 from validation.report.figures import pareto_front
-
-#: A test mode is the reference mode when their frequencies agree within this fraction.
-MATCH = 0.03
-
-
-def damping_error(modes, truth):
-    """Mean relative damping error over the reference modes (a missing mode counts as 1) and the found count."""
-    f, z = modes["frequency"].values, modes["damping_ratio"].values
-    errs = []
-    for fr, zr in zip(truth["frequency"].values, truth["damping_ratio"].values):
-        k = int(np.argmin(np.abs(f - fr))) if f.size else -1
-        ok = k >= 0 and abs(f[k] - fr) <= MATCH * fr and np.isfinite(z[k])
-        errs.append(abs(z[k] / zr - 1) if ok else 1.0)
-    return float(np.mean(errs)), int(sum(e < 1.0 for e in errs))
-
 
 def ema_tradeoff(resolutions=(1.0, 0.5, 0.25), overlaps=(0.5, 2 / 3), methods=METHODS, duration_s=60.0,
                  noise=0.02, seed=0, band_hz=(100.0, 990.0), progress=None):
@@ -66,7 +53,8 @@ def ema_tradeoff(resolutions=(1.0, 0.5, 0.25), overlaps=(0.5, 2 / 3), methods=ME
     xarray.Dataset
         Over ``case``: ``method``, ``resolution_hz``, ``overlap``, ``cpu_s`` (FRF + method,
         s), ``damping_error`` (1), ``found`` (of the 4 reference modes), ``warning``;
-        attrs describe the reference; ``pareto`` marks the cases on the front.
+        attrs describe the reference; ``pareto`` marks the cases on the front (among those
+        that found every reference mode).
     """
     step = progress or (lambda label: None)
     truth = default_modes()
@@ -89,10 +77,15 @@ def ema_tradeoff(resolutions=(1.0, 0.5, 0.25), overlaps=(0.5, 2 / 3), methods=ME
                 with warnings.catch_warnings(record=True) as caught:
                     warnings.simplefilter("always")
                     t = time.process_time()
-                    modes = identify(frf, m, band_hz)
+                    try:
+                        modes = identify(frf, m, band_hz)
+                        failure = []
+                    except (InputError, np.linalg.LinAlgError) as exc:  # the method broke: that is a result here
+                        modes = xr.Dataset({"frequency": ("mode", []), "damping_ratio": ("mode", [])})
+                        failure = [f"{m} failed: {exc.__class__.__name__}: {exc}"]
                     cpu = time.process_time() - t
                 err, found = damping_error(modes, ref)
-                notes = frf_notes + [str(w.message) for w in caught]
+                notes = frf_notes + failure + [str(w.message) for w in caught]
                 rows.append((m, res, ov, cpu_frf + cpu, err, found, "; ".join(notes)))
     cols = list(zip(*rows))
     ds = xr.Dataset(
@@ -104,8 +97,10 @@ def ema_tradeoff(resolutions=(1.0, 0.5, 0.25), overlaps=(0.5, 2 / 3), methods=ME
         attrs={"reference": "ema.synth default modes (Table 3), exact linear sweep 10-1000 Hz",
                "duration_s": duration_s, "noise": noise, "seed": seed, "band_hz": list(band_hz)},
     )
+    # A case that lost a reference mode (or failed) is not a trade-off anyone would choose: off the front.
+    complete = ds["found"].values == ref.sizes["mode"]
     front = np.zeros(len(rows), bool)
-    front[pareto_front(ds["cpu_s"].values, ds["damping_error"].values)] = True
+    front[pareto_front(ds["cpu_s"].values, np.where(complete, ds["damping_error"].values, np.nan))] = True
     ds["pareto"] = ("case", front)
     return ds
 
