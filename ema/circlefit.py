@@ -28,9 +28,10 @@ def fit_circle(z):
     a = np.stack([x, y, np.ones_like(x)], axis=-1)  # (..., K, 3)
     rhs = (x**2 + y**2)[..., None]
     at = np.swapaxes(a, -1, -2)
-    sol = np.linalg.solve(at @ a, at @ rhs)[..., 0]
+    sol = (np.linalg.pinv(at @ a) @ (at @ rhs))[..., 0]  # pinv: one degenerate column must not stop the rest
     centre = 0.5 * (sol[..., 0] + 1j * sol[..., 1])
-    return centre, np.sqrt(sol[..., 2] + np.abs(centre) ** 2)
+    with np.errstate(invalid="ignore"):
+        return centre, np.sqrt(sol[..., 2] + np.abs(centre) ** 2)
 
 
 def estimate(h, frequency, fn0, zeta0):
@@ -67,7 +68,7 @@ def estimate(h, frequency, fn0, zeta0):
             return nan, nan.copy(), ["fewer than five lines around the resonance"]
     ws = w[sel]
     y = (1j * h[sel] / ws[:, None]).T  # (C, K) mobility form
-    centre, _ = fit_circle(y)
+    centre, radius = fit_circle(y)
     # start: with the background subtracted the circle passes through the origin, so the
     # resonance point is the antipode of the origin, at angle arg(centre) from the centre
     p = np.stack([np.angle(centre), np.full(n_col, 2 * np.pi * fn0), np.full(n_col, zeta0)], axis=1)
@@ -81,12 +82,12 @@ def estimate(h, frequency, fn0, zeta0):
         jac = np.stack([-np.ones_like(nu), dnu * -(ws**2 + om**2) / (2 * zeta * om**2 * ws), dnu * -nu / zeta],
                        axis=-1)  # (C, K, 3)
         jt = np.swapaxes(jac, -1, -2)
-        step = np.linalg.solve(jt @ jac, -(jt @ res[..., None]))[..., 0]
+        step = (np.linalg.pinv(jt @ jac) @ -(jt @ res[..., None]))[..., 0]
         p = np.where(ok[:, None], p + step, p)
-        ok &= (p[:, 1] > 0) & (p[:, 2] > 0)
+        ok &= np.all(np.isfinite(p), axis=1) & (p[:, 1] > 0) & (p[:, 2] > 0)
         if np.all(np.abs(step[ok][:, 1:] / p[ok][:, 1:]) < 1e-10):
             break
     om, zeta = p[:, 1], p[:, 2]
-    ok &= (ws[0] < om) & (om < ws[-1])
+    ok &= np.isfinite(radius) & (ws[0] < om) & (om < ws[-1])
     reasons = [] if ok.all() else ["the circle fit did not converge to a resonance inside its lines"]
     return np.where(ok, om / (2 * np.pi), np.nan), np.where(ok, zeta, np.nan), reasons

@@ -21,8 +21,8 @@ from threadpoolctl import threadpool_limits
 
 from data.errors import InputError
 
-#: Default relative spacing of frequency lines whose noise counts as independent (Hann ENBW).
-HANN_ENBW_BINS = 1.5
+#: Lags (lines) over which the residual's correlation is summed for the variance inflation.
+CORRELATION_LAGS = 4
 
 
 def modal_basis(frequency, fn, zeta):
@@ -122,17 +122,38 @@ def column_weights(values, model):
 
 
 @threadpool_limits.wrap(limits=1, user_api="blas")  # threaded BLAS loses on these small problems
-def refine(values, frequency, fn, zeta, residuals=True, enbw_bins=HANN_ENBW_BINS):
+def correlation_factor(residual, lags=CORRELATION_LAGS):
+    """Variance inflation 1 + 2 Σ_k ρ(k) of a sum over lines, from the residual's line-to-line correlation.
+
+    Welch estimates of neighbouring lines share data (window overlap in frequency), so
+    their noise is correlated and a least-squares covariance that assumes independent
+    lines is too small by this factor (≈ 1.5-2.5 for Hann).
+
+    Parameters
+    ----------
+    residual : array_like, shape (F, ...)
+        Fit residual, complex.
+    lags : int
+        Largest lag summed.
+    """
+    e = np.asarray(residual).reshape(np.shape(residual)[0], -1)
+    power = np.sum(np.abs(e) ** 2)
+    if power == 0:
+        return 1.0
+    rho = [np.sum((e[k:] * e[:-k].conj()).real) / power for k in range(1, lags + 1)]
+    return float(max(1.0, 1.0 + 2.0 * np.sum(rho)))
+
+
+def refine(values, frequency, fn, zeta, residuals=True):
     """Refine poles by weighted nonlinear least squares (variable projection), with covariance.
 
     Parameters
     ----------
     values, frequency, fn, zeta, residuals
         As for :func:`fit`; `fn`, `zeta` are the starting poles (e.g. from LSCF).
-    enbw_bins : float
-        Noise correlation length in frequency lines (the window's equivalent noise bandwidth,
-        1.5 for Hann); the covariance is inflated by it because neighbouring lines of a
-        Welch estimate are not independent.
+
+    The covariance s²(JᵀJ)⁻¹ is inflated by :func:`correlation_factor` of the final
+    residual, because neighbouring lines of a Welch estimate are not independent.
 
     Returns
     -------
@@ -166,7 +187,8 @@ def refine(values, frequency, fn, zeta, residuals=True, enbw_bins=HANN_ENBW_BINS
     n_data = sol.fun.size
     n_linear = 2 * (r + res_basis.shape[1]) * cols.shape[1]
     dof = max(n_data - n_linear - 2 * r, 1)
-    s2 = 2 * sol.cost / dof * enbw_bins
+    e = sol.fun[: sol.fun.size // 2] + 1j * sol.fun[sol.fun.size // 2:]
+    s2 = 2 * sol.cost / dof * correlation_factor(e.reshape(f.size, -1))
     jtj = sol.jac.T @ sol.jac
     try:
         cov = s2 * np.linalg.inv(jtj)

@@ -5,14 +5,14 @@
 * ``"lscf"``: poly-reference LSCF poles for every order (:mod:`ema.lscf`), stabilization
   diagram and automatic selection (:mod:`ema.stabilization`), then LSFD with residual
   terms and a variable-projection refinement of the poles (:func:`ema.lsfd.refine`).
-  Confidence intervals: the refinement's Gauss–Newton covariance (noise correlation
-  between lines accounted for by the window's ENBW), ±1.96σ.
+  Confidence intervals: the refinement's Gauss–Newton covariance (inflated by the
+  measured line-to-line correlation of the residual), ±1.96σ.
 * ``"half-power"`` and ``"circle"``: peaks of the mode indicator (:mod:`ema.peaks`), then
   for each mode an SDOF estimate on the FRF with every other mode and the residual terms
   subtracted by LSFD, iterated to a fixed point (:mod:`ema.halfpower`,
   :mod:`ema.circlefit`); channels where the mode is strong are combined, weighted by
-  |A|².  Confidence intervals: wild residual bootstrap (the LSFD residual, times random
-  unit phases per line, replaces the data's noise; the estimator re-run on each replica),
+  |A|².  Confidence intervals: block wild residual bootstrap (the LSFD residual, times a
+  random unit phase per block of 4 lines, replaces the data's noise; the estimator re-run on each replica),
   estimate ± 1.96 bootstrap standard deviations.
   Both capture noise, not systematic error.  A bootstrap over Welch segments
   (``ema.frf.estimate_frf(keep_segments=True)``) is not used: with a sine sweep each line
@@ -48,6 +48,8 @@ MISFIT = 0.03
 COHERENCE = 0.9
 #: Relative width of the damping interval above which a mode is flagged.
 CI_WIDTH = 0.2
+#: Lines sharing one random phase in the wild bootstrap (Welch noise is correlated over ~3 lines).
+BOOTSTRAP_BLOCK = 4
 _Z95 = 1.959964
 
 
@@ -221,9 +223,12 @@ def _sdof(values, corrected, f, estimator, background, n_bootstrap, seed, iterat
     corr = corrected.reshape(cols.shape)
     resid = corr - lsfd.fit(corr, f, fn, zeta)[2]
     rng = np.random.default_rng(seed)
+    n_block = -(-resid.shape[0] // BOOTSTRAP_BLOCK)
     boot = []
     for _ in range(n_bootstrap):
-        phase = np.exp(2j * np.pi * rng.random(resid.shape))
+        # one random phase per block of lines keeps the noise's line-to-line correlation
+        phase = np.repeat(np.exp(2j * np.pi * rng.random((n_block, resid.shape[1]))), BOOTSTRAP_BLOCK,
+                          axis=0)[: resid.shape[0]]
         bf, bz, _ = _sdof_pass(cols + resid * (phase - 1), f, fn, zeta, estimator)
         boot.append((bf, bz))
     boot = np.array(boot).reshape(n_bootstrap, 2, fn.size)  # (B, 2, R)

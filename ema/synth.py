@@ -157,7 +157,6 @@ def simulate_sweep(
     amplitude=0.5,
     noise=0.01,
     seed=0,
-    clip=None,
 ):
     """Exact response of a base-excited modal system to a linear sine sweep.
 
@@ -177,8 +176,6 @@ def simulate_sweep(
         Additive Gaussian white noise, standard deviation as a fraction of each channel's RMS.
     seed : int
         Noise seed.
-    clip : dict, optional
-        ``{channel: level_g}``: clip that channel to ±level (a saturated transducer).
 
     Returns
     -------
@@ -217,12 +214,6 @@ def simulate_sweep(
     rms = np.sqrt(np.mean(signals**2, axis=1, keepdims=True))
     signals = signals + noise * rms * rng.standard_normal(signals.shape)
     channels = [str(c) for c in modes["channel"].values] + ["base"]
-    if clip:
-        for name, level in clip.items():
-            if name not in channels:
-                raise InputError(f"cannot clip unknown channel {name!r}")
-            k = channels.index(name)
-            signals[k] = np.clip(signals[k], -level, level)
     nan = np.array([np.nan])
     return make_recording(
         signals.astype(np.float32),

@@ -38,6 +38,7 @@ from ema.synth import simulate_sweep
 from ema.uff import write_recording_uff
 from validation import pipeline
 from validation.report import write_report
+from validation.report.tables import mode_table
 from validation.studies.reproduce import table5
 
 #: Measurement noise: white, this fraction of each channel's RMS (a 2% noise floor).
@@ -154,86 +155,85 @@ def run_demo(out="hcdamp-out", scene=None, settings=None, duration_s=None, noise
         bar.set_postfix_str(label)
         bar.update(1)
 
-    step("virtual test model")
-    rec_nc, rec_uff, truth_nc = cache / "recording.nc", cache / "recording.uff", cache / "truth.nc"
-    reused = []
-    if truth_nc.is_file():
-        truth = xr.load_dataset(truth_nc, engine="h5netcdf")
-        fidelity, notes = truth.attrs["fidelity"], [n for n in truth.attrs["notes"].split("\n") if n]
-        reused.append("truth.nc")
-    else:
-        truth, fidelity, notes, _ = virtual_test_model(scene)
-        write_netcdf(truth.assign_attrs(notes="\n".join(notes)), truth_nc)
-    step(f"simulating the {fidelity} sweep test")
-    if rec_nc.is_file() and rec_uff.is_file():
-        reused += ["recording.nc", "recording.uff"]
-    else:
-        rec = simulate_sweep(truth, fs=scene.fs, duration=exc.duration_s, f0=exc.f0_hz, f1=exc.f1_hz,
-                             amplitude=exc.amplitude_g, noise=noise, seed=seed)
-        rec.attrs["excitation"] += f"; virtual test {fidelity}, noise {noise:.1%} RMS"
-        step("writing UFF 58b and NetCDF")
-        write_recording_uff(rec, rec_uff)
-        write_recording(rec, rec_nc)
-    rec = open_recording(rec_nc)
     try:
-        test = pipeline.process_test(rec, settings, cache=cache, progress=step)
-    finally:
-        rec.close()
-    reused += test.reused
-    step("model (L0) for the correlation")
-    model, caught = pipeline.quiet(pipeline.model_from_scene, scene, "L0")
-    notes += caught
-    step("expansion (auto) and correlation")
-    sensors = scene.sensor_table()
-    (expanded, corr, cpu_exp), caught = pipeline.quiet(pipeline.expand_and_correlate, test, model, sensors, settings)
-    notes += caught
-    timings = pipeline.speed_accuracy(test, reference=truth, band_hz=settings.band_hz,
-                                      extra={f"expansion ({settings.expansion})": cpu_exp, "model L0": model.cpu_s})
-    from validation.report.tables import mode_table
-
-    table = mode_table(test.modes, model.modes, corr, expanded)
-    fill_curve = None
-    if pipeline.is_paper_scene(scene):
-        step("L1 model at every fill fraction of Table 5")
-        fill_curve = [pipeline.damping_by_fill(table, scene.patches[0].fill, f"this run (virtual test {fidelity})")]
-        t5_nc = cache / "table5_model.nc"
-        if t5_nc.is_file():
-            model_t5 = xr.load_dataset(t5_nc, engine="h5netcdf")
-            reused.append("table5_model.nc")
+        step("virtual test model")
+        rec_nc, rec_uff, truth_nc = cache / "recording.nc", cache / "recording.uff", cache / "truth.nc"
+        reused = []
+        if truth_nc.is_file():
+            truth = xr.load_dataset(truth_nc, engine="h5netcdf")
+            fidelity, notes = truth.attrs["fidelity"], [n for n in truth.attrs["notes"].split("\n") if n]
+            reused.append("truth.nc")
         else:
-            model_t5 = table5(fills=[f for f in load_damping_table()["fill_fraction"].values if f > 0])
-            write_netcdf(model_t5, t5_nc)
-        if np.isfinite(model_t5["ours"].values).any():
-            fill_curve.append(model_t5["ours"].assign_attrs(label="L1 model (hcdamp reproduce table5)"))
-        notes += [f"L1 at fill {f:g}: {n}" for f, n in zip(model_t5["fill_fraction"].values, model_t5["note"].values)
-                  if n]
-    lo, hi = settings.band_hz
-    sensors_csv = cache / "sensors.csv"
-    with atomic_path(sensors_csv) as tmp:
-        tmp.write_text("name,x,y,direction\n" + "".join(
-            f"{c},{x!r},{y!r},{d}\n" for c, x, y, d in zip(sensors["channel"].values, sensors["x"].values,
-                                                           sensors["y"].values, sensors["direction"].values)))
-    fill = scene.patches[0].fill
-    commands = [f"hcdamp demo --out {out}   # this report, end to end (cache {cache})",
-                f"hcdamp simulate --fidelity {fidelity} --fill {fill:g} --json   # the virtual test's modes"]
-    commands += settings.commands(recording=str(rec_nc), frf=str(cache / "frf.nc"))
-    commands += [f"hcdamp simulate --fidelity L0 --fill {fill:g} --json   # the model",
-                 f"hcdamp expand {cache / ('modes_' + table.attrs['primary_method'] + '.nc')} --model builtin "
-                 f"--mesh {scene.mesh} --sensors {sensors_csv} --method {settings.expansion} --json",
-                 "hcdamp reproduce table5   # Table 5 at every fill fraction (L1)"]
-    inputs = pipeline.report_inputs(
-        test, model, sensors, settings, expanded=expanded, correlation=corr, timings=timings,
-        fill_curve=fill_curve, commands=commands,
-        warnings_=[f"virtual test: {fidelity} modal model of the scene ({truth.attrs['source']}), swept exactly "
-                   f"by ema.synth with {noise:.1%} RMS white measurement noise"] + notes,
-        title=f"hcdamp demo: paper plate, centre patch {scene.patches[0].fill:.0%} - virtual test {fidelity} vs L0 model",
-        extra_settings={"scene": exc.describe(), "virtual test": f"{fidelity} ({truth.sizes['mode']} modes swept)",
-                        "noise": f"{noise:.1%} of channel RMS, seed {seed}", "recording": f"{rec_nc} ; {rec_uff}",
-                        "mesh": scene.mesh},
-    )
-    step("report")
-    paths = write_report(inputs, out)
-    bar.close()
+            truth, fidelity, notes, _ = virtual_test_model(scene)
+            write_netcdf(truth.assign_attrs(notes="\n".join(notes)), truth_nc)
+        step(f"simulating the {fidelity} sweep test")
+        if rec_nc.is_file() and rec_uff.is_file():
+            reused += ["recording.nc", "recording.uff"]
+        else:
+            rec = simulate_sweep(truth, fs=scene.fs, duration=exc.duration_s, f0=exc.f0_hz, f1=exc.f1_hz,
+                                 amplitude=exc.amplitude_g, noise=noise, seed=seed)
+            rec.attrs["excitation"] += f"; virtual test {fidelity}, noise {noise:.1%} RMS"
+            step("writing UFF 58b and NetCDF")
+            write_recording_uff(rec, rec_uff)
+            write_recording(rec, rec_nc)
+        rec = open_recording(rec_nc)
+        try:
+            test = pipeline.process_test(rec, settings, cache=cache, progress=step)
+        finally:
+            rec.close()
+        reused += test.reused
+        step("model (L0) for the correlation")
+        model, caught = pipeline.quiet(pipeline.model_from_scene, scene, "L0")
+        notes += caught
+        step("expansion (auto) and correlation")
+        sensors = scene.sensor_table()
+        (expanded, corr, cpu_exp), caught = pipeline.quiet(pipeline.expand_and_correlate, test, model, sensors, settings)
+        notes += caught
+        timings = pipeline.speed_accuracy(test, reference=truth, band_hz=settings.band_hz,
+                                          extra={f"expansion ({settings.expansion})": cpu_exp, "model L0": model.cpu_s})
+        table = mode_table(test.modes, model.modes, corr, expanded)
+        fill_curve = None
+        if pipeline.is_paper_scene(scene):
+            step("L1 model at every fill fraction of Table 5")
+            fill_curve = [pipeline.damping_by_fill(table, scene.patches[0].fill, f"this run (virtual test {fidelity})")]
+            t5_nc = cache / "table5_model.nc"
+            if t5_nc.is_file():
+                model_t5 = xr.load_dataset(t5_nc, engine="h5netcdf")
+                reused.append("table5_model.nc")
+            else:
+                model_t5 = table5(fills=[f for f in load_damping_table()["fill_fraction"].values if f > 0])
+                write_netcdf(model_t5, t5_nc)
+            if np.isfinite(model_t5["ours"].values).any():
+                fill_curve.append(model_t5["ours"].assign_attrs(label="L1 model (hcdamp reproduce table5)"))
+            notes += [f"L1 at fill {f:g}: {n}" for f, n in zip(model_t5["fill_fraction"].values, model_t5["note"].values)
+                      if n]
+        sensors_csv = cache / "sensors.csv"
+        with atomic_path(sensors_csv) as tmp:
+            tmp.write_text("name,x,y,direction\n" + "".join(
+                f"{c},{x!r},{y!r},{d}\n" for c, x, y, d in zip(sensors["channel"].values, sensors["x"].values,
+                                                               sensors["y"].values, sensors["direction"].values)))
+        fill = scene.patches[0].fill if scene.patches else 0.0
+        commands = [f"hcdamp demo --out {out}   # this report, end to end (cache {cache})",
+                    f"hcdamp simulate --fidelity {fidelity} --fill {fill:g} --json   # the virtual test's modes"]
+        commands += settings.commands(recording=str(rec_nc), frf=str(cache / "frf.nc"))
+        commands += [f"hcdamp simulate --fidelity L0 --fill {fill:g} --json   # the model",
+                     f"hcdamp expand {cache / ('modes_' + table.attrs['primary_method'] + '.nc')} --model builtin "
+                     f"--mesh {scene.mesh} --sensors {sensors_csv} --method {settings.expansion} --json",
+                     "hcdamp reproduce table5   # Table 5 at every fill fraction (L1)"]
+        inputs = pipeline.report_inputs(
+            test, model, sensors, settings, expanded=expanded, correlation=corr, timings=timings,
+            fill_curve=fill_curve, commands=commands,
+            warnings_=[f"virtual test: {fidelity} modal model of the scene ({truth.attrs['source']}), swept exactly "
+                       f"by ema.synth with {noise:.1%} RMS white measurement noise"] + notes,
+            title=f"hcdamp demo: paper plate, fill {fill:.0%} - virtual test {fidelity} vs L0 model",
+            extra_settings={"scene": exc.describe(), "virtual test": f"{fidelity} ({truth.sizes['mode']} modes swept)",
+                            "noise": f"{noise:.1%} of channel RMS, seed {seed}", "recording": f"{rec_nc} ; {rec_uff}",
+                            "mesh": scene.mesh},
+        )
+        step("report")
+        paths = write_report(inputs, out)
+    finally:
+        bar.close()
     return {"report": paths["html"], "pdf": paths["pdf"], "recording_nc": rec_nc, "recording_uff": rec_uff,
             "fidelity": fidelity, "cache": cache, "reused": reused, "wall_s": time.time() - wall,
             "table": paths["table"]}

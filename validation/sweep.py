@@ -419,4 +419,13 @@ def _summaries(ds):
             lines.append(f"mean |error| vs experiment at 50/75/86.1% ({name}): {np.mean(errs):.1%} "
                          f"(max {np.max(errs):.1%}; {len(errs)} of {total} modes identified)")
     lines.append(f"wall time {ds.attrs['wall_s']:.1f} s")
-    return "\n".join(lines), json.dumps(doc)
+    return "\n".join(lines), json.dumps(_finite(doc))
+
+
+def _finite(obj):
+    """`obj` with NaN floats replaced by None (strict JSON)."""
+    if isinstance(obj, dict):
+        return {k: _finite(v) for k, v in obj.items()}
+    if isinstance(obj, list):
+        return [_finite(v) for v in obj]
+    return None if isinstance(obj, float) and not math.isfinite(obj) else obj

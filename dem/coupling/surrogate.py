@@ -34,9 +34,10 @@ Maps are xarray Datasets (schema ``describing_function``) written as HDF5 throug
 h5netcdf.  :func:`load_map` looks for an explicit file, then the user cache
 (``platformdirs.user_cache_dir("hcdamp")/maps`` or ``$HCDAMP_CACHE``), then the maps
 shipped in ``data/maps/`` (the paper's acrylic particles, Coulomb contact), and
-builds (and caches) a missing map on request.  Regenerate the shipped maps with::
+builds (and caches) a missing map on request.  Regenerate the shipped maps (the six
+fills of Table 5, the default grid :data:`DEFAULT_GRID`) with::
 
-    hcdamp surrogate build --fill 0.5 0.639 0.75 0.861 0.944 1.0 --ship
+    hcdamp surrogate build --ship --workers 2
 """
 
 from concurrent.futures import ProcessPoolExecutor

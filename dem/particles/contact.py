@@ -17,6 +17,7 @@ plus, while the contact sticks, the LIGGGHTS tangential damping
 from dataclasses import dataclass
 import math
 
+from data import ContactPair, ParticleMaterial
 from data.errors import InputError
 from dem.particles.materials import check_material, contact_modulus, contact_shear_modulus
 
@@ -61,10 +62,10 @@ class ContactModel:
         Coulomb regularisation speed (m/s): below it friction is a dashpot.
     """
 
-    particle: object
-    wall: object
-    pp: object
-    pw: object
+    particle: ParticleMaterial
+    wall: ParticleMaterial
+    pp: ContactPair
+    pw: ContactPair
     tangential: str = "mindlin"
     v_reg: float = 1e-4
 

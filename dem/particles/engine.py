@@ -281,11 +281,12 @@ class CellEnsemble:
         self.step_count += series.shape[0]
         return out
 
-    def settle(self, max_time=0.2, chunk=0.005, kinetic_tol=1e-3):
+    def settle(self, max_time=0.3, chunk=0.005, kinetic_tol=1e-5):
         """Let the spheres come to rest under gravity, the walls held where they are.
 
         Runs chunks of `chunk` seconds until the mean kinetic energy per sphere is below
-        `kinetic_tol` m g r in every cell, or `max_time` (s) has passed.  The step counter
+        `kinetic_tol` m g r in every cell at two chunk ends in a row, or `max_time` (s) has
+        passed (36 spheres: about 80 ms; the wall force is then the weight within 1e-3).  The step counter
         is reset, so a following harmonic run starts at t = 0.
 
         Returns
@@ -297,6 +298,7 @@ class CellEnsemble:
         ref = kinetic_tol * ct.mass * max(self.gravity, 1.0) * ct.radius
         steps = max(1, int(round(chunk / self.dt)))
         elapsed = 0.0
+        quiet = 0
         self.kin[:, 3:] = 0.0
         while elapsed < max_time:
             K.run_steady(*self.arrays(), steps, self.dt)
@@ -304,7 +306,8 @@ class CellEnsemble:
             self.check_health()
             e = self.stored_energy()
             per = (e.kinetic + e.rotational).values / self.counts
-            if (per < ref).all():
+            quiet = quiet + 1 if (per < ref).all() else 0
+            if quiet == 2:
                 break
         self.step_count = 0
         self.en[:] = 0.0

@@ -506,7 +506,7 @@ def run_harmonic(ps, hist_pp, hist_pw, nl, ip, cp, en, kin, reaction, amp, omega
 def run_steady(ps, hist_pp, hist_pw, nl, ip, cp, en, kin, reaction, nsteps, dt):
     """Advance every cell `nsteps` steps with its walls held at ``kin`` (rates as given)."""
     for c in prange(ps.shape[0]):
-        for s in range(nsteps):
+        for _ in range(nsteps):
             step_cell(c, ps, hist_pp, hist_pw, nl, ip, cp, en, kin, dt, reaction)
 
 

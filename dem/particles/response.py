@@ -122,19 +122,19 @@ def cell_response(fill, frequency_hz, accel_g, duration_s=1.0, cells=8, contact=
     ncycles = max(1, int(round(duration_s / period)))
     bounds = np.round(np.arange(warmup_cycles + ncycles + 1) * period / dt).astype(np.int64)
 
-    wall, damp_pp, damp_pw, tan_pp, tan_pw, stored = [], [], [], [], [], []
+    rec = {k: [] for k in ("wall", "damp_pp", "damp_pw", "tan_pp", "tan_pw", "stored")}
     proj = np.zeros((cells, 3))
 
     def record():
         acc = ens.accumulated()
         e = ens.stored_energy()
-        wall.append(acc.wall_work.values)
-        damp_pp.append(acc.damping_pp.values)
-        damp_pw.append(acc.damping_pw.values)
-        tan_pp.append(acc.tangential_pp.values)
-        tan_pw.append(acc.tangential_pw.values)
-        stored.append(np.stack([e.kinetic + e.rotational + e.potential + e.elastic_normal,
-                                e.elastic_tangential.values]))
+        rec["wall"].append(acc.wall_work.values)
+        rec["damp_pp"].append(acc.damping_pp.values)
+        rec["damp_pw"].append(acc.damping_pw.values)
+        rec["tan_pp"].append(acc.tangential_pp.values)
+        rec["tan_pw"].append(acc.tangential_pw.values)
+        rec["stored"].append(np.stack([e.kinetic + e.rotational + e.potential + e.elastic_normal,
+                                       e.elastic_tangential.values]))
 
     busy = 0.0
     bar = tqdm(total=warmup_cycles + ncycles, disable=not progress, unit="cycle", desc="cell DEM", leave=False)
@@ -151,9 +151,9 @@ def cell_response(fill, frequency_hz, accel_g, duration_s=1.0, cells=8, contact=
         bar.update()
     bar.close()
 
-    wall, damp_pp, damp_pw, tan_pp, tan_pw = (np.array(a) for a in (wall, damp_pp, damp_pw, tan_pp, tan_pw))
-    stored = np.array(stored)  # (record, 2, cell)
-    mech, elt = stored[:, 0], stored[:, 1]
+    wall, damp_pp, damp_pw, tan_pp, tan_pw, stored = (
+        np.array(rec[k]) for k in ("wall", "damp_pp", "damp_pw", "tan_pp", "tan_pw", "stored"))
+    mech, elt = stored[:, 0], stored[:, 1]  # (record, cell)
     friction = np.diff(tan_pp + tan_pw, axis=0) - np.diff(elt, axis=0)
     normal = np.diff(damp_pp + damp_pw, axis=0)
     cycle_power = (np.diff(wall, axis=0) / period).T  # (cell, cycle): what the walls lose

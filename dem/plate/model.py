@@ -86,9 +86,7 @@ class Plate:
 
     def rigid_translation(self):
         """Full-DOF vector of a unit rigid translation (1 on every UZ, 0 on rotations)."""
-        u = np.zeros(self.M.shape[0])
-        u[UZ::DOFS_PER_NODE] = 1.0
-        return u
+        return _rigid_translation(self.mesh.n_nodes)
 
     def expand(self, u_free):
         """Scatter free-DOF vectors (``(n_free,)`` or ``(n_free, k)``) to all DOFs, zero on the boundary."""
@@ -96,6 +94,12 @@ class Plate:
         out = np.zeros((self.M.shape[0],) + u_free.shape[1:], dtype=u_free.dtype)
         out[self.free] = u_free
         return out
+
+
+def _rigid_translation(n_nodes):
+    u = np.zeros(DOFS_PER_NODE * n_nodes)
+    u[UZ::DOFS_PER_NODE] = 1.0
+    return u
 
 
 def _edge_spring_matrix(mesh, k_r):
@@ -197,8 +201,7 @@ def build_plate(props=None, mesh=DEFAULT_MESH, edge_rotational_stiffness=None):
         "boundary": "clamped" if k_r is None else f"edge rotational springs {k_r:g} N m/rad/m",
     }
     fe = FEModel(M=restrict(M), K=sum(parts.values()).tocsr(), dofs=dofs, meta=dict(meta))
-    rigid = np.zeros(M.shape[0])
-    rigid[UZ::DOFS_PER_NODE] = 1.0
+    rigid = _rigid_translation(m.n_nodes)
     return Plate(
         props=props,
         mesh=m,

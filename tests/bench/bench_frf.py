@@ -1,8 +1,10 @@
 """FRF speed: hcdamp vs scipy.signal (csd/welch broadcast) vs sdypy-frf, side by side.
 
 14 channels (13 responses + base) x 60 s at 12.8 kHz, 0.5 Hz resolution (nperseg 25600),
-Hann, H1 + H2 + coherence.  Medians of ``--runs`` runs after one warm-up run (pyfftw
-plans/wisdom and numba compile excluded; they are cached between processes).
+Hann, H1 + H2 + coherence.  Medians of ``--runs`` runs, interleaved (hcdamp, scipy, sdypy-frf,
+hcdamp, ...) so that load changes on a shared machine hit all three alike, after one warm-up
+run each (pyfftw plans/wisdom and numba compilation excluded; both are cached between processes).
+Wall and process CPU seconds are reported.
 
 Run:  /work/venv/bin/python tests/bench/bench_frf.py [--runs 5]
 """
@@ -60,14 +62,19 @@ def with_sdypy(data, nperseg, noverlap):
             frf.get_coherence())
 
 
-def median_time(fn, runs):
-    fn()  # warm-up
-    times = []
+def interleaved(fns, runs):
+    """Median wall and CPU seconds of each function, runs interleaved so load changes hit all alike."""
+    for fn in fns.values():
+        fn()  # warm-up: plans, compilation, caches
+    wall = {k: [] for k in fns}
+    cpu = {k: [] for k in fns}
     for _ in range(runs):
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    return float(np.median(times)), times
+        for key, fn in fns.items():
+            w0, c0 = time.perf_counter(), time.process_time()
+            fn()
+            wall[key].append(time.perf_counter() - w0)
+            cpu[key].append(time.process_time() - c0)
+    return {k: float(np.median(v)) for k, v in wall.items()}, {k: float(np.median(v)) for k, v in cpu.items()}
 
 
 def main():
@@ -81,24 +88,28 @@ def main():
     for label, noverlap in (("2/3", int(round(2 / 3 * nperseg))), ("1/2", nperseg // 2)):
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")  # 1/2 overlap warns (swept-peak bias), on purpose here
-            t_ours, _ = median_time(lambda: ours(rec, nperseg, noverlap), args.runs)
-            t_scipy, _ = median_time(lambda: with_scipy(data, nperseg, noverlap), args.runs)
-            t_sdypy, _ = median_time(lambda: with_sdypy(data, nperseg, noverlap), args.runs)
+            wall, cpu = interleaved({
+                "hcdamp": lambda: ours(rec, nperseg, noverlap),
+                "scipy": lambda: with_scipy(data, nperseg, noverlap),
+                "sdypy": lambda: with_sdypy(data, nperseg, noverlap),
+            }, args.runs)
             a, b, c = ours(rec, nperseg, noverlap), with_scipy(data, nperseg, noverlap), with_sdypy(data, nperseg, noverlap)
             # sdypy-frf windows with numpy.hanning (symmetric Hann): compare at its definition
             a_sym = ours(rec, nperseg, noverlap, window=np.hanning(nperseg))
         lines = slice(1, None)  # DC: sdypy-frf's accelerance conversion divides by w = 0
         err_scipy = max(np.max(np.abs(p[:, lines] - q[:, lines]) / np.abs(q[:, lines])) for p, q in zip(a, b))
         err_sdypy = max(np.max(np.abs(p[:, lines] - q[:, lines]) / np.abs(q[:, lines])) for p, q in zip(a_sym, c))
-        rows.append((label, t_ours, t_scipy, t_sdypy, err_scipy, err_sdypy))
+        rows.append((label, wall, cpu, err_scipy, err_sdypy))
         print(rows[-1], file=sys.stderr, flush=True)
-    print("| overlap | hcdamp (s) | scipy.signal (s) | sdypy-frf (s) | scipy / hcdamp | sdypy-frf / hcdamp "
+    print("| overlap | hcdamp wall (CPU) s | scipy.signal wall (CPU) s | sdypy-frf wall (CPU) s "
+          "| scipy / hcdamp wall (CPU) | sdypy-frf / hcdamp wall (CPU) "
           "| max rel. diff vs scipy | vs sdypy-frf (symmetric Hann) |")
     print("|---|---|---|---|---|---|---|---|")
-    for label, t_o, t_s, t_f, e_s, e_f in rows:
-        print(f"| {label} | {t_o:.3f} | {t_s:.3f} | {t_f:.3f} | {t_s / t_o:.2f}x | {t_f / t_o:.2f}x "
-              f"| {e_s:.1e} | {e_f:.1e} |")
-
+    for label, w, c, e_s, e_f in rows:
+        print(f"| {label} | {w['hcdamp']:.3f} ({c['hcdamp']:.3f}) | {w['scipy']:.3f} ({c['scipy']:.3f}) "
+              f"| {w['sdypy']:.3f} ({c['sdypy']:.3f}) "
+              f"| {w['scipy'] / w['hcdamp']:.2f}x ({c['scipy'] / c['hcdamp']:.2f}x) "
+              f"| {w['sdypy'] / w['hcdamp']:.2f}x ({c['sdypy'] / c['hcdamp']:.2f}x) | {e_s:.1e} | {e_f:.1e} |")
 
 if __name__ == "__main__":
     main()

@@ -3,7 +3,7 @@
 The recording (717 MB of float32 samples, 1.4 GB as float64) is written once to a NetCDF file;
 a fresh process then opens it lazily and estimates H1 + coherence at 0.5 Hz, 2/3 overlap.
 Reported: peak Python allocations (tracemalloc) and peak resident set size (getrusage) of that
-process, minus its RSS after imports — side by side with scipy.signal.csd/welch on the same data
+process (peak mark reset after imports, /proc/self/clear_refs), minus its RSS after imports — side by side with scipy.signal.csd/welch on the same data
 held in memory (the naive way, which needs the whole recording as float64), one channel at a time.
 
 Run:  /work/venv/bin/python tests/bench/bench_frf_memory.py [--duration 1000] [--keep FILE]
@@ -11,7 +11,6 @@ Run:  /work/venv/bin/python tests/bench/bench_frf_memory.py [--duration 1000] [-
 
 import argparse
 import json
-import resource
 import subprocess
 import sys
 import tempfile
@@ -30,7 +29,8 @@ def child(path, mode):
 
     import ema
 
-    rss0 = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    rss0 = _status("VmRSS")
+    Path("/proc/self/clear_refs").write_text("5")  # reset the peak-RSS mark (Linux)
     tracemalloc.start()
     t0 = time.perf_counter()
     if mode == "hcdamp":
@@ -50,9 +50,17 @@ def child(path, mode):
         n_avg = (data.shape[1] - 17067) // (25600 - 17067)
     seconds = time.perf_counter() - t0
     peak = tracemalloc.get_traced_memory()[1]
-    rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    rss = _status("VmHWM")
     print(json.dumps({"mode": mode, "seconds": seconds, "tracemalloc_peak_mb": peak / 2**20,
-                      "rss_after_imports_mb": rss0 / 1024, "rss_peak_mb": rss / 1024, "n_averages": n_avg}))
+                      "rss_after_imports_mb": rss0, "rss_peak_mb": rss, "n_averages": n_avg}))
+
+
+def _status(key):
+    """A memory figure of this process from /proc/self/status, in MB."""
+    for line in Path("/proc/self/status").read_text().splitlines():
+        if line.startswith(key + ":"):
+            return int(line.split()[1]) / 1024
+    raise KeyError(key)
 
 
 def main():
@@ -80,11 +88,11 @@ def main():
         out = subprocess.run([sys.executable, __file__, "--child", str(path), mode],
                              capture_output=True, text=True, check=True)
         results.append(json.loads(out.stdout.strip().splitlines()[-1]))
-    print("| method | time (s) | tracemalloc peak (MB) | RSS peak - RSS after imports (MB) | averages |")
-    print("|---|---|---|---|---|")
+    print("| method | time (s) | tracemalloc peak (MB) | peak RSS (MB) | RSS after imports (MB) | averages |")
+    print("|---|---|---|---|---|---|")
     for r in results:
-        print(f"| {r['mode']} | {r['seconds']:.1f} | {r['tracemalloc_peak_mb']:.0f} | "
-              f"{r['rss_peak_mb'] - r['rss_after_imports_mb']:.0f} | {r['n_averages']} |")
+        print(f"| {r['mode']} | {r['seconds']:.1f} | {r['tracemalloc_peak_mb']:.0f} | {r['rss_peak_mb']:.0f} | "
+              f"{r['rss_after_imports_mb']:.0f} | {r['n_averages']} |")
     if not args.keep:
         path.unlink()
 

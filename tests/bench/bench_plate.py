@@ -28,7 +28,7 @@ import scipy.sparse as sp
 
 from dem.plate import build_plate, sandwich_section, solve_eigen
 from dem.plate.mesh import parse_mesh_spec, rectangular_mesh
-from dem.plate.mitc4 import Assembler, element_matrices
+from dem.plate.mitc4 import element_matrices
 from dem.plate.model import _fixed_dofs
 
 
@@ -68,7 +68,7 @@ def naive(mesh):
 def skfem_plate(mesh):
     """The same plate with scikit-fem forms (SRI shear)."""
     from skfem import Basis, BilinearForm, ElementQuad1, MeshQuad, asm
-    from skfem.helpers import dot, grad
+    from skfem.helpers import grad
 
     nx, ny = parse_mesh_spec(mesh)
     s = sandwich_section()

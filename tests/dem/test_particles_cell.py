@@ -86,7 +86,7 @@ def test_wall_normals_follow_the_corrected_plane_equations():
 
 
 @pytest.mark.parametrize("column", [0, 1, 2], ids=["translate", "rotate-x-slope", "rotate-y-slope"])
-def test_moving_elastic_cell_balances_wall_work(settled, column):
+def test_moving_elastic_cell_balances_wall_work(column):
     """e = 1, mu = 0: the work of the moving walls is the bed's energy change (1e-2 at 1 us,
     the Verlet per-collision error), for translation and for both rotations."""
     contact = default_contact(pp=ContactPair(0.0, 1.0), pw=ContactPair(0.0, 1.0))
@@ -132,7 +132,7 @@ def test_no_particle_leaves_its_cell_at_50g():
     assert ens.accumulated().max_overlap_ratio.max() < 0.02
 
 
-def test_low_acceleration_bed_moves_as_a_rigid_mass(settled):
+def test_low_acceleration_bed_moves_as_a_rigid_mass():
     """Below 1 g the bed never lifts off: m_eq = particle mass, little dissipation (micro-slip)."""
     ds = cell_response(1.0, 160, 0.5, duration_s=0.05, cells=2, warmup_cycles=2)
     # within 3 %: the Hertzian bed is itself a spring (its own resonance near 1.5 kHz adds ~1 %)

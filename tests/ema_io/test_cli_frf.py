@@ -41,6 +41,13 @@ def test_frf_command_options_and_uff_output(files, tmp_path):
     assert np.diff(sets[0]["x"][:2])[0] == pytest.approx(2.0)
 
 
+def test_frf_command_warns_on_one_line(files, tmp_path, capsys):
+    out = tmp_path / "half.nc"
+    assert main(["frf", str(files["nc"]), "-o", str(out), "--overlap", "0.5"]) == 0
+    err = capsys.readouterr().err
+    assert err.startswith("hcdamp: warning: hann window at 0.5 overlap weights time unevenly") and out.exists()
+
+
 def _one_line_exit2(argv, out, capsys):
     assert main(argv) == 2
     err = capsys.readouterr().err.strip()

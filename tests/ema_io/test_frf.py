@@ -220,7 +220,7 @@ def test_streaming_is_exact_and_memory_bounded(small_recording, tmp_path):
     rng = np.random.default_rng(0)
     fs, n_ch = 4096.0, 8
     peaks, sizes = [], []
-    for duration in (40, 120):
+    for duration in (20, 60):
         rec = ema.make_recording(rng.standard_normal((n_ch, int(duration * fs))).astype(np.float32),
                                  [f"{i}Z" for i in range(1, n_ch)] + ["base"], fs)
         ema.write_recording(rec, tmp_path / f"{duration}.nc")

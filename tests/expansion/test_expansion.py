@@ -165,3 +165,36 @@ def test_bad_input(plate, scenario):
         FEModel(plate.M + sp.eye(n, n, 1), plate.K, plate.dofs)
     with pytest.raises(InputError, match="DOF table"):
         FEModel(plate.M[:-1, :-1], plate.K[:-1, :-1], plate.dofs)
+
+
+def test_pinned_spectrum_is_constrained_and_interlaces(plate, scenario):
+    """Pinned modes satisfy C phi = 0, and f_k <= f_k,pinned <= f_(k+m) (Cauchy interlacing)."""
+    sm = _smap(plate, scenario["layouts"]["random"])
+    el = eliminate(plate.K, plate.M, sm.C)
+    pinned = pinned_modes(plate, el, 1500.0)
+    free = scenario["nominal_modes"].frequency.values
+    fp = pinned.frequency.values
+    m = sm.C.shape[0]
+    for k in range(min(fp.size, free.size - m)):
+        assert free[k] <= fp[k] * (1 + 1e-9) and fp[k] <= free[k + m] * (1 + 1e-9)
+    from expansion.femodes import eigs_below
+
+    _, psi = eigs_below(el.K_r, el.M_r, 600.0)
+    phi = el.Q @ psi
+    assert np.abs(sm.C @ phi).max() < 1e-12 * np.abs(phi).max()
+    assert pinned.coupled.values.all()  # a random layout sits on no nodal line
+
+
+def test_pinned_modes_on_nodal_lines_are_not_coupled(plate, scenario, labels_of):
+    """Sensors on y = 0: the free (m,2) modes are pinned modes without reaction -- not 'coupled'."""
+    sm = _smap(plate, np.column_stack([np.linspace(-0.5, 0.5, 5), np.zeros(5)]))
+    pinned = pinned_modes(plate, eliminate(plate.K, plate.M, sm.C), 700.0)
+    fe = scenario["nominal_modes"]
+    f12 = fe.frequency.values[labels_of(fe.shape.values, plate.dofs).index("(1,2)")]
+    uncoupled = pinned.frequency.values[~pinned.coupled.values]
+    assert np.min(np.abs(uncoupled - f12)) < 1e-6 * f12
+    assert pinned.coupled.values.sum() >= 3
+    # the gap ignores the uncoupled pinned mode sitting exactly on the (1,2) frequency
+    from expansion.diagnostics import pinned_gap
+
+    assert abs(pinned_gap([f12], pinned)[0]) > 0.01

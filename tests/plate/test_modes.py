@@ -126,3 +126,14 @@ def test_unresolved_modes_warn_about_their_labels():
     """Where labelling breaks: modes a 3x3 mesh cannot resolve are flagged with a warning."""
     with pytest.warns(UserWarning, match="not a clean half-wave pattern"):
         solve_modes(build_plate(mesh="3x3"), count=8)
+
+
+def test_edge_springs_span_simple_support_to_clamp():
+    """k_r = 0 is the hard simple support, k_r -> inf the clamp; frequencies rise monotonically between."""
+    f = {}
+    for kr in (0.0, 1e4, 1e6, 1e10, None):
+        f[kr] = solve_modes(build_plate(mesh="14x13", edge_rotational_stiffness=kr), count=3).frequency.values
+    assert np.all(f[0.0] < f[1e4]) and np.all(f[1e4] < f[1e6]) and np.all(f[1e6] < f[1e10])
+    np.testing.assert_allclose(f[1e10], f[None], rtol=2e-4)
+    s = sandwich_section()
+    assert f[0.0][0] == pytest.approx(navier_mindlin(s, 1.4, 1.3, 1, 1), rel=0.02)

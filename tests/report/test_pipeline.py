@@ -101,3 +101,23 @@ def test_demo_end_to_end_and_cache_reuse(tmp_path):
     second = run_demo(tmp_path / "out", duration_s=25.0, progress=False)
     assert {"truth.nc", "recording.nc", "frf.nc", "modes_lscf.nc"} <= set(second["reused"])
     np.testing.assert_allclose(second["table"]["frequency"].values, table["frequency"].values)
+
+
+@pytest.mark.slow
+def test_report_of_the_demo_recording_against_its_own_model(tmp_path, capsys):
+    """UFF 58b recording of an L1 virtual test, reported against the L1 model: the correlation must close."""
+    res = run_demo(tmp_path / "demo", duration_s=40.0, progress=False)
+    if res["fidelity"] != "L1":
+        pytest.skip("no L1 map in this checkout: the virtual test is L0")
+    status, stdout, stderr = _cli(capsys, "report", "--test", str(res["recording_uff"]), "--model", "builtin",
+                                  "--fidelity", "L1", "--methods", "lscf", "-o", str(tmp_path / "rep"))
+    assert status == 0, stderr
+    doc = json.loads((tmp_path / "rep" / "report.json").read_text())
+    rows = {m["model_label"]: m for m in doc["modes"]}
+    assert set(PAPER_LABELS) <= set(rows)
+    for label in PAPER_LABELS:
+        r = rows[label]
+        # Same modal model on both sides; only the sweep (40 s), Welch estimation and 2% noise differ.
+        assert r["mac"] > 0.99
+        assert abs(r["delta_f_percent"]) < 0.5
+        assert r["methods"]["lscf"]["damping_ratio"] == pytest.approx(r["model_damping_ratio"], rel=0.05)

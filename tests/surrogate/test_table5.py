@@ -34,3 +34,26 @@ def test_particles_add_damping_and_mass(table):
     assert (treated.damping_ratio_hb > bare.damping_ratio_hb).all()
     assert (treated.rigid_frequency < bare.frequency).all()  # L0: attached mass lowers every mode
     assert np.isfinite(treated.cell_accel).all() and (treated.cell_accel > 0).all()
+
+
+def test_table5_cli_prints_one_strict_json_document(table, capsys):
+    import json
+
+    from validation.cli import main
+
+    assert main(["surrogate", "table5", "--fill", "0", "--ema", "none", "--json"]) == 0
+    doc = json.loads(capsys.readouterr().out, parse_constant=lambda c: pytest.fail(f"non-strict JSON {c}"))
+    modes = doc["cases"][0]["modes"]
+    t3 = load_bare_modes()
+    assert [m["label"] for m in modes] == list(t3.label.values)
+    np.testing.assert_allclose([m["damping_ratio_hb"] for m in modes], t3.damping_ratio, rtol=1e-9)
+
+
+def test_table5_cli_bad_fill(capsys, tmp_path):
+    from validation.cli import main
+
+    out = tmp_path / "t5.nc"
+    assert main(["surrogate", "table5", "--fill", "75", "-o", str(out)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "fill fraction" in err[0]
+    assert not out.exists()

@@ -2,6 +2,7 @@
 
 import json
 import sys
+import warnings
 from pathlib import Path
 
 from data.errors import InputError
@@ -17,7 +18,9 @@ _OUTPUTS = {".nc": write_frf, ".nc4": write_frf, ".h5": write_frf, ".hdf5": writ
 def register(subparsers):
     """Add ``hcdamp frf``."""
     p = subparsers.add_parser("frf", help="FRFs / transmissibilities of a recording (H1, H2, Hv, coherence)")
-    p.add_argument("recording", metavar="RECORDING", help="recording: .uff/.unv (58/58b), .nc/.h5, .csv")
+    p.add_argument("recording", metavar="RECORDING",
+                   help="recording: .uff/.unv (58/58b), .nc/.h5 (recording schema), or .csv with header "
+                        "'time [s],NAME [g|m/s2],...' (no unit = g)")
     p.add_argument("-o", "--output", default="frf.nc",
                    help="output file: .nc/.h5 (FRF schema) or .uff/.unv (dataset 58) (default frf.nc)")
     p.add_argument("--reference", default=None, metavar="NAME",
@@ -42,10 +45,14 @@ def run(args):
     reference = None if args.reference is None else [r for r in args.reference.split(",") if r.strip()]
     rec = read_recording(args.recording)
     try:
-        ds = estimate_frf(rec, reference, resolution=args.resolution, window=args.window,
-                          overlap=args.overlap, estimator=args.estimator, band=args.band)
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            ds = estimate_frf(rec, reference, resolution=args.resolution, window=args.window,
+                              overlap=args.overlap, estimator=args.estimator, band=args.band)
     finally:
         rec.close()
+    for w in caught:
+        print(f"hcdamp: warning: {w.message}", file=sys.stderr)
     writer(ds, out)
     summary = {
         "output": str(out),

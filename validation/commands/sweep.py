@@ -19,6 +19,17 @@ def _layout(text):
     return tuple(centres)
 
 
+def _mode(r, k):
+    """One mode of a combined case as JSON (NaN -> null); L1 adds its linearised damping."""
+    out = {"label": str(r.label.values[k])}
+    for key, name in (("frequency", "frequency_hz"), ("damping_ratio", "damping_ratio"),
+                      ("damping_ratio_hb", "damping_ratio_hb")):
+        if key in r:
+            v = float(r[key].values[k])
+            out[name] = v if v == v else None
+    return out
+
+
 def register(subparsers):
     """Add ``hcdamp sweep``."""
     p = subparsers.add_parser("sweep", help="parameter study on dask.distributed, one file per case")
@@ -56,8 +67,7 @@ def run(args):
                 "name": str(r.case.values), "fidelity": str(r.fidelity.values),
                 "fill_fraction": float(r.fill_fraction), "patches": json.loads(str(r.layout.values)),
                 "particle_mass_kg": float(r.particle_mass_kg), "cpu_s": float(r.cpu_s),
-                "modes": [{"label": str(lab), "frequency_hz": float(fr), "damping_ratio": float(z)}
-                          for lab, fr, z in zip(r.label.values, r.frequency.values, r.damping_ratio.values)],
+                "modes": [_mode(r, k) for k in range(r.sizes["mode"])],
             })
         print(json.dumps({"cases": cases, "ran": int(ds.attrs["ran"]), "skipped": int(ds.attrs["skipped"]),
                           "output": f"{args.output}/sweep.nc"}))
