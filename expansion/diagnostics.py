@@ -10,7 +10,12 @@
   sensor and makes EMS singular only at that exact frequency, without amplifying noise.
   Point constraints have no limit in Mindlin theory (the pinned frequencies drift with
   mesh refinement), so the spectrum is per layout *and* mesh.
-* Thresholds below come from the study in tests/bench/RESULTS_expansion.md.
+* Thresholds below come from the study in tests/bench/RESULTS_expansion.md (perturbed
+  plate, 13 off-node sensors, 2% noise, 12 layouts).  The pinned gap dominates: model error
+  (the test structure is not the FE model) is amplified like 1/gap.  The noise gain bound
+  is the noise model: a healthy expansion has signal gain ~0.3 (|phi|_M / (sqrt(m_total)
+  |phi_m|)), so 2% noise in the worst direction with gain g perturbs the shape by ~0.07 g
+  of its norm; g = 3 then costs ~0.03 of MAC.
 """
 
 import numpy as np
@@ -19,10 +24,10 @@ import xarray as xr
 from expansion.femodes import eigs_below
 
 # Thresholds (study: tests/bench/RESULTS_expansion.md, "Thresholds")
-MAX_NOISE_GAIN = 3.0  # EMS/static results above this amplify sensor noise beyond use
-MIN_PINNED_GAP = 0.06  # |f_pinned - f| / f below this: EMS near-singular
-MAX_STATIC_RATIO = 0.5  # static expansion: f / f_pinned,1 above this neglects inertia
-MAX_SEREP_CONDITION = 20.0  # cond_2(C Phi) above this: SEREP basis ill-conditioned
+MAX_NOISE_GAIN = 3.0  # worst-direction 2% noise then costs ~0.03 of MAC (module doc)
+MIN_PINNED_GAP = 0.08  # |f_pinned - f| / f below this: every EMS MAC < 0.97 of the study had |gap| <= 7.3%
+MAX_STATIC_RATIO = 0.5  # study: f / f_pinned,1 <= 0.37 gave MAC >= 0.995, >= 1.02 gave <= 0.974
+MAX_SEREP_CONDITION = 20.0  # cond_2(C Phi): noise on the modal coordinates amplified at most 20x
 COUPLING_FLOOR = 1e-6  # relative reaction below this: the pinned mode is also a free mode
 
 

@@ -13,8 +13,10 @@ linearly across the element, which removes shear locking while keeping the
 element's rank (no spurious zero-energy modes).  Bending, shear and the consistent
 mass (translational plus rotary inertia) are integrated with 2x2 Gauss points.
 
-All element matrices are computed at once with :func:`numpy.einsum` over arrays
-``(element, gauss point, ...)`` and summed into CSR matrices by one COO conversion.
+All element matrices are computed at once with :func:`numpy.einsum` and batched
+matmuls over arrays ``(element, gauss point, ...)`` (no Python loop over elements)
+and summed into CSR matrices by :class:`Assembler` (one sort per mesh, one
+:func:`numpy.bincount` per matrix).
 """
 
 import numpy as np

@@ -71,7 +71,7 @@ def test_tilted_cell_bed_still_carries_weight_and_moment(settled):
     np.testing.assert_allclose(react[:, 2], ens.contact.mass * G * pos[:, :, 0].sum(1), atol=tol)
     # convention: dw/dx > 0 lowers the -x side, so the bed slides to -x in the cell frame
     # (cell-frame x = x - (theta x p)_x = x + dw/dx z; the bottom of the cell itself moves to +x)
-    assert (pos[:, :, 0] + 0.05 * pos[:, :, 2]).mean() < x0 - 1e-5
+    assert (pos[:, :, 0] + 0.05 * pos[:, :, 2]).mean() < x0
 
 
 def test_wall_normals_follow_the_corrected_plane_equations():

@@ -1,0 +1,1 @@
+"""Studies whose output feeds BENCHMARKS.md and the report: reproduce (Tables 4, 5), tradeoff, stability."""
