@@ -56,9 +56,18 @@ State layout (structure of arrays; float64 unless said; ``ncell`` cells of up to
 The step (coupling contract)
 ----------------------------
 ``step_cells(ps, hist_pp, hist_pw, nl, ip, cp, en, kin, dt, reaction)`` advances
-every cell by ``dt`` (s) in parallel over cells; ``step_cell(c, ...same...)`` does one
-cell (serial, for callers with their own loop).  Before the first step call
-``init_cells(ps, hist_pp, hist_pw, nl, ip, cp, en, kin, reaction)`` once.
+every cell by ``dt`` (s) in parallel over cells (``prange``); ``step_cell(c, ...same...)``
+does one cell (serial, for callers with their own loop or their own ``prange``).
+Both are ``@njit(cache=True, nogil=True)`` and callable from other njit code.  Before
+the first step call ``init_cells(ps, hist_pp, hist_pw, nl, ip, cp, en, kin, reaction)``
+once (neighbour lists and initial forces).  A step is velocity Verlet: half kick with
+the stored forces, drift, neighbour-list rebuild when a sphere moved more than half the
+skin, force evaluation with walls at ``kin``, half kick.  ``reaction`` then holds the
+wall loads of the new state; the coupled transient applies them to the plate in the
+same step (the forces use the mid-step particle and wall velocities, as LIGGGHTS).
+
+Drivers (time loop inside, parallel over cells): ``run_harmonic`` (w = A sin(omega t)),
+``run_steady`` (walls held at ``kin``); ``run_prescribed`` (a given motion, serial).
 """
 
 import math

@@ -4,6 +4,7 @@ import json
 import warnings
 
 import numpy as np
+from numba import njit
 import pytest
 
 from data import ContactPair, ParticleMaterial
@@ -11,7 +12,7 @@ from data.errors import InputError
 from dem.particles.cell import CellGeometry
 from dem.particles.contact import ContactModel
 from dem.particles.engine import CellEnsemble, check_time_step, default_contact
-from dem.particles.kernels import wall_normals
+from dem.particles.kernels import step_cells, wall_normals
 from dem.particles.packing import deposit, particles_for_fill
 from dem.particles.response import cell_response
 from validation.cli import main
@@ -241,3 +242,25 @@ def test_cli_bad_input_exits_2_with_one_line(argv, capsys):
     assert status == 2
     assert captured.out == ""
     assert len(captured.err.strip().splitlines()) == 1
+
+
+@njit(cache=True)
+def _coupled_loop(ps, hist_pp, hist_pw, nl, ip, cp, en, kin, reaction, nsteps, dt, out):
+    """What the coupled transient does: call the step from njit code, read the reactions."""
+    for s in range(nsteps):
+        step_cells(ps, hist_pp, hist_pw, nl, ip, cp, en, kin, dt, reaction)
+        out[s] = reaction[:, 0].sum()
+
+
+def test_step_is_callable_from_njit_and_matches_the_driver(settled):
+    """Coupling contract: step_cells from another njit function gives bit-identical
+    results to the library's own driver (same state, same wall motion)."""
+    a, b = settled.copy(), settled.copy()
+    kin = np.zeros((500, 6))
+    kin[:, 0] = 1e-5
+    ref = b.run_prescribed(kin)[:, :, 0].sum(axis=1)
+    a.kin[:] = kin[0]
+    out = np.zeros(500)
+    _coupled_loop(*a.arrays(), 500, a.dt, out)
+    np.testing.assert_array_equal(out, ref)
+    np.testing.assert_array_equal(a.ps, b.ps)

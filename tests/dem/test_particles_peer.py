@@ -1,8 +1,11 @@
 """Peer agreement of the cell DEM with LIGGGHTS 3.8 on the same scene (slow).
 
-Scene (/work/shared/peers/liggghts): one closed cell, 36 acrylic spheres, Hertz-Tsuji +
-Mindlin history, 160 Hz, dt = 1 us.  LIGGGHTS gives 42.8 +/- 3.5 uW at 5 g over 1 s
-(our own run of the deck on this machine: 46.9 +/- 3.6 uW) and 21.0 +/- 0.2 uW at 2 g.
+Scene (/work/shared/peers/liggghts): closed cells of 36 acrylic spheres, Hertz-Tsuji +
+Mindlin history, 160 Hz, dt = 1 us, power = mean of F_z v_wall.  LIGGGHTS on this machine:
+5 g, 8 cells x 0.5 s (``cells8`` scene): 50.3 +/- 2.6 uW per cell; single cells over 1 s
+scatter (42.8 +/- 3.5 in the deck's README, 46.9 +/- 3.6 in our run): the per-cycle
+power is period-2 correlated and drifts between regimes, so one cell-second is not
+enough.  2 g (regular regime): 21.0 +/- 0.2 uW.
 """
 
 import pytest
@@ -11,7 +14,7 @@ from dem.particles.response import cell_response
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("accel_g, liggghts_uw", [(5.0, 42.8), (2.0, 21.0)])
+@pytest.mark.parametrize("accel_g, liggghts_uw", [(5.0, 50.3), (2.0, 21.0)])
 def test_power_matches_liggghts_within_15_percent(accel_g, liggghts_uw):
     ds = cell_response(1.0, 160, accel_g, duration_s=0.5, cells=4, contact="mindlin")
     assert ds.attrs["cycles"] * ds.attrs["cells"] == 320
