@@ -156,10 +156,11 @@ def l1_modes(setup, map_ds, acting_cells=None, base_accel_g=0.5, fill=None):
     xarray.Dataset
         Over ``mode``: ``frequency`` and ``rigid_frequency`` (Hz), ``damping_ratio``
         (linearised at resonance), ``cell_accel`` (g, largest at resonance),
-        ``modal_mass_ratio`` (particle modal mass / plate modal mass, rigid),
-        ``kappa`` and ``mass_ratio`` (the cells' c_eq/(m w) and m_eq/m at resonance,
-        weighted by the mode shape squared), ``rigid_share`` (mode-weighted share of the
-        acting mass whose cells are below 1 g), ``resolved``; attrs ``acting_cells``,
+        ``modal_mass_ratio`` (acting particle mass over the bare mode's modal mass,
+        ``sum m_p phi_p^2``; for the near-degenerate (1,3) the loaded mode rearranges and
+        this overstates its loading), ``kappa`` and ``mass_ratio`` (the cells' c_eq/(m w)
+        and m_eq/m at the resonance line, weighted by ``m_p |a_p|^2``), ``rigid_share``
+        (the same weights' share on cells below 1 g, a bed at rest), ``resolved``; attrs ``acting_cells``,
         ``acting_mass_kg``, ``cells_per_patch``, ``base_accel_g``, ``cpu_s``.
     """
     from dem.coupling.harmonic import equivalent_modes, harmonic_balance, patch_points
@@ -183,14 +184,15 @@ def l1_modes(setup, map_ds, acting_cells=None, base_accel_g=0.5, fill=None):
     phi = setup.phi_points[:, setup.targets] ** 2  # (P, 4)
     mass = pts["particle_mass_kg"].values
     kap, mu, rigid = [], [], []
-    for j, fr in enumerate(em["frequency"].values):
+    for fr in em["frequency"].values:
+        # weights m_p |a_p|^2 at the resonance line: the share of the kinetic energy each point's cells see
         i = int(np.argmin(np.abs(f - fr)))
-        D = sol["dynamic_mass"].values[i]
-        wm = phi[:, j] * mass
+        D, u = sol["dynamic_mass"].values[i], sol["cell_accel"].values[i]
+        wm = mass * u**2
         tot = wm.sum()
-        kap.append(float((-D.imag * phi[:, j]).sum() / tot) if tot > 0 else np.nan)
-        mu.append(float((D.real * phi[:, j]).sum() / tot) if tot > 0 else np.nan)
-        rigid.append(float(wm[sol["cell_accel"].values[i] < 1.0].sum() / tot) if tot > 0 else np.nan)
+        kap.append(float((-D.imag * u**2).sum() / tot) if tot > 0 else np.nan)
+        mu.append(float((D.real * u**2).sum() / tot) if tot > 0 else np.nan)
+        rigid.append(float(wm[u < 1.0].sum() / tot) if tot > 0 else np.nan)
     conv = bool(sol["converged"].values.all())
     return xr.Dataset(
         {
@@ -200,10 +202,10 @@ def l1_modes(setup, map_ds, acting_cells=None, base_accel_g=0.5, fill=None):
             "cell_accel": ("mode", em["cell_accel"].values, {"units": "g"}),
             "modal_mass_ratio": ("mode", (phi * mass[:, None]).sum(axis=0),
                                  {"units": "1", "long_name": "acting particle modal mass / plate modal mass"}),
-            "kappa": ("mode", np.array(kap), {"units": "1", "long_name": "c_eq/(m w) at resonance, mode-weighted"}),
-            "mass_ratio": ("mode", np.array(mu), {"units": "1", "long_name": "m_eq/m at resonance, mode-weighted"}),
+            "kappa": ("mode", np.array(kap), {"units": "1", "long_name": "c_eq/(m w) at resonance, energy-weighted"}),
+            "mass_ratio": ("mode", np.array(mu), {"units": "1", "long_name": "m_eq/m at resonance, energy-weighted"}),
             "rigid_share": ("mode", np.array(rigid), {"units": "1",
-                                                      "long_name": "mode-weighted share of acting mass below 1 g"}),
+                                                      "long_name": "energy-weighted share of acting mass below 1 g"}),
             "resolved": ("mode", em["resolved"].values & conv),
         },
         coords={"mode": em["mode"].values, "label": ("mode", em["label"].values)},
