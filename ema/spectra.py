@@ -317,13 +317,13 @@ def psd_scale(window, fs):
 
 # --- numba kernel ------------------------------------------------------------------------------
 
-@numba.njit(parallel=True, cache=True)
 def accumulate_cross(spec, refs, cross, auto):
     """Add Σ_s conj(X[s, refs[r]]) X[s, c] to ``cross[c, r]`` and Σ_s |X[s, c]|² to ``auto[c]``.
 
     Parameters
     ----------
     spec : complex128 array, shape (segment, channel, line)
+        Last axis contiguous.
     refs : int64 array, shape (reference,)
         Channel indices of the references.
     cross : complex128 array, shape (channel, reference, line)
@@ -331,14 +331,26 @@ def accumulate_cross(spec, refs, cross, auto):
     auto : float64 array, shape (channel, line)
         Updated in place.
     """
-    n_seg, n_ch, n_line = spec.shape
+    _accumulate_cross(spec.view(np.float64), refs, cross.view(np.float64), auto)
+
+
+@numba.njit(parallel=True, fastmath=True, cache=True)
+def _accumulate_cross(spec, refs, cross, auto):
+    """:func:`accumulate_cross` on interleaved (re, im) float64 views, which vectorise."""
+    n_seg, n_ch, n2 = spec.shape
+    n_line = n2 // 2
     for c in numba.prange(n_ch):
         for s in range(n_seg):
-            for k in range(n_line):  # one read of spec[s, c] for the auto and all cross spectra
-                v = spec[s, c, k]
-                auto[c, k] += v.real * v.real + v.imag * v.imag
-                for r in range(refs.size):
-                    cross[c, r, k] += spec[s, refs[r], k].conjugate() * v
+            y = spec[s, c]
+            a = auto[c]
+            for k in range(n_line):
+                a[k] += y[2 * k] * y[2 * k] + y[2 * k + 1] * y[2 * k + 1]
+            for r in range(refs.size):
+                x = spec[s, refs[r]]
+                cr = cross[c, r]
+                for k in range(n_line):
+                    cr[2 * k] += x[2 * k] * y[2 * k] + x[2 * k + 1] * y[2 * k + 1]
+                    cr[2 * k + 1] += x[2 * k] * y[2 * k + 1] - x[2 * k + 1] * y[2 * k]
 
 
 @numba.njit(parallel=True, cache=True)

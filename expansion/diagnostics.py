@@ -25,7 +25,7 @@ from expansion.femodes import eigs_below
 
 # Thresholds (study: tests/bench/RESULTS_expansion.md, "Thresholds")
 MAX_NOISE_GAIN = 3.0  # worst-direction 2% noise then costs ~0.03 of MAC (module doc)
-MIN_PINNED_GAP = 0.08  # |f_pinned - f| / f below this: every EMS MAC < 0.97 of the study had |gap| <= 7.3%
+MIN_PINNED_GAP = 0.10  # every EMS MAC < 0.97 of the study had |gap| <= 7.3%; MAC fell 0.98 -> 0.91 from 8.7% to 7.1%
 MAX_STATIC_RATIO = 0.5  # study: f / f_pinned,1 <= 0.37 gave MAC >= 0.995, >= 1.02 gave <= 0.974
 MAX_SEREP_CONDITION = 20.0  # cond_2(C Phi): noise on the modal coordinates amplified at most 20x
 COUPLING_FLOOR = 1e-6  # relative reaction below this: the pinned mode is also a free mode

@@ -107,11 +107,11 @@ def frf_dataset(H, frequency, sensors, attrs):
     H = np.asarray(H)[:, :, None]
     coords = {
         "frequency": ("frequency", frequency, {"units": "Hz"}),
-        "response": ("response", np.asarray(sensors.channel.values, dtype=object)),
+        "response": ("response", np.asarray([str(c) for c in sensors.channel.values], dtype=object)),
         "reference": ("reference", np.asarray(["base"], dtype=object)),
         "x": ("response", sensors.x.values, {"units": "m"}),
         "y": ("response", sensors.y.values, {"units": "m"}),
-        "direction": ("response", np.asarray(sensors.direction.values, dtype=object)),
+        "direction": ("response", np.asarray([str(d) for d in sensors.direction.values], dtype=object)),
     }
     base = {"schema": "frf", "schema_version": 1, "estimator": "model", "window": "none", "nperseg": 0,
             "overlap": 0.0, "n_averages": 0, "fs": np.nan, "units": "g/g"}

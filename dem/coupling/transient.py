@@ -199,6 +199,9 @@ def simulate_l2(scene, checkpoint=None, resume=False, checkpoint_every_s=180.0, 
     fp = fingerprint(_run_settings(scene, n_total, n_settle))
     grid = random_grid(scene.excitation, scene.fs) if scene.excitation.kind == "random" else None
 
+    # modal and base velocities at steps 0, sps, 2 sps, ... (CHUNK_SAMPLES per chunk)
+    out_qd = np.zeros((n_chunks * CHUNK_SAMPLES, nm))
+    out_vb = np.zeros(n_chunks * CHUNK_SAMPLES)
     ens = None
     if resume:
         st = load_checkpoint(checkpoint, fp)
@@ -207,8 +210,9 @@ def simulate_l2(scene, checkpoint=None, resume=False, checkpoint_every_s=180.0, 
         A, B, gamma, rows, srows = st["A"], st["B"], st["gamma"], st["rows"], st["srows"]
         arrays = [st[f"dem_{k}"] for k in range(9)]
         q, qd, base, g_dem = st["q"], st["qd"], st["base"], st["g_dem"]
-        out_qd, out_vb = list(st["out_qd"]), list(st["out_vb"])
         first_chunk = int(st["chunk"])
+        done = first_chunk * CHUNK_SAMPLES
+        out_qd[:done], out_vb[:done] = st["out_qd"], st["out_vb"]
     else:
         ens = _ensemble(scene, layout)
         arrays = list(ens.arrays()) if ens is not None else _empty_dem()
@@ -218,24 +222,20 @@ def simulate_l2(scene, checkpoint=None, resume=False, checkpoint_every_s=180.0, 
         g_dem = np.zeros(nm)
         if ens is not None:
             q, g_dem = predeflect(ens, rows, scale, modes.omega.values)
-        out_qd, out_vb = [], []
         first_chunk = 0
     ps, hist_pp, hist_pw, nl, ip, cp, en, kin, reaction = arrays
     bar = tqdm(total=n_chunks, initial=first_chunk, desc="L2 coupled transient", unit="chunk",
                file=sys.stderr, disable=not progress, leave=False)
     last_save = time.perf_counter()
-    buf_qd = np.zeros((CHUNK_SAMPLES + 1, nm))
-    buf_vb = np.zeros(CHUNK_SAMPLES + 1)
     done_chunks = 0
     for ch in range(first_chunk, n_chunks):
         step0 = ch * chunk
         n = min(chunk, n_total - step0)
         t_mid = (np.arange(step0, step0 + n) + 0.5 - n_settle) * dt
         a_mid = base_acceleration(scene.excitation, t_mid, grid, scene.fs)
-        k = coupled_chunk(n, step0, sps, block, A, B, gamma, rows, scale, a_mid, q, qd, base, g_dem,
-                          ps, hist_pp, hist_pw, nl, ip, cp, en, kin, dt, reaction, buf_qd, buf_vb)
-        out_qd.extend(buf_qd[:k].copy())
-        out_vb.extend(buf_vb[:k].copy())
+        s0 = ch * CHUNK_SAMPLES
+        coupled_chunk(n, step0, sps, block, A, B, gamma, rows, scale, a_mid, q, qd, base, g_dem,
+                      ps, hist_pp, hist_pw, nl, ip, cp, en, kin, dt, reaction, out_qd[s0:], out_vb[s0:])
         if not (np.isfinite(q).all() and np.isfinite(ps).all()):
             raise FloatingPointError("the coupled transient became non-finite: reduce dt")
         bar.update(1)
@@ -246,17 +246,17 @@ def simulate_l2(scene, checkpoint=None, resume=False, checkpoint_every_s=180.0, 
                 stop or time.perf_counter() - last_save >= checkpoint_every_s):
             state = {f"dem_{i}": a for i, a in enumerate(arrays)}
             state.update(A=A, B=B, gamma=gamma, rows=rows, srows=srows, q=q, qd=qd, base=base, g_dem=g_dem,
-                         out_qd=np.asarray(out_qd).reshape(-1, nm),
-                         out_vb=np.asarray(out_vb), chunk=np.int64(ch + 1))
+                         out_qd=out_qd[:s0 + CHUNK_SAMPLES], out_vb=out_vb[:s0 + CHUNK_SAMPLES],
+                         chunk=np.int64(ch + 1))
             save_checkpoint(checkpoint, fp, state)
             last_save = time.perf_counter()
         if stop:
             bar.close()
             return None
     bar.close()
-    # samples: velocities at steps 0, sps, 2 sps, ...; keep those from the excitation start
-    vqd = np.asarray(out_qd).reshape(-1, nm)[n_settle // sps:]
-    vb = np.asarray(out_vb)[n_settle // sps:]
+    # keep the samples from the excitation start
+    vqd = out_qd[n_settle // sps:n_total // sps + 1]
+    vb = out_vb[n_settle // sps:n_total // sps + 1]
     v_sens = vqd @ srows.T + vb[:, None]
     fs = scene.fs
     acc_s = np.diff(v_sens, axis=0).T * fs

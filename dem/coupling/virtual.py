@@ -46,7 +46,7 @@ def virtual_recording(accel_sensors, accel_base, sensors, fs, excitation, attrs=
         "time": ("time", np.arange(accel.shape[1]) / fs, {"units": "s"}),
         "x": ("channel", np.append(sensors.x.values, np.nan), {"units": "m"}),
         "y": ("channel", np.append(sensors.y.values, np.nan), {"units": "m"}),
-        "direction": ("channel", np.asarray(list(sensors.direction.values) + ["+Z"], dtype=object)),
+        "direction": ("channel", np.asarray([str(d) for d in sensors.direction.values] + ["+Z"], dtype=object)),
         "unit": ("channel", np.asarray(["g"] * n, dtype=object)),
         "is_reference": ("channel", np.arange(n) == n - 1),
         "node": ("channel", np.full(n, -1, dtype=np.int64)),

@@ -44,6 +44,8 @@ def run(out, n_rep):
         if (out / f"{name}.json").exists():
             continue
         cmd = [HCDAMP, "simulate", *argv, "--json", "--no-progress", "-o", str(out / f"{name}.nc")]
+        if (out / f"{name}.nc.ckpt.npz").exists():
+            cmd.append("--resume")  # a killed run continues from its checkpoint
         (out / f"{name}.cmd").write_text(" ".join(cmd) + "\n")
         procs[name] = subprocess.Popen(cmd, stdout=open(out / f"{name}.json.tmp", "w"),
                                        stderr=open(out / f"{name}.err", "w"))

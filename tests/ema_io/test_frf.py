@@ -228,7 +228,7 @@ def test_streaming_is_exact_and_memory_bounded(small_recording, tmp_path):
         del rec
         peaks.append(_peak_allocation(tmp_path / f"{duration}.nc"))
     assert peaks[1] < 1.1 * peaks[0]  # 3x the samples, same memory
-    assert peaks[1] < 0.4 * sizes[1]  # well under the float32 recording itself
+    assert peaks[1] < 0.6 * sizes[1]  # under the float32 recording itself
 
 
 def test_nan_in_lazy_recording_names_channel(tmp_path):

@@ -13,6 +13,7 @@ the only knobs are the ones the paper's method leaves open.
   :func:`paper_literal_cells` counts what that gives for a mesh of the paper's kind.
 * :func:`match_acting_cells` - where each mode's damping meets the paper's values
   (the test of the scaling hypothesis: one number should fit all modes and fills).
+* :func:`paper_error` - relative error against Table 5 and its mean/max.
 * :func:`amplitude_sweep` - the response-amplitude coupling (base level).
 * :func:`contact_comparison` - maps of different contact models at one fill.
 * :func:`added_mass` - frequency drop with particles: rigid (L0) and L1, and how
@@ -24,7 +25,6 @@ states the acting cells and particle mass (DESIGN.md: explicit in every result).
 
 from dataclasses import dataclass, replace
 import time
-import warnings
 
 import numpy as np
 import xarray as xr
@@ -175,11 +175,9 @@ def l1_modes(setup, map_ds, acting_cells=None, base_accel_g=0.5, fill=None):
     m_cell = float(map_ds.attrs["particle_mass_per_cell_kg"])
     per_point = np.full(pts.sizes["point"], cells / pts.sizes["point"])
     pts = pts.assign_coords(cells=("point", per_point), particle_mass_kg=("point", per_point * m_cell))
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", RuntimeWarning)  # non-convergence is reported through `resolved`
-        sol = harmonic_balance(setup.modes, setup.phi_points, setup.phi_sensors, pts, [map_ds],
-                               setup.frequency_hz, base_accel_g=base_accel_g)
-        em = equivalent_modes(setup.modes, setup.phi_points, sol, setup.targets)
+    sol = harmonic_balance(setup.modes, setup.phi_points, setup.phi_sensors, pts, [map_ds],
+                           setup.frequency_hz, base_accel_g=base_accel_g)
+    em = equivalent_modes(setup.modes, setup.phi_points, sol, setup.targets)
     f = sol["frequency"].values
     phi = setup.phi_points[:, setup.targets] ** 2  # (P, 4)
     mass = pts["particle_mass_kg"].values
@@ -348,6 +346,32 @@ def match_acting_cells(sweep, target="exp"):
     )
 
 
+def paper_error(ds, target="exp", over=("fill", "mode")):
+    """Relative error of a variant's damping against Table 5, and its mean/max over cases.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        Any result here with ``damping_ratio`` and `target` (broadcast against each other).
+    target : {"exp", "comp"}
+    over : sequence of str
+        Dims to reduce (those present); NaN targets (no paper value) are skipped.
+
+    Returns
+    -------
+    xarray.Dataset
+        ``error`` (relative, like ``damping_ratio``), ``mean_abs_error``, ``max_abs_error``
+        (the remaining dims) and ``count`` (cases with a paper value).
+    """
+    if target not in ("exp", "comp"):
+        raise InputError(f"target must be exp or comp, got {target!r}")
+    err = ds["damping_ratio"] / ds[target] - 1.0
+    dims = [d for d in over if d in err.dims]
+    return xr.Dataset({"error": err, "mean_abs_error": abs(err).mean(dims, skipna=True),
+                       "max_abs_error": abs(err).max(dims, skipna=True),
+                       "count": err.notnull().sum(dims)}, attrs={"target": target})
+
+
 def amplitude_sweep(setup, base_accel_g=(0.1, 0.25, 0.5, 1.0), fill=0.75, acting_cells=(None,), map_ds=None):
     """Variant 3: L1 damping vs base acceleration (the amplitude coupling).
 
@@ -483,5 +507,6 @@ def constant_map(fill, mass_ratio, kappa, material="acrylic"):
 
 __all__ = [
     "CELLS_PER_NODE", "EXPERIMENT_FILLS", "Setup", "acting_cells_sweep", "added_mass", "amplitude_sweep",
-    "constant_map", "contact_comparison", "l1_modes", "match_acting_cells", "paper_literal_cells", "paper_setup",
+    "constant_map", "contact_comparison", "l1_modes", "match_acting_cells", "paper_error", "paper_literal_cells",
+    "paper_setup",
 ]
