@@ -134,7 +134,7 @@ def estimate_frf(rec, reference=None, *, resolution=0.5, window="hann", overlap=
     cross = np.zeros((len(names), len(refs), n_line), dtype=np.complex128)
     auto = np.zeros((len(names), n_line))
     seg_cross, seg_auto = [], []
-    for spec in spectra.iter_spectra(read, n_samples, scale, win, step, n_seg, lines, names,
+    for spec in spectra.iter_spectra(read, scale, win, step, n_seg, lines, names,
                                      block_segments=block_segments, threads=threads):
         spectra.accumulate_cross(spec, ref_idx, cross, auto)
         if keep_segments:

@@ -237,7 +237,7 @@ class RealFFT:
         return _PLANS[key]
 
 
-def iter_spectra(read, n_samples, scale, window, step, n_segments, lines, channels,
+def iter_spectra(read, scale, window, step, n_segments, lines, channels,
                  block_segments=None, threads=None):
     """Yield windowed, mean-removed spectra of all channels, one block of segments at a time.
 
@@ -246,8 +246,6 @@ def iter_spectra(read, n_samples, scale, window, step, n_segments, lines, channe
     read : callable
         ``read(start, stop)`` returns samples ``[start, stop)`` of every channel,
         shape (channel, stop - start), any float dtype.  Called once per block.
-    n_samples : int
-        Samples per channel.
     scale : ndarray, shape (channel,)
         Factor applied to each channel (unit conversion).
     window : ndarray, shape (nperseg,)
@@ -315,7 +313,7 @@ def psd_scale(window, fs):
     return 2.0 / (fs * np.dot(window, window))
 
 
-# --- numba kernel ------------------------------------------------------------------------------
+# --- numba kernels -----------------------------------------------------------------------------
 
 def accumulate_cross(spec, refs, cross, auto):
     """Add Σ_s conj(X[s, refs[r]]) X[s, c] to ``cross[c, r]`` and Σ_s |X[s, c]|² to ``auto[c]``.

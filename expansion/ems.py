@@ -24,7 +24,7 @@ def _factorise(A, perm):
     opts = dict(options=dict(SymmetricMode=True), diag_pivot_thresh=_PIVOT_THRESHOLD)
     if perm is None:
         lu = sla.splu(A, permc_spec="MMD_AT_PLUS_A", **opts)
-        return lu.solve, lu.perm_c.copy()
+        return lu.solve, np.argsort(lu.perm_c)  # L U = Pr A Pc with A Pc = A[:, argsort(perm_c)]
     inv = np.empty_like(perm)
     inv[perm] = np.arange(perm.size)
     lu = sla.splu(A[perm][:, perm].tocsc(), permc_spec="NATURAL", **opts)

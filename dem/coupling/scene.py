@@ -499,13 +499,13 @@ def validate_scene(scene):
     return scene
 
 
-def load_scene(path=None):
-    """Read and validate a scene TOML file (default: ``data/scenes/paper_centre.toml``).
+def read_scene_dict(path=None):
+    """Read a scene TOML file as a dict, unvalidated (default: ``data/scenes/paper_centre.toml``).
 
     Raises
     ------
     InputError
-        If the file is not valid TOML or the scene is invalid.
+        If the file is not valid TOML.
     """
     if path is None:
         from importlib import resources
@@ -520,10 +520,21 @@ def load_scene(path=None):
     except tomllib.TOMLDecodeError as exc:
         raise InputError(f"{source} is not valid TOML: {exc}") from None
     d.pop("title", None)
-    return scene_from_dict(d)
+    return d
+
+
+def load_scene(path=None):
+    """Read and validate a scene TOML file (default: ``data/scenes/paper_centre.toml``).
+
+    Raises
+    ------
+    InputError
+        If the file is not valid TOML or the scene is invalid.
+    """
+    return scene_from_dict(read_scene_dict(path))
 
 
 __all__ = [
     "G", "FULL_CELL", "Patch", "Excitation", "Scene", "particles_per_cell", "scene_from_dict",
-    "load_scene", "validate_scene", "contact_model", "impact_speed_estimate",
+    "load_scene", "read_scene_dict", "validate_scene", "contact_model", "impact_speed_estimate",
 ]

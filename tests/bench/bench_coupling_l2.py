@@ -28,7 +28,7 @@ def cases(n_rep):
     two = ["--patch=0,0", f"--patch={L / 3:.6f},0", "--n-rep", str(max(n_rep // 2, 1)), "--resolution", "2"]
     return {
         "bare": ["--fidelity", "L2", "--fill", "0"],
-        "m1": red + ["--excitation", sweep.format(110, 170, 1.8)],
+        "m1": red + ["--excitation", sweep.format(110, 170, 1.2)],
         "m2": red + ["--excitation", sweep.format(440, 540, 1.0)],
         "m3": red + ["--excitation", sweep.format(535, 620, 0.85)],
         "m4": red + ["--excitation", sweep.format(800, 920, 0.8)],

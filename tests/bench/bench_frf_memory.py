@@ -43,10 +43,11 @@ def child(path, mode):
         data = rec["accel"].values.astype(np.float64)
         rec.close()
         kw = dict(fs=FS, window="hann", nperseg=25600, noverlap=17067)
-        _, pxx = ss.welch(data[-1], **kw)
+        pxx = ss.welch(data[-1], **kw)[1]
+        h1 = []
         for row in data[:-1]:  # one channel at a time: broadcasting all 13 would need ~8 GB here
-            _, pxy = ss.csd(data[-1], row, **kw)
-            _, pyy = ss.welch(row, **kw)
+            pxy = ss.csd(data[-1], row, **kw)[1]
+            h1.append((pxy / pxx, np.abs(pxy) ** 2 / (pxx * ss.welch(row, **kw)[1])))
         n_avg = (data.shape[1] - 17067) // (25600 - 17067)
     seconds = time.perf_counter() - t0
     peak = tracemalloc.get_traced_memory()[1]

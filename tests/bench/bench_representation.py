@@ -11,6 +11,7 @@ Run by hand (results in RESULTS_representation.md, figures in tests/bench/out/):
    ``surrogate.build_map(0.75, contact="mindlin")`` when missing).
 3. Base amplitude 0.1-1 g at 75%, all cells and paper-literal cells.
 4. Added mass: frequency drops, rigid vs L1.
+1c/5. Frequency-independent maps; acting cells x base amplitude (a two-knob diagnostic).
 Cost: the study's shared modal plate against the naive route (``harmonic.solve_scene``
 per case, rebuilding the plate), median of 3.
 """
@@ -29,14 +30,6 @@ from validation.studies import representation as R
 
 OUT = Path(__file__).parent / "out"
 ACTING = (0, 25, 50, 100, 175, 250, 350, 500, 700, 1000, 1400, 1800, 2400)
-
-
-def table(ds, var, fmt="{:.4f}"):
-    rows = []
-    for lab_i, lab in enumerate(ds["label"].values):
-        rows.append(f"| {lab} | " + " | ".join(fmt.format(v) for v in np.atleast_1d(ds[var].isel(mode=lab_i).values))
-                    + " |")
-    return "\n".join(rows)
 
 
 def cost_ratio(setup, m):
@@ -109,6 +102,21 @@ def main():
     best = int(np.argmin(ex.mean_abs_error.values))
     print(f"best on this grid: {sw.acting_cells.values[best]:.0f} cells, "
           f"errors % " + " ".join(f"{100 * v:+.0f}" for v in ex.error.isel(acting_cells=best).values.ravel()))
+
+    # 1c. the same with frequency-independent maps (the bed without its own ~1 kHz contact dynamics)
+    fi = R.acting_cells_sweep(setup, R.EXPERIMENT_FILLS, ACTING,
+                              [R.frequency_independent_map(maps[list(PAPER_FILLS).index(f)]) for f in R.EXPERIMENT_FILLS])
+    mfi = R.match_acting_cells(fi, "exp")
+    print("\n## frequency-independent maps (125 Hz column): acting cells matching exp")
+    print("| fill | " + " | ".join(mfi.label.values) + " |")
+    for fi_, fill in enumerate(mfi.fill.values):
+        print(f"| {fill:g} | " + " | ".join(f"{v:.0f}" if np.isfinite(v) else st for v, st in
+                                          zip(mfi.acting_cells.values[fi_], mfi.status.values[fi_])) + " |")
+    efi = R.paper_error(fi, "exp")
+    print("mean/max abs % vs acting: " + " ".join(f"{int(n)}:{100 * a:.0f}/{100 * b:.0f}" for n, a, b in
+                                                  zip(fi.acting_cells.values, efi.mean_abs_error.values,
+                                                      efi.max_abs_error.values)))
+    print("zeta at 2400, 75%: " + " ".join(f"{v:.4f}" for v in fi.damping_ratio.sel(fill=0.75).isel(acting_cells=-1).values))
 
     fig, axes = plt.subplots(2, 2, figsize=(11, 8), sharex=True)
     colours = plt.cm.viridis(np.linspace(0, 0.9, sw.sizes["fill"]))
@@ -193,6 +201,19 @@ def main():
     i, j = np.unravel_index(int(np.argmin(tot.values)), tot.shape)
     print(f"closest: {combo_a[i]:g} g, {combo_n[j]:.0f} cells: mean {100 * float(tot[i, j]):.1f}%, max {100 * mx[i, j]:.0f}%;"
           " errors % " + " ".join(f"{100 * float(e.error[i, j, k]):+.0f}" for e in err for k in range(4)))
+
+    fig, ax = plt.subplots(figsize=(7, 3.6))
+    im = ax.imshow(100 * tot.values, origin="lower", aspect="auto", cmap="magma_r", vmax=60)
+    ax.set_xticks(range(len(combo_n)), [f"{n:.0f}" for n in combo_n])
+    ax.set_yticks(range(len(combo_a)), [f"{a:g}" for a in combo_a])
+    for (r, c), v in np.ndenumerate(100 * tot.values):
+        ax.text(c, r, f"{v:.0f}", ha="center", va="center", fontsize=8, color="w" if v > 35 else "k")
+    ax.set_xlabel("cells acting on the plate (of 2400)")
+    ax.set_ylabel("base acceleration (g)")
+    ax.set_title("mean |error| % vs Table 5 exp, 12 modes (50/75/86.1%)")
+    fig.colorbar(im, ax=ax)
+    fig.tight_layout()
+    fig.savefig(OUT / "representation_combination.png", dpi=110)
 
     # 4. added mass
     ad = R.added_mass(setup, PAPER_FILLS, maps)

@@ -53,3 +53,23 @@ def test_bad_input_exits_2_with_one_line_and_no_file(argv, message, capsys, tmp_
 
     assert re.search(message, err)
     assert not out.exists()
+
+
+def test_l1_goes_through_the_surrogate_with_the_same_contract(capsys):
+    assert main(["simulate", "--fidelity", "L1", "--fill", "0.75", "--json"]) == 0
+    res = json.loads(capsys.readouterr().out)
+    assert {"fidelity", "modes", "cpu_s", "particles_per_cell", "cells_per_representative", "particle_mass_kg"} <= set(res)
+    bare = dict(zip(load_bare_modes().label.values, load_bare_modes().damping_ratio.values))
+    for m in res["modes"]:  # particles only add damping
+        assert m["damping_ratio"] > bare[m["label"]]
+
+
+def test_resume_from_a_foreign_checkpoint_exits_2(tmp_path, capsys):
+    ckpt = tmp_path / "c.npz"
+    import numpy as np
+
+    np.savez(ckpt, x=np.zeros(3))
+    argv = ["simulate", "--fidelity", "L2", "--fill", "0", "--excitation",
+            "kind=stepped-sine,frequencies_hz=100,dwell_s=0.01", "--checkpoint", str(ckpt), "--resume", "--json"]
+    assert main(argv) == 2
+    assert "not an hcdamp checkpoint" in capsys.readouterr().err

@@ -27,8 +27,9 @@ def test_frf_command_writes_netcdf(files, tmp_path, kind, capsys):
     assert summary["references"] == ["base"] and summary["responses"] == ["1Z", "2Z"]
     ds = ema.read_frf(out)
     assert ds.attrs["estimator"] == "H1" and ds.attrs["resolution"] == 0.5 and ds.attrs["units"] == "g/g"
-    expected = ema.estimate_frf(small_rec := ema.read_recording(files[kind]), band=(10, 500))
-    small_rec.close()
+    rec = ema.read_recording(files[kind])
+    expected = ema.estimate_frf(rec, band=(10, 500))
+    rec.close()
     np.testing.assert_allclose(ds["frf"].values, expected["frf"].values, rtol=1e-12)
 
 
@@ -56,7 +57,7 @@ def _one_line_exit2(argv, out, capsys):
     return err
 
 
-def test_bad_inputs_exit_2_one_line_no_file(files, small_recording, tmp_path, capsys):
+def test_bad_inputs_exit_2_one_line_no_file(files, tmp_path, capsys):
     out = tmp_path / "out.nc"
     raw = files["uff"].read_bytes()
     cut = tmp_path / "cut.uff"

@@ -6,7 +6,7 @@ import xarray as xr
 
 from data import load_sensors
 from data.errors import InputError
-from expansion.correlate import comac, correlate, mac, orthogonality, pair_modes
+from expansion.correlate import comac, correlate, mac, pair_modes
 from expansion.placement import check_layout, effective_independence
 from expansion.sensors import map_sensors
 

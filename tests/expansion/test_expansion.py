@@ -12,7 +12,6 @@ from expansion.constraint import eliminate
 from expansion.correlate import mac
 from expansion.diagnostics import pinned_modes
 from expansion.expand import expand
-from expansion.femodes import fe_modes
 from expansion.measured import measured_modes, real_shapes
 from expansion.serep import mdre
 

@@ -86,6 +86,21 @@ def test_paper_error_known_answer():
         R.paper_error(ds, "test")
 
 
+def test_frequency_independent_map_keeps_one_column():
+    from dem.coupling.surrogate import DescribingFunction, load_map
+
+    m = load_map(0.75)
+    fi = R.frequency_independent_map(m)
+    ref = m.sel(frequency=m.frequency.values[0])
+    for name in ("mass_ratio", "damping_ratio", "damping_ratio_ci"):
+        np.testing.assert_array_equal(fi[name].values, ref[name].broadcast_like(m[name]).transpose(*m[name].dims).values)
+    v, _ = DescribingFunction(fi).dynamic_mass_ratio(np.array([1.0, 2.2, 5.5]), np.array([200.0, 600.0, 900.0]))
+    w, _ = DescribingFunction(m).dynamic_mass_ratio(np.array([1.0, 2.2, 5.5]), m.frequency.values[0])
+    np.testing.assert_allclose(v, w, rtol=1e-12)
+    with pytest.raises(InputError):
+        R.frequency_independent_map(m, reference_hz=333.0)
+
+
 def test_paper_literal_cells():
     np.testing.assert_allclose(R.paper_literal_cells([0.05, 0.025]), [175.0, 700.0])
 

@@ -18,8 +18,6 @@ import json
 from pathlib import Path
 import sys
 import time
-import tomllib
-from importlib import resources
 
 import numpy as np
 
@@ -49,20 +47,6 @@ def register(subparsers):
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.add_argument("--json", action="store_true", help="print one JSON document on stdout")
     p.set_defaults(func=run)
-
-
-def _read_scene_dict(path):
-    if path is None:
-        text = resources.files("data").joinpath("scenes", "paper_centre.toml").read_text()
-        source = "data/scenes/paper_centre.toml"
-    else:
-        text, source = Path(path).read_text(), path
-    try:
-        d = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise InputError(f"{source} is not valid TOML: {exc}") from None
-    d.pop("title", None)
-    return d
 
 
 def _value(text):
@@ -182,6 +166,8 @@ def _run_l2(scene, args):
     if args.resume and not Path(checkpoint).exists():
         raise InputError(f"no checkpoint to resume at {checkpoint}")
     rec = simulate_l2(scene, checkpoint=checkpoint, resume=args.resume, progress=not args.no_progress)
+    if args.output:  # the recording first: it is the test's raw data, whatever the identification says
+        write_netcdf(rec, args.output)
     exc = scene.excitation
     lo, hi = (min(exc.frequencies_hz), max(exc.frequencies_hz)) if exc.kind == "stepped-sine" else \
         sorted((exc.f0_hz, exc.f1_hz))
@@ -204,10 +190,10 @@ def _run_l2(scene, args):
 
 
 def run(args):
-    from dem.coupling.scene import scene_from_dict
+    from dem.coupling.scene import read_scene_dict, scene_from_dict
 
     t0 = time.process_time()
-    d = apply_overrides(_read_scene_dict(args.scene), fill=args.fill, patches=args.patch, n_rep=args.n_rep,
+    d = apply_overrides(read_scene_dict(args.scene), fill=args.fill, patches=args.patch, n_rep=args.n_rep,
                         excitation=args.excitation, duration=args.duration)
     scene = scene_from_dict(d)
     if args.resolution <= 0:
@@ -216,7 +202,7 @@ def run(args):
         raise InputError("--resume applies to --fidelity L2 only")
     runner = {"L0": _run_l0, "L1": _run_l1, "L2": _run_l2}[args.fidelity]
     modes, data = runner(scene, args)
-    if args.output:
+    if args.output and args.fidelity != "L2":
         write_netcdf(data, args.output)
     out = {"fidelity": args.fidelity, "modes": modes, "cpu_s": time.process_time() - t0}
     out.update(_patch_summary(scene))

@@ -16,6 +16,8 @@ the only knobs are the ones the paper's method leaves open.
 * :func:`paper_error` - relative error against Table 5 and its mean/max.
 * :func:`amplitude_sweep` - the response-amplitude coupling (base level).
 * :func:`contact_comparison` - maps of different contact models at one fill.
+* :func:`frequency_independent_map` - the map without the bed's own contact dynamics
+  (its lowest-frequency column everywhere), to test where the mode dependence comes from.
 * :func:`added_mass` - frequency drop with particles: rigid (L0) and L1, and how
   much of the bed acts as rigid mass (below 1 g) at each resonance.
 
@@ -267,13 +269,12 @@ def acting_cells_sweep(setup, fills=EXPERIMENT_FILLS, acting_cells=(0, 50, 100, 
     if n.ndim != 1 or n.size < 2 or np.any(np.diff(n) <= 0):
         raise InputError("acting cells must be at least two ascending numbers")
     fills = [float(f) for f in fills]
-    rows = []
-    for fill, m in zip(fills, _maps_for(fills, maps)):
-        rows.append(xr.concat([l1_modes(setup, m, c, base_accel_g, fill) for c in n], dim="acting_cells",
-                              combine_attrs="drop_conflicts"))
+    maps = _maps_for(fills, maps)
+    rows = [xr.concat([l1_modes(setup, m, c, base_accel_g, fill) for c in n], dim="acting_cells",
+                      combine_attrs="drop_conflicts") for fill, m in zip(fills, maps)]
     ds = xr.concat(rows, dim="fill", combine_attrs="drop_conflicts")
     cells = setup.scene.patches[0].cells
-    m_cell = np.array([float(m.attrs["particle_mass_per_cell_kg"]) for m in _maps_for(fills, maps)])
+    m_cell = np.array([float(m.attrs["particle_mass_per_cell_kg"]) for m in maps])
     return _annotate(ds.assign_coords(fill=fills, acting_cells=n), fills, m_cell, cells, base_accel_g)
 
 
@@ -486,6 +487,40 @@ def added_mass(setup, fills=EXPERIMENT_FILLS, maps=None, base_accel_g=0.5):
     return ds
 
 
+def frequency_independent_map(map_ds, reference_hz=None):
+    """The map with every frequency column replaced by one column (default: the lowest).
+
+    In the dimensionless form the describing function of a flying bed scales with
+    ``g / w^2`` only, so a frequency-independent map is the bed without its own
+    contact dynamics; the shipped maps depart from it at 500-1000 Hz below ~2 g, where
+    the resting bed's soft Hertz contacts resonate and dissipate (kappa 0.4-1.1 at
+    1000 Hz, ~0 at 125 Hz).  Used to test whether that high-frequency bed dissipation
+    is what makes the matching acting mass mode-dependent.
+
+    Parameters
+    ----------
+    map_ds : xarray.Dataset
+        Describing-function map.
+    reference_hz : float, optional
+        Column to keep (a grid frequency of the map).
+
+    Returns
+    -------
+    xarray.Dataset
+        Same grid and attrs; ``contact`` says which column was kept.
+    """
+    freqs = map_ds["frequency"].values
+    ref = float(freqs[0]) if reference_hz is None else float(reference_hz)
+    if not np.any(np.isclose(freqs, ref)):
+        raise InputError(f"reference frequency {ref:g} Hz is not a grid frequency of the map ({freqs.tolist()})")
+    col = map_ds.sel(frequency=ref, method="nearest")
+    out = map_ds.copy(deep=True)
+    for name in ("mass_ratio", "damping_ratio", "mass_ratio_ci", "damping_ratio_ci"):
+        out[name] = col[name].broadcast_like(map_ds[name]).transpose(*map_ds[name].dims)
+    out.attrs["contact"] = f"{map_ds.attrs.get('contact', '')}, {ref:g} Hz column at all frequencies"
+    return out
+
+
 def constant_map(fill, mass_ratio, kappa, material="acrylic"):
     """A map with the same ``mass_ratio`` and ``damping_ratio`` (kappa) at every amplitude.
 
@@ -507,6 +542,6 @@ def constant_map(fill, mass_ratio, kappa, material="acrylic"):
 
 __all__ = [
     "CELLS_PER_NODE", "EXPERIMENT_FILLS", "Setup", "acting_cells_sweep", "added_mass", "amplitude_sweep",
-    "constant_map", "contact_comparison", "l1_modes", "match_acting_cells", "paper_error", "paper_literal_cells",
+    "constant_map", "contact_comparison", "frequency_independent_map", "l1_modes", "match_acting_cells", "paper_error", "paper_literal_cells",
     "paper_setup",
 ]
