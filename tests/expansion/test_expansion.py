@@ -197,3 +197,18 @@ def test_pinned_modes_on_nodal_lines_are_not_coupled(plate, scenario, labels_of)
     from expansion.diagnostics import pinned_gap
 
     assert abs(pinned_gap([f12], pinned)[0]) > 0.01
+
+
+def test_auto_falls_back_to_regularised_when_serep_is_unhealthy(scenario, monkeypatch):
+    """With SEREP declared unhealthy, auto uses the minimum-dynamic-residual expansion and says so."""
+    import expansion.diagnostics as dg
+
+    monkeypatch.setattr(dg, "serep_warning", lambda cond, k, m: "SEREP cannot be trusted: test.")
+    nominal, truth, tm = scenario["nominal"], scenario["truth"], scenario["truth_modes"]
+    xy = scenario["layouts"]["default"]
+    md = _measure(_smap(truth, xy), tm.frequency.values, tm.shape.values, noise=0.02, seed=5)
+    r = expand(nominal, _smap(nominal, xy), md, method="auto", fe=scenario["nominal_modes"])
+    reg = np.flatnonzero(r.method_used.values == "regularised")
+    assert reg.size >= 1 and all("minimum dynamic residual" in r.reason.values[i] for i in reg)
+    macs = np.diag(mac(r.shape.values, tm.shape.values, truth.M))
+    assert macs[reg].min() > 0.95, macs
