@@ -31,6 +31,18 @@ def _factorise(A, perm):
     return (lambda b: lu.solve(b[perm])[inv]), perm
 
 
+def _system(elim, omega2, perm):
+    A = (elim.K_r - omega2 * elim.M_r).tocsc()
+    try:
+        solve, perm = _factorise(A, perm)
+    except RuntimeError as exc:  # SuperLU: "Factor is exactly singular"
+        raise InputError(
+            f"EMS is singular at {np.sqrt(omega2) / 2 / np.pi:.6g} Hz: the frequency is a pinned-structure "
+            f"frequency of this sensor layout ({exc})"
+        ) from None
+    return solve, -(elim.K_g - omega2 * elim.M_g), perm
+
+
 def transfer(elim, omega2, perm=None):
     """Transfer matrix T (phi = T phi_m) of EMS at the squared angular frequency `omega2`.
 
@@ -50,20 +62,11 @@ def transfer(elim, omega2, perm=None):
     perm : numpy.ndarray
         The ordering, to pass to the next call.
     """
-    A = (elim.K_r - omega2 * elim.M_r).tocsc()
-    try:
-        solve, perm = _factorise(A, perm)
-    except RuntimeError as exc:  # SuperLU: "Factor is exactly singular"
-        raise InputError(
-            f"EMS is singular at {np.sqrt(omega2) / 2 / np.pi:.6g} Hz: the frequency is a pinned-structure "
-            f"frequency of this sensor layout ({exc})"
-        ) from None
-    B = -(elim.K_g - omega2 * elim.M_g)
-    psi = solve(B)
-    return elim.Q @ psi + elim.G.toarray(), perm
+    solve, B, perm = _system(elim, omega2, perm)
+    return elim.Q @ solve(B) + elim.G.toarray(), perm
 
 
-def ems(elim, frequency_hz, phi_m):
+def ems(elim, frequency_hz, phi_m, transfers=True):
     """Expand measured shapes by EMS, each at its own measured frequency.
 
     Parameters
@@ -73,18 +76,26 @@ def ems(elim, frequency_hz, phi_m):
         (n_modes,) measured natural frequencies, Hz, > 0.
     phi_m : array_like
         (n_modes, n_sensors) real measured shapes (sensor readings, sign included).
+    transfers : bool
+        Also return each mode's transfer matrix (one block solve with n_sensors right-hand
+        sides instead of one); needed for the noise gain.
 
     Returns
     -------
     shapes : numpy.ndarray
         (n_modes, n_dofs) expanded shapes; C shapes = phi_m exactly.
-    transfers : list of numpy.ndarray
-        Per mode, the transfer matrix T (n_dofs, n_sensors) for the diagnostics.
+    Ts : list of numpy.ndarray
+        Per mode, the transfer matrix T (n_dofs, n_sensors) for the diagnostics (empty
+        when `transfers` is False).
     """
     phi_m = np.asarray(phi_m, dtype=float)
-    shapes, transfers, perm = [], [], None
+    shapes, Ts, perm = [], [], None
     for f, pm in zip(np.asarray(frequency_hz, dtype=float), phi_m):
-        T, perm = transfer(elim, (2 * np.pi * f) ** 2, perm)
-        shapes.append(T @ pm)
-        transfers.append(T)
-    return np.array(shapes), transfers
+        if transfers:
+            T, perm = transfer(elim, (2 * np.pi * f) ** 2, perm)
+            shapes.append(T @ pm)
+            Ts.append(T)
+        else:
+            solve, B, perm = _system(elim, (2 * np.pi * f) ** 2, perm)
+            shapes.append(elim.Q @ solve(B @ pm) + elim.G @ pm)
+    return np.array(shapes), Ts

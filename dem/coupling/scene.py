@@ -302,6 +302,8 @@ def _excitation(d):
     amp = _number(d, "amplitude_g", 0.5, where)
     if kind == "stepped-sine":
         freqs = d.get("frequencies_hz")
+        if isinstance(freqs, (int, float)) and not isinstance(freqs, bool):
+            freqs = [freqs]
         if not isinstance(freqs, list) or not freqs:
             raise InputError("a stepped-sine excitation needs frequencies_hz = [f1, f2, ...] (Hz)")
         freqs = tuple(_number({"f": f}, "f", None, "excitation.frequencies_hz") for f in freqs)

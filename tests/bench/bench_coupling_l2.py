@@ -11,6 +11,9 @@ Cases (each one `hcdamp simulate` process, run concurrently; JSON to OUT/<case>.
 
 Run:  /work/venv/bin/python tests/bench/bench_coupling_l2.py OUT [N_REP]
 Then: /work/venv/bin/python tests/bench/bench_coupling_l2.py OUT --table
+      /work/venv/bin/python tests/bench/bench_coupling_l2.py OUT --reanalyse NAME FMIN FMAX
+(the last re-runs the EMA on a written recording with LSCF, half-power and circle fit: the
+recording is written before the identification, which may refuse a heavily damped band).
 """
 
 import json
@@ -95,9 +98,37 @@ def table(out):
             print(f"\n{name}: " + json.dumps(res[name]))
 
 
+def reanalyse(out, name, fmin, fmax, resolution=2.0):
+    import warnings
+
+    import numpy as np
+    import xarray as xr
+
+    from ema.frf import estimate_frf
+    from ema.modal import identify
+
+    warnings.simplefilter("ignore")
+    rec = xr.load_dataset(out / f"{name}.nc", engine="h5netcdf")
+    frf = estimate_frf(rec, reference="base", resolution=resolution, band=(fmin, fmax))
+    h = np.abs(frf.frf.sel(response="1Z").values.ravel())
+    k = int(h.argmax())
+    coh = float(frf.coherence.sel(response="1Z").values.ravel()[k])
+    print(f"{name}: |H| peak at 1Z {h[k]:.2f} g/g at {frf.frequency.values[k]:.1f} Hz, coherence {coh:.3f}")
+    for method in ("lscf", "half-power", "circle"):
+        try:
+            r = identify(frf, method=method)
+            print(f"  {method}: " + ", ".join(f"{f:.1f} Hz zeta {z:.4f}" for f, z in
+                                             zip(r.frequency.values, r.damping_ratio.values)))
+        except Exception as exc:  # report every method's refusal
+            print(f"  {method}: refused ({exc})")
+
+
 if __name__ == "__main__":
     out = Path(sys.argv[1])
-    if "--table" in sys.argv:
+    if "--reanalyse" in sys.argv:
+        i = sys.argv.index("--reanalyse")
+        reanalyse(out, sys.argv[i + 1], float(sys.argv[i + 2]), float(sys.argv[i + 3]))
+    elif "--table" in sys.argv:
         table(out)
     else:
         run(out, int(sys.argv[2]) if len(sys.argv) > 2 else 8)

@@ -5,9 +5,9 @@ Run by hand:  /work/venv/bin/python tests/bench/bench_expansion.py [--mesh 112x1
 Both sides solve the same reduced systems (the sensor constraint eliminated once,
 expansion.constraint): the peer calls ``scipy.sparse.linalg.spsolve`` per mode (default
 SuperLU, COLAMD ordering, one right-hand side); ours is ``expansion.ems.ems`` (symmetric-mode
-SuperLU with one minimum-degree ordering reused across modes, and the full n x 13 transfer
-matrix per mode, which the diagnostics need).  Elimination time is reported separately and
-counted on our side.
+SuperLU with one minimum-degree ordering reused across modes; optionally the full n x 13 transfer
+matrix per mode, which the diagnostics need, timed separately).  Elimination time is reported
+separately and counted on our side.
 """
 
 import argparse
@@ -37,12 +37,15 @@ def main():
     idx = [list(modes.label.values).index(t) for t in ("(1,1)", "(3,1)", "(1,3)", "(3,3)")]
     f = modes.frequency.values[idx]
     phi_m = (sm.C @ modes.shape.values[idx].T).T
-    t_el, t_ours, t_peer, err = [], [], [], []
+    t_el, t_ours, t_diag, t_peer, err = [], [], [], [], []
     for _ in range(a.repeats):
         t0 = time.perf_counter()
         el = eliminate(fe.K, fe.M, sm.C)
         t1 = time.perf_counter()
-        shapes, _ = ems(el, f, phi_m)
+        shapes, _ = ems(el, f, phi_m, transfers=False)
+        t2 = time.perf_counter()
+        ems(el, f, phi_m, transfers=True)
+        t_diag.append(time.perf_counter() - t2 + t1 - t0)
         t2 = time.perf_counter()
         peer = []
         for fi, pm in zip(f, phi_m):
@@ -58,6 +61,8 @@ def main():
     print(f"mesh {a.mesh}: {fe.K.shape[0]} DOFs, 13 sensors ({sm.interpolation}), modes {np.round(f, 1).tolist()} Hz")
     print(f"elimination            median {med(t_el):.3f} s  runs {np.round(t_el, 3).tolist()}")
     print(f"ours (elim + 4 modes)  median {med(t_ours):.3f} s  runs {np.round(t_ours, 3).tolist()}")
+    print(f"ours + transfer matrices (n x 13, for the noise gain)  median {med(t_diag):.3f} s  "
+          f"runs {np.round(t_diag, 3).tolist()}  ratio peer/this {med(t_peer) / med(t_diag):.2f}x")
     print(f"peer (4 x spsolve)     median {med(t_peer):.3f} s  runs {np.round(t_peer, 3).tolist()}")
     print(f"speed-up peer/ours     {med(t_peer) / med(t_ours):.2f}x   (per-run ratios "
           f"{np.round(np.array(t_peer) / np.array(t_ours), 2).tolist()})")

@@ -212,3 +212,17 @@ def test_auto_falls_back_to_regularised_when_serep_is_unhealthy(scenario, monkey
     assert reg.size >= 1 and all("minimum dynamic residual" in r.reason.values[i] for i in reg)
     macs = np.diag(mac(r.shape.values, tm.shape.values, truth.M))
     assert macs[reg].min() > 0.95, macs
+
+
+def test_ems_without_transfers_matches(plate, scenario):
+    from expansion.ems import ems
+
+    fe = scenario["nominal_modes"]
+    sm = _smap(plate, scenario["layouts"]["grid"])
+    el = eliminate(plate.K, plate.M, sm.C)
+    phi = np.array([[0.3, -1.0] + [0.5] * 11, [1.0] * 13])
+    a, Ts = ems(el, [fe.frequency.values[1] * 1.01, 700.0], phi)
+    b, none = ems(el, [fe.frequency.values[1] * 1.01, 700.0], phi, transfers=False)
+    assert none == [] and len(Ts) == 2
+    np.testing.assert_allclose(b, a, rtol=1e-9, atol=1e-12 * np.abs(a).max())
+    np.testing.assert_allclose(sm.C @ b.T, phi.T, rtol=1e-10)

@@ -70,7 +70,7 @@ def test_ema_tradeoff_small_grid(tmp_path):
     # Exact sweep, 2% noise, resolution-corrected estimators: every case within 2% in damping.
     assert np.all(ds["damping_error"].values < 0.02)
     assert ds["pareto"].values.any()
-    assert main(["study", "tradeoff", "--resolution", "1", "--overlap", "0.667", "--methods", "half-power",
+    assert main(["study", "tradeoff", "--part", "ema", "--resolution", "1", "--overlap", "0.667", "--methods", "half-power",
                  "--duration", "20", "-o", str(tmp_path)]) == 0
     doc = json.loads((tmp_path / "tradeoff_ema.json").read_text())
     assert len(doc["cases"]) == 1 and (tmp_path / "tradeoff_ema.png").stat().st_size > 10_000
@@ -89,9 +89,9 @@ def test_resolution_warning_thresholds_against_the_map(tmp_path, capsys):
         assert not warned[below].any(), m
         # ... and at Δf = ζf (2x to 3x the thresholds) it is off by > 5% and says so.
         assert abs(err[-1]) > 0.05 and warned[-1], (m, err[-1])
-    assert main(["study", "stability", "--ratio", "0.2", "--methods", "half-power", "--noise", "0.005",
+    assert main(["study", "stability", "--part", "ema", "--ratio", "0.2", "--methods", "half-power", "--noise", "0.005",
                  "-o", str(tmp_path)]) == 0
     doc = json.loads((tmp_path / "stability_ema.json").read_text())
     assert doc["cases"][0]["warned"] is False and abs(doc["cases"][0]["damping_error"]) < 0.015
-    assert main(["study", "stability", "--resolution", "0.5", "0.25", "-o", str(tmp_path / "bad")]) == 2
+    assert main(["study", "stability", "--part", "ema", "--resolution", "0.5", "0.25", "-o", str(tmp_path / "bad")]) == 2
     assert not (tmp_path / "bad").exists()

@@ -3,8 +3,6 @@
 import json
 import math
 
-from validation.studies.reproduce import table4, table5
-
 
 def register(subparsers):
     """Add ``hcdamp reproduce``."""
@@ -30,6 +28,8 @@ def _fmt(v, spec):
 
 def run(args):
     """Print the comparison (text table, or JSON with --json)."""
+    from validation.studies.reproduce import table4, table5  # heavy (plate, maps): not at `hcdamp --help`
+
     if args.table == "table4":
         ds = table4(mesh=args.mesh)
         rows = [{"mode": int(m), "label": str(lab), "ansys_hz": _num(a, 2), "test_hz": _num(t, 2), "ours_hz": _num(o, 2),

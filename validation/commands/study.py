@@ -1,34 +1,46 @@
-"""``hcdamp study tradeoff|stability``: the EMA methods' speed vs accuracy, and where they break.
+"""``hcdamp study tradeoff|stability|representation``: speed vs accuracy, where methods break, L1 variants.
 
-* ``tradeoff``: damping error vs CPU time over FRF resolution and overlap, per method.
-* ``stability``: damping error vs the resolution ratio Δf/(ζf), with the warning
-  thresholds of :data:`ema.modal.RESOLUTION` marked.
+* ``tradeoff``: EMA damping error vs CPU time over FRF resolution and overlap, per method
+  (part ``ema``); expansion MAC error vs CPU time per method (``expansion``); the
+  simulator's L0 and L1 (points per side, frequency step) damping error vs CPU (``simulator``).
+* ``stability``: EMA damping error vs Δf/(ζf) with :data:`ema.modal.RESOLUTION` marked
+  (``ema``); EMS MAC vs the gap to the pinned spectrum with
+  :data:`expansion.diagnostics.MIN_PINNED_GAP` marked (``expansion``); DEM restitution
+  error vs dt with the engine's step limit marked (``dem``).
+* ``representation``: L1 damping vs acting cells at Table 5's fills, the acting cells
+  matching each mode, and the error against the experiment.
+
+Every part writes ``<study>_<part>.json`` and ``.png`` into the output folder.  Heavy
+modules are imported inside :func:`run` so that ``hcdamp --help`` stays fast.
 """
 
 import json
 import sys
 from pathlib import Path
 
-from tqdm import tqdm
-
 from data.atomic import atomic_path
 from data.errors import InputError
-from ema.modal import METHODS
-from validation.studies.stability import resolution_map, stability_figure
-from validation.studies.tradeoff import ema_tradeoff, tradeoff_figure
+
+#: Parts of each study (all by default).
+PARTS = {"tradeoff": ("ema", "expansion", "simulator"), "stability": ("ema", "expansion", "dem"), "representation": ("l1",)}
+#: EMA method names (ema.modal.METHODS; repeated here so that argparse needs no ema import).
+EMA_METHODS = ("lscf", "half-power", "circle")
 
 
 def register(subparsers):
     """Add ``hcdamp study``."""
-    p = subparsers.add_parser("study", help="EMA studies: speed vs accuracy (tradeoff), where methods break "
-                                            "(stability)")
-    p.add_argument("study", choices=("tradeoff", "stability"), help="which study")
+    p = subparsers.add_parser("study", help="studies: speed vs accuracy (tradeoff), where methods break "
+                                            "(stability), L1 representation variants")
+    p.add_argument("study", choices=tuple(PARTS), help="which study")
+    p.add_argument("--part", nargs="+", default=None,
+                   help="parts to run (tradeoff: ema expansion simulator; stability: ema expansion dem; default all)")
+    p.add_argument("--quick", action="store_true", help="small grids (tests, a first look)")
     p.add_argument("--ratio", type=float, nargs="+", default=[0.1, 0.2, 0.33, 0.5, 1.0, 2.0],
                    help="stability: resolution ratios Δf/(ζf) (default 0.1 0.2 0.33 0.5 1 2)")
     p.add_argument("--resolution", type=float, nargs="+", default=None, metavar="HZ",
                    help="FRF resolution(s), Hz (tradeoff default 1 0.5 0.25; stability: one value, default 0.5)")
     p.add_argument("--overlap", type=float, nargs="+", default=[0.5, 2 / 3], help="overlaps (default 0.5 0.667)")
-    p.add_argument("--methods", default=",".join(METHODS), help="methods, comma-separated")
+    p.add_argument("--methods", default=",".join(EMA_METHODS), help="methods, comma-separated")
     p.add_argument("--duration", type=float, default=60.0, metavar="S", help="sweep length, s (default 60)")
     p.add_argument("--noise", type=float, default=0.02, help="noise, fraction of channel RMS (default 0.02)")
     p.add_argument("-o", "--output", default="study", metavar="DIR", help="output folder (default ./study)")
@@ -37,27 +49,75 @@ def register(subparsers):
 
 
 def run(args):
-    """Run the study; write <study>_ema.json and <study>_ema.png into the output folder."""
+    """Run the study's parts; each writes <study>_<part>.json and .png into the output folder."""
+    parts = tuple(args.part or PARTS[args.study])
+    unknown = [p for p in parts if p not in PARTS[args.study]]
+    if unknown:
+        raise InputError(f"unknown part(s) {unknown} of {args.study}; choose from {', '.join(PARTS[args.study])}")
     methods = tuple(m.strip() for m in args.methods.split(",") if m.strip())
-    unknown = [m for m in methods if m not in METHODS]
-    if unknown or not methods:
-        raise InputError(f"unknown method(s) {unknown}; choose from {', '.join(METHODS)}")
-    if args.study == "stability":
-        return _stability(args, methods)
-    args.resolution = args.resolution or [1.0, 0.5, 0.25]
-    if any(r <= 0 for r in args.resolution) or any(not 0 <= o < 1 for o in args.overlap):
-        raise InputError("resolutions must be > 0 Hz and overlaps in [0, 1)")
-    if not (args.duration > 0 and args.noise >= 0):
-        raise InputError("the sweep duration must be > 0 s and the noise >= 0")
-    bar = tqdm(total=len(args.resolution) * len(args.overlap) * (1 + len(methods)), desc="tradeoff",
-               file=sys.stderr)
+    bad = [m for m in methods if m not in EMA_METHODS]
+    if bad or not methods:
+        raise InputError(f"unknown method(s) {bad}; choose from {', '.join(EMA_METHODS)}")
+    if args.study == "tradeoff" and "ema" in parts:
+        _check_ema_tradeoff(args)
+    if args.study == "stability" and "ema" in parts:
+        _check_ema_stability(args)
+    docs = {}
+    for part in parts:
+        docs[part] = _RUNNERS[args.study, part](args, methods)
+    if args.json:
+        print(json.dumps(docs if len(docs) > 1 else next(iter(docs.values()))))
+    return 0
+
+
+def _write(out, name, doc, fig):
+    """Write name.json and name.png into `out` atomically; return their paths."""
+    with atomic_path(out / f"{name}.json") as tmp:
+        tmp.write_text(json.dumps(doc, indent=1))
+    with atomic_path(out / f"{name}.png") as tmp:
+        fig.savefig(tmp, format="png", dpi=110)
+    return out / f"{name}.json", out / f"{name}.png"
+
+
+def _bar(total, desc):
+    from tqdm import tqdm
+
+    bar = tqdm(total=total, desc=desc, file=sys.stderr)
 
     def step(label):
         bar.set_postfix_str(label)
         bar.update(1)
 
+    return bar, step
+
+
+def _say(args, text):
+    """Human output: stdout, or stderr when stdout carries the JSON document."""
+    print(text, file=sys.stderr if args.json else sys.stdout)
+
+
+def _check_ema_tradeoff(args):
+    args.resolution = args.resolution or ([1.0] if args.quick else [1.0, 0.5, 0.25])
+    if any(r <= 0 for r in args.resolution) or any(not 0 <= o < 1 for o in args.overlap):
+        raise InputError("resolutions must be > 0 Hz and overlaps in [0, 1)")
+    if not (args.duration > 0 and args.noise >= 0):
+        raise InputError("the sweep duration must be > 0 s and the noise >= 0")
+
+
+def _check_ema_stability(args):
+    resolution = args.resolution or [0.5]
+    if any(r <= 0 for r in args.ratio) or len(resolution) != 1 or resolution[0] <= 0:
+        raise InputError("stability: ratios must be > 0 and one --resolution > 0 Hz is used")
+
+
+def _ema_tradeoff(args, methods):
+    from validation.studies.tradeoff import ema_tradeoff, tradeoff_figure
+
+    overlaps = args.overlap[:1] if args.quick else args.overlap
+    duration = min(args.duration, 20.0) if args.quick else args.duration
+    bar, step = _bar(len(args.resolution) * len(overlaps) * (1 + len(methods)), "tradeoff ema")
     try:
-        ds = ema_tradeoff(args.resolution, args.overlap, methods, duration_s=args.duration, noise=args.noise,
+        ds = ema_tradeoff(args.resolution, overlaps, methods, duration_s=duration, noise=args.noise,
                           progress=step)
     finally:
         bar.close()
@@ -67,35 +127,22 @@ def run(args):
                                                                          "damping_error", "found", "pareto",
                                                                          "warning")))]
     doc = {"study": "tradeoff", "part": "ema", **{k: v for k, v in ds.attrs.items()}, "cases": cases}
-    out = Path(args.output)
-    with atomic_path(out / "tradeoff_ema.json") as tmp:
-        tmp.write_text(json.dumps(doc, indent=1))
-    with atomic_path(out / "tradeoff_ema.png") as tmp:
-        tradeoff_figure(ds).savefig(tmp, format="png", dpi=110)
-    if args.json:
-        print(json.dumps(doc))
-    else:
-        print(f"{'method':>10} {'Δf Hz':>6} {'overlap':>7} {'CPU s':>7} {'ζ error %':>9} {'found':>5} pareto")
-        for c in cases:
-            print(f"{c['method']:>10} {c['resolution_hz']:6.2f} {c['overlap']:7.3f} {c['cpu_s']:7.3f} "
-                  f"{100 * c['damping_error']:9.2f} {c['found']:5d} {'*' if c['pareto'] else ''}")
-        print(f"written: {out / 'tradeoff_ema.json'}, {out / 'tradeoff_ema.png'}")
-    return 0
+    paths = _write(Path(args.output), "tradeoff_ema", doc, tradeoff_figure(ds))
+    lines = [f"{'method':>10} {'Δf Hz':>6} {'overlap':>7} {'CPU s':>7} {'ζ error %':>9} {'found':>5} pareto"]
+    lines += [f"{c['method']:>10} {c['resolution_hz']:6.2f} {c['overlap']:7.3f} {c['cpu_s']:7.3f} "
+              f"{100 * c['damping_error']:9.2f} {c['found']:5d} {'*' if c['pareto'] else ''}" for c in cases]
+    _say(args, "\n".join(lines + [f"written: {paths[0]}, {paths[1]}"]))
+    return doc
 
 
-def _stability(args, methods):
-    resolution = args.resolution or [0.5]
-    if any(r <= 0 for r in args.ratio) or len(resolution) != 1 or resolution[0] <= 0:
-        raise InputError("stability: ratios must be > 0 and one --resolution > 0 Hz is used")
-    resolution = resolution[0]
-    bar = tqdm(total=len(args.ratio), desc="stability", file=sys.stderr)
+def _ema_stability(args, methods):
+    from validation.studies.stability import resolution_map, stability_figure
 
-    def step(label):
-        bar.set_postfix_str(label)
-        bar.update(1)
-
+    resolution = (args.resolution or [0.5])[0]
+    ratios = args.ratio[::2] if args.quick and len(args.ratio) > 2 else args.ratio
+    bar, step = _bar(len(ratios), "stability ema")
     try:
-        ds = resolution_map(args.ratio, methods, resolution_hz=resolution, noise=args.noise, progress=step)
+        ds = resolution_map(ratios, methods, resolution_hz=resolution, noise=args.noise, progress=step)
     finally:
         bar.close()
     cases = [{"ratio": float(r), "damping_ratio": float(ds["damping_ratio"].values[i]), "method": str(m),
@@ -103,17 +150,129 @@ def _stability(args, methods):
               "threshold": float(ds["threshold"].values[j])}
              for i, r in enumerate(ds["ratio"].values) for j, m in enumerate(ds["method"].values)]
     doc = {"study": "stability", "part": "ema resolution", **ds.attrs, "cases": cases}
-    out = Path(args.output)
-    with atomic_path(out / "stability_ema.json") as tmp:
-        tmp.write_text(json.dumps(doc, indent=1))
-    with atomic_path(out / "stability_ema.png") as tmp:
-        stability_figure(ds).savefig(tmp, format="png", dpi=110)
-    if args.json:
-        print(json.dumps(doc))
-    else:
-        print(f"{'Δf/(ζf)':>8} {'method':>10} {'ζ error %':>9} warned (threshold)")
-        for c in cases:
-            print(f"{c['ratio']:8.3g} {c['method']:>10} {100 * c['damping_error']:9.2f} "
-                  f"{'yes' if c['warned'] else 'no '} ({c['threshold']:.3g})")
-        print(f"written: {out / 'stability_ema.json'}, {out / 'stability_ema.png'}")
-    return 0
+    paths = _write(Path(args.output), "stability_ema", doc, stability_figure(ds))
+    lines = [f"{'Δf/(ζf)':>8} {'method':>10} {'ζ error %':>9} warned (threshold)"]
+    lines += [f"{c['ratio']:8.3g} {c['method']:>10} {100 * c['damping_error']:9.2f} "
+              f"{'yes' if c['warned'] else 'no '} ({c['threshold']:.3g})" for c in cases]
+    _say(args, "\n".join(lines + [f"written: {paths[0]}, {paths[1]}"]))
+    return doc
+
+
+def _expansion_stability(args, methods):
+    from validation.studies.expansion_stability import pinned_gap_figure, pinned_gap_map
+
+    modes = (1, 2) if args.quick else (1, 2, 3, 4)
+    bar, step = _bar(len(modes), "stability expansion")
+    try:
+        ds = pinned_gap_map(modes, n_gaps=6 if args.quick else 10, progress=step)
+    finally:
+        bar.close()
+    cases = [{"mode": int(k), "fe_frequency_hz": float(ds["fe_frequency"].values[i]),
+              "pinned_frequency_hz": float(ds["pinned_frequency"].values[i]),
+              "frequency_hz": float(ds["frequency"].values[i, j]), "gap": float(ds["gap"].values[i, j]),
+              "mac": float(ds["mac"].values[i, j]), "noise_gain": float(ds["noise_gain"].values[i, j]),
+              "warned": bool(ds["warned"].values[i, j])}
+             for i, k in enumerate(ds["mode"].values) for j in range(ds.sizes["step"])]
+    doc = {"study": "stability", "part": "expansion pinned gap", **ds.attrs, "cases": cases}
+    paths = _write(Path(args.output), "stability_expansion", doc, pinned_gap_figure(ds))
+    lines = [f"{'mode':>4} {'f Hz':>7} {'f_p Hz':>7} {'gap %':>7} {'MAC':>6} warned (threshold {ds.attrs['threshold']:g})"]
+    lines += [f"{c['mode']:4d} {c['frequency_hz']:7.1f} {c['pinned_frequency_hz']:7.1f} {100 * c['gap']:7.2f} "
+              f"{c['mac']:6.3f} {'yes' if c['warned'] else 'no'}" for c in cases]
+    _say(args, "\n".join(lines + [f"written: {paths[0]}, {paths[1]}"]))
+    return doc
+
+
+def _dem_stability(args, methods):
+    from validation.studies.dem_stability import restitution_figure, restitution_map
+
+    factors = (0.3, 1.0, 2.0, 5.0) if args.quick else (0.1, 0.3, 0.5, 0.7, 1.0, 1.5, 2.0, 3.0, 5.0)
+    bar, step = _bar(2, "stability dem")
+    try:
+        ds = restitution_map(factors, progress=step)
+    finally:
+        bar.close()
+    cases = [{"speed_m_s": float(v), "dt_factor": float(a), "dt_s": float(ds["dt"].values[i, j]),
+              "error": float(ds["error"].values[i, j]), "mean_error": float(ds["mean_error"].values[i, j]),
+              "refused": bool(ds["refused"].values[i, j]), "limit_s": float(ds["limit"].values[i])}
+             for i, v in enumerate(ds["speed"].values) for j, a in enumerate(ds["dt_factor"].values)]
+    doc = {"study": "stability", "part": "dem time step", **ds.attrs, "cases": cases}
+    paths = _write(Path(args.output), "stability_dem", doc, restitution_figure(ds))
+    lines = [f"{'v m/s':>6} {'dt/limit':>8} {'dt us':>7} {'error %':>8} refused"]
+    lines += [f"{c['speed_m_s']:6.2g} {c['dt_factor']:8.2g} {1e6 * c['dt_s']:7.3g} {100 * c['error']:8.2f} "
+              f"{'yes' if c['refused'] else 'no'}" for c in cases]
+    _say(args, "\n".join(lines + [f"written: {paths[0]}, {paths[1]}"]))
+    return doc
+
+
+def _expansion_tradeoff(args, methods):
+    from validation.studies.expansion_tradeoff import expansion_tradeoff, expansion_tradeoff_figure
+
+    ds = expansion_tradeoff(n_modes=4 if args.quick else 6, repeats=1 if args.quick else 3)
+    cases = [{"method": str(m), "cpu_s": round(float(ds["cpu_s"].values[i]), 4),
+              "mac_error": float(ds["mac_error"].values[i]), "min_mac": float(ds["min_mac"].values[i]),
+              "warnings": int(ds["warnings"].values[i]), "used": str(ds["used"].values[i]),
+              "pareto": bool(ds["pareto"].values[i])} for i, m in enumerate(ds["method"].values)]
+    doc = {"study": "tradeoff", "part": "expansion", **ds.attrs, "cases": cases}
+    paths = _write(Path(args.output), "tradeoff_expansion", doc, expansion_tradeoff_figure(ds))
+    lines = [f"{'method':>7} {'CPU s':>7} {'1-MAC':>8} {'min MAC':>7} warned used pareto"]
+    lines += [f"{c['method']:>7} {c['cpu_s']:7.3f} {c['mac_error']:8.4f} {c['min_mac']:7.3f} {c['warnings']:6d} "
+              f"{c['used']} {'*' if c['pareto'] else ''}" for c in cases]
+    _say(args, "\n".join(lines + [f"written: {paths[0]}, {paths[1]}"]))
+    return doc
+
+
+def _simulator_tradeoff(args, methods):
+    import numpy as np
+
+    from validation.studies.simulator_tradeoff import simulator_tradeoff, simulator_tradeoff_figure
+
+    ds = simulator_tradeoff(n_sides=(2, 4) if args.quick else (2, 3, 4), resolutions=(1.0,) if args.quick else (1.0, 0.5),
+                            repeats=1 if args.quick else 3)
+    cases = [{"level": str(ds["level"].values[i]), "n_side": int(ds["n_side"].values[i]),
+              "resolution_hz": None if np.isnan(ds["resolution_hz"].values[i]) else float(ds["resolution_hz"].values[i]),
+              "cpu_s": round(float(ds["cpu_s"].values[i]), 4),
+              "damping": {lab: float(v) for lab, v in zip(ds["label"].values, ds["damping"].values[i])},
+              "error_vs_exp": float(ds["error_vs_exp"].values[i]),
+              "error_vs_reference": float(ds["error_vs_reference"].values[i]),
+              "pareto": bool(ds["pareto"].values[i]), "pareto_reference": bool(ds["pareto_reference"].values[i])}
+             for i in range(ds.sizes["case"])]
+    doc = {"study": "tradeoff", "part": "simulator", **ds.attrs,
+           "exp": {lab: float(v) for lab, v in zip(ds["label"].values, ds["exp"].values)}, "cases": cases}
+    paths = _write(Path(args.output), "tradeoff_simulator", doc, simulator_tradeoff_figure(ds))
+    lines = [f"{'level':>5} {'pts':>5} {'Δf Hz':>6} {'CPU s':>6} {'err vs exp %':>12} {'vs ref %':>8} pareto (exp, ref)"]
+    lines += [f"{c['level']:>5} {c['n_side']:5d} {c['resolution_hz'] or 0:6.2g} {c['cpu_s']:6.3f} "
+              f"{100 * c['error_vs_exp']:12.1f} {100 * c['error_vs_reference']:8.2f} "
+              f"{'*' if c['pareto'] else ' '}{'*' if c['pareto_reference'] else ' '}" for c in cases]
+    _say(args, "\n".join(lines + [f"reference: {ds.attrs['reference']}", f"written: {paths[0]}, {paths[1]}"]))
+    return doc
+
+
+def _representation(args, methods):
+    from validation.studies.representation import (EXPERIMENT_FILLS, acting_cells_sweep, match_acting_cells,
+                                                   paper_error, paper_setup)
+    from validation.studies.representation_figure import representation_doc, representation_figure
+
+    cells = (0, 350, 2400) if args.quick else (0, 100, 175, 250, 350, 500, 700, 1000, 1400, 1800, 2400)
+    setup = paper_setup(resolution_hz=1.0 if args.quick else 0.5)
+    sweep = acting_cells_sweep(setup, fills=EXPERIMENT_FILLS, acting_cells=cells)
+    match = match_acting_cells(sweep)
+    err = paper_error(sweep, over=("fill", "mode"))
+    doc = representation_doc(sweep, match, err)
+    paths = _write(Path(args.output), "representation_l1", doc, representation_figure(sweep))
+    lines = [f"{'cells':>6} {'mean |err| %':>12} {'max |err| %':>11}   (L1 vs Table 5 experiment, fills "
+             f"{', '.join(f'{f:g}' for f in EXPERIMENT_FILLS)})"]
+    lines += [f"{r['acting_cells']:6.0f} {100 * r['mean_abs_error']:12.1f} {100 * r['max_abs_error']:11.1f}"
+              for r in doc["errors"]]
+    lines += ["matching acting cells per mode (fill: " + ", ".join(m["label"] for m in doc["match"][:4]) + ")"]
+    for fill in EXPERIMENT_FILLS:
+        row = [m for m in doc["match"] if m["fill"] == fill]
+        lines.append(f"  {fill:5.3f}: " + ", ".join("-" if m["acting_cells"] is None else f"{m['acting_cells']:.0f}"
+                                                    for m in row))
+    _say(args, "\n".join(lines + [f"written: {paths[0]}, {paths[1]}"]))
+    return doc
+
+
+_RUNNERS = {("tradeoff", "ema"): _ema_tradeoff, ("tradeoff", "expansion"): _expansion_tradeoff,
+            ("tradeoff", "simulator"): _simulator_tradeoff,
+            ("stability", "ema"): _ema_stability, ("stability", "expansion"): _expansion_stability,
+            ("stability", "dem"): _dem_stability, ("representation", "l1"): _representation}

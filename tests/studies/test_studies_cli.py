@@ -1,0 +1,45 @@
+"""`hcdamp study representation`, lazy imports, and the CLI's method list."""
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+
+from validation.cli import main
+from validation.commands.study import EMA_METHODS, PARTS
+
+
+def test_representation_cli_table_json_png(tmp_path, capsys):
+    assert main(["study", "representation", "--quick", "-o", str(tmp_path)]) == 0
+    out = capsys.readouterr().out
+    assert "mean |err|" in out and "matching acting cells" in out
+    doc = json.loads((tmp_path / "representation_l1.json").read_text())
+    assert (tmp_path / "representation_l1.png").stat().st_size > 10_000
+    errors = {e["acting_cells"]: e for e in doc["errors"]}
+    # RESULTS_representation.md: 0 cells is the bare plate (under-damped, ~34% mean error), all 2400
+    # over-damp 2-5x (mean > 100%), ~350 cells (the paper-literal count) lands between (< 25%).
+    assert errors[2400.0]["mean_abs_error"] > 1.0
+    assert errors[350.0]["mean_abs_error"] < 0.25 < errors[0.0]["mean_abs_error"]
+    assert all(e["count"] == 12 for e in doc["errors"])  # 3 fills x 4 modes with an experiment
+    bare = [c for c in doc["cases"] if c["acting_cells"] == 0.0]
+    assert all(c["damping_ratio"] < c["exp"] for c in bare)
+    matched = [m["acting_cells"] for m in doc["match"] if m["status"] == "match"]
+    assert matched and all(0 < n < 2400 for n in matched)
+
+
+def test_study_commands_import_nothing_heavy():
+    """`hcdamp --help` imports every command module: the study ones must not pull in the science."""
+    code = ("import sys, validation.commands.study, validation.commands.reproduce; "
+            "print(sorted(m for m in sys.modules if m.split('.')[0] in ('matplotlib', 'ema', 'dem', 'expansion') "
+            "or m.startswith('validation.studies')))")
+    run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    assert run.returncode == 0 and run.stdout.strip() == "[]", run.stdout + run.stderr
+
+
+def test_cli_method_list_is_ema_modal_methods():
+    from ema.modal import METHODS
+
+    assert EMA_METHODS == METHODS
+    assert set(PARTS) == {"tradeoff", "stability", "representation"}
+    assert np.all([len(p) >= 1 for p in PARTS.values()])
