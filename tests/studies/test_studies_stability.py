@@ -13,6 +13,7 @@ from expansion.diagnostics import MIN_PINNED_GAP
 from validation.cli import main
 from validation.commands.study import run
 from validation.studies.dem_stability import RESTITUTION_TOLERANCE, engine_refuses, restitution_map
+from validation.studies.ema_maps import noise_map, separation_map
 from validation.studies.expansion_stability import MAC_BROKEN, pinned_gap_map
 
 
@@ -86,3 +87,28 @@ def test_stability_cli_rejects_an_unknown_part(tmp_path, capsys):
     assert main(["study", "stability", "--part", "bogus", "-o", str(tmp_path / "out")]) == 2
     assert len(capsys.readouterr().err.strip().splitlines()) == 1
     assert not (tmp_path / "out").exists()
+
+
+def test_ema_error_grows_with_noise_and_the_noisiest_case_warns():
+    ds = noise_map(noise=(0.005, 0.2), seeds=(0, 1))
+    med, warned = ds["median_error"].values, ds["warned_fraction"].values
+    # White noise on an exact sweep: damping error grows ~linearly with the noise (x40 here).
+    assert np.all(med[1] > 5 * med[0]), med
+    # At 0.5% noise every method is within 0.5% and silent; at 20% every one flags its interval.
+    assert np.all(ds["max_error"].values[0] < 0.005) and not warned[0].any()
+    assert np.all(warned[1] == 1.0)
+
+
+def test_ema_close_modes_fail_loudly():
+    """Two equal modes: accurate and quiet when far apart, any failure (> 5%) comes with a warning."""
+    ds = separation_map(separation=(1.5, 3.0, 6.0))
+    err, close, loud = (ds[v].values for v in ("damping_error", "warned", "any_warning"))
+    methods = list(ds["method"].values)
+    assert np.all(err[-1] < 0.01) and not loud[-1].any()  # 6 ζf apart
+    assert np.all(loud[err > 0.05])
+    # At 1.5 ζf the -3 dB methods merge the peaks (> 50% error) while LSCF still separates them.
+    hp, lscf = methods.index("half-power"), methods.index("lscf")
+    assert err[0, hp] > 0.5 and err[0, lscf] < 0.01
+    # The close-mode warning thresholds (3 ζf for the -3 dB methods, 2 ζf for LSCF) hold:
+    # it fires at 3 ζf for half-power and at 1.5 ζf for LSCF.
+    assert close[1, hp] and close[0, lscf]

@@ -4,13 +4,16 @@
   (part ``ema``); expansion MAC error vs CPU time per method (``expansion``); the
   simulator's L0 and L1 (points per side, frequency step) damping error vs CPU (``simulator``).
 * ``stability``: EMA damping error vs Δf/(ζf) with :data:`ema.modal.RESOLUTION` marked
-  (``ema``); EMS MAC vs the gap to the pinned spectrum with
+  (``ema``); EMA damping error vs noise and vs the separation of two modes
+  (``ema-maps``); EMS MAC vs the gap to the pinned spectrum with
   :data:`expansion.diagnostics.MIN_PINNED_GAP` marked (``expansion``); DEM restitution
   error vs dt with the engine's step limit marked (``dem``).
 * ``representation``: L1 damping vs acting cells at Table 5's fills, the acting cells
   matching each mode, and the error against the experiment.
 
-Every part writes ``<study>_<part>.json`` and ``.png`` into the output folder.  Heavy
+Every part writes ``<study>_<part>.json`` and ``.png`` into the output folder (``-`` in a
+part's name becomes ``_``); ``--json`` prints one document: the part's, or ``{part: document}``
+when several parts run.  Heavy
 modules are imported inside :func:`run` so that ``hcdamp --help`` stays fast.
 """
 
@@ -22,7 +25,8 @@ from data.atomic import atomic_path
 from data.errors import InputError
 
 #: Parts of each study (all by default).
-PARTS = {"tradeoff": ("ema", "expansion", "simulator"), "stability": ("ema", "expansion", "dem"), "representation": ("l1",)}
+PARTS = {"tradeoff": ("ema", "expansion", "simulator"), "stability": ("ema", "ema-maps", "expansion", "dem"),
+         "representation": ("l1",)}
 #: EMA method names (ema.modal.METHODS; repeated here so that argparse needs no ema import).
 EMA_METHODS = ("lscf", "half-power", "circle")
 
@@ -33,7 +37,8 @@ def register(subparsers):
                                             "(stability), L1 representation variants")
     p.add_argument("study", choices=tuple(PARTS), help="which study")
     p.add_argument("--part", nargs="+", default=None,
-                   help="parts to run (tradeoff: ema expansion simulator; stability: ema expansion dem; default all)")
+                   help="parts to run (tradeoff: ema expansion simulator; stability: ema ema-maps expansion dem; "
+                        "default all)")
     p.add_argument("--quick", action="store_true", help="small grids (tests, a first look)")
     p.add_argument("--ratio", type=float, nargs="+", default=[0.1, 0.2, 0.33, 0.5, 1.0, 2.0],
                    help="stability: resolution ratios Δf/(ζf) (default 0.1 0.2 0.33 0.5 1 2)")
@@ -158,6 +163,38 @@ def _ema_stability(args, methods):
     return doc
 
 
+def _ema_maps(args, methods):
+    from validation.studies.ema_maps import ema_maps_figure, noise_map, separation_map
+
+    noise = (0.005, 0.05, 0.2) if args.quick else (0.005, 0.02, 0.05, 0.1, 0.2)
+    separation = (1.5, 3.0, 6.0) if args.quick else (1.0, 1.5, 2.0, 2.5, 3.0, 4.0, 6.0, 10.0)
+    bar, step = _bar(len(noise) + len(separation), "stability ema-maps")
+    try:
+        nm = noise_map(noise, methods, seeds=(0, 1) if args.quick else (0, 1, 2), progress=step)
+        sm = separation_map(separation, methods, progress=step)
+    finally:
+        bar.close()
+    noise_cases = [{"noise": float(n), "method": str(m), "median_error": float(nm["median_error"].values[i, j]),
+                    "max_error": float(nm["max_error"].values[i, j]),
+                    "warned_fraction": float(nm["warned_fraction"].values[i, j])}
+                   for i, n in enumerate(nm["noise"].values) for j, m in enumerate(nm["method"].values)]
+    sep_cases = [{"separation": float(v), "method": str(m), "damping_error": float(sm["damping_error"].values[i, j]),
+                  "found": int(sm["found"].values[i, j]), "close_warning": bool(sm["warned"].values[i, j]),
+                  "any_warning": bool(sm["any_warning"].values[i, j])}
+                 for i, v in enumerate(sm["separation"].values) for j, m in enumerate(sm["method"].values)]
+    doc = {"study": "stability", "part": "ema noise and separation", "noise_map": {**nm.attrs, "cases": noise_cases},
+           "separation_map": {**sm.attrs, "cases": sep_cases}}
+    paths = _write(Path(args.output), "stability_ema_maps", doc, ema_maps_figure(nm, sm))
+    lines = [f"{'noise %':>7} {'method':>10} {'median ζ err %':>14} {'worst %':>7} warned"]
+    lines += [f"{100 * c['noise']:7.2g} {c['method']:>10} {100 * c['median_error']:14.2f} {100 * c['max_error']:7.2f} "
+              f"{c['warned_fraction']:.0%}" for c in noise_cases]
+    lines += [f"{'sep/ζf':>7} {'method':>10} {'mean ζ err %':>14} {'found':>5} close-warning any-warning"]
+    lines += [f"{c['separation']:7.3g} {c['method']:>10} {100 * c['damping_error']:14.2f} {c['found']:5d} "
+              f"{'yes' if c['close_warning'] else 'no':>13} {'yes' if c['any_warning'] else 'no'}" for c in sep_cases]
+    _say(args, "\n".join(lines + [f"written: {paths[0]}, {paths[1]}"]))
+    return doc
+
+
 def _expansion_stability(args, methods):
     from validation.studies.expansion_stability import pinned_gap_figure, pinned_gap_map
 
@@ -274,5 +311,6 @@ def _representation(args, methods):
 
 _RUNNERS = {("tradeoff", "ema"): _ema_tradeoff, ("tradeoff", "expansion"): _expansion_tradeoff,
             ("tradeoff", "simulator"): _simulator_tradeoff,
-            ("stability", "ema"): _ema_stability, ("stability", "expansion"): _expansion_stability,
+            ("stability", "ema"): _ema_stability, ("stability", "ema-maps"): _ema_maps,
+            ("stability", "expansion"): _expansion_stability,
             ("stability", "dem"): _dem_stability, ("representation", "l1"): _representation}

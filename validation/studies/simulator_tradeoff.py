@@ -93,7 +93,8 @@ def simulator_tradeoff(n_sides=(2, 3, 4), resolutions=(1.0, 0.5), repeats=3):
         {"level": ("case", level), "n_side": ("case", n_side), "resolution_hz": ("case", res, {"units": "Hz"}),
          "cpu_s": ("case", cpu, {"units": "s"}), "damping": (("case", "mode"), z, {"units": "1"}),
          "error_vs_exp": ("case", err_exp, {"units": "1"}), "error_vs_reference": ("case", err_ref, {"units": "1"}),
-         "pareto": ("case", front), "pareto_reference": ("case", front_ref), "exp": ("mode", exp, {"long_name": "Table 5 experiment"})},
+         "pareto": ("case", front), "pareto_reference": ("case", front_ref),
+         "exp": ("mode", exp, {"long_name": "Table 5 experiment"})},
         coords={"case": np.arange(len(rows)), "mode": np.arange(1, len(labels) + 1), "label": ("mode", labels)},
         attrs={"fill": fill, "mesh": str(scene.mesh), "reference": f"L1, {n_side[ref]}x{n_side[ref]} points, "
                                                                    f"{res[ref]:g} Hz", "repeats": repeats},

@@ -26,15 +26,30 @@ SWEEP_FACTOR = 20.0
 RESOLUTION_WARNING = "frequency resolution"
 
 
-def one_mode(frequency_hz, damping_ratio, amplitude=1.0):
-    """A one-mode, one-sensor modal model (:func:`ema.synth.default_modes` layout)."""
+def modal_model(frequency_hz, damping_ratio, amplitude=None):
+    """A one-sensor modal model of the given modes (:func:`ema.synth.default_modes` layout).
+
+    Parameters
+    ----------
+    frequency_hz, damping_ratio : sequence of float
+        Natural frequencies (Hz) and damping ratios of the modes.
+    amplitude : sequence of float, optional
+        Modal constants at the sensor (default 1 each).
+    """
+    f = [float(v) for v in np.atleast_1d(frequency_hz)]
+    amp = [1.0] * len(f) if amplitude is None else [float(v) for v in np.atleast_1d(amplitude)]
     return xr.Dataset(
-        {"frequency": ("mode", [float(frequency_hz)], {"units": "Hz"}),
-         "damping_ratio": ("mode", [float(damping_ratio)], {"units": "1"}),
-         "modal_constant": (("mode", "channel"), [[float(amplitude)]], {"units": "1"})},
-        coords={"mode": [1], "label": ("mode", ["(1,1)"]), "channel": ["1Z"], "x": ("channel", [0.0]),
-                "y": ("channel", [0.0]), "direction": ("channel", ["+Z"])},
+        {"frequency": ("mode", f, {"units": "Hz"}),
+         "damping_ratio": ("mode", [float(v) for v in np.atleast_1d(damping_ratio)], {"units": "1"}),
+         "modal_constant": (("mode", "channel"), [[a] for a in amp], {"units": "1"})},
+        coords={"mode": np.arange(1, len(f) + 1), "label": ("mode", [f"({k},1)" for k in range(1, len(f) + 1)]),
+                "channel": ["1Z"], "x": ("channel", [0.0]), "y": ("channel", [0.0]), "direction": ("channel", ["+Z"])},
     )
+
+
+def one_mode(frequency_hz, damping_ratio, amplitude=1.0):
+    """A one-mode, one-sensor modal model (:func:`modal_model` of one mode)."""
+    return modal_model([frequency_hz], [damping_ratio], [amplitude])
 
 
 def resolution_map(ratios=(0.1, 0.2, 0.33, 0.5, 1.0, 2.0), methods=METHODS, frequency_hz=200.0, resolution_hz=0.5,
