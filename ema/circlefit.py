@@ -15,6 +15,8 @@ The data should be resolution-corrected first (:func:`ema.resolution.sharpen`).
 
 import numpy as np
 
+from data.errors import InputError
+
 #: Fewest lines a circle fit accepts.
 MIN_POINTS = 5
 #: Most Gauss-Newton iterations of the angle fit (it converges in 3-5 from the circle's start).
@@ -56,7 +58,12 @@ def estimate(h, frequency, fn0, zeta0):
         Why fits failed (empty if none did).
     """
     f = np.asarray(frequency, dtype=float)
-    h = np.asarray(h).reshape(f.size, -1)
+    h = np.asarray(h)
+    if f.ndim != 1 or np.any(np.diff(f) <= 0) or h.shape[:1] != f.shape:
+        raise InputError("the circle fit needs increasing frequency lines, one per FRF row")
+    if not (np.all(np.isfinite(h)) and np.isfinite(fn0) and np.isfinite(zeta0) and fn0 > 0 and zeta0 > 0):
+        raise InputError("the circle fit needs finite FRF values and a positive starting frequency and damping ratio")
+    h = h.reshape(f.size, -1)
     n_col = h.shape[1]
     w = 2 * np.pi * f
     sel = np.flatnonzero(np.abs(f - fn0) <= 1.5 * zeta0 * fn0)
@@ -83,8 +90,9 @@ def estimate(h, frequency, fn0, zeta0):
                        axis=-1)  # (C, K, 3)
         jt = np.swapaxes(jac, -1, -2)
         step = (np.linalg.pinv(jt @ jac) @ -(jt @ res[..., None]))[..., 0]
-        p = np.where(ok[:, None], p + step, p)
-        ok &= np.all(np.isfinite(p), axis=1) & (p[:, 1] > 0) & (p[:, 2] > 0)
+        new = p + step
+        ok &= np.all(np.isfinite(new), axis=1) & (new[:, 1] > 0) & (new[:, 2] > 0)
+        p = np.where(ok[:, None], new, p)  # a failed column keeps its last finite iterate (NaN would stop pinv)
         if np.all(np.abs(step[ok][:, 1:] / p[ok][:, 1:]) < 1e-10):
             break
     om, zeta = p[:, 1], p[:, 2]

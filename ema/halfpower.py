@@ -17,6 +17,8 @@ SDOF).  The window smoothing widens the bandwidth by Δζ/ζ = 2σ²/(ζf)² (Ha
 
 import numpy as np
 
+from data.errors import InputError
+
 
 def exact_zeta(w1, w2):
     """Damping ratio and Ω (rad/s) from the half-power points ω₁ < ω₂ (rad/s) of a receptance."""
@@ -95,21 +97,27 @@ def _estimate_one(h, frequency, fn0, zeta0, variance):
     k = win[np.argmin(inv[win])]
     if k in (0, f.size - 1):
         return np.nan, np.nan, "the resonance peak lies on the band edge"
+    if k in (win[0], win[-1]):
+        return np.nan, np.nan, "no resonance peak within three half-bandwidths of the estimate"
     a, b, c = _parabola(w2[k - 1:k + 2], inv[k - 1:k + 2])
     peak = c - b * b / (4 * a) if a > 0 else inv[k]
+    if not 0 < peak <= inv[k]:
+        return np.nan, np.nan, "the resonance peak is not resolved by the frequency lines"
     level = 2 * peak
-    lo = k
-    while lo > 0 and inv[lo] < level:
-        lo -= 1
-    hi = k
-    while hi < f.size - 1 and inv[hi] < level:
-        hi += 1
-    if inv[lo] < level or inv[hi] < level:
+    below = inv < level
+    if below[0] or below[-1] or not below[k]:
         return np.nan, np.nan, "a -3 dB point lies outside the band"
+    lo = k - np.argmin(below[k::-1])  # first line at or above the level on either side of the peak
+    hi = k + np.argmin(below[k:])
     # the crossing lies between lo and lo + 1 (hi − 1 and hi); parabola through the next line inward
     w_lo = _crossing(w2[lo:lo + 3], inv[lo:lo + 3], level, -1)
     w_hi = _crossing(w2[hi - 2:hi + 1], inv[hi - 2:hi + 1], level, +1)
+    if not (w2[lo] <= w_lo <= w2[lo + 1] and w2[hi - 1] <= w_hi <= w2[hi]):
+        w_lo = np.interp(level, inv[[lo + 1, lo]], w2[[lo + 1, lo]])  # the parabola misses: linear crossing
+        w_hi = np.interp(level, inv[[hi - 1, hi]], w2[[hi - 1, hi]])
     zeta_m, om = exact_zeta(np.sqrt(w_lo), np.sqrt(w_hi))
+    if not (np.isfinite(zeta_m) and 0 < zeta_m < 1 / np.sqrt(2)):
+        return np.nan, np.nan, "the -3 dB points give no underdamped mode (bandwidth too wide)"
     fn = om / (2 * np.pi)
     zeta = correct_resolution(zeta_m, fn, variance)
     if np.isnan(zeta):
@@ -140,7 +148,13 @@ def estimate(h, frequency, fn0, zeta0, variance=0.0):
     reasons : list of str
         Why estimates failed (empty if none did).
     """
-    h = np.asarray(h).reshape(len(frequency), -1)
-    got = [_estimate_one(h[:, c], frequency, fn0, zeta0, variance) for c in range(h.shape[1])]
+    f = np.asarray(frequency, dtype=float)
+    h = np.asarray(h)
+    if f.ndim != 1 or f.size < 3 or np.any(np.diff(f) <= 0) or h.shape[:1] != f.shape:
+        raise InputError("half-power needs at least three increasing frequency lines, one per FRF row")
+    if not (np.all(np.isfinite(h)) and np.isfinite(fn0) and np.isfinite(zeta0) and fn0 > 0 and zeta0 > 0):
+        raise InputError("half-power needs finite FRF values and a positive starting frequency and damping ratio")
+    h = h.reshape(f.size, -1)
+    got = [_estimate_one(h[:, c], f, fn0, zeta0, variance) for c in range(h.shape[1])]
     return (np.array([g[0] for g in got]), np.array([g[1] for g in got]),
             sorted({g[2] for g in got if g[2]}))

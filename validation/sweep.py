@@ -166,16 +166,11 @@ def run_case(scene, fidelity, path):
 
 
 def _other_fidelity(scene, fidelity):
-    """L0 or L2 through ``hcdamp simulate``'s runners, as a per-mode Dataset like :func:`l1_case`'s."""
-    from types import SimpleNamespace
-
-    from validation.commands import simulate
+    """L0 or L2 through :func:`validation.simulate.run_fidelity`, as a per-mode Dataset like :func:`l1_case`'s."""
+    from validation.simulate import run_fidelity
 
     t0 = time.process_time()
-    args = SimpleNamespace(resolution=0.5, method="lscf", checkpoint=None, resume=False, output=None,
-                           no_progress=True)
-    runner = {"L0": simulate._run_l0, "L2": simulate._run_l2}[fidelity]
-    found, _ = runner(scene, args)
+    found, _, info = run_fidelity(scene, fidelity, progress=False)
     labels = list(scene.excited_damping)
     freq = np.full(len(labels), np.nan)
     zeta = np.full(len(labels), np.nan)
@@ -186,7 +181,7 @@ def _other_fidelity(scene, fidelity):
     return xr.Dataset(
         {"frequency": ("mode", freq, {"units": "Hz"}), "damping_ratio": ("mode", zeta, {"units": "1"})},
         coords={"mode": np.arange(1, len(labels) + 1), "label": ("mode", labels)},
-        attrs={"fidelity": fidelity, "particle_mass_kg": float(sum(scene.particle_mass_kg(p) for p in scene.patches)),
+        attrs={"fidelity": fidelity, "particle_mass_kg": info["particle_mass_kg"],
                "cpu_s": time.process_time() - t0},
     )
 

@@ -140,7 +140,7 @@ def simulate_l0(scene, resolution_hz=0.5):
         Loaded-plate modes (frequency, damping_ratio, label, participation, ...).
     frf : xarray.Dataset
         Transmissibility at the scene's sensors, ``frf`` schema; attrs ``fidelity="L0"``,
-        ``particle_mass_kg``.
+        ``particle_mass_kg`` and ``points_per_patch`` (mass lumps per patch).
     """
     plate, modes = loaded_modes(scene)
     sensors = scene.sensor_table()
@@ -150,6 +150,8 @@ def simulate_l0(scene, resolution_hz=0.5):
     else:
         freq = np.arange(min(exc.f0_hz, exc.f1_hz), exc.top_frequency_hz + resolution_hz / 2, resolution_hz)
     H = transmissibility(modes, sensor_rows(plate, modes, sensors), freq)
+    points = [patch_points(p, plate.mesh)[0].size for p in scene.patches]
     frf = frf_dataset(H, freq, sensors, {"fidelity": "L0", "particle_mass_kg": modes.attrs["particle_mass_kg"],
+                                          "points_per_patch": points,
                                           "method": "L0: bare plate + rigidly attached particle mass"})
     return modes, frf

@@ -48,7 +48,10 @@ def solve_eigen(K, M, count, shift_hz=1.0):
     # tol 1e-10: eigenvalues agree with the machine-precision run to ~1e-13, 15% fewer iterations.
     # (SuperLU's MMD_AT_PLUS_A ordering without pivoting halves the fill but orders slower:
     # 0.6x the CPU time on 56x52, 1.3x on 112x104; the default COLAMD is kept.)
-    lam, phi = spla.eigsh(K.tocsc(), k=int(count), M=M.tocsc(), sigma=sigma, which="LM", tol=1e-10)
+    # A fixed pseudo-random start vector: repeated solves give bit-identical modes (checkpoint resume
+    # relies on it) while no symmetry class of modes is missed, as it could be from a constant vector.
+    v0 = np.random.default_rng(0).standard_normal(n)
+    lam, phi = spla.eigsh(K.tocsc(), k=int(count), M=M.tocsc(), sigma=sigma, which="LM", tol=1e-10, v0=v0)
     order = np.argsort(lam)
     lam, phi = lam[order], phi[:, order]
     if lam[0] <= 1e-9 * abs(lam[-1]):

@@ -26,7 +26,8 @@ def test_l0_particles_lower_the_frequencies(capsys):
     assert main(["simulate", "--fidelity", "L0", "--fill", "0.75", "--json"]) == 0
     res = json.loads(capsys.readouterr().out)
     assert res["particles_per_cell"] == [27]
-    assert res["cells_per_representative"] == [24.0]
+    # 2400 cells lumped on the points of the patch grid, each carrying its share
+    assert res["cells_per_representative"] == [2400 / res["points_per_patch"][0]]
     assert res["particle_mass_kg"] == pytest.approx(0.3203, rel=1e-3)
     f11 = {m["label"]: m["frequency_hz"] for m in res["modes"]}["(1,1)"]
     assert f11 < 0.9 * 162.7

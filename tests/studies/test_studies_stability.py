@@ -112,3 +112,13 @@ def test_ema_close_modes_fail_loudly():
     # The close-mode warning thresholds (3 ζf for the -3 dB methods, 2 ζf for LSCF) hold:
     # it fires at 3 ζf for half-power and at 1.5 ζf for LSCF.
     assert close[1, hp] and close[0, lscf]
+
+
+@pytest.mark.parametrize("call", [
+    lambda: pinned_gap_map(modes=(0,)), lambda: pinned_gap_map(min_gap=0.0), lambda: pinned_gap_map(n_gaps=1),
+    lambda: restitution_map(dt_factors=(0.0, 1.0)), lambda: restitution_map(speeds=(-1.0,)),
+    lambda: noise_map(noise=(-0.1,)), lambda: separation_map(separation=(0.0, 1.0)),
+], ids=["mode0", "gap0", "one-gap", "dt0", "speed<0", "noise<0", "sep0"])
+def test_maps_reject_bad_grids(call):
+    with pytest.raises(InputError):
+        call()

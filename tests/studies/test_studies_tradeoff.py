@@ -72,3 +72,12 @@ def test_tradeoff_cli_writes_json_and_png(tmp_path, capsys):
         assert on_file == doc[part] and any(c["pareto"] for c in on_file["cases"])
     assert {c["method"] for c in doc["expansion"]["cases"]} == {"auto", "ems", "serep", "static"}
     assert {c["level"] for c in doc["simulator"]["cases"]} == {"L0", "L1"}
+
+
+def test_simulator_tradeoff_rejects_bad_knobs(tmp_path):
+    from data.errors import InputError
+
+    with pytest.raises(InputError):
+        simulator_tradeoff(n_sides=(0,))
+    with pytest.raises(InputError):
+        expansion_tradeoff(methods=("bogus",), repeats=1)

@@ -1,10 +1,6 @@
-"""``hcdamp simulate``: the virtual shaker test at fidelity L0, L1 or L2.
+"""``hcdamp simulate``: the virtual shaker test at fidelity L0, L1 or L2 (:mod:`validation.simulate`).
 
-L0 and L1 return model modes directly (L0: the loaded plate's eigenproblem; L1: the
-harmonic-balance surrogate of :mod:`dem.coupling.harmonic`).  L2 writes a virtual
-recording and, like a real test, identifies its modes through the EMA pipeline
-(:func:`ema.frf.estimate_frf`, then :func:`ema.modal.identify`).  ``-o`` writes the
-recording (L2) or the FRFs (L0, L1).
+``-o`` writes the recording (L2) or the FRFs (L0, L1).
 
 Scene overrides on the command line edit the scene's TOML tables before validation:
 ``--fill`` (every patch), ``--patch=X,Y`` (repeatable; replaces the patches, each like
@@ -15,16 +11,11 @@ the scene's first patch or the paper's 250 x 250 mm, 2400 cells), ``--n-rep``,
 """
 
 import json
-from pathlib import Path
 import sys
 import time
 
-import numpy as np
-
-from data.atomic import write_netcdf
 from data.errors import InputError
-
-FIDELITIES = ("L0", "L1", "L2")
+from validation.simulate import FIDELITIES
 _TIMING_KEYS = ("rate_hz_per_s", "rate_oct_per_min", "duration_s")
 
 
@@ -118,95 +109,18 @@ def apply_overrides(d, fill=None, patches=None, n_rep=None, excitation=None, dur
     return d
 
 
-def _patch_summary(scene):
-    return {
-        "particles_per_cell": [p.particles_per_cell for p in scene.patches],
-        "cells_per_representative": [scene.cells_per_representative(p) for p in scene.patches],
-        "particle_mass_kg": float(sum(scene.particle_mass_kg(p) for p in scene.patches)),
-    }
-
-
-def _excited(modes, labels):
-    """Rows of `modes` whose label is one of `labels` (lowest-frequency per label)."""
-    out = []
-    for label in labels:
-        hits = np.flatnonzero(modes.label.values == label)
-        if hits.size:
-            k = int(hits[0])
-            out.append({"frequency_hz": float(modes.frequency.values[k]),
-                        "damping_ratio": float(modes.damping_ratio.values[k]), "label": label})
-    return sorted(out, key=lambda m: m["frequency_hz"])
-
-
-def _run_l0(scene, args):
-    from dem.coupling.lumped import simulate_l0
-
-    modes, frf = simulate_l0(scene, resolution_hz=args.resolution)
-    return _excited(modes, list(scene.excited_damping)), frf
-
-
-def _run_l1(scene, args):
-    from dem.coupling.harmonic import solve_scene
-
-    sol, modes = solve_scene(scene, resolution_hz=args.resolution)
-    return _excited(modes, list(scene.excited_damping)), sol
-
-
-def _run_l2(scene, args):
-    from dem.coupling.lumped import loaded_modes
-    from dem.coupling.transient import simulate_l2
-    from ema.frf import estimate_frf
-    from ema.modal import identify
-
-    checkpoint = args.checkpoint
-    if checkpoint is None and args.output is not None:
-        checkpoint = str(args.output) + ".ckpt.npz"
-    if args.resume and checkpoint is None:
-        raise InputError("--resume needs --checkpoint PATH or -o OUT (checkpoint OUT.ckpt.npz)")
-    if args.resume and not Path(checkpoint).exists():
-        raise InputError(f"no checkpoint to resume at {checkpoint}")
-    rec = simulate_l2(scene, checkpoint=checkpoint, resume=args.resume, progress=not args.no_progress)
-    if args.output:  # the recording first: it is the test's raw data, whatever the identification says
-        write_netcdf(rec, args.output)
-    exc = scene.excitation
-    lo, hi = (min(exc.frequencies_hz), max(exc.frequencies_hz)) if exc.kind == "stepped-sine" else \
-        sorted((exc.f0_hz, exc.f1_hz))
-    frf = estimate_frf(rec, reference="base", resolution=args.resolution, band=(lo, hi))
-    found = identify(frf, method=args.method)
-    # name the identified modes after the nearest excited mode of the loaded plate (L0), within 10%
-    _, l0 = loaded_modes(scene)
-    ref = _excited(l0, list(scene.excited_damping))
-    modes = []
-    for k in range(found.sizes["mode"]):
-        f = float(found.frequency.values[k])
-        entry = {"frequency_hz": f, "damping_ratio": float(found.damping_ratio.values[k])}
-        if "damping_ratio_ci" in found:
-            entry["damping_ratio_ci"] = [float(v) for v in np.ravel(found.damping_ratio_ci.values[k])]
-        near = [r for r in ref if abs(r["frequency_hz"] - f) <= 0.1 * r["frequency_hz"]]
-        if near:
-            entry["label"] = min(near, key=lambda r: abs(r["frequency_hz"] - f))["label"]
-        modes.append(entry)
-    return modes, rec
-
-
 def run(args):
     from dem.coupling.scene import read_scene_dict, scene_from_dict
+    from validation.simulate import run_fidelity
 
     t0 = time.process_time()
     d = apply_overrides(read_scene_dict(args.scene), fill=args.fill, patches=args.patch, n_rep=args.n_rep,
                         excitation=args.excitation, duration=args.duration)
     scene = scene_from_dict(d)
-    if args.resolution <= 0:
-        raise InputError(f"--resolution must be positive, got {args.resolution}")
-    if args.resume and args.fidelity != "L2":
-        raise InputError("--resume applies to --fidelity L2 only")
-    runner = {"L0": _run_l0, "L1": _run_l1, "L2": _run_l2}[args.fidelity]
-    modes, data = runner(scene, args)
-    if args.output and args.fidelity != "L2":
-        write_netcdf(data, args.output)
-    out = {"fidelity": args.fidelity, "modes": modes, "cpu_s": time.process_time() - t0}
-    out.update(_patch_summary(scene))
-    out["n_rep"] = [scene.n_rep(p) for p in scene.patches]
+    modes, _, info = run_fidelity(scene, args.fidelity, resolution_hz=args.resolution, method=args.method,
+                                  output=args.output, checkpoint=args.checkpoint, resume=args.resume,
+                                  progress=not args.no_progress)
+    out = {"fidelity": args.fidelity, "modes": modes, "cpu_s": time.process_time() - t0, **info}
     if args.json:
         print(json.dumps(out))
     else:

@@ -277,7 +277,8 @@ def _simulator_tradeoff(args, methods):
            "exp": {lab: float(v) for lab, v in zip(ds["label"].values, ds["exp"].values)}, "cases": cases}
     paths = _write(Path(args.output), "tradeoff_simulator", doc, simulator_tradeoff_figure(ds))
     lines = [f"{'level':>5} {'pts':>5} {'Δf Hz':>6} {'CPU s':>6} {'err vs exp %':>12} {'vs ref %':>8} pareto (exp, ref)"]
-    lines += [f"{c['level']:>5} {c['n_side']:5d} {c['resolution_hz'] or 0:6.2g} {c['cpu_s']:6.3f} "
+    lines += [f"{c['level']:>5} {c['n_side'] or '-':>5} {'-' if c['resolution_hz'] is None else c['resolution_hz']:>6} "
+              f"{c['cpu_s']:6.3f} "
               f"{100 * c['error_vs_exp']:12.1f} {100 * c['error_vs_reference']:8.2f} "
               f"{'*' if c['pareto'] else ' '}{'*' if c['pareto_reference'] else ' '}" for c in cases]
     _say(args, "\n".join(lines + [f"reference: {ds.attrs['reference']}", f"written: {paths[0]}, {paths[1]}"]))

@@ -18,6 +18,7 @@ import numpy as np
 import xarray as xr
 from matplotlib.figure import Figure
 
+from data.errors import InputError
 from dem.particles.cell import CellGeometry
 from dem.particles.engine import CellEnsemble, default_contact, time_step_limit
 
@@ -77,6 +78,8 @@ def restitution_map(dt_factors=(0.1, 0.3, 0.5, 0.7, 1.0, 1.5, 2.0, 3.0, 5.0), sp
         ``contact_time`` (s); attrs ``restitution``, ``tolerance`` (:data:`RESTITUTION_TOLERANCE`),
         ``cpu_s``.
     """
+    if not (len(dt_factors) and len(speeds) and min(dt_factors) > 0 and min(speeds) > 0):
+        raise InputError("the time-step map needs positive dt factors and impact speeds")
     step = progress or (lambda label: None)
     t0 = time.process_time()
     contact = default_contact()
@@ -107,8 +110,6 @@ def restitution_map(dt_factors=(0.1, 0.3, 0.5, 0.7, 1.0, 1.5, 2.0, 3.0, 5.0), sp
 
 def engine_refuses(dt, speed, contact):
     """True if :class:`~dem.particles.engine.CellEnsemble` refuses `dt` at impact speed `speed`."""
-    from data.errors import InputError
-
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")

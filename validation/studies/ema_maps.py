@@ -64,6 +64,8 @@ def noise_map(noise=(0.005, 0.02, 0.05, 0.1, 0.2), methods=METHODS, seeds=(0, 1,
         Over (noise, method): ``median_error`` and ``max_error`` (|relative|, over seeds; a
         lost mode counts 1), ``warned_fraction``; attrs the settings and ``cpu_s``.
     """
+    if not (len(noise) and len(seeds) and min(noise) >= 0 and 0 < damping_ratio < 1 and frequency_hz > 0):
+        raise InputError("the noise map needs noise levels >= 0, seeds, 0 < damping ratio < 1 and f > 0 Hz")
     step = progress or (lambda label: None)
     t0 = time.process_time()
     truth = modal_model([frequency_hz], [damping_ratio])
@@ -98,6 +100,8 @@ def separation_map(separation=(1.0, 2.0, 3.0, 4.0, 6.0, 10.0), methods=METHODS, 
         counts 1), ``found`` (0-2), ``warned`` (a close-mode warning fired), ``any_warning``; attrs the
         settings and ``cpu_s``.
     """
+    if not (len(separation) and min(separation) > 0 and 0 < damping_ratio < 1 and frequency_hz > 0):
+        raise InputError("the separation map needs separations > 0, 0 < damping ratio < 1 and f > 0 Hz")
     step = progress or (lambda label: None)
     t0 = time.process_time()
     err = np.full((len(separation), len(methods)), np.nan)

@@ -20,6 +20,7 @@ import xarray as xr
 from matplotlib.figure import Figure
 
 from data import load_sensors
+from data.errors import InputError
 from expansion import diagnostics as dg
 from expansion.constraint import eliminate
 from expansion.correlate import mac
@@ -73,6 +74,8 @@ def pinned_gap_map(modes=(1, 2, 3, 4), n_gaps=10, min_gap=0.003, mesh="28x26", n
         ``fe_frequency`` and ``pinned_frequency`` (the f_p approached, Hz); attrs
         ``threshold`` (:data:`~expansion.diagnostics.MIN_PINNED_GAP`), settings, ``cpu_s``.
     """
+    if not (n_gaps >= 2 and 0 < min_gap < 1 and len(modes) and all(int(k) == k and k >= 1 for k in modes)):
+        raise InputError("the gap map needs mode numbers >= 1, at least 2 gaps and 0 < min_gap < 1")
     step = progress or (lambda label: None)
     t0 = time.process_time()
     modes = [int(k) for k in modes]
@@ -90,6 +93,8 @@ def pinned_gap_map(modes=(1, 2, 3, 4), n_gaps=10, min_gap=0.003, mesh="28x26", n
     f_pinned = np.full(len(modes), np.nan)
     for i, (k, fk) in enumerate(zip(modes, f_model)):
         above = fp_all[fp_all > fk]
+        if above.size == 0:
+            raise InputError(f"no coupled pinned frequency above mode {k} ({fk:.1f} Hz) below {3 * f_model.max():.0f} Hz")
         f_pinned[i] = above[0]
         gaps = np.geomspace((above[0] - fk) / fk, min_gap, n_gaps)
         f = above[0] / (1 + gaps)
