@@ -48,6 +48,12 @@ MISFIT = 0.03
 COHERENCE = 0.9
 #: Relative width of the damping interval above which a mode is flagged.
 CI_WIDTH = 0.2
+#: Factor on the stability tolerances (frequency, damping, cluster gap) of the LSCF fallback selection.
+LOOSE_FACTOR = 4.0
+#: Shape MAC a pole needs against the previous order in the fallback selection.
+LOOSE_MAC = 0.8
+#: Largest damping ratio a pole may have in the fallback selection.
+LOOSE_MAX_DAMPING = 0.3
 #: Lines sharing one random phase in the wild bootstrap (Welch noise is correlated over ~3 lines).
 BOOTSTRAP_BLOCK = 4
 _Z95 = 1.959964
@@ -145,19 +151,59 @@ def identify(frf, method="lscf", band=None, *, max_order=60, n_bootstrap=40, see
                       ci=res["ci"])
 
 
-def _lscf(values, f, max_order):
-    """LSCF + stabilization + automatic selection + refined poles with covariance intervals."""
+def stabilization_diagram(frf, band=None, max_order=60):
+    """LSCF stabilization diagram of an FRF dataset: the poles ``identify(method="lscf")`` selects from.
+
+    Parameters
+    ----------
+    frf : xarray.Dataset
+        FRF schema (as for :func:`identify`); the window's resolution bias is removed first when known.
+    band : (float, float), optional
+        Frequency band (Hz); default the whole FRF.
+    max_order : int
+        Highest LSCF denominator order (lowered to what the band's lines support).
+
+    Returns
+    -------
+    xarray.Dataset
+        :func:`ema.stabilization.diagram` output, over ``pole``.
+    """
+    values, f, _, _, variance, _ = _prepare(frf, band)
+    corrected = values if variance is None else resolution.sharpen(values, f, variance)
+    return stabilization.diagram(_poles(corrected, f, max_order), (f[0], f[-1]))
+
+
+def _poles(values, f, max_order):
+    """LSCF poles of every order up to `max_order`, lowered to what the lines support."""
     order = int(min(max_order, values.shape[0] * values.shape[1] // (values.shape[1] + values.shape[2]) - 2))
-    orders = lscf.poles_all_orders(values, f, order)
+    return lscf.poles_all_orders(values, f, order)
+
+
+def _lscf(values, f, max_order):
+    """LSCF + stabilization + automatic selection + refined poles with covariance intervals.
+
+    When no pole meets the stability criteria (a heavily damped or slightly nonlinear mode
+    scatters the poles of successive orders), the criteria are loosened by
+    :data:`LOOSE_FACTOR` and the best-clustered pole is refined, with a warning.
+    """
+    orders = _poles(values, f, max_order)
     diag = stabilization.diagram(orders, (f[0], f[-1]))
     sel = stabilization.select(diag)
+    fallback = []
     if sel.sizes["mode"] == 0:
-        raise InputError(f"no stable poles in {f[0]:g}-{f[-1]:g} Hz up to order {order}; "
-                         "check the band holds a resonance and the FRF is not noise")
+        loose = {k: LOOSE_FACTOR * diag.attrs[k] for k in ("tol_frequency", "tol_damping")}
+        diag = stabilization.diagram(orders, (f[0], f[-1]), tol_mac=LOOSE_MAC, max_damping=LOOSE_MAX_DAMPING, **loose)
+        sel = stabilization.select(diag, min_fraction=0.1, tol_cluster=LOOSE_FACTOR * 0.005)
+        if sel.sizes["mode"] == 0:
+            raise InputError(f"no stable poles in {f[0]:g}-{f[-1]:g} Hz up to order {orders[-1]['order'] if orders else 0}; "
+                             "check the band holds a resonance and the FRF is not noise")
+        fallback = [f"no pole met the stability criteria; the best-clustered pole under criteria loosened "
+                    f"{LOOSE_FACTOR:g}x ({int(c)} orders) is reported (heavy damping or nonlinearity?)"
+                    for c in sel["count"].values]
     fn0, z0 = sel["frequency"].values, sel["damping_ratio"].values
     ref = lsfd.refine(values, f, fn0, z0)
     fn, zeta = ref["frequency"], ref["damping_ratio"]
-    reasons = [[] for _ in fn]
+    reasons = [[w] for w in fallback] if fallback else [[] for _ in fn]
     bad = (not ref["success"]) | (np.abs(fn / fn0 - 1) > 0.01) | (np.abs(np.log(zeta / z0)) > 0.3)
     for i in np.flatnonzero(np.atleast_1d(bad)):
         reasons[i].append("the pole refinement moved far from the LSCF pole; the LSCF pole is reported")
@@ -210,16 +256,20 @@ def _sdof(values, corrected, f, estimator, background, n_bootstrap, seed, iterat
         c = np.argmax(np.abs(cols[k]))
         z = halfpower.estimate(cols[:, c] - (background or 0.0), f, fn[r], 0.01)[1][0]
         zeta[r] = z if np.isfinite(z) and 0 < z < 0.3 else 0.01
+    ever = np.zeros(fn.size, bool)
     for _ in range(iterations):
         new_f, new_z, reasons = _sdof_pass(values, f, fn, zeta, estimator)
         failed = ~np.isfinite(new_z)
+        ever |= ~failed
         new_f[failed], new_z[failed] = fn[failed], zeta[failed]
         done = np.all(np.abs(new_f / fn - 1) < 1e-7) and np.all(np.abs(new_z / zeta - 1) < 1e-5)
         fn, zeta = new_f, new_z
         if done:
             break
     for r in np.flatnonzero(failed):
-        reasons[r].append("the estimate did not converge; the last iterate is reported")
+        reasons[r].append("the estimate did not converge; the last iterate is reported" if ever[r] else
+                          "the estimate failed in every iteration; the damping ratio reported is only the "
+                          f"starting guess {zeta[r]:.3g} (use LSCF or a wider band)")
     corr = corrected.reshape(cols.shape)
     resid = corr - lsfd.fit(corr, f, fn, zeta)[2]
     rng = np.random.default_rng(seed)

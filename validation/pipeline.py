@@ -21,9 +21,8 @@ import xarray as xr
 from data import load_damping_table, load_plate
 from data.atomic import write_netcdf
 from data.errors import InputError
-from ema import lscf, resolution, stabilization
 from ema.frf import estimate_frf
-from ema.modal import METHODS, identify
+from ema.modal import METHODS, identify, stabilization_diagram as modal_stabilization_diagram
 from ema.netcdf import read_frf, write_frf
 from expansion.correlate import correlate
 from expansion.expand import expand
@@ -100,17 +99,9 @@ def stabilization_diagram(frf, band_hz, max_order):
     Returns
     -------
     xarray.Dataset
-        :func:`ema.stabilization.diagram` output.
+        :func:`ema.modal.stabilization_diagram` output.
     """
-    da = frf["frf"].transpose("frequency", "response", "reference")
-    f = da["frequency"].values
-    sel = (f >= band_hz[0]) & (f <= band_hz[1])
-    values, f = np.asarray(da.values[sel]), f[sel]
-    variance = resolution.frf_kernel_variance(frf)
-    if variance is not None:
-        values = resolution.sharpen(values, f, variance)
-    order = int(min(max_order, values.shape[0] * values.shape[1] // (values.shape[1] + values.shape[2]) - 2))
-    return stabilization.diagram(lscf.poles_all_orders(values, f, order), (f[0], f[-1]))
+    return modal_stabilization_diagram(frf, band_hz, max_order)
 
 
 @dataclasses.dataclass

@@ -70,8 +70,8 @@ def test_ema_tradeoff_small_grid(tmp_path):
     # Exact sweep, 2% noise, resolution-corrected estimators: every case within 2% in damping.
     assert np.all(ds["damping_error"].values < 0.02)
     assert ds["pareto"].values.any()
-    assert main(["study", "tradeoff", "--part", "ema", "--resolution", "1", "--overlap", "0.667", "--methods", "half-power",
-                 "--duration", "20", "-o", str(tmp_path)]) == 0
+    assert main(["study", "tradeoff", "--part", "ema", "--resolution", "1", "--overlap", "0.667",
+                 "--methods", "half-power", "--duration", "20", "-o", str(tmp_path)]) == 0
     doc = json.loads((tmp_path / "tradeoff_ema.json").read_text())
     assert len(doc["cases"]) == 1 and (tmp_path / "tradeoff_ema.png").stat().st_size > 10_000
 
@@ -93,5 +93,6 @@ def test_resolution_warning_thresholds_against_the_map(tmp_path, capsys):
                  "-o", str(tmp_path)]) == 0
     doc = json.loads((tmp_path / "stability_ema.json").read_text())
     assert doc["cases"][0]["warned"] is False and abs(doc["cases"][0]["damping_error"]) < 0.015
-    assert main(["study", "stability", "--part", "ema", "--resolution", "0.5", "0.25", "-o", str(tmp_path / "bad")]) == 2
+    assert main(["study", "stability", "--part", "ema", "--resolution", "0.5", "0.25",
+                 "-o", str(tmp_path / "bad")]) == 2
     assert not (tmp_path / "bad").exists()

@@ -63,7 +63,8 @@ def test_simulator_tradeoff_levels_and_knobs():
 
 
 def test_tradeoff_cli_writes_json_and_png(tmp_path, capsys):
-    assert main(["study", "tradeoff", "--part", "expansion", "simulator", "--quick", "--json", "-o", str(tmp_path)]) == 0
+    argv = ["study", "tradeoff", "--part", "expansion", "simulator", "--quick", "--json", "-o", str(tmp_path)]
+    assert main(argv) == 0
     doc = json.loads(capsys.readouterr().out)
     assert set(doc) == {"expansion", "simulator"}
     for part in ("expansion", "simulator"):

@@ -212,7 +212,8 @@ def _expansion_stability(args, methods):
              for i, k in enumerate(ds["mode"].values) for j in range(ds.sizes["step"])]
     doc = {"study": "stability", "part": "expansion pinned gap", **ds.attrs, "cases": cases}
     paths = _write(Path(args.output), "stability_expansion", doc, pinned_gap_figure(ds))
-    lines = [f"{'mode':>4} {'f Hz':>7} {'f_p Hz':>7} {'gap %':>7} {'MAC':>6} warned (threshold {ds.attrs['threshold']:g})"]
+    lines = [f"{'mode':>4} {'f Hz':>7} {'f_p Hz':>7} {'gap %':>7} {'MAC':>6} "
+             f"warned (threshold {ds.attrs['threshold']:g})"]
     lines += [f"{c['mode']:4d} {c['frequency_hz']:7.1f} {c['pinned_frequency_hz']:7.1f} {100 * c['gap']:7.2f} "
               f"{c['mac']:6.3f} {'yes' if c['warned'] else 'no'}" for c in cases]
     _say(args, "\n".join(lines + [f"written: {paths[0]}, {paths[1]}"]))
@@ -263,10 +264,12 @@ def _simulator_tradeoff(args, methods):
 
     from validation.studies.simulator_tradeoff import simulator_tradeoff, simulator_tradeoff_figure
 
-    ds = simulator_tradeoff(n_sides=(2, 4) if args.quick else (2, 3, 4), resolutions=(1.0,) if args.quick else (1.0, 0.5),
+    ds = simulator_tradeoff(n_sides=(2, 4) if args.quick else (2, 3, 4),
+                            resolutions=(1.0,) if args.quick else (1.0, 0.5),
                             repeats=1 if args.quick else 3)
     cases = [{"level": str(ds["level"].values[i]), "n_side": int(ds["n_side"].values[i]),
-              "resolution_hz": None if np.isnan(ds["resolution_hz"].values[i]) else float(ds["resolution_hz"].values[i]),
+              "resolution_hz": (None if np.isnan(ds["resolution_hz"].values[i])
+                                else float(ds["resolution_hz"].values[i])),
               "cpu_s": round(float(ds["cpu_s"].values[i]), 4),
               "damping": {lab: float(v) for lab, v in zip(ds["label"].values, ds["damping"].values[i])},
               "error_vs_exp": float(ds["error_vs_exp"].values[i]),
@@ -276,7 +279,8 @@ def _simulator_tradeoff(args, methods):
     doc = {"study": "tradeoff", "part": "simulator", **ds.attrs,
            "exp": {lab: float(v) for lab, v in zip(ds["label"].values, ds["exp"].values)}, "cases": cases}
     paths = _write(Path(args.output), "tradeoff_simulator", doc, simulator_tradeoff_figure(ds))
-    lines = [f"{'level':>5} {'pts':>5} {'Δf Hz':>6} {'CPU s':>6} {'err vs exp %':>12} {'vs ref %':>8} pareto (exp, ref)"]
+    lines = [f"{'level':>5} {'pts':>5} {'Δf Hz':>6} {'CPU s':>6} {'err vs exp %':>12} {'vs ref %':>8} "
+             "pareto (exp, ref)"]
     lines += [f"{c['level']:>5} {c['n_side'] or '-':>5} {'-' if c['resolution_hz'] is None else c['resolution_hz']:>6} "
               f"{c['cpu_s']:6.3f} "
               f"{100 * c['error_vs_exp']:12.1f} {100 * c['error_vs_reference']:8.2f} "

@@ -104,7 +104,8 @@ def restitution_map(dt_factors=(0.1, 0.3, 0.5, 0.7, 1.0, 1.5, 2.0, 3.0, 5.0), sp
          "limit": ("speed", limits, {"units": "s"}),
          "contact_time": ("speed", [contact.shortest_contact_time(v) for v in speeds], {"units": "s"})},
         coords={"speed": ("speed", list(speeds), {"units": "m/s"}), "dt_factor": factors},
-        attrs={"restitution": e, "tolerance": RESTITUTION_TOLERANCE, "phases": PHASES, "cpu_s": time.process_time() - t0},
+        attrs={"restitution": e, "tolerance": RESTITUTION_TOLERANCE, "phases": PHASES,
+               "cpu_s": time.process_time() - t0},
     )
 
 

@@ -94,7 +94,8 @@ def pinned_gap_map(modes=(1, 2, 3, 4), n_gaps=10, min_gap=0.003, mesh="28x26", n
     for i, (k, fk) in enumerate(zip(modes, f_model)):
         above = fp_all[fp_all > fk]
         if above.size == 0:
-            raise InputError(f"no coupled pinned frequency above mode {k} ({fk:.1f} Hz) below {3 * f_model.max():.0f} Hz")
+            raise InputError(f"no coupled pinned frequency above mode {k} ({fk:.1f} Hz) "
+                             f"below {3 * f_model.max():.0f} Hz")
         f_pinned[i] = above[0]
         gaps = np.geomspace((above[0] - fk) / fk, min_gap, n_gaps)
         f = above[0] / (1 + gaps)
@@ -136,7 +137,8 @@ def pinned_gap_figure(ds):
         ax.plot(g, m, "-", color=f"C{i}", label=label)
         ax.scatter(g[~w], m[~w], color=f"C{i}", s=28)
         ax.scatter(g[w], m[w], facecolors="none", edgecolors=f"C{i}", s=40)
-    ax.axvline(ds.attrs["threshold"], color="k", ls=":", lw=1, label=f"warning threshold |gap| = {ds.attrs['threshold']:g}")
+    ax.axvline(ds.attrs["threshold"], color="k", ls=":", lw=1,
+               label=f"warning threshold |gap| = {ds.attrs['threshold']:g}")
     ax.axhline(ds.attrs["mac_broken"], color="grey", ls="--", lw=1, label=f"MAC = {ds.attrs['mac_broken']:g}")
     ax.set_xscale("log")
     ax.set_xlabel("relative gap to the nearest coupled pinned frequency |f_p - f| / f")
