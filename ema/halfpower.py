@@ -95,20 +95,21 @@ def _estimate_one(h, frequency, fn0, zeta0, variance):
     if win.size < 3:
         return np.nan, np.nan, "fewer than three frequency lines in the half-power band"
     k = win[np.argmin(inv[win])]
+    while 0 < k < f.size - 1 and inv[k] > min(inv[k - 1], inv[k + 1]):  # climb to the local peak
+        k += 1 if inv[k + 1] < inv[k - 1] else -1
     if k in (0, f.size - 1):
         return np.nan, np.nan, "the resonance peak lies on the band edge"
-    if k in (win[0], win[-1]):
-        return np.nan, np.nan, "no resonance peak within three half-bandwidths of the estimate"
     a, b, c = _parabola(w2[k - 1:k + 2], inv[k - 1:k + 2])
     peak = c - b * b / (4 * a) if a > 0 else inv[k]
     if not 0 < peak <= inv[k]:
         return np.nan, np.nan, "the resonance peak is not resolved by the frequency lines"
     level = 2 * peak
     below = inv < level
-    if below[0] or below[-1] or not below[k]:
+    left, right = below[k::-1], below[k:]
+    if not below[k] or left.all() or right.all():
         return np.nan, np.nan, "a -3 dB point lies outside the band"
-    lo = k - np.argmin(below[k::-1])  # first line at or above the level on either side of the peak
-    hi = k + np.argmin(below[k:])
+    lo = k - np.argmin(left)  # first line at or above the level on either side of the peak
+    hi = k + np.argmin(right)
     # the crossing lies between lo and lo + 1 (hi − 1 and hi); parabola through the next line inward
     w_lo = _crossing(w2[lo:lo + 3], inv[lo:lo + 3], level, -1)
     w_hi = _crossing(w2[hi - 2:hi + 1], inv[hi - 2:hi + 1], level, +1)

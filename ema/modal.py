@@ -182,9 +182,10 @@ def _poles(values, f, max_order):
 def _lscf(values, f, max_order):
     """LSCF + stabilization + automatic selection + refined poles with covariance intervals.
 
-    When no pole meets the stability criteria (a heavily damped or slightly nonlinear mode
-    scatters the poles of successive orders), the criteria are loosened by
-    :data:`LOOSE_FACTOR` and the best-clustered pole is refined, with a warning.
+    When no pole meets the stability criteria (a heavily damped mode in a band not much wider
+    than its bandwidth, or a nonlinear one, scatters the poles of successive orders), the
+    criteria are loosened by :data:`LOOSE_FACTOR`, the best-clustered poles serve as the start
+    of the variable-projection refinement (which converges from a rough start), with a warning.
     """
     orders = _poles(values, f, max_order)
     diag = stabilization.diagram(orders, (f[0], f[-1]))
@@ -197,14 +198,17 @@ def _lscf(values, f, max_order):
         if sel.sizes["mode"] == 0:
             raise InputError(f"no stable poles in {f[0]:g}-{f[-1]:g} Hz up to order {orders[-1]['order'] if orders else 0}; "
                              "check the band holds a resonance and the FRF is not noise")
-        fallback = [f"no pole met the stability criteria; the best-clustered pole under criteria loosened "
-                    f"{LOOSE_FACTOR:g}x ({int(c)} orders) is reported (heavy damping or nonlinearity?)"
-                    for c in sel["count"].values]
+        fallback = [f"no pole met the stability criteria (heavy damping, a band narrower than the mode, or "
+                    f"nonlinearity?); the best-clustered pole under {LOOSE_FACTOR:g}x looser criteria ({int(c)} "
+                    "orders) was refined by LSFD" for c in sel["count"].values]
     fn0, z0 = sel["frequency"].values, sel["damping_ratio"].values
     ref = lsfd.refine(values, f, fn0, z0)
     fn, zeta = ref["frequency"], ref["damping_ratio"]
     reasons = [[w] for w in fallback] if fallback else [[] for _ in fn]
-    bad = (not ref["success"]) | (np.abs(fn / fn0 - 1) > 0.01) | (np.abs(np.log(zeta / z0)) > 0.3)
+    if fallback:  # the loosened pole is only a start: trust the refinement wherever it stays in the band
+        bad = (not ref["success"]) | (fn <= f[0]) | (fn >= f[-1]) | ~(zeta < LOOSE_MAX_DAMPING)
+    else:
+        bad = (not ref["success"]) | (np.abs(fn / fn0 - 1) > 0.01) | (np.abs(np.log(zeta / z0)) > 0.3)
     for i in np.flatnonzero(np.atleast_1d(bad)):
         reasons[i].append("the pole refinement moved far from the LSCF pole; the LSCF pole is reported")
     fn = np.where(bad, fn0, fn)

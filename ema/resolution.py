@@ -49,8 +49,13 @@ def kernel_variance(window, nperseg, fs):
 
 
 def frf_kernel_variance(frf):
-    """σ² (Hz²) from an FRF dataset's attrs ``window``, ``nperseg``, ``fs``; None if unknown."""
+    """σ² (Hz²) from an FRF dataset's attrs ``window``, ``nperseg``, ``fs``; None if unknown.
+
+    ``window = "none"`` marks an exact (model or harmonic-balance) FRF: no smoothing, σ² = 0.
+    """
     attrs = frf.attrs
+    if str(attrs.get("window", "")) == "none":
+        return 0.0
     if not all(k in attrs for k in ("window", "nperseg", "fs")):
         return None
     return kernel_variance(str(attrs["window"]), int(attrs["nperseg"]), float(attrs["fs"]))

@@ -226,6 +226,10 @@ class Scene:
         base = template or (self.patches[0] if self.patches else Patch(centre=(0.0, 0.0)))
         return validate_scene(replace(self, patches=tuple(replace(base, centre=tuple(c)) for c in centres)))
 
+    def with_excitation(self, **changes):
+        """Return the scene with fields of its :class:`Excitation` changed (e.g. ``duration_s=20.0``)."""
+        return validate_scene(replace(self, excitation=replace(self.excitation, **changes)))
+
     def identity(self):
         """Return a canonical text of everything that decides the simulated result."""
         return repr(

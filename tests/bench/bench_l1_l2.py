@@ -6,9 +6,19 @@ first-harmonic transmissibility 1Z/base (magnitude, phase) fitted over the secon
 each dwell (steady-state check: third vs fourth quarter), the cell acceleration amplitude L1
 assigns to its patch points vs the 1Z amplitude L2 records at the patch centre, and the
 particle mass each level puts on each mode (sum of scale * m_cell * phi^2 over the
-representative cells / patch points) against the uniform-patch integral.  Run by hand:
+representative cells / patch points) against the uniform-patch integral.  Both levels'
+transmissibilities are reduced by the SAME estimator (`sdof_fit`: one mode + a complex constant,
+least squares on the complex points), because LSCF / half-power refuse or return spurious poles on
+this broad, overlapping hump for L1's noise-free FRF as well.
+
+The second form re-analyses a written L2 sweep recording (e.g. the 400-640 Hz, 1.2 s `m23w` of
+RESULTS_coupling.md) beside L1 on the same lines: 1Z FRF, the same fit, the antisymmetric (x*y)
+sensor combination that isolates the (2,2) mode (which a symmetric patch cannot excite), and the
+sweep-rate check (a linear SDOF driven by the recording's own base signal).  Run by hand:
 
     /work/venv/bin/python tests/bench/bench_l1_l2.py N_REP DWELL_S F1,F2,...   [OUT.json]
+    /work/venv/bin/python tests/bench/bench_l1_l2.py swept RECORDING.nc F0 F1 DURATION_S \
+        [FIT_LO FIT_HI F_GUESS EMA_LO EMA_HI]
 """
 
 import json
@@ -19,8 +29,13 @@ import time
 import warnings
 
 import numpy as np
+import xarray as xr
+from scipy.optimize import least_squares
+from scipy.signal import lsim
 
-from data import atomic
+from data import atomic, load_sensors
+from ema.frf import estimate_frf
+from ema.modal import identify
 from dem.coupling import harmonic
 from dem.coupling.lumped import simulate_l0
 from dem.coupling.modal import modal_plate, point_rows
@@ -34,6 +49,78 @@ def first_harmonic(x, t, f):
     A = np.stack([np.cos(w * t), np.sin(w * t), np.ones_like(t)], axis=1)
     c = np.linalg.lstsq(A, x, rcond=None)[0]
     return c[0] - 1j * c[1]
+
+
+def sdof_fit(f, T, f0):
+    """Fit ``A / (1 - (f/fn)^2 + 2j zeta f/fn) + C`` (A, C complex) to complex `T` at `f` (Hz).
+
+    Returns ``(fn, zeta, zeta_sigma, rms_misfit)``; several damping starts, best cost kept.
+    """
+    def res(p):
+        r = f / p[0]
+        d = (p[2] + 1j * p[3]) / (1 - r ** 2 + 2j * p[1] * r) + (p[4] + 1j * p[5]) - T
+        return np.concatenate([d.real, d.imag])
+    lo, hi = [0.7 * f0, 1e-3, -50, -50, -50, -50], [1.3 * f0, 0.6, 50, 50, 50, 50]
+    best = min((least_squares(res, [f0, z, 0.0, 0.5, 1.0, 0.0], bounds=(lo, hi)) for z in (0.02, 0.05, 0.1, 0.2)),
+               key=lambda s: s.cost)
+    s2 = 2 * best.cost / max(best.fun.size - 6, 1)
+    sigma = np.sqrt(np.diag(np.linalg.pinv(best.jac.T @ best.jac) * s2))
+    return float(best.x[0]), float(best.x[1]), float(sigma[1]), float(np.sqrt(2 * best.cost / best.fun.size))
+
+
+def _scene(n_rep, excitation):
+    return scene_from_dict({"plate": {"mesh": "28x26"},
+                            "patch": [{"centre_m": [0.0, 0.0], "fill": 0.75, "n_rep": n_rep}],
+                            "particles": {"contact": "coulomb", "settle_s": 0.02}, "excitation": excitation})
+
+
+def swept(path, f0, f1, duration, fit_band=(470.0, 550.0), guess_hz=515.0, ema_band=(440.0, 560.0)):
+    """Re-analyse an L2 sweep recording beside L1 (see the module docstring); prints JSON."""
+    rec = xr.load_dataset(path, engine="h5netcdf")
+    frf = estimate_frf(rec, reference="base", resolution=2.0, band=(f0, f1))
+    f = frf.frequency.values
+    resp = [str(r) for r in frf.response.values]
+    F2 = frf.frf.values.reshape(f.size, len(resp), -1)[:, :, 0]
+    scene = _scene(8, {"kind": "linear-sweep", "amplitude_g": 0.5, "f0_hz": f0, "f1_hz": f1, "duration_s": duration})
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        sol, eq = harmonic.solve_scene(scene, frequency_hz=list(f))
+    F1 = np.stack([sol.frf.sel(response=r).values[:, 0] for r in resp], axis=1)
+    i1 = resp.index("1Z")
+    sel = (f >= fit_band[0]) & (f <= fit_band[1])
+    fits = {lvl: dict(zip(("fn_hz", "zeta", "zeta_sigma", "rms"), sdof_fit(f[sel], F[sel, i1], guess_hz)))
+            for lvl, F in (("L2_swept", F2), ("L1", F1))}
+    sen = load_sensors()
+    ch = [str(c) for c in sen.channel.values]
+    w = np.array([np.sign(round(float(sen.x.values[ch.index(r)]), 3)) * np.sign(round(float(sen.y.values[ch.index(r)]), 3))
+                  for r in resp])
+    anti2, anti1 = np.abs(F2 @ w) / np.abs(w).sum(), np.abs(F1 @ w) / np.abs(w).sum()
+    ema = {}
+    for name, F in (("L2_swept", frf), ("L1", sol)):
+        for m in ("lscf", "half-power", "circle"):
+            try:
+                r = identify(F, method=m, band=ema_band)
+                ema[f"{name}_{m}"] = [[float(a), float(b)] for a, b in zip(r.frequency.values, r.damping_ratio.values)]
+            except Exception as e:  # the EMA refusal is itself the result reported
+                ema[f"{name}_{m}"] = f"refused: {e}"
+    t = np.arange(rec.sizes["time"]) / float(rec.attrs["fs"])
+    base = rec.accel.sel(channel="base").values.astype(float)
+    sweep_check = []
+    for zeta in (0.126, 0.022):
+        wn = 2 * np.pi * guess_hz
+        y = lsim(([2 * zeta * wn, wn ** 2], [1, 2 * zeta * wn, wn ** 2]), base, t)[1]
+        r = rec.sel(channel=["1Z", "base"]).copy(deep=True)
+        r["accel"].loc[dict(channel="1Z")] = y
+        g = estimate_frf(r, reference="base", resolution=2.0, band=(f0, f1))
+        m = identify(g, method="lscf", band=ema_band)
+        sweep_check.append({"zeta_true": zeta, "rate_hz_s": (f1 - f0) / duration, "zeta_f_squared": (zeta * guess_hz) ** 2,
+                            "lscf": [[float(a), float(b)] for a, b in zip(m.frequency.values, m.damping_ratio.values)]})
+    rows = [{"frequency_hz": float(f[k]), "L2_abs": float(abs(F2[k, i1])), "L1_abs": float(abs(F1[k, i1])),
+             "L2_phase_deg": float(np.angle(F2[k, i1], deg=True)), "L1_phase_deg": float(np.angle(F1[k, i1], deg=True)),
+             "L2_antisym_xy": float(anti2[k]), "L1_antisym_xy": float(anti1[k])} for k in range(0, f.size, 4)]
+    print(json.dumps({"recording": path, "fit_band_hz": fit_band, "fits_1Z": fits, "ema_band_hz": ema_band, "ema": ema,
+                      "antisym_peak_L2": [float(f[anti2.argmax()]), float(anti2.max())], "sweep_check": sweep_check,
+                      "rows": rows}, indent=1))
 
 
 def modal_participation(scene, n_rep):
@@ -56,13 +143,7 @@ def modal_participation(scene, n_rep):
 
 
 def main(n_rep, dwell, freqs, out_path):
-    d = {
-        "plate": {"mesh": "28x26"},
-        "patch": [{"centre_m": [0.0, 0.0], "fill": 0.75, "n_rep": n_rep}],
-        "particles": {"contact": "coulomb", "settle_s": 0.02},
-        "excitation": {"kind": "stepped-sine", "amplitude_g": 0.5, "frequencies_hz": freqs, "dwell_s": dwell},
-    }
-    scene = scene_from_dict(d)
+    scene = _scene(n_rep, {"kind": "stepped-sine", "amplitude_g": 0.5, "frequencies_hz": freqs, "dwell_s": dwell})
     labels, part, modes = modal_participation(scene, n_rep)
     t0 = time.process_time()
     rec = simulate_l2(scene, progress=False)
@@ -93,7 +174,10 @@ def main(n_rep, dwell, freqs, out_path):
              "L2_1Z_g": 0.5 * abs(a), "L1_1Z_g": 0.5 * abs(b),
              "L1_cell_g_max": float(ca[i].max()), "L1_cell_g_min": float(ca[i].min())}
             for i, (f, a, b, c) in enumerate(zip(freqs, l2, l1, l0))]
-    out = {"n_rep": n_rep, "dwell_s": dwell, "l2_cpu_s": l2_cpu,
+    f = np.asarray(freqs)
+    fits = {lvl: dict(zip(("fn_hz", "zeta", "zeta_sigma", "rms"), sdof_fit(f, np.asarray(T), 515.0)))
+            for lvl, T in (("L2", l2), ("L1", l1))}
+    out = {"n_rep": n_rep, "dwell_s": dwell, "l2_cpu_s": l2_cpu, "sdof_fit_1Z": fits,
            "l1_modes": {"label": [str(v) for v in eq.label.values] if "label" in eq else None,
                         "frequency_hz": eq.frequency.values.tolist(),
                         "damping_ratio": eq.damping_ratio.values.tolist()},
@@ -106,6 +190,10 @@ def main(n_rep, dwell, freqs, out_path):
 
 if __name__ == "__main__":
     os.environ.setdefault("HCDAMP_CACHE", tempfile.mkdtemp())
+    if sys.argv[1] == "swept":
+        a = [float(v) for v in sys.argv[3:]]
+        swept(sys.argv[2], *a[:3], *([(a[3], a[4]), a[5], (a[6], a[7])] if len(a) > 3 else []))
+        sys.exit(0)
     n_rep, dwell = int(sys.argv[1]), float(sys.argv[2])
     freqs = [float(v) for v in sys.argv[3].split(",")]
     main(n_rep, dwell, freqs, sys.argv[4] if len(sys.argv) > 4 else os.path.join(tempfile.gettempdir(), "l1l2.json"))
