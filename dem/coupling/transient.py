@@ -48,12 +48,28 @@ _R2 = (0.7548776662466927, 0.5698402909980532)  # Roberts' R2 sequence constants
 
 
 def representative_points(patch, n):
-    """`n` well-spread points in `patch` (m), the first at its centre: ``(x, y)`` arrays."""
-    i = np.arange(n)
-    u = (0.5 + i * _R2[0]) % 1.0
-    v = (0.5 + i * _R2[1]) % 1.0
+    """`n` well-spread points in `patch` (m), symmetric about both of its axes: ``(x, y)`` arrays.
+
+    ``n // 4`` points of Roberts' R2 sequence in one quadrant are mirrored into all four;
+    an odd remainder adds the centre, a remainder of 2 or 3 a pair on the X axis.  A
+    full bed excites only modes symmetric about the patch axes through a centred patch,
+    and so does this layout: an asymmetric sample of a few cells would also drive the
+    antisymmetric modes (e.g. (2,2) near 475 Hz) that the real bed leaves alone.
+    """
     x0, x1, y0, y1 = patch.bounds()
-    return x0 + u * (x1 - x0), y0 + v * (y1 - y0)
+    cx, cy, hx, hy = 0.5 * (x0 + x1), 0.5 * (y0 + y1), 0.5 * (x1 - x0), 0.5 * (y1 - y0)
+    i = np.arange(n // 4)
+    u = hx * ((0.5 + i * _R2[0]) % 1.0)
+    v = hy * ((0.5 + i * _R2[1]) % 1.0)
+    dx = [u, -u, u, -u]
+    dy = [v, v, -v, -v]
+    if n % 2:
+        dx.append(np.zeros(1))
+        dy.append(np.zeros(1))
+    if n % 4 >= 2:
+        dx.append(np.array([0.5 * hx, -0.5 * hx]))
+        dy.append(np.zeros(2))
+    return cx + np.concatenate(dx), cy + np.concatenate(dy)
 
 
 def cell_layout(scene):

@@ -142,6 +142,7 @@ def test_l1_heavy_damping_answers_or_warns(l1, method, band):
         md = modal.identify(frf, method, band, n_bootstrap=10)
     except InputError:
         return
+    assert not any("not corrected" in str(w) for w in md["warning"].values), "window 'none' is an exact FRF"
     inside = (modes["frequency"].values > band[0]) & (modes["frequency"].values < band[1])
     _check_honest(md, method, modes["frequency"].values[inside], modes["damping_ratio"].values[inside])
 
