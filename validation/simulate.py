@@ -139,9 +139,16 @@ def _simulate_l2(scene, output, checkpoint, resume, progress):
 
 
 def _identify_l2(scene, rec, resolution_hz, method):
-    """Modes of a virtual recording, named after the nearest excited mode of the loaded plate (L0), within 10%."""
+    """Modes of a virtual recording, each named by shape after the loaded plate's (L0) mode it matches.
+
+    The label is that of the retained L0 mode with the largest MAC at the sensors (a shape
+    match, not the nearest frequency: a heavily damped bed shifts the frequencies by more
+    than the spacing of neighbouring modes); ``mac`` says how well it matched.
+    """
     from dem.coupling.lumped import loaded_modes
+    from dem.coupling.modal import sensor_rows
     from ema.frf import estimate_frf
+    from ema.mac import mac
     from ema.modal import identify
 
     exc = scene.excitation
@@ -149,16 +156,19 @@ def _identify_l2(scene, rec, resolution_hz, method):
         sorted((exc.f0_hz, exc.f1_hz))
     frf = estimate_frf(rec, reference="base", resolution=resolution_hz, band=(lo, hi))
     found = identify(frf, method=method)
-    _, l0 = loaded_modes(scene)
-    ref = excited_modes(l0, list(scene.excited_damping))
+    plate, l0 = loaded_modes(scene)
+    sensors = scene.sensor_table()
+    channels = [str(c) for c in found.shape.coords["channel"].values]
+    rows = sensor_rows(plate, l0, sensors.sel(channel=channels))
+    match = mac(found.shape.values.T, rows) if found.sizes["mode"] else np.zeros((0, rows.shape[1]))
     modes = []
     for k in range(found.sizes["mode"]):
-        f = float(found.frequency.values[k])
-        entry = {"frequency_hz": f, "damping_ratio": float(found.damping_ratio.values[k])}
+        entry = {"frequency_hz": float(found.frequency.values[k]),
+                 "damping_ratio": float(found.damping_ratio.values[k])}
         if "damping_ratio_ci" in found:
             entry["damping_ratio_ci"] = [float(v) for v in np.ravel(found.damping_ratio_ci.values[k])]
-        near = [r for r in ref if abs(r["frequency_hz"] - f) <= 0.1 * r["frequency_hz"]]
-        if near:
-            entry["label"] = min(near, key=lambda r: abs(r["frequency_hz"] - f))["label"]
+        best = int(np.argmax(match[k]))
+        entry["label"] = str(l0.label.values[best])
+        entry["mac"] = float(match[k, best])
         modes.append(entry)
     return modes
