@@ -10,7 +10,7 @@
   sensor and makes EMS singular only at that exact frequency, without amplifying noise.
   Point constraints have no limit in Mindlin theory (the pinned frequencies drift with
   mesh refinement), so the spectrum is per layout *and* mesh.
-* Thresholds below come from the study in tests/bench/RESULTS_expansion.md (perturbed
+* Thresholds below come from the study in BENCHMARKS.md (expansion) (perturbed
   plate, 13 off-node sensors, 2% noise, 12 layouts).  The pinned gap dominates: model error
   (the test structure is not the FE model) is amplified like 1/gap.  The noise gain bound
   is the noise model: a healthy expansion has signal gain ~0.3 (|phi|_M / (sqrt(m_total)
@@ -23,7 +23,7 @@ import xarray as xr
 
 from expansion.femodes import eigs_below
 
-# Thresholds (study: tests/bench/RESULTS_expansion.md, "Thresholds")
+# Thresholds (study: BENCHMARKS.md (expansion), "Thresholds")
 MAX_NOISE_GAIN = 3.0  # worst-direction 2% noise then costs ~0.03 of MAC (module doc)
 MIN_PINNED_GAP = 0.10  # every EMS MAC < 0.97 of the study had |gap| <= 7.3%; MAC fell 0.98 -> 0.91 from 8.7% to 7.1%
 MAX_STATIC_RATIO = 0.5  # study: f / f_pinned,1 <= 0.37 gave MAC >= 0.995, >= 1.02 gave <= 0.974

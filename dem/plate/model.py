@@ -156,7 +156,7 @@ def build_plate(props=None, mesh=DEFAULT_MESH, edge_rotational_stiffness=None):
         The default ``"112x104"`` (12.5 mm square elements) keeps the first 12
         frequencies within 0.17% of the converged values; ``"56x52"`` (25 mm, 4x
         cheaper) is within 0.7% and ``"84x78"`` at 0.30% (convergence study in
-        tests/bench/RESULTS_plate.md).
+        BENCHMARKS.md (plate)).
     edge_rotational_stiffness : float, optional
         Distributed rotational spring on the edge-normal rotations, N m/rad per m
         (>= 0); None (default) clamps the edges.  See the module docstring.

@@ -12,7 +12,7 @@ least squares on the complex points), because LSCF / half-power refuse or return
 this broad, overlapping hump for L1's noise-free FRF as well.
 
 The second form re-analyses a written L2 sweep recording (e.g. the 400-640 Hz, 1.2 s `m23w` of
-RESULTS_coupling.md) beside L1 on the same lines: 1Z FRF, the same fit, the antisymmetric (x*y)
+BENCHMARKS.md (coupling)) beside L1 on the same lines: 1Z FRF, the same fit, the antisymmetric (x*y)
 sensor combination that isolates the (2,2) mode (which a symmetric patch cannot excite), and the
 sweep-rate check (a linear SDOF driven by the recording's own base signal).  Run by hand:
 

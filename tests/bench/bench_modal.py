@@ -1,7 +1,7 @@
 """Modal identification: speed and accuracy of hcdamp's three methods against sdypy-ema, side by side.
 
 Run by hand:  /work/venv/bin/python tests/bench/bench_modal.py [--runs 5]
-Writes a Markdown table to stdout (copied into tests/bench/RESULTS_modal.md).
+Writes a Markdown table to stdout (copied into BENCHMARKS.md (modal)).
 
 Data: the exact base-excited sweep of :mod:`ema.synth` (paper's four modes + six weak ones,
 13 channels + base, 100 s, 1% noise), processed by :func:`ema.frf.estimate_frf` (Hann, 0.5 Hz,

@@ -1,6 +1,6 @@
 """Why L1 damps more than Table 5: the variants of validation/studies/representation.py.
 
-Run by hand (results in RESULTS_representation.md, figures in tests/bench/out/)::
+Run by hand (results in BENCHMARKS.md (representation), figures in tests/bench/out/)::
 
     /work/venv/bin/python tests/bench/bench_representation.py [MINDLIN_MAP.h5]
 

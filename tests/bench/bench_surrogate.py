@@ -1,4 +1,4 @@
-"""Benchmarks of the L1 surrogate (run by hand; results in RESULTS_surrogate.md).
+"""Benchmarks of the L1 surrogate (run by hand; results in BENCHMARKS.md (surrogate)).
 
 1. Harmonic balance: our vectorised Newton (exact Jacobian, all lines at once) against the
    naive solver, scipy.optimize.root (MINPACK hybr) line by line with continuation from the

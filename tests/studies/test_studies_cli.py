@@ -17,7 +17,7 @@ def test_representation_cli_table_json_png(tmp_path, capsys):
     doc = json.loads((tmp_path / "representation_l1.json").read_text())
     assert (tmp_path / "representation_l1.png").stat().st_size > 10_000
     errors = {e["acting_cells"]: e for e in doc["errors"]}
-    # RESULTS_representation.md: 0 cells is the bare plate (under-damped, ~34% mean error), all 2400
+    # BENCHMARKS.md (representation): 0 cells is the bare plate (under-damped, ~34% mean error), all 2400
     # over-damp 2-5x (mean > 100%), ~350 cells (the paper-literal count) lands between (< 25%).
     assert errors[2400.0]["mean_abs_error"] > 1.0
     assert errors[350.0]["mean_abs_error"] < 0.25 < errors[0.0]["mean_abs_error"]

@@ -1,5 +1,5 @@
 """L1 with the shipped maps on the paper's scene: the bare plate reproduces Table 3; particles add
-damping and mass.  The comparison with Table 5 itself is reported (RESULTS_surrogate.md), not
+damping and mass.  The comparison with Table 5 itself is reported (BENCHMARKS.md (surrogate)), not
 asserted: the paper's values are the target of a comparison, never of a fit."""
 
 import numpy as np
