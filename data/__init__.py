@@ -117,6 +117,11 @@ class ParticleMaterial:
         if self.radius_m is not None and not self.radius_m > 0:
             raise InputError(f"material {self.name}: radius must be positive, got {self.radius_m}")
 
+    @property
+    def sphere_mass_kg(self):
+        """Mass of one sphere of this material and radius, kg (None without a radius)."""
+        return None if self.radius_m is None else self.density_kg_m3 * 4.0 / 3.0 * math.pi * self.radius_m**3
+
 
 @dataclass(frozen=True)
 class ContactPair:

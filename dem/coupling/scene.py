@@ -32,11 +32,10 @@ import tomllib
 from data import load_bare_modes, load_contact_pair, load_materials, load_plate, load_sensors, read_sensors_csv
 from data.errors import InputError
 from dem.particles.contact import CONTACT_MODELS, ContactModel
+from dem.particles.packing import FULL_CELL_PARTICLES as FULL_CELL, particles_for_fill
 
 #: Standard gravity, m/s^2.
 G = 9.80665
-#: Particles in a nominally full (F = 1) cell.
-FULL_CELL = 36
 #: The paper's patch: 250 x 250 mm with 2400 cells (427 g of acrylic at F = 1).
 PAPER_PATCH_SIZE_M = (0.25, 0.25)
 PAPER_PATCH_CELLS = 2400
@@ -48,10 +47,12 @@ BARE_STEPS_PER_SAMPLE = 8
 
 
 def particles_per_cell(fill):
-    """Return the nominal particle count ``round(36 F)`` of fill fraction `fill` in [0, 1]."""
+    """Return the nominal particle count ``round(36 F)`` of fill fraction `fill` in [0, 1] (0: bare)."""
+    if fill == 0:
+        return 0
     if not (isinstance(fill, (int, float)) and math.isfinite(fill) and 0.0 <= fill <= 1.0):
         raise InputError(f"fill fraction must be a number in [0, 1] (0.75, not 75), got {fill!r}")
-    return int(round(FULL_CELL * fill))
+    return particles_for_fill(fill)
 
 
 @dataclass(frozen=True)
@@ -215,7 +216,7 @@ class Scene:
     def particle_mass_kg(self, patch):
         """Total particle mass of `patch` acting on the plate, kg."""
         mat = load_materials()[patch.material]
-        return patch.cells * patch.particles_per_cell * mat.density_kg_m3 * 4.0 / 3.0 * math.pi * mat.radius_m**3
+        return patch.cells * patch.particles_per_cell * mat.sphere_mass_kg
 
     def with_fill(self, fill):
         """Return the scene with every patch at fill fraction `fill`."""

@@ -43,7 +43,6 @@ fills of Table 5, the default grid :data:`DEFAULT_GRID`) with::
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import asdict, dataclass
 from importlib import resources
-import math
 import os
 from pathlib import Path
 import time
@@ -146,8 +145,7 @@ def particle_mass_kg(material):
     if material not in mats or mats[material].radius_m is None:
         known = ", ".join(k for k, v in mats.items() if v.radius_m is not None)
         raise InputError(f"unknown particle material {material!r}; known: {known}")
-    mat = mats[material]
-    return mat.density_kg_m3 * 4.0 / 3.0 * math.pi * mat.radius_m**3
+    return mats[material].sphere_mass_kg
 
 
 def _check_contact(contact):
