@@ -3,7 +3,10 @@
 Each module of :mod:`validation.commands` contributes one subcommand through two
 names: ``register(subparsers)`` adds its parser and sets ``func`` on it, and the
 function it sets takes the parsed arguments and returns an exit status.  Bad input
-becomes one line on stderr and exit status 2 (:mod:`validation.errors`).
+becomes one line on stderr and exit status 2 (:mod:`validation.errors`).  A module is
+named after its subcommand, so ``hcdamp NAME ...`` imports only that module (the
+scientific stack behind the other commands stays unloaded); ``hcdamp --help`` imports
+them all.
 """
 
 import argparse
@@ -22,18 +25,25 @@ class _Parser(argparse.ArgumentParser):
         self.exit(EXIT_BAD_INPUT, f"hcdamp: error: {message}\n")
 
 
-def build_parser():
-    """Return the argument parser with every subcommand of :mod:`validation.commands`."""
+def command_names():
+    """Names of the subcommands: the modules of :mod:`validation.commands`, sorted."""
+    return sorted(m.name for m in pkgutil.iter_modules(commands.__path__))
+
+
+def build_parser(names=None):
+    """Return the argument parser with the subcommands `names` (default: all)."""
     parser = _Parser(prog="hcdamp", description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
-    for info in sorted(pkgutil.iter_modules(commands.__path__), key=lambda m: m.name):
-        importlib.import_module(f"{commands.__name__}.{info.name}").register(sub)
+    for name in command_names() if names is None else names:
+        importlib.import_module(f"{commands.__name__}.{name}").register(sub)
     return parser
 
 
 def main(argv=None):
     """Entry point of the ``hcdamp`` console script."""
-    args = build_parser().parse_args(argv)
+    argv = sys.argv[1:] if argv is None else list(argv)
+    first = next((a for a in argv if not a.startswith("-")), None)
+    args = build_parser([first] if first in command_names() else None).parse_args(argv)
     return run_guarded(args.func, args)
 
 

@@ -66,3 +66,15 @@ def test_cli_main_without_command_exits_2():
     with pytest.raises(SystemExit) as exc:
         main([])
     assert exc.value.code == 2
+
+
+def test_cli_imports_only_the_named_command():
+    """``hcdamp cell --help`` must not load the other commands' stacks (EMA, expansion, coupling)."""
+    code = ("import sys\nfrom validation.cli import main\n"
+            "try:\n    main(['cell', '--help'])\nexcept SystemExit:\n    pass\n"
+            "print(sorted(m for m in ('ema', 'expansion', 'dem.coupling', 'validation.commands.frf') "
+            "if m in sys.modules))")
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.strip().splitlines()[-1] == "[]"
+    assert "--fill" in proc.stdout
