@@ -10,12 +10,22 @@
   sensor and makes EMS singular only at that exact frequency, without amplifying noise.
   Point constraints have no limit in Mindlin theory (the pinned frequencies drift with
   mesh refinement), so the spectrum is per layout *and* mesh.
-* Thresholds below come from the study in BENCHMARKS.md (expansion) (perturbed
-  plate, 13 off-node sensors, 2% noise, 12 layouts).  The pinned gap dominates: model error
-  (the test structure is not the FE model) is amplified like 1/gap.  The noise gain bound
-  is the noise model: a healthy expansion has signal gain ~0.3 (|phi|_M / (sqrt(m_total)
-  |phi_m|)), so 2% noise in the worst direction with gain g perturbs the shape by ~0.07 g
-  of its norm; g = 3 then costs ~0.03 of MAC.
+* Thresholds below come from the study of
+  :func:`validation.studies.expansion_stability.threshold_study` (built-in 56x52 plate
+  perturbed from nominal -- G_xz -15%, G_yz +10%, densities +5% --, 13 sensors (off-node
+  but for 5 of the default layout),
+  2% noise, 12 layouts (4 structured, 8 random): 48 EMS/static cases and 396 SEREP bases;
+  committed in tests/expansion/data/ and checked by tests/expansion/test_thresholds.py).
+  The pinned gap dominates: model error (the test structure is not the FE model) is
+  amplified like 1/gap; every EMS MAC < 0.97 had |gap| <= 8.7%, every |gap| >= 10% gave
+  MAC >= 0.995.  The noise gain bound is the noise model, not the study (the gap alone
+  flags every MAC < 0.9 there; the largest gain of a healthy case was 0.83): a healthy
+  expansion has signal gain ~0.3 (|phi|_M / (sqrt(m_total) |phi_m|)), so 2% noise in the
+  worst direction with gain g perturbs the shape by ~0.07 g of its norm; g = 3 then costs
+  ~0.03 of MAC.  Static: every f / f_pinned,1 <= 0.41 gave MAC >= 0.99, the first MAC < 0.97
+  came at 0.95.  SEREP: every basis with cond_2(C Phi) < 10 (and fewer modes than sensors)
+  gave MAC >= 0.974; the smallest cond_2 with a MAC < 0.97 was 12.8 (0.93 at 10-20,
+  0.74 at 20-50).
 """
 
 import numpy as np
@@ -23,11 +33,11 @@ import xarray as xr
 
 from expansion.femodes import eigs_below
 
-# Thresholds (study: BENCHMARKS.md (expansion), "Thresholds")
+# Thresholds (the study in the module doc; tests/expansion/test_thresholds.py)
 MAX_NOISE_GAIN = 3.0  # worst-direction 2% noise then costs ~0.03 of MAC (module doc)
-MIN_PINNED_GAP = 0.10  # every EMS MAC < 0.97 of the study had |gap| <= 7.3%; MAC fell 0.98 -> 0.91 from 8.7% to 7.1%
-MAX_STATIC_RATIO = 0.5  # study: f / f_pinned,1 <= 0.37 gave MAC >= 0.995, >= 1.02 gave <= 0.974
-MAX_SEREP_CONDITION = 20.0  # cond_2(C Phi): noise on the modal coordinates amplified at most 20x
+MIN_PINNED_GAP = 0.10  # every EMS MAC < 0.97 of the study had |gap| <= 8.7%; |gap| >= 10%: MAC >= 0.995
+MAX_STATIC_RATIO = 0.5  # study: f / f_pinned,1 <= 0.41 gave MAC >= 0.99, the first MAC < 0.97 at 0.95
+MAX_SEREP_CONDITION = 10.0  # study: cond_2(C Phi) < 10 gave MAC >= 0.974, the first MAC < 0.97 at 12.8
 COUPLING_FLOOR = 1e-6  # relative reaction below this: the pinned mode is also a free mode
 
 

@@ -8,7 +8,11 @@ it is factorised by sparse LU (SuperLU) in symmetric mode -- diagonal pivots whe
 pass a threshold test -- with a fill-reducing ordering computed once (minimum degree on
 A^T + A) and reused for every mode of the same layout: the sparsity pattern does not
 depend on w.  The whole transfer matrix ``T = phi / phi_m`` (n x m) is returned because
-the diagnostics (noise gain) need it; it costs one block solve with m right-hand sides.
+the diagnostics (noise gain) need it; it costs m triangular solves with the same factors,
+done in blocks of ``_SOLVE_BLOCK`` columns: for the 13 columns of the 112x104 plate,
+SuperLU's solve (scipy 1.17) took 0.41-0.57 s as one block, 0.28-0.36 s column by column
+and 0.19-0.24 s in blocks of 2-4 (process CPU time, loaded machine), against 0.7-0.9 s for
+the factorisation.
 """
 
 import numpy as np
@@ -17,6 +21,16 @@ import scipy.sparse.linalg as sla
 from data.errors import InputError
 
 _PIVOT_THRESHOLD = 0.01  # SuperLU diag_pivot_thresh in symmetric mode
+_SOLVE_BLOCK = 4  # right-hand sides per SuperLU solve call (module doc)
+
+
+def _blockwise(solve):
+    """Apply a solve to a vector or, in blocks of ``_SOLVE_BLOCK`` columns, to a matrix."""
+    def blocks(b):
+        if b.ndim == 1:
+            return solve(b)
+        return np.hstack([solve(np.asfortranarray(b[:, j:j + _SOLVE_BLOCK])) for j in range(0, b.shape[1], _SOLVE_BLOCK)])
+    return blocks
 
 
 def _factorise(A, perm):
@@ -24,11 +38,11 @@ def _factorise(A, perm):
     opts = dict(options=dict(SymmetricMode=True), diag_pivot_thresh=_PIVOT_THRESHOLD)
     if perm is None:
         lu = sla.splu(A, permc_spec="MMD_AT_PLUS_A", **opts)
-        return lu.solve, np.argsort(lu.perm_c)  # L U = Pr A Pc with A Pc = A[:, argsort(perm_c)]
+        return _blockwise(lu.solve), np.argsort(lu.perm_c)  # L U = Pr A Pc with A Pc = A[:, argsort(perm_c)]
     inv = np.empty_like(perm)
     inv[perm] = np.arange(perm.size)
     lu = sla.splu(A[perm][:, perm].tocsc(), permc_spec="NATURAL", **opts)
-    return (lambda b: lu.solve(b[perm])[inv]), perm
+    return _blockwise(lambda b: lu.solve(np.asfortranarray(b[perm]))[inv]), perm
 
 
 def _system(elim, omega2, perm):
@@ -77,8 +91,8 @@ def ems(elim, frequency_hz, phi_m, transfers=True):
     phi_m : array_like
         (n_modes, n_sensors) real measured shapes (sensor readings, sign included).
     transfers : bool
-        Also return each mode's transfer matrix (one block solve with n_sensors right-hand
-        sides instead of one); needed for the noise gain.
+        Also return each mode's transfer matrix (n_sensors solves with the mode's factors
+        instead of one); needed for the noise gain.
 
     Returns
     -------

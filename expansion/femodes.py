@@ -1,10 +1,27 @@
-"""Normal modes of a model and of its sensor-pinned structure (sparse shift-invert Lanczos)."""
+"""Normal modes of a model and of its sensor-pinned structure (sparse shift-invert Lanczos).
+
+The shift-invert operator (K - sigma M)^-1 is factorised once per call, by SuperLU in
+symmetric mode with a minimum-degree ordering on A^T + A (K - sigma M is positive definite
+for sigma < 0), and shared by the rounds of :func:`eigs_below`; scipy's default inside
+``eigsh`` (COLAMD, unsymmetric mode) factorised each round anew and took ~3x longer per
+factorisation on the 112x104 plate (tests/bench/RESULTS_expansion.md).
+"""
 
 import numpy as np
 import scipy.sparse.linalg as sla
 import xarray as xr
 
 from data.errors import InputError
+
+
+SIGMA = -1.0  # rad^2/s^2: just below zero, so free (singular-K) models factorise too
+
+
+def shift_invert(K, M, sigma=SIGMA):
+    """(K - sigma M)^-1 as a LinearOperator (one sparse LU), for ``eigsh(..., OPinv=...)``."""
+    lu = sla.splu((K - sigma * M).tocsc(), permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.01,
+                  options=dict(SymmetricMode=True))
+    return sla.LinearOperator(K.shape, matvec=lu.solve, dtype=float)
 
 
 def eigs_below(K, M, fmax_hz, start=12):
@@ -27,10 +44,11 @@ def eigs_below(K, M, fmax_hz, start=12):
         (n, k) M-orthonormal eigenvectors.
     """
     n = K.shape[0]
-    sigma = -1.0  # rad^2/s^2: just below zero, so free (singular-K) models factorise too
     k = min(start, n - 2)
+    K, M = K.tocsc(), M.tocsc()
+    op = shift_invert(K, M)
     while True:
-        lam, vecs = sla.eigsh(K.tocsc(), k=k, M=M.tocsc(), sigma=sigma, which="LM")
+        lam, vecs = sla.eigsh(K, k=k, M=M, sigma=SIGMA, which="LM", OPinv=op)
         order = np.argsort(lam)
         lam, vecs = lam[order], vecs[:, order]
         freq = np.sqrt(np.clip(lam, 0, None)) / (2 * np.pi)
@@ -59,7 +77,8 @@ def fe_modes(model, fmax_hz=None, count=None):
     if (fmax_hz is None) == (count is None):
         raise InputError("give either fmax_hz or count for the FE modes")
     if count is not None:
-        lam, vecs = sla.eigsh(model.K.tocsc(), k=int(count), M=model.M.tocsc(), sigma=-1.0, which="LM")
+        K, M = model.K.tocsc(), model.M.tocsc()
+        lam, vecs = sla.eigsh(K, k=int(count), M=M, sigma=SIGMA, which="LM", OPinv=shift_invert(K, M))
         order = np.argsort(lam)
         freq, vecs = np.sqrt(np.clip(lam[order], 0, None)) / (2 * np.pi), vecs[:, order]
     else:

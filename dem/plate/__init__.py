@@ -4,13 +4,16 @@ Public API (SI units; plate frame with origin at the centre, X along L, Y along 
 DOFs UZ, ROTX, ROTY per node, right-handed, thin limit ROTX = +dw/dy, ROTY = -dw/dx;
 nodes numbered from 0 row by row, global DOF ``3 * node + (0, 1, 2)``):
 
-``build_plate(props=None, mesh="112x104", edge_rotational_stiffness=None) -> Plate``
+``build_plate(props=None, mesh="112x104", edge_rotational_stiffness=None, element_scale=None) -> Plate``
     Assembled model (``DEFAULT_MESH`` = "112x104": first 12 frequencies within 0.17% of
     converged; "56x52" is 4x cheaper and within 0.7%).  ``plate.fe`` is a
     :class:`data.femodel.FEModel` (M, K, DOF table) over the free DOFs; ``plate.K``/``plate.M`` are over all DOFs; ``plate.free`` /
     ``plate.boundary`` index them; ``plate.transmission`` (T) and ``plate.base_load``
     (``M_ss T + M_sb 1_b``) describe base excitation; ``plate.total_mass`` in kg;
-    ``plate.expand(u_free)`` scatters to all DOFs.
+    ``plate.expand(u_free)`` scatters to all DOFs.  ``element_scale`` scales the
+    section element by element (keys of ``SCALED_PARTS``: "bending", "shear_x",
+    "shear_y", "mass"; a factor, one per element, or ``f(x_m, y_m)``);
+    ``box_scale((x0, x1), (y0, y1), factor)`` makes a local patch of it.
 ``solve_modes(plate, count=12) -> xarray.Dataset``
     ``frequency(mode)`` Hz, mass-normalised ``shape(mode, dof)``, ``participation``
     (Gamma), ``effective_mass_fraction`` (Gamma^2 / mass), coords ``label`` "(m,n)".
@@ -31,7 +34,7 @@ edge_rotational_stiffness=None, bounds_factor=4.0) -> UpdateResult``
 from dem.plate.feio import read_ansys_full, read_matrix_market, write_matrix_market
 from dem.plate.interp import PointOperator, point_operator
 from dem.plate.mesh import Mesh, parse_mesh_spec, rectangular_mesh
-from dem.plate.model import DEFAULT_MESH, Plate, build_plate
+from dem.plate.model import DEFAULT_MESH, SCALED_PARTS, Plate, box_scale, build_plate
 from dem.plate.modes import solve_eigen, solve_modes
 from dem.plate.section import Section, sandwich_section
 from dem.plate.update import UpdateResult, update_plate
@@ -41,8 +44,10 @@ __all__ = [
     "Mesh",
     "Plate",
     "PointOperator",
+    "SCALED_PARTS",
     "Section",
     "UpdateResult",
+    "box_scale",
     "build_plate",
     "parse_mesh_spec",
     "point_operator",

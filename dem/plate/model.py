@@ -12,6 +12,14 @@ simple support of Mindlin theory; ``k_r -> inf`` recovers the clamp.
 
 "Free" DOFs are all DOFs not fixed to the base; "boundary" DOFs are the fixed ones.
 
+Element-wise properties.  ``element_scale`` multiplies parts of each element's matrices
+by a factor per element (a local soft patch, a heavier region): ``bending`` (the face
+modulus E_f), ``shear_x`` (the core's G_xz), ``shear_y`` (G_yz), ``mass`` (both densities:
+mass and rotary inertia per area).  The stiffness parts in ``Plate.stiffness_parts``
+include the factors, so they stay proportional to the global parameter they name;
+``Plate.section`` stays the nominal section and ``meta["element_scale"]`` records the
+range of each factor.
+
 Base excitation (DESIGN.md eqs 2-4).  The base translates by ``z_b`` and does not
 rotate, so the boundary DOFs move by ``1_b z_b`` with ``1_b`` = 1 on boundary ``UZ``
 and 0 on boundary rotations.  The static transmission ``T`` solving
@@ -34,6 +42,7 @@ from dem.plate.mitc4 import DOFS_PER_NODE, ROTX, ROTY, UZ, Assembler, element_ma
 from dem.plate.section import Section, sandwich_section
 
 DEFAULT_MESH = "112x104"
+SCALED_PARTS = ("bending", "shear_x", "shear_y", "mass")  # keys of build_plate's element_scale
 
 
 @dataclass
@@ -144,7 +153,54 @@ def _fixed_dofs(mesh, sprung):
     return np.flatnonzero(fixed.ravel())
 
 
-def build_plate(props=None, mesh=DEFAULT_MESH, edge_rotational_stiffness=None):
+def box_scale(x_range_m, y_range_m, factor):
+    """Element factor `factor` inside an axis-aligned box, 1 elsewhere (for ``element_scale``).
+
+    Parameters
+    ----------
+    x_range_m, y_range_m : (float, float)
+        Box limits in the plate frame (origin at the centre), m.  An element belongs to the
+        box when its centre does.
+    factor : float
+        Factor inside the box, > 0.
+
+    Returns
+    -------
+    callable
+        ``f(x, y) -> numpy.ndarray`` of factors at element centres (m).
+    """
+    (x0, x1), (y0, y1) = sorted(x_range_m), sorted(y_range_m)
+
+    def scale(x, y):
+        return np.where((x >= x0) & (x <= x1) & (y >= y0) & (y <= y1), float(factor), 1.0)
+
+    return scale
+
+
+def _element_factors(mesh, element_scale):
+    """Validated factors ``{part: (n_elements,) array}`` from build_plate's `element_scale`."""
+    if element_scale is None:
+        return {}
+    if not isinstance(element_scale, dict):
+        raise InputError(f"element_scale must be a dict of {', '.join(SCALED_PARTS)}, got {type(element_scale).__name__}")
+    unknown = set(element_scale) - set(SCALED_PARTS)
+    if unknown:
+        raise InputError(f"element_scale has unknown parts {sorted(unknown)}; choose from {', '.join(SCALED_PARTS)}")
+    centre = mesh.nodes[mesh.elements].mean(axis=1)
+    out = {}
+    for name, value in element_scale.items():
+        f = value(centre[:, 0], centre[:, 1]) if callable(value) else value
+        try:
+            f = np.broadcast_to(np.asarray(f, dtype=float), (mesh.n_elements,)).copy()
+        except (TypeError, ValueError):
+            raise InputError(f"element_scale[{name!r}] must be a number or {mesh.n_elements} factors, one per element") from None
+        if not np.all(np.isfinite(f) & (f > 0)):
+            raise InputError(f"element_scale[{name!r}] factors must be finite and > 0")
+        out[name] = f
+    return out
+
+
+def build_plate(props=None, mesh=DEFAULT_MESH, edge_rotational_stiffness=None, element_scale=None):
     """Assemble the sandwich plate model.
 
     Parameters
@@ -160,6 +216,13 @@ def build_plate(props=None, mesh=DEFAULT_MESH, edge_rotational_stiffness=None):
     edge_rotational_stiffness : float, optional
         Distributed rotational spring on the edge-normal rotations, N m/rad per m
         (>= 0); None (default) clamps the edges.  See the module docstring.
+    element_scale : dict, optional
+        Element-wise factors (1 = nominal, > 0) on parts of the element matrices, keys from
+        :data:`SCALED_PARTS`: ``"bending"`` (E_f), ``"shear_x"`` (G_xz), ``"shear_y"`` (G_yz),
+        ``"mass"`` (densities).  Each value is a number, an ``(n_elements,)`` array in mesh
+        element order (``e = j * nx + i``), or a callable ``f(x, y)`` of the element-centre
+        coordinates (m, plate frame) such as :func:`box_scale`.  A uniform factor equals
+        the same factor on the property in `props`.
 
     Returns
     -------
@@ -177,7 +240,10 @@ def build_plate(props=None, mesh=DEFAULT_MESH, edge_rotational_stiffness=None):
         if not (np.isfinite(k_r) and k_r >= 0):
             raise InputError(f"edge rotational stiffness must be finite and >= 0 N m/rad/m, got {k_r!r}")
     m = rectangular_mesh(props.length_m, props.width_m, nx, ny)
+    factors = _element_factors(m, element_scale)
     em = element_matrices(m.nodes[m.elements], section)
+    for name, f in factors.items():
+        em[name] = em[name] * f[:, None, None]
     boundary = _fixed_dofs(m, sprung=k_r is not None)
     free = np.setdiff1d(np.arange(DOFS_PER_NODE * m.n_nodes), boundary)
     assemble = Assembler(m.elements, m.n_nodes)
@@ -200,6 +266,10 @@ def build_plate(props=None, mesh=DEFAULT_MESH, edge_rotational_stiffness=None):
         "mesh": m.spec,
         "boundary": "clamped" if k_r is None else f"edge rotational springs {k_r:g} N m/rad/m",
     }
+    if factors:
+        meta["element_scale"] = ",".join(
+            f"{name}[{f.min():.4g}..{f.max():.4g}]" for name, f in factors.items()
+        )
     fe = FEModel(M=restrict(M), K=sum(parts.values()).tocsr(), dofs=dofs, meta=dict(meta))
     rigid = _rigid_translation(m.n_nodes)
     return Plate(
