@@ -90,9 +90,9 @@ def estimate_frf(rec, reference=None, *, resolution=0.5, window="hann", overlap=
         each segment) for bootstrap intervals (:func:`frf_from_segments`).  Memory:
         segments × lines × channels × (16·references + 8) bytes.
     block_segments : int, optional
-        Segments per streamed block (default: 64 MB of samples).
+        Segments per block read from `rec` (default: 32 MB of samples).
     threads : int, optional
-        FFT threads (default all cores).
+        Threads sharing the segments (default all cores).
 
     Returns
     -------
@@ -130,18 +130,14 @@ def estimate_frf(rec, reference=None, *, resolution=0.5, window="hann", overlap=
     def read(start, stop):
         return accel.isel(time=slice(start, stop)).values
 
-    n_line = freqs.size
-    cross = np.zeros((len(names), len(refs), n_line), dtype=np.complex128)
-    auto = np.zeros((len(names), n_line))
-    seg_cross, seg_auto = [], []
-    for spec in spectra.iter_spectra(read, scale, win, step, n_seg, lines, names,
-                                     block_segments=block_segments, threads=threads):
-        spectra.accumulate_cross(spec, ref_idx, cross, auto)
-        if keep_segments:
-            seg_cross.append(np.conj(spec[:, ref_idx, :]).transpose(0, 2, 1)[:, :, None, :]
-                             * spec.transpose(0, 2, 1)[:, :, :, None])
-            seg_auto.append((spec.real**2 + spec.imag**2).transpose(0, 2, 1))
     density = _density(freqs, nperseg, fs, win)
+    cross, auto = spectra.welch_sums(read, scale, win, step, n_seg, lines, names, ref_idx,
+                                     per_segment=keep_segments, block_segments=block_segments,
+                                     threads=threads)
+    if keep_segments:
+        seg_cross = (cross * density).transpose(0, 3, 1, 2)  # (segment, frequency, channel, reference)
+        seg_auto = (auto * density).transpose(0, 2, 1)
+        cross, auto = cross.sum(axis=0), auto.sum(axis=0)
     cross_da = xr.DataArray((cross * (density / n_seg)).transpose(2, 0, 1),
                             dims=("frequency", "channel", "reference"))
     psd_da = xr.DataArray((auto * (density / n_seg)).T, dims=("frequency", "channel"),
@@ -153,10 +149,8 @@ def estimate_frf(rec, reference=None, *, resolution=0.5, window="hann", overlap=
         reference=("reference", np.asarray(refs, dtype=object)),
     )
     if keep_segments:
-        ds["segment_cross"] = (("segment", "frequency", "channel", "reference"),
-                               np.concatenate(seg_cross) * density[None, :, None, None])
-        ds["segment_auto"] = (("segment", "frequency", "channel"),
-                              np.concatenate(seg_auto) * density[None, :, None])
+        ds["segment_cross"] = (("segment", "frequency", "channel", "reference"), seg_cross)
+        ds["segment_auto"] = (("segment", "frequency", "channel"), seg_auto)
     ds.attrs = {
         "schema": SCHEMA,
         "schema_version": SCHEMA_VERSION,
@@ -220,9 +214,13 @@ def frf_from_spectra(ds, estimator="H1", cross=None, psd=None):
     psd = ds["psd"] if psd is None else psd
     refs = list(ds["reference"].values)
     resp = list(ds["response"].values)
-    s_xx = cross.sel(channel=refs).values.transpose(0, 2, 1)  # [f, j, k] = E[conj(x_j) x_k]
-    s_xy = cross.sel(channel=resp).values.transpose(0, 2, 1)  # [f, j, i] = E[conj(x_j) y_i]
-    s_yy = psd.sel(channel=resp).values  # [f, i]
+    # positional indexing: .sel costs milliseconds per call here
+    cross = cross.transpose("frequency", "channel", "reference")
+    psd = psd.transpose("frequency", "channel")
+    s_all = cross.values[:, _positions(cross, refs + resp)]
+    s_xx = s_all[:, :len(refs)].transpose(0, 2, 1)  # [f, j, k] = E[conj(x_j) x_k]
+    s_xy = s_all[:, len(refs):].transpose(0, 2, 1)  # [f, j, i] = E[conj(x_j) y_i]
+    s_yy = psd.values[:, _positions(psd, resp)]  # [f, i]
     n_ref = len(refs)
     if n_ref == 1:
         h1 = s_xy[:, 0, :, None] / s_xx[:, 0, 0, None, None]
@@ -245,14 +243,23 @@ def frf_from_spectra(ds, estimator="H1", cross=None, psd=None):
         else:
             h = _hv(s_xx, s_xy, s_yy)
     dims = ("frequency", "response", "reference")
-    frf = xr.DataArray(h, dims=dims, coords={k: ds.coords[k] for k in ds.coords
-                                            if set(ds.coords[k].dims) <= set(dims)},
+    frf = xr.DataArray(h, dims=dims, coords=_coords(ds, dims),
                        attrs={"units": ds.attrs.get("units", ""), "estimator": estimator,
                               "long_name": ds.attrs.get("function", "frf")})
-    coh = xr.DataArray(coherence, dims=dims[:2], coords={k: ds.coords[k] for k in ds.coords
-                                                        if set(ds.coords[k].dims) <= set(dims[:2])},
+    coh = xr.DataArray(coherence, dims=dims[:2], coords=_coords(ds, dims[:2]),
                        attrs={"units": "1", "long_name": "multiple coherence"})
     return frf, coh
+
+
+def _positions(da, channels):
+    """Positions of `channels` along the channel dim of `da`."""
+    index = {c: i for i, c in enumerate(da["channel"].values)}
+    return [index[c] for c in channels]
+
+
+def _coords(ds, dims):
+    """The coordinates of `ds` that live on `dims` (as Variables: building DataArrays costs ms)."""
+    return {k: ds.variables[k] for k in ds.coords if set(ds.variables[k].dims) <= set(dims)}
 
 
 def _hv(s_xx, s_xy, s_yy):
