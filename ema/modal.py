@@ -4,26 +4,44 @@
 
 * ``"lscf"``: poly-reference LSCF poles for every order (:mod:`ema.lscf`), stabilization
   diagram and automatic selection (:mod:`ema.stabilization`), then LSFD with residual
-  terms and a variable-projection refinement of the poles (:func:`ema.lsfd.refine`).
-  Confidence intervals: the refinement's Gauss–Newton covariance (inflated by the
-  measured line-to-line correlation of the residual), ±1.96σ.
+  terms and a variable-projection refinement of the poles (:func:`ema.lsfd.refine`); the
+  extended residual terms are used where they clearly fit better (:func:`ema.lsfd.choose_residuals`).
 * ``"half-power"`` and ``"circle"``: peaks of the mode indicator (:mod:`ema.peaks`), then
   for each mode an SDOF estimate on the FRF with every other mode and the residual terms
   subtracted by LSFD, iterated to a fixed point (:mod:`ema.halfpower`,
   :mod:`ema.circlefit`); channels where the mode is strong are combined, weighted by
-  |A|².  Confidence intervals: block wild residual bootstrap (the LSFD residual, times a
-  random unit phase per block of 4 lines, replaces the data's noise; the estimator re-run on each replica),
-  estimate ± 1.96 bootstrap standard deviations.
-  Both capture noise, not systematic error.  A bootstrap over Welch segments
-  (``ema.frf.estimate_frf(keep_segments=True)``) is not used: with a sine sweep each line
-  is excited by only ~3 of the ~150 segments, so ~5% of resampled replicas leave a line
-  unexcited (Poisson(3) = 0) and its FRF undefined.
+  |A|².
+
+Confidence intervals (95%, ``ci="total"``, the modes' ``ci`` attribute says the same) are
+estimate ± (1.96 σ_noise + b_model + b_resolution):
+
+* σ_noise — LSCF: the refinement's cluster-robust (sandwich) covariance over blocks of 4
+  lines × all channels; SDOF: a wild residual bootstrap whose random unit phase is shared
+  by a block of 4 lines *and all channels*.  Both keep the two correlations of swept-sine
+  H1 noise that a per-channel covariance misses: over ~2 neighbouring lines (Welch) and
+  between channels (the reference channel's noise enters every H1 alike: 82–90% correlated
+  near the resonances of the synthetic sweep).  That miss made the former noise-only
+  intervals 2–5× too narrow (coverage 12–71% for LSCF; tests/bench/RESULTS_modal.md).
+* b_model — the change of the estimate when the other residual-term model is used
+  (classical 1, f² vs extended, :mod:`ema.lsfd`): out-of-band modes and background.
+* b_resolution (damping only) — :data:`RESOLUTION_RESIDUAL` (Δf/(ζf))⁴ ζ, the bias the
+  resolution correction leaves (measured on the resolution map), or the whole Hann bias
+  (2/3)(Δf/(ζf))² ζ when the correction could not be made.
+
+Measured coverage over 30 noise realisations of the paper's sweep (1, 5, 10% noise): 87–100% per
+mode and quantity for LSCF and the circle fit, 80–100% for half-power (its frequency interval
+of the 162.7 Hz mode is the weakest); ``ci="noise"`` gives σ_noise alone.  Not covered: errors
+of the FRF estimator itself beyond the window's resolution bias (sweep rate, leakage), and
+nonlinearity.  A bootstrap over Welch segments (``ema.frf.estimate_frf(keep_segments=True)``)
+is not used: with a sine sweep each line is excited by only ~3 of the ~150 segments, so ~5%
+of resampled replicas leave a line unexcited (Poisson(3) = 0) and its FRF undefined.
 
 The window's resolution bias (:mod:`ema.resolution`) is removed from the data for LSCF
 and the circle fit, and by the bandwidth formula for half-power.  Every mode carries a
 ``warning`` when the method is outside its range: resolution Δf > ζf/2, modes closer
-than their bandwidths, a poor model fit or low coherence at the resonance (clipping,
-nonlinearity), or a wide confidence interval.
+than their bandwidths, two modes merged under one peak (half-power/circle: LSCF on the
+peak's sub-band finds two poles inside its half-power band), a poor model fit or low
+coherence at the resonance (clipping, nonlinearity), or a wide confidence interval.
 """
 
 import functools
@@ -56,6 +74,17 @@ LOOSE_MAC = 0.8
 LOOSE_MAX_DAMPING = 0.3
 #: Lines sharing one random phase in the wild bootstrap (Welch noise is correlated over ~3 lines).
 BOOTSTRAP_BLOCK = 4
+#: Half-width of the sub-band (in the SDOF estimate's ζf) searched by LSCF for a second pole under a peak.
+MERGED_BAND = 3.0
+#: Highest LSCF order of that search.
+MERGED_ORDER = 20
+#: What the intervals may contain (see :func:`identify`).
+CI_KINDS = ("total", "noise")
+#: Residual damping bias after the resolution correction, as c in c (Δf/(ζf))⁴ ζ: the resolution map of
+#: validation.studies.stability (f = 200 Hz, Δf = 0.5 Hz) gives errors of 0.30 / 1.37% (lscf), 0.81 / 3.52%
+#: (circle), 1.34 / 3.75% (half-power) at Δf/(ζf) = 1/3 and 1/2, i.e. c = 0.22-0.25, 0.56-0.66, 0.60-1.09;
+#: the largest of each is used.
+RESOLUTION_RESIDUAL = {"lscf": 0.25, "circle": 0.66, "half-power": 1.09}
 _Z95 = 1.959964
 
 
@@ -98,7 +127,7 @@ def _prepare(frf, band):
 
 
 @threadpool_limits.wrap(limits=1, user_api="blas")  # small dense problems: threads only cost here
-def identify(frf, method="lscf", band=None, *, max_order=60, n_bootstrap=40, seed=0):
+def identify(frf, method="lscf", band=None, *, max_order=60, n_bootstrap=40, seed=0, ci="total"):
     """Identify natural frequencies, damping ratios and shapes from an FRF dataset.
 
     Parameters
@@ -115,6 +144,9 @@ def identify(frf, method="lscf", band=None, *, max_order=60, n_bootstrap=40, see
         Bootstrap replicas for the SDOF methods' intervals.
     seed : int
         Bootstrap seed.
+    ci : {"total", "noise"}
+        What the 95% intervals contain (module docstring): noise and the systematic bounds
+        (default), or the noise part alone.
 
     Returns
     -------
@@ -124,6 +156,8 @@ def identify(frf, method="lscf", band=None, *, max_order=60, n_bootstrap=40, see
     """
     if method not in METHODS:
         raise InputError(f"unknown method {method!r}; use one of {', '.join(METHODS)}")
+    if ci not in CI_KINDS:
+        raise InputError(f"unknown interval kind {ci!r}; use one of {', '.join(CI_KINDS)}")
     values, f, dofs, coh, variance, background = _prepare(frf, band)
     notes = []
     if variance is None:
@@ -140,15 +174,36 @@ def identify(frf, method="lscf", band=None, *, max_order=60, n_bootstrap=40, see
             est, data = circlefit.estimate, corrected
         res = _sdof(data, corrected, f, est, background, n_bootstrap, seed)
     fn, zeta = res["frequency"], res["damping_ratio"]
-    const, _, model = lsfd.fit(corrected, f, fn, zeta)
-    warn = _checks(method, corrected, model, const, f, fn, zeta, res["damping_ratio_ci"], coh, dofs, res["reasons"])
+    half_f, half_z = _Z95 * res["frequency_sd"], _Z95 * res["damping_ratio_sd"]
+    text = f"95%: estimate +- (1.96 sd of the noise ({res['noise']})"
+    if ci == "total":
+        alt_f, alt_z = (np.nan_to_num(np.abs(a - b)) for a, b in zip(res["alternative"], (fn, zeta)))
+        half_f = half_f + alt_f
+        half_z = half_z + alt_z + _resolution_residual(method, f, fn, zeta, variance)
+        text += (" + the change with the other residual-term model (classical 1, f^2 vs extended, "
+                 "ema.lsfd) + the resolution-bias residual bound of ema.modal.RESOLUTION_RESIDUAL)")
+    else:
+        text += "); noise only"
+    const, _, model = lsfd.fit(corrected, f, fn, zeta, res["powers"])
+    zeta_ci = np.stack([zeta - half_z, zeta + half_z], axis=1)
+    warn = _checks(method, corrected, model, const, f, fn, zeta, zeta_ci, coh, dofs, res["reasons"])
     warn = ["; ".join(notes + w) for w in warn]
     shape = const[:, :, np.argmax(np.sum(np.abs(const) ** 2, axis=(0, 1)))]
-    return make_modes(fn, zeta, res["frequency_ci"], res["damping_ratio_ci"], shape, dofs, warn, method,
+    return make_modes(fn, zeta, np.stack([fn - half_f, fn + half_f], axis=1), zeta_ci, shape, dofs, warn, method,
                       band=[float(f[0]), float(f[-1])], max_order=max_order if method == "lscf" else None,
                       n_bootstrap=n_bootstrap if method != "lscf" else None,
-                      resolution_correction=variance is not None,
-                      ci=res["ci"])
+                      resolution_correction=variance is not None, ci=text)
+
+
+def _resolution_residual(method, f, fn, zeta, variance):
+    """Bound on the damping-ratio bias the resolution correction leaves (the whole bias if uncorrected).
+
+    With r² = 3σ²/(ζ f)² (r = Δf/(ζf) for Hann): RESOLUTION_RESIDUAL[method] r⁴ ζ after the
+    correction; (2/3) r² ζ (DESIGN's Hann bias, Δf from the lines) when σ² is unknown.
+    """
+    if variance is None:
+        return (2 / 3) * ((f[1] - f[0]) / (zeta * fn)) ** 2 * zeta
+    return RESOLUTION_RESIDUAL[method] * (3 * variance / (zeta * fn) ** 2) ** 2 * zeta
 
 
 def stabilization_diagram(frf, band=None, max_order=60):
@@ -202,7 +257,11 @@ def _lscf(values, f, max_order):
                     f"nonlinearity?); the best-clustered pole under {LOOSE_FACTOR:g}x looser criteria ({int(c)} "
                     "orders) was refined by LSFD" for c in sel["count"].values]
     fn0, z0 = sel["frequency"].values, sel["damping_ratio"].values
-    ref = lsfd.refine(values, f, fn0, z0)
+    classical = lsfd.refine(values, f, fn0, z0)
+    # the LSCF pole may be a rough start (fallback): judge the residual terms at the refined poles
+    powers = lsfd.choose_residuals(values, f, classical["frequency"], classical["damping_ratio"])
+    extended = lsfd.refine(values, f, classical["frequency"], classical["damping_ratio"], lsfd.EXTENDED_POWERS)
+    ref, alt = (extended, classical) if powers == lsfd.EXTENDED_POWERS else (classical, extended)
     fn, zeta = ref["frequency"], ref["damping_ratio"]
     reasons = [[w] for w in fallback] if fallback else [[] for _ in fn]
     if fallback:  # the loosened pole is only a start: trust the refinement wherever it stays in the band
@@ -216,18 +275,18 @@ def _lscf(values, f, max_order):
     fs = np.where(bad, sel["frequency_spread"].values, ref["frequency_std"])
     zs = np.where(bad, sel["damping_spread"].values, ref["damping_ratio_std"])
     return {
-        "frequency": fn, "damping_ratio": zeta, "reasons": reasons,
-        "frequency_ci": np.stack([fn - _Z95 * fs, fn + _Z95 * fs], axis=1),
-        "damping_ratio_ci": np.stack([zeta - _Z95 * zs, zeta + _Z95 * zs], axis=1),
-        "ci": "Gauss-Newton covariance of the variable-projection refinement (noise only), 95%",
+        "frequency": fn, "damping_ratio": zeta, "reasons": reasons, "frequency_sd": fs, "damping_ratio_sd": zs,
+        "alternative": (alt["frequency"], alt["damping_ratio"]), "powers": powers,
+        "noise": "cluster-robust covariance of the variable-projection refinement, clusters of "
+                 f"{lsfd.CLUSTER_LINES} lines x all channels",
     }
 
 
-def _sdof_pass(values, f, fn, zeta, estimator):
-    """One pass of isolate-and-estimate over all modes; returns new (fn, zeta, reasons)."""
+def _sdof_pass(values, f, fn, zeta, estimator, powers=lsfd.RESIDUAL_POWERS):
+    """One pass of isolate-and-estimate over all modes (residual terms of `powers`); returns new (fn, zeta, reasons)."""
     cols = values.reshape(values.shape[0], -1)
     new_f, new_z, reasons = fn.copy(), zeta.copy(), []
-    isolated, const = lsfd.isolate(cols, f, fn, zeta)
+    isolated, const = lsfd.isolate(cols, f, fn, zeta, powers)
     for r in range(fn.size):
         iso = isolated[r]
         amp = np.abs(const[r])
@@ -280,20 +339,51 @@ def _sdof(values, corrected, f, estimator, background, n_bootstrap, seed, iterat
     n_block = -(-resid.shape[0] // BOOTSTRAP_BLOCK)
     boot = []
     for _ in range(n_bootstrap):
-        # one random phase per block of lines keeps the noise's line-to-line correlation
-        phase = np.repeat(np.exp(2j * np.pi * rng.random((n_block, resid.shape[1]))), BOOTSTRAP_BLOCK,
-                          axis=0)[: resid.shape[0]]
+        # one random phase per block of lines, shared by every column, keeps the noise's correlation
+        # between neighbouring lines and between channels (the reference channel's noise is common to all)
+        phase = np.repeat(np.exp(2j * np.pi * rng.random((n_block, 1))), BOOTSTRAP_BLOCK, axis=0)[: resid.shape[0]]
         bf, bz, _ = _sdof_pass(cols + resid * (phase - 1), f, fn, zeta, estimator)
         boot.append((bf, bz))
     boot = np.array(boot).reshape(n_bootstrap, 2, fn.size)  # (B, 2, R)
     with np.errstate(invalid="ignore"):
         sd = np.nanstd(boot, axis=0, ddof=1) if n_bootstrap > 1 else np.full((2, fn.size), np.nan)
+    alt_f, alt_z, _ = _sdof_pass(cols, f, fn, zeta, estimator, lsfd.EXTENDED_POWERS)  # the other residual model
+    for r in range(fn.size):
+        reasons[r] += _merged(corrected, f, fn[r], zeta[r])
     return {
-        "frequency": fn, "damping_ratio": zeta, "reasons": reasons,
-        "frequency_ci": np.stack([fn - _Z95 * sd[0], fn + _Z95 * sd[0]], axis=1),
-        "damping_ratio_ci": np.stack([zeta - _Z95 * sd[1], zeta + _Z95 * sd[1]], axis=1),
-        "ci": f"wild residual bootstrap, {n_bootstrap} replicas, estimate +- 1.96 sd (noise only), 95%",
+        "frequency": fn, "damping_ratio": zeta, "reasons": reasons, "frequency_sd": sd[0], "damping_ratio_sd": sd[1],
+        "alternative": (alt_f, alt_z), "powers": lsfd.RESIDUAL_POWERS,
+        "noise": f"wild residual bootstrap, {n_bootstrap} replicas, one random phase per block of "
+                 f"{BOOTSTRAP_BLOCK} lines shared by all channels",
     }
+
+
+def _merged(values, f, fn, zeta):
+    """Merged-peak check of one SDOF estimate: LSCF poles on the sub-band fn ± MERGED_BAND ζ fn.
+
+    Two modes closer than ~2 ζf merge into one peak of the mode indicator; the −3 dB methods
+    then fit one wide mode where there are two, and no neighbour is left to be "close" to.
+    LSCF separates them down to ~1.5 ζf (validation.studies.ema_maps): two or more stable poles
+    inside the peak's half-power band fn ± ζ fn give the warning sentence.
+    """
+    if not (np.isfinite(fn) and np.isfinite(zeta)):
+        return []
+    df = f[1] - f[0]
+    half = max(MERGED_BAND * zeta * fn, 10 * df)
+    sel = np.abs(f - fn) <= half
+    if sel.sum() < 20:
+        return []
+    try:
+        orders = _poles(values[sel], f[sel], MERGED_ORDER)
+        poles = stabilization.select(stabilization.diagram(orders, (f[sel][0], f[sel][-1])))["frequency"].values
+    except (InputError, np.linalg.LinAlgError):
+        return []
+    inside = np.sort(poles[np.abs(poles - fn) <= zeta * fn])
+    if inside.size < 2:
+        return []
+    return [f"merged peak: LSCF finds {inside.size} modes ({', '.join(f'{p:.1f}' for p in inside)} Hz) inside this "
+            f"peak's half-power band {fn - zeta * fn:.1f}-{fn + zeta * fn:.1f} Hz; the single-mode estimate covers "
+            "them all (use LSCF)"]
 
 
 def _checks(method, values, model, const, f, fn, zeta, zeta_ci, coh, dofs, reasons):

@@ -138,3 +138,22 @@ def test_mac_comac_pairing():
     assert np.argmin(c) == 5 and c[5] < 0.9
     with pytest.raises(InputError):
         mac.mac(a, b[:5])
+
+
+def test_extended_residual_terms_remove_the_out_of_band_bias():
+    """Exact FRF of a ζ = 0.15 mode at 162.7 Hz in 100-300 Hz, heavily damped strong modes at 541/601 Hz above:
+    the classical terms (1, f²) bias the refined pole (> 0.03% in f, > 0.1% in ζ); the extended ones
+    (chosen automatically here) leave < 0.002% in f, < 0.01% in ζ."""
+    m = synth.default_modes(weak=False).copy(deep=True)
+    m["damping_ratio"].values[:3] = [0.15, 0.05, 0.10]
+    f = np.arange(100.0, 300.0 + 1e-9, 0.5)
+    h = synth.transmissibility(m, f).values
+    start = ([162.0], [0.14])
+    classical = lsfd.refine(h, f, *start, residuals=lsfd.RESIDUAL_POWERS)
+    extended = lsfd.refine(h, f, *start, residuals=lsfd.EXTENDED_POWERS)
+    assert abs(classical["frequency"][0] / 162.7 - 1) > 3e-4 and abs(classical["damping_ratio"][0] / 0.15 - 1) > 1e-3
+    assert abs(extended["frequency"][0] / 162.7 - 1) < 2e-5 and abs(extended["damping_ratio"][0] / 0.15 - 1) < 1e-4
+    assert lsfd.choose_residuals(h, f, classical["frequency"], classical["damping_ratio"]) == lsfd.EXTENDED_POWERS
+    # a band only 2.9 zeta*f wide keeps the classical pair (the extra terms would trade off with the mode)
+    narrow = (f >= 130.0) & (f <= 200.0)
+    assert lsfd.choose_residuals(h[narrow], f[narrow], [162.7], [0.15]) == lsfd.RESIDUAL_POWERS

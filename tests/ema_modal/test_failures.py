@@ -7,6 +7,7 @@ that neighbour warned).
 
 import numpy as np
 import pytest
+import xarray as xr
 
 from data.errors import InputError
 from ema import modal, synth
@@ -126,3 +127,36 @@ def test_bad_input(frf):
     flat["frf"].values[:] = 1.0
     with pytest.raises(InputError):
         modal.identify(flat, "half-power")  # no resonance
+
+
+def _two_modes(separation, zeta=0.01, fn=200.0):
+    """One sensor, two equal modes `separation` ζf apart, swept slowly (as validation.studies.ema_maps)."""
+    f = [fn, fn + separation * zeta * fn]
+    return xr.Dataset(
+        {"frequency": ("mode", f), "damping_ratio": ("mode", [zeta, zeta]),
+         "modal_constant": (("mode", "channel"), [[1.0], [1.0]])},
+        coords={"mode": [1, 2], "label": ("mode", ["(1,1)", "(2,1)"]), "channel": ["1Z"], "x": ("channel", [0.0]),
+                "y": ("channel", [0.0]), "direction": ("channel", ["+Z"])})
+
+
+@pytest.fixture(scope="module", params=[1.5, 2.0, 6.0])
+def separated(request):
+    """Δf = ζf/8 = 0.25 Hz, 0.5% noise, 100-300 Hz sweep over 32 s (as the map)."""
+    rec = synth.simulate_sweep(_two_modes(request.param), fs=1024.0, duration=32.0, f0=100.0, f1=300.0,
+                               noise=0.005, seed=0)
+    return request.param, estimate_frf(rec, resolution=0.25)
+
+
+@pytest.mark.parametrize("method", ["half-power", "circle"])
+def test_merged_peak_is_named(separated, method):
+    """At 1.5 and 2 ζf the -3 dB methods see one peak (damping off by > 50%): the merged-peak warning names
+    it; 6 ζf apart both modes are right and nothing warns (ema_maps.separation_map: fires at 1-2 ζf, not at
+    2.5 ζf and beyond)."""
+    sep, frf = separated
+    md = modal.identify(frf, method, (140.0, 260.0))
+    merged = [w for w in md["warning"].values if "merged peak: LSCF finds 2 modes" in str(w)]
+    if sep <= 2.0:
+        assert merged, md["warning"].values
+    else:
+        assert md.sizes["mode"] == 2 and not any(str(w) for w in md["warning"].values), md["warning"].values
+        np.testing.assert_allclose(md["damping_ratio"].values, 0.01, rtol=0.01)

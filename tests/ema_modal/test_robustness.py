@@ -7,14 +7,17 @@ import numpy as np
 import pytest
 
 from data.errors import InputError
-from ema import circlefit, halfpower, modal, synth
+from ema import circlefit, halfpower, lsfd, modal, synth
 from ema.frf import estimate_frf
 
 #: Damping tolerance per method where it does not warn (issue 3's targets), and the frequency tolerance.
 TOL = {"lscf": 0.02, "circle": 0.02, "half-power": 0.03}
-#: At ζ = 0.15 on a 40 s sweep (25 Hz/s) LSCF's frequency is +0.055% off over seeds (sweep-rate bias of the
-#: Welch FRF, outside the noise interval): 1e-3 instead of the 5e-4 of the lightly damped modes.
+#: Frequency tolerance of the SDOF methods and of LSCF on a band narrower than EXTENDED_MIN_WIDTH ζf.
 FTOL = 1e-3
+#: LSCF's frequency tolerance (issue 3's 0.05%) on bands at least lsfd.EXTENDED_MIN_WIDTH ζf wide.  It was +0.055%
+#: at ζ = 0.15 in 100-300 Hz: the classical residual terms (1, f²) miss the heavily damped 541/601 Hz modes
+#: above the band; the extended terms (ema.lsfd.EXTENDED_POWERS) remove that bias.
+LSCF_FTOL = 5e-4
 
 
 def _check_honest(md, method, true_f, true_z):
@@ -123,12 +126,15 @@ def test_heavy_damping_honest(heavy, method, band, labels):
 
 @pytest.mark.parametrize("band", [(100.0, 300.0), (120.0, 220.0), (130.0, 200.0), (150.0, 175.0), (450.0, 700.0)])
 def test_lscf_heavy_damping_within_2_percent(heavy, band):
+    """ζ within 2% on every band; f within 0.05% where the band is >= 4 ζf wide, else 0.1% and warned."""
     m, frf = heavy
     md = modal.identify(frf, "lscf", band)
     inside = (m["frequency"].values > band[0]) & (m["frequency"].values < band[1])
     for f0, z0 in zip(m["frequency"].values[inside], m["damping_ratio"].values[inside]):
         k = np.argmin(np.abs(md["frequency"].values - f0))
-        assert abs(md["frequency"].values[k] / f0 - 1) < FTOL
+        wide = band[1] - band[0] >= lsfd.EXTENDED_MIN_WIDTH * z0 * f0
+        assert abs(md["frequency"].values[k] / f0 - 1) < (LSCF_FTOL if wide else FTOL), (f0, md["frequency"].values[k])
+        assert wide or md["warning"].values[k], "a band narrower than the mode must warn"
         assert abs(md["damping_ratio"].values[k] / z0 - 1) < 0.02, (f0, md["damping_ratio"].values[k], z0)
 
 

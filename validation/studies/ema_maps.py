@@ -11,7 +11,8 @@ resolution is not the issue:
   separation ``(f2 - f1) / (ζ f1)``; mean damping error over both (a lost mode counts
   100%, :func:`validation.pipeline.damping_error`) and whether the close-mode warning
   of :func:`ema.modal.identify` fired (it fires below ``3 ζf`` for half-power and the
-  circle fit, ``2 ζf`` for LSCF).
+  circle fit, ``2 ζf`` for LSCF), and whether the merged-peak warning of the half-power and
+  circle fits fired (LSCF finds two poles inside one peak's half-power band).
 """
 
 import time
@@ -30,6 +31,8 @@ from validation.studies.stability import SWEEP_FACTOR, modal_model
 
 #: Text of :func:`ema.modal.identify`'s close-mode warnings (half-power/circle, LSCF).
 CLOSE_WARNINGS = ("closer than the modes' bandwidths", "overlaps this one within their bandwidths")
+#: Text of :func:`ema.modal.identify`'s merged-peak warning (half-power/circle).
+MERGED_WARNING = "merged peak"
 
 
 def _identify_all(model, methods, zeta, frequency_hz, noise, seed):
@@ -97,8 +100,8 @@ def separation_map(separation=(1.0, 2.0, 3.0, 4.0, 6.0, 10.0), methods=METHODS, 
     -------
     xarray.Dataset
         Over (separation, method): ``damping_error`` (mean over both modes, a lost mode
-        counts 1), ``found`` (0-2), ``warned`` (a close-mode warning fired), ``any_warning``; attrs the
-        settings and ``cpu_s``.
+        counts 1), ``found`` (0-2), ``warned`` (a close-mode warning fired), ``merged`` (the merged-peak
+        warning fired), ``any_warning``; attrs the settings and ``cpu_s``.
     """
     if not (len(separation) and min(separation) > 0 and 0 < damping_ratio < 1 and frequency_hz > 0):
         raise InputError("the separation map needs separations > 0, 0 < damping ratio < 1 and f > 0 Hz")
@@ -107,6 +110,7 @@ def separation_map(separation=(1.0, 2.0, 3.0, 4.0, 6.0, 10.0), methods=METHODS, 
     err = np.full((len(separation), len(methods)), np.nan)
     found = np.zeros(err.shape, int)
     warned = np.zeros(err.shape, bool)
+    merged = np.zeros(err.shape, bool)
     any_warning = np.zeros(err.shape, bool)
     bw = damping_ratio * frequency_hz
     for i, sep in enumerate(separation):
@@ -116,11 +120,12 @@ def separation_map(separation=(1.0, 2.0, 3.0, 4.0, 6.0, 10.0), methods=METHODS, 
         for j, m in enumerate(methods):
             err[i, j], found[i, j] = damping_error(res[m], truth)
             warned[i, j] = any(c in str(w) for w in res[m]["warning"].values for c in CLOSE_WARNINGS)
+            merged[i, j] = any(MERGED_WARNING in str(w) for w in res[m]["warning"].values)
             any_warning[i, j] = any(bool(str(w)) for w in res[m]["warning"].values)
     dims = ("separation", "method")
     return xr.Dataset(
         {"damping_error": (dims, err, {"units": "1"}), "found": (dims, found), "warned": (dims, warned),
-         "any_warning": (dims, any_warning)},
+         "merged": (dims, merged), "any_warning": (dims, any_warning)},
         coords={"separation": list(separation), "method": list(methods)},
         attrs={"frequency_hz": frequency_hz, "damping_ratio": damping_ratio, "noise": noise, "seed": seed,
                "resolution_ratio": 1 / 8, "close_threshold": {"lscf": 2.0, "half-power": 3.0, "circle": 3.0},
