@@ -5,6 +5,10 @@ L0 and L1 return model modes directly (L0: the loaded plate's eigenproblem; L1: 
 harmonic-balance surrogate of :mod:`dem.coupling.harmonic`).  L2 writes a virtual
 recording and, like a real test, identifies its modes through the EMA pipeline
 (:func:`ema.frf.estimate_frf`, then :func:`ema.modal.identify`).
+
+Output files by suffix (:func:`write_output`): ``.uff`` / ``.unv`` as Universal File
+dataset 58b (L2: the recording's time histories, float32; L0/L1: the FRFs, complex
+double), anything else as NetCDF.
 """
 
 from pathlib import Path
@@ -15,6 +19,25 @@ from data.atomic import write_netcdf
 from data.errors import InputError
 
 FIDELITIES = ("L0", "L1", "L2")
+#: Output suffixes written as Universal File dataset 58b (the rest: NetCDF).
+UFF_SUFFIXES = (".uff", ".unv")
+
+
+def write_output(data, output):
+    """Write a recording or an FRF Dataset to `output`: UFF 58b by suffix (:data:`UFF_SUFFIXES`), else NetCDF.
+
+    Atomic either way (nothing half-written on failure).
+    """
+    if Path(output).suffix.lower() not in UFF_SUFFIXES:
+        write_netcdf(data, output)
+    elif data.attrs.get("schema") == "recording":
+        from ema.uff import write_recording_uff
+
+        write_recording_uff(data, output)
+    else:
+        from ema.uff import write_frf_uff
+
+        write_frf_uff(data, output, binary=True)
 
 
 def excited_modes(modes, labels):
@@ -81,7 +104,7 @@ def run_fidelity(scene, fidelity, *, resolution_hz=0.5, method="lscf", output=No
         L2 only: the modal identification applied to the virtual recording.
     output : path, optional
         Where to write the recording (L2; written before identification, so it survives a
-        failed identification) or the FRFs (L0, L1).
+        failed identification) or the FRFs (L0, L1); by suffix (:func:`write_output`).
     checkpoint : path, optional
         L2 checkpoint file (default ``OUTPUT.ckpt.npz`` when `output` is given).
     resume : bool
@@ -119,7 +142,7 @@ def run_fidelity(scene, fidelity, *, resolution_hz=0.5, method="lscf", output=No
         data = _simulate_l2(scene, output, checkpoint, resume, progress)
         modes = _identify_l2(scene, data, resolution_hz, method)
     if output is not None and fidelity != "L2":
-        write_netcdf(data, output)
+        write_output(data, output)
     return modes, data, representation(scene, fidelity, data)
 
 
@@ -134,7 +157,7 @@ def _simulate_l2(scene, output, checkpoint, resume, progress):
         raise InputError(f"no checkpoint to resume at {checkpoint}")
     rec = simulate_l2(scene, checkpoint=checkpoint, resume=resume, progress=progress)
     if output is not None:  # the recording first: it is the test's raw data, whatever the identification says
-        write_netcdf(rec, output)
+        write_output(rec, output)
     return rec
 
 

@@ -139,6 +139,10 @@ class Excitation:
         )
 
 
+#: ``auto`` representative-cell counts already resolved, by (scene identity, patch).
+_AUTO_N_REP = {}
+
+
 @dataclass(frozen=True)
 class Scene:
     """A complete virtual test. Build with :func:`scene_from_dict` / :func:`load_scene`.
@@ -202,12 +206,20 @@ class Scene:
     def n_rep(self, patch):
         """Return the representative cells of `patch` (resolving ``"auto"``).
 
-        ``auto``: the dissipated power of one cell scatters by ~100% from cycle to cycle
-        (DESIGN.md), so the patch mean from ``n`` cells has a relative standard error of
-        about ``1/sqrt(n)``; ``auto`` asks for ``target_accuracy`` from the cells alone.
+        ``auto``: the smallest symmetric count from which on the representative cells sample
+        every excited mode within ``target_accuracy`` of the patch's full set of cells - the
+        mean of ``phi^2`` (the particle mass, added mass and dissipation the mode sees) and of
+        ``phi`` (the force of the bed's weight and inertia on it);
+        :func:`dem.coupling.transient.auto_n_rep`.  It needs the scene's modal plate, so it
+        is computed once per scene and patch and remembered.
         """
         if patch.n_rep == "auto":
-            return int(min(patch.cells, math.ceil(1.0 / self.target_accuracy**2)))
+            key = (self.identity(), patch)
+            if key not in _AUTO_N_REP:
+                from dem.coupling.transient import auto_n_rep  # transient imports this module
+
+                _AUTO_N_REP[key] = auto_n_rep(self, patch)
+            return _AUTO_N_REP[key]
         return int(patch.n_rep)
 
     def cells_per_representative(self, patch):

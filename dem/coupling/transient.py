@@ -26,6 +26,7 @@ import math
 from pathlib import Path
 import sys
 import time
+import warnings
 
 import numpy as np
 from tqdm import tqdm
@@ -45,6 +46,8 @@ CHUNK_SAMPLES = 64
 #: Largest coupling block, steps (the cells run this many steps between plate updates).
 MAX_BLOCK = 8
 _R2 = (0.7548776662466927, 0.5698402909980532)  # Roberts' R2 sequence constants
+#: Modes with a base participation below this fraction of the largest are not excited (``auto_n_rep``).
+EXCITED_PARTICIPATION = 0.05
 
 
 def representative_points(patch, n):
@@ -70,6 +73,96 @@ def representative_points(patch, n):
         dx.append(np.array([0.5 * hx, -0.5 * hx]))
         dy.append(np.zeros(2))
     return cx + np.concatenate(dx), cy + np.concatenate(dy)
+
+
+def patch_cells(patch):
+    """Centres of the patch's cells, m: a uniform ``nx x ny`` grid, ``nx ny ~ cells``, aspect of the patch.
+
+    Honeycomb cells are hexagons, not squares; sampling the plate's modes only needs their
+    density over the patch.
+    """
+    x0, x1, y0, y1 = patch.bounds()
+    nx = max(1, round(math.sqrt(patch.cells * (x1 - x0) / (y1 - y0))))
+    ny = max(1, round(patch.cells / nx))
+    X, Y = np.meshgrid(x0 + (np.arange(nx) + 0.5) * (x1 - x0) / nx, y0 + (np.arange(ny) + 0.5) * (y1 - y0) / ny)
+    return X.ravel(), Y.ravel()
+
+
+def excited_mode_rows(scene, plate=None, modes=None):
+    """The retained modes the excitation drives at resonance (the lowest if none).
+
+    Those up to the excitation's top frequency whose base participation ``|Gamma_k|`` is at least
+    :data:`EXCITED_PARTICIPATION` of the largest there: the base moves the clamped edges
+    uniformly, so modes antisymmetric about a plate axis (e.g. (2,1), (2,2)) are not driven.
+
+    Returns
+    -------
+    plate, modes : dem.plate.Plate, xarray.Dataset
+        The scene's modal plate and the excited subset of its modes.
+    """
+    if modes is None:
+        plate, modes = modal_plate(scene)
+    gamma = np.abs(modes.participation.values) * (modes.frequency.values <= scene.excitation.top_frequency_hz)
+    keep = np.flatnonzero(gamma >= EXCITED_PARTICIPATION * gamma.max()) if gamma.max() > 0 else [0]
+    return plate, modes.isel(mode=keep)
+
+
+def sampling_error(plate, modes, patch, n_max=None):
+    """Modal sampling error of the first ``n`` symmetric representative cells against all the patch's cells.
+
+    For each mode ``k`` and ``n`` in ``1, 2, 4, 8, 12, ...`` (:func:`representative_points`),
+    ``e_k(n) = max(|<phi_k^2>_n / <phi_k^2> - 1|, |<phi_k>_n - <phi_k>| / <phi_k^2>^(1/2))``,
+    ``<.>`` the mean over the patch's cells (:func:`patch_cells`), ``<.>_n`` over the ``n`` points.
+    ``<phi^2>`` is the particle mass the cells put on the mode (added mass and the dissipation
+    scale with it), ``<phi>`` the force their weight and inertia exert on it.
+
+    Returns
+    -------
+    n : numpy.ndarray
+        Candidate cell counts (up to `n_max`, default the patch's cells).
+    error : numpy.ndarray
+        ``(n.size, n_modes)``, 1.
+    """
+    n_max = patch.cells if n_max is None else min(int(n_max), patch.cells)
+    xc, yc = patch_cells(patch)
+    full = point_rows(plate, modes, xc, yc)[:, 0, :]
+    ms, m = np.mean(full**2, axis=0), np.mean(full, axis=0)
+    x4, y4 = representative_points(patch, 4 * max(1, n_max // 4))
+    quad = point_rows(plate, modes, x4, y4)[:, 0, :].reshape(4, -1, full.shape[1])  # (mirror, i, mode)
+    counts = 4 * np.arange(1, quad.shape[1] + 1)
+    mean_sq = np.cumsum(np.sum(quad**2, axis=0), axis=0) / counts[:, None]
+    mean = np.cumsum(np.sum(quad, axis=0), axis=0) / counts[:, None]
+    small = [k for k in (1, 2) if k <= n_max]
+    for k in reversed(small):
+        x, y = representative_points(patch, k)
+        r = point_rows(plate, modes, x, y)[:, 0, :]
+        mean_sq, mean = np.vstack([np.mean(r**2, axis=0), mean_sq]), np.vstack([np.mean(r, axis=0), mean])
+    counts = np.concatenate([small, counts])
+    rms = np.sqrt(ms)
+    err = np.maximum(np.abs(mean_sq / ms - 1), np.abs(mean - m) / rms)
+    keep = counts <= n_max
+    return counts[keep], err[keep]
+
+
+def auto_n_rep(scene, patch, plate=None, modes=None):
+    """Smallest symmetric N_rep from which on the modal sampling error stays within ``scene.target_accuracy``.
+
+    The error (:func:`sampling_error`, worst over the excited modes of
+    :func:`excited_mode_rows`) is not monotone in ``n`` (a low-discrepancy sequence
+    fills the patch unevenly), so the count returned is the first after which every
+    larger candidate also meets the target; the patch's own cell count (every cell
+    simulated) is the ceiling.
+    """
+    plate, modes = excited_mode_rows(scene, plate, modes)
+    n, err = sampling_error(plate, modes, patch)
+    bad = np.flatnonzero(err.max(axis=1) > scene.target_accuracy)
+    if not bad.size:
+        return int(n[0])
+    if bad[-1] + 1 < n.size:
+        return int(n[bad[-1] + 1])
+    warnings.warn(f"n_rep = 'auto': no subset of the patch's {patch.cells} cells samples the excited modes within "
+                  f"target_accuracy = {scene.target_accuracy:g}; simulating every cell", UserWarning, stacklevel=2)
+    return int(patch.cells)
 
 
 def cell_layout(scene):
@@ -187,8 +280,8 @@ def simulate_l2(scene, checkpoint=None, resume=False, checkpoint_every_s=180.0, 
     xarray.Dataset
         Recording schema, unit g; attrs ``fidelity="L2"``, ``n_modes``, ``dt``,
         ``cells_per_representative`` and ``n_rep`` (per patch), ``particle_mass_kg`` (total
-        on the plate), ``particles_per_cell`` (per patch), ``cpu_s`` and
-        ``particle_steps_per_s``.
+        on the plate), ``particles_per_cell`` (per patch), ``cpu_s`` (process CPU of
+        the whole run, a killed run's share included on resume) and ``particle_steps_per_s``.
     """
     t_start = time.process_time()
     wall_start = time.perf_counter()
@@ -226,6 +319,7 @@ def simulate_l2(scene, checkpoint=None, resume=False, checkpoint_every_s=180.0, 
         A, B, gamma, rows, srows = st["A"], st["B"], st["gamma"], st["rows"], st["srows"]
         arrays = [st[f"dem_{k}"] for k in range(9)]
         q, qd, base, g_dem = st["q"], st["qd"], st["base"], st["g_dem"]
+        t_start -= float(st.get("cpu_s", 0.0))  # the killed run's CPU counts too
         first_chunk = int(st["chunk"])
         done = first_chunk * CHUNK_SAMPLES
         out_qd[:done], out_vb[:done] = st["out_qd"], st["out_vb"]
@@ -263,7 +357,7 @@ def simulate_l2(scene, checkpoint=None, resume=False, checkpoint_every_s=180.0, 
             state = {f"dem_{i}": a for i, a in enumerate(arrays)}
             state.update(A=A, B=B, gamma=gamma, rows=rows, srows=srows, q=q, qd=qd, base=base, g_dem=g_dem,
                          out_qd=out_qd[:s0 + CHUNK_SAMPLES], out_vb=out_vb[:s0 + CHUNK_SAMPLES],
-                         chunk=np.int64(ch + 1))
+                         chunk=np.int64(ch + 1), cpu_s=np.float64(time.process_time() - t_start))
             save_checkpoint(checkpoint, fp, state)
             last_save = time.perf_counter()
         if stop:
@@ -310,4 +404,5 @@ def _empty_dem():
             np.zeros((0, 3))]
 
 
-__all__ = ["simulate_l2", "cell_layout", "representative_points", "predeflect", "CHUNK_SAMPLES", "MAX_BLOCK"]
+__all__ = ["simulate_l2", "cell_layout", "representative_points", "patch_cells", "excited_mode_rows", "sampling_error",
+           "auto_n_rep", "predeflect", "CHUNK_SAMPLES", "MAX_BLOCK"]

@@ -42,9 +42,11 @@ def test_fill_counts_follow_round_36F():
     assert [particles_per_cell(f) for f in (0.5, 0.639, 0.75, 0.861, 0.944, 1.0)] == [18, 23, 27, 31, 34, 36]
 
 
-def test_auto_n_rep_from_target_accuracy():
+def test_auto_n_rep_resolves_once_from_the_modal_sampling():
+    # 14x13 mesh, sweep to 300 Hz: only mode (1,1) is excited; its phi^2 mean is within 20% from the
+    # centre cell alone (the mode is flat over the patch), so 'auto' at 0.2 needs a single cell.
     s = _scene(patch=[{"centre_m": [0, 0], "n_rep": "auto"}], particles={"target_accuracy": 0.2})
-    assert s.n_rep(s.patches[0]) == 25
+    assert s.n_rep(s.patches[0]) == 1 and s.cells_per_representative(s.patches[0]) == 2400
 
 
 @pytest.mark.parametrize(

@@ -74,3 +74,51 @@ def test_resume_from_a_foreign_checkpoint_exits_2(tmp_path, capsys):
             "kind=stepped-sine,frequencies_hz=100,dwell_s=0.01", "--checkpoint", str(ckpt), "--resume", "--json"]
     assert main(argv) == 2
     assert "not an hcdamp checkpoint" in capsys.readouterr().err
+
+
+def _small_scene(tmp_path):
+    """The paper's scene on the 14x13 mesh (cheap modal plate)."""
+    from dem.coupling.scene import read_scene_dict
+
+    d = read_scene_dict()
+    path = tmp_path / "small.toml"
+    path.write_text(f'[plate]\nmesh = "14x13"\n[[patch]]\ncentre_m = [0.0, 0.0]\nfill = {d["patch"][0]["fill"]}\n'
+                    '[excitation]\nkind = "stepped-sine"\namplitude_g = 0.5\nfrequencies_hz = [150.0, 165.0]\n'
+                    'dwell_s = 0.05\n')
+    return str(path)
+
+
+def test_l2_recording_as_uff58b_round_trips_to_the_netcdf(tmp_path, capsys):
+    import numpy as np
+    import xarray as xr
+
+    from ema.uff import read_recording_uff
+
+    uff, nc = tmp_path / "rec.uff", tmp_path / "rec.nc"
+    for out in (uff, nc):  # the bare-plate L2 run is deterministic: both files hold the same recording
+        main(["simulate", _small_scene(tmp_path), "--fidelity", "L2", "--fill", "0", "--no-progress", "--json",
+              "-o", str(out)])  # the identification of so short a record may refuse (exit 2): the file is written first
+        capsys.readouterr()
+    assert uff.read_bytes()[:6].strip() == b"-1"
+    a, b = read_recording_uff(uff), xr.load_dataset(nc, engine="h5netcdf")
+    assert [str(c) for c in a.channel.values] == [str(c) for c in b.channel.values]
+    assert a.attrs["fs"] == b.attrs["fs"] == 12800.0
+    assert list(a.is_reference.values) == list(b.is_reference.values) and str(a.unit.values[0]) == "g"
+    assert [str(d) for d in a.direction.values] == [str(d) for d in b.direction.values]
+    np.testing.assert_array_equal(a.accel.values, b.accel.values)  # float32 both: exact
+    assert a.sizes["time"] == int(round(0.1 * 12800)) and float(np.abs(b.accel.values).max()) > 0.4
+
+
+def test_l0_frfs_as_uff58b(tmp_path, capsys):
+    import numpy as np
+    import xarray as xr
+
+    from ema.uff import read_frf_uff
+
+    uff, nc = tmp_path / "frf.unv", tmp_path / "frf.nc"
+    for out in (uff, nc):
+        assert main(["simulate", _small_scene(tmp_path), "--fidelity", "L0", "--json", "-o", str(out)]) == 0
+    capsys.readouterr()
+    a, b = read_frf_uff(uff), xr.load_dataset(nc, engine="h5netcdf")
+    np.testing.assert_allclose(a.frequency.values, b.frequency.values, rtol=1e-9)
+    np.testing.assert_array_equal(a.frf.values, b.frf.values)

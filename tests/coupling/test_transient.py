@@ -72,8 +72,11 @@ def test_resume_gives_the_identical_recording(tmp_path):
     other = _tiny(patches, dict(exc, amplitude_g=1.0), settle=0.002)
     with pytest.raises(InputError, match="another scene"):
         simulate_l2(other, checkpoint=ckpt, resume=True, progress=False)
+    killed_cpu = float(np.load(ckpt)["cpu_s"])
+    assert killed_cpu > 0
     resumed = simulate_l2(scene, checkpoint=ckpt, resume=True, progress=False)
     assert np.array_equal(full.accel.values, resumed.accel.values)
+    assert resumed.attrs["cpu_s"] > killed_cpu  # the whole run's CPU, the killed share included
     assert not ckpt.exists()
 
 

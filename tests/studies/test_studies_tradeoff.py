@@ -5,10 +5,13 @@ import json
 import numpy as np
 import pytest
 
+from data.errors import InputError
 from validation.cli import main
 from validation.report.figures import pareto_front
 from validation.studies.expansion_tradeoff import expansion_tradeoff
-from validation.studies.simulator_tradeoff import simulator_tradeoff
+from validation.studies.simulator_tradeoff import (MODE1_LINES_HZ, l2_case, l2_tradeoff, mode1_scene, sdof_fit,
+                                                   simulator_tradeoff, simulator_tradeoff_runs,
+                                                   stepped_transmissibility)
 
 
 def _non_dominated(cost, error, front):
@@ -48,7 +51,7 @@ def test_expansion_tradeoff_physics(expansion):
 
 
 def test_simulator_tradeoff_levels_and_knobs():
-    ds = simulator_tradeoff(n_sides=(2, 4), resolutions=(1.0,), repeats=1)
+    ds = simulator_tradeoff(n_sides=(2, 4), resolutions=(1.0,), repeats=1, l2=None)
     level = ds["level"].values
     l0, l1 = np.flatnonzero(level == "L0"), np.flatnonzero(level == "L1")
     assert l0.size == 1 and l1.size == 2
@@ -76,9 +79,104 @@ def test_tradeoff_cli_writes_json_and_png(tmp_path, capsys):
 
 
 def test_simulator_tradeoff_rejects_bad_knobs(tmp_path):
-    from data.errors import InputError
-
     with pytest.raises(InputError):
         simulator_tradeoff(n_sides=(0,))
     with pytest.raises(InputError):
         expansion_tradeoff(methods=("bogus",), repeats=1)
+
+
+def test_sdof_fit_recovers_a_known_mode():
+    f = np.asarray(MODE1_LINES_HZ)
+    r = f / 158.3
+    T = (0.4 + 3.1j) / (1 - r**2 + 2j * 0.087 * r) + (0.9 - 0.2j)
+    fn, zeta, sigma, rms = sdof_fit(f, T, 160.0)
+    assert fn == pytest.approx(158.3, rel=1e-6) and zeta == pytest.approx(0.087, rel=1e-5) and rms < 1e-6
+    with pytest.raises(InputError):
+        sdof_fit(f[:3], T[:3], 160.0)
+
+
+def _sdof_recording(zeta, dwell_s, fn=160.0):
+    """A stepped-sine virtual recording whose every sensor is a base-excited linear SDOF (fn, zeta)."""
+    from scipy.signal import lsim
+
+    from dem.coupling.excitation import base_acceleration
+    from dem.coupling.virtual import virtual_recording
+
+    scene = mode1_scene(1, 1.0, dwell_s)
+    exc, fs = scene.excitation, scene.fs
+    t = np.arange(int(round(exc.duration_s * fs))) / fs
+    base = base_acceleration(exc, t, None, fs)
+    wn = 2 * np.pi * fn
+    y = lsim(([2 * zeta * wn, wn**2], [1, 2 * zeta * wn, wn**2]), base, t)[1]
+    sensors = scene.sensor_table()
+    rec = virtual_recording(np.tile(y, (sensors.sizes["channel"], 1)), base, sensors, fs, exc.describe())
+    return rec, list(exc.frequencies_hz)
+
+
+def test_stepped_transmissibility_of_a_linear_sdof():
+    rec, lines = _sdof_recording(0.1, 0.08)
+    T, unsteady = stepped_transmissibility(rec, lines)
+    w, wn = 2 * np.pi * np.asarray(lines), 2 * np.pi * 160.0
+    exact = (wn**2 + 2j * 0.1 * wn * w) / (wn**2 - w**2 + 2j * 0.1 * wn * w)
+    assert np.abs(T / exact - 1).max() < 0.01 and np.abs(unsteady).max() < 0.02  # first dwell starts from rest
+    # a lightly damped mode does not settle within a short dwell: loud, not silently wrong
+    rec, lines = _sdof_recording(0.003, 0.04)
+    with pytest.warns(RuntimeWarning, match="not steady"):
+        stepped_transmissibility(rec, lines)
+    with pytest.raises(InputError, match="too short"):
+        stepped_transmissibility(rec.isel(time=slice(0, 200)), lines)
+
+
+@pytest.fixture(scope="module")
+def l2_runs(tmp_path_factory):
+    cache = tmp_path_factory.mktemp("l2cases")
+    return l2_tradeoff("quick", n_sides=(4,), cache_dir=cache), cache
+
+
+def _levels(ds):
+    level = ds["run_level"].values
+    return (np.flatnonzero(level == lv) for lv in ("L0", "L1", "L2"))
+
+
+def test_l2_tradeoff_physics(l2_runs):
+    ds, _ = l2_runs
+    zeta = ds["run_zeta"].values
+    l0, l1, l2 = _levels(ds)
+    assert l0.size == 1 and l1.size == 1 and l2.size == 1
+    # L0 is linear: the one-mode fit recovers its (1,1) modal damping (Table 3) and frequency.
+    assert zeta[l0[0]] == pytest.approx(0.0227, rel=0.01)
+    assert ds["run_fn_hz"].values[l0[0]] == pytest.approx(138.2, rel=0.005)
+    # The bed dissipates: L2 (one cell for all 2400) several times L0's damping, and near L1
+    # (BENCHMARKS: within 3-5% at N_rep 16; one cell over-weights the centre by ~10% in phi^2).
+    assert zeta[l2[0]] > 3 * zeta[l0[0]]
+    assert abs(zeta[l2[0]] / zeta[l1[0]] - 1) < 0.25
+    assert ds["run_error"].values[l2[0]] == 0.0  # the only L2 run is its own reference
+    _non_dominated(ds["run_cpu_s"].values, ds["run_error"].values, ds["run_pareto"].values)
+    runs = simulator_tradeoff_runs(ds)
+    assert [r["level"] for r in runs] == ["L0", "L1", "L2"] and runs[0]["dt_s"] is None
+
+
+def test_l2_case_is_read_back_from_its_cache(l2_runs):
+    ds, cache = l2_runs
+    import time
+
+    t = time.process_time()
+    again = l2_case(1, 1.0, 0.08, cache_dir=cache)
+    assert time.process_time() - t < 1.0
+    assert again["zeta"] == float(ds["run_zeta"].values[-1])
+
+
+@pytest.mark.slow
+def test_l2_reference_is_the_most_converged_run(tmp_path):
+    ds = l2_tradeoff(((1, 1.0, 0.08), (2, 1.0, 0.08)), n_sides=(4,), cache_dir=tmp_path)
+    _, _, l2 = _levels(ds)
+    assert "N_rep 2" in ds.attrs["l2_reference"] and ds["run_error"].values[l2[1]] == 0.0
+    # one cell vs two: the sampling of mode (1,1) (phi^2 10% vs 6% off the patch mean) moves zeta by < 15%
+    assert 0 < ds["run_error"].values[l2[0]] < 0.15
+
+
+def test_l2_knobs_refused_loudly():
+    with pytest.raises(InputError):
+        l2_tradeoff(((0, 1.0, 0.08),))
+    with pytest.raises(InputError, match="unstable"):  # 2 us: beyond t_contact/10 at the scene's impact speed
+        mode1_scene(16, 2.0, 0.08)

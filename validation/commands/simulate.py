@@ -1,6 +1,7 @@
 """``hcdamp simulate``: the virtual shaker test at fidelity L0, L1 or L2 (:mod:`validation.simulate`).
 
-``-o`` writes the recording (L2) or the FRFs (L0, L1).
+``-o`` writes the recording (L2) or the FRFs (L0, L1): ``.uff`` / ``.unv`` as UFF 58b, any
+other suffix as NetCDF.
 
 Scene overrides on the command line edit the scene's TOML tables before validation:
 ``--fill`` (every patch), ``--patch=X,Y`` (repeatable; replaces the patches, each like
@@ -34,7 +35,8 @@ def register(subparsers):
                    help="L2 modal identification method (default lscf)")
     p.add_argument("--checkpoint", help="L2 checkpoint file (default: OUT.ckpt.npz next to -o)")
     p.add_argument("--resume", action="store_true", help="continue a killed L2 run from its checkpoint")
-    p.add_argument("-o", "--output", help="write the recording (L2) or FRFs (L0, L1), .nc")
+    p.add_argument("-o", "--output", help="write the recording (L2) or FRFs (L0, L1): .uff/.unv as UFF 58b, "
+                                          "else NetCDF (.nc)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.add_argument("--json", action="store_true", help="print one JSON document on stdout")
     p.set_defaults(func=run)
