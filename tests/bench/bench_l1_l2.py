@@ -30,7 +30,6 @@ import warnings
 
 import numpy as np
 import xarray as xr
-from scipy.optimize import least_squares
 from scipy.signal import lsim
 
 from data import atomic, load_sensors
@@ -41,31 +40,7 @@ from dem.coupling.lumped import simulate_l0
 from dem.coupling.modal import modal_plate, point_rows
 from dem.coupling.scene import scene_from_dict
 from dem.coupling.transient import cell_layout, simulate_l2
-
-
-def first_harmonic(x, t, f):
-    """Complex amplitude of the component at `f` (least squares on cos, sin and a constant)."""
-    w = 2 * np.pi * f
-    A = np.stack([np.cos(w * t), np.sin(w * t), np.ones_like(t)], axis=1)
-    c = np.linalg.lstsq(A, x, rcond=None)[0]
-    return c[0] - 1j * c[1]
-
-
-def sdof_fit(f, T, f0):
-    """Fit ``A / (1 - (f/fn)^2 + 2j zeta f/fn) + C`` (A, C complex) to complex `T` at `f` (Hz).
-
-    Returns ``(fn, zeta, zeta_sigma, rms_misfit)``; several damping starts, best cost kept.
-    """
-    def res(p):
-        r = f / p[0]
-        d = (p[2] + 1j * p[3]) / (1 - r ** 2 + 2j * p[1] * r) + (p[4] + 1j * p[5]) - T
-        return np.concatenate([d.real, d.imag])
-    lo, hi = [0.7 * f0, 1e-3, -50, -50, -50, -50], [1.3 * f0, 0.6, 50, 50, 50, 50]
-    best = min((least_squares(res, [f0, z, 0.0, 0.5, 1.0, 0.0], bounds=(lo, hi)) for z in (0.02, 0.05, 0.1, 0.2)),
-               key=lambda s: s.cost)
-    s2 = 2 * best.cost / max(best.fun.size - 6, 1)
-    sigma = np.sqrt(np.diag(np.linalg.pinv(best.jac.T @ best.jac) * s2))
-    return float(best.x[0]), float(best.x[1]), float(sigma[1]), float(np.sqrt(2 * best.cost / best.fun.size))
+from validation.studies.simulator_tradeoff import first_harmonic, sdof_fit
 
 
 def _scene(n_rep, excitation):

@@ -76,6 +76,8 @@ def test_tradeoff_cli_writes_json_and_png(tmp_path, capsys):
         assert on_file == doc[part] and any(c["pareto"] for c in on_file["cases"])
     assert {c["method"] for c in doc["expansion"]["cases"]} == {"auto", "ems", "serep", "static"}
     assert {c["level"] for c in doc["simulator"]["cases"]} == {"L0", "L1"}
+    l2 = [r for r in doc["simulator"]["l2_runs"] if r["level"] == "L2"]
+    assert len(l2) == 1 and l2[0]["n_rep"] == 1 and 0 < l2[0]["zeta"] < 0.5
 
 
 def test_simulator_tradeoff_rejects_bad_knobs(tmp_path):

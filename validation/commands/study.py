@@ -262,11 +262,13 @@ def _expansion_tradeoff(args, methods):
 def _simulator_tradeoff(args, methods):
     import numpy as np
 
-    from validation.studies.simulator_tradeoff import simulator_tradeoff, simulator_tradeoff_figure
+    from validation.studies.simulator_tradeoff import (simulator_tradeoff, simulator_tradeoff_figure,
+                                                       simulator_tradeoff_runs)
 
     ds = simulator_tradeoff(n_sides=(2, 4) if args.quick else (2, 3, 4),
                             resolutions=(1.0,) if args.quick else (1.0, 0.5),
-                            repeats=1 if args.quick else 3)
+                            repeats=1 if args.quick else 3, l2="quick" if args.quick else "full",
+                            cache_dir=Path(args.output) / "l2_cases")
     cases = [{"level": str(ds["level"].values[i]), "n_side": int(ds["n_side"].values[i]),
               "resolution_hz": (None if np.isnan(ds["resolution_hz"].values[i])
                                 else float(ds["resolution_hz"].values[i])),
@@ -277,7 +279,8 @@ def _simulator_tradeoff(args, methods):
               "pareto": bool(ds["pareto"].values[i]), "pareto_reference": bool(ds["pareto_reference"].values[i])}
              for i in range(ds.sizes["case"])]
     doc = {"study": "tradeoff", "part": "simulator", **ds.attrs,
-           "exp": {lab: float(v) for lab, v in zip(ds["label"].values, ds["exp"].values)}, "cases": cases}
+           "exp": {lab: float(v) for lab, v in zip(ds["label"].values, ds["exp"].values)}, "cases": cases,
+           "l2_runs": simulator_tradeoff_runs(ds)}
     paths = _write(Path(args.output), "tradeoff_simulator", doc, simulator_tradeoff_figure(ds))
     lines = [f"{'level':>5} {'pts':>5} {'Δf Hz':>6} {'CPU s':>6} {'err vs exp %':>12} {'vs ref %':>8} "
              "pareto (exp, ref)"]
