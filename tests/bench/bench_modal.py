@@ -43,6 +43,24 @@ def median_time(fn, runs):
     return statistics.median(times), out
 
 
+def paired_cpu(ours, peer, runs):
+    """Interleaved runs (ours, peer, ours, ...) after one warm-up each.
+
+    Returns median process CPU s of each, the median of the per-run CPU ratios peer/ours (BLAS is
+    single-threaded, so CPU = work) and the median per-run wall ratio (hcdamp solves the orders on
+    all cores, the peer on one)."""
+    ours(), peer()
+    cpu, wall = ([], []), ([], [])
+    for _ in range(runs):
+        for k, fn in enumerate((ours, peer)):
+            c0, t0 = time.process_time(), time.perf_counter()
+            fn()
+            cpu[k].append(time.process_time() - c0)
+            wall[k].append(time.perf_counter() - t0)
+    return (statistics.median(cpu[0]), statistics.median(cpu[1]),
+            statistics.median(y / x for x, y in zip(*cpu)), statistics.median(y / x for x, y in zip(*wall)))
+
+
 def errors(f, z):
     k = [int(np.argmin(np.abs(np.asarray(f) - t))) for t in TRUE_F]
     f, z = np.asarray(f)[k], np.asarray(z)[k]
@@ -91,9 +109,9 @@ def main():
     rows = []
 
     # --- LSCF poles only, 13 FRFs, sdypy order 60 (denominator orders 2..120 step 2)
-    t_peer, peer = median_time(lambda: sdypy_poles(h[:, :, 0], f, 60), args.runs)
-    t_ours, _ = median_time(lambda: lscf.poles_all_orders(h, f, 120, step=2), args.runs)
-    rows.append(("LSCF poles, 13 FRFs x 1761 lines, orders 2..120 step 2", t_ours, t_peer))
+    rows.append(("LSCF poles, 13 FRFs x 1761 lines, orders 2..120 step 2",
+                 *paired_cpu(lambda: lscf.poles_all_orders(h, f, 120, step=2),
+                             lambda: sdypy_poles(h[:, :, 0], f, 60), args.runs)))
     t_ours60, _ = median_time(lambda: lscf.poles_all_orders(h, f, 60), args.runs)
 
     # --- LSCF poles, 130 FRFs, sdypy order 120 (orders 2..240 step 2)
@@ -103,10 +121,9 @@ def main():
     rng = np.random.default_rng(0)
     hb = synth.transmissibility(big_modes, f).values
     hb = hb + 0.01 * np.abs(hb).mean() * (rng.standard_normal(hb.shape) + 1j * rng.standard_normal(hb.shape))
-    runs_big = max(1, min(args.runs, 3))
-    t_peer_b, _ = median_time(lambda: sdypy_poles(hb[:, :, 0], f, 120), runs_big)
-    t_ours_b, _ = median_time(lambda: lscf.poles_all_orders(hb, f, 240, step=2), runs_big)
-    rows.append(("LSCF poles, 130 FRFs x 1761 lines, orders 2..240 step 2", t_ours_b, t_peer_b))
+    rows.append(("LSCF poles, 130 FRFs x 1761 lines, orders 2..240 step 2",
+                 *paired_cpu(lambda: lscf.poles_all_orders(hb, f, 240, step=2),
+                             lambda: sdypy_poles(hb[:, :, 0], f, 120), args.runs)))
 
     # --- accuracy, 13 FRFs
     acc = []
@@ -130,11 +147,11 @@ def main():
     fe, ze = errors(fn, zn)
     acc.append(("naive half-power (raw |H|, no compensation/correction)", t, fe, ze))
 
-    print("| case | hcdamp (s) | sdypy-ema (s) | speed-up |")
-    print("|---|---|---|---|")
-    for name, a, b in rows:
-        print(f"| {name} | {a:.3f} | {b:.3f} | {b / a:.1f}x |")
-    print(f"| LSCF poles, 13 FRFs, orders 1..60 (every order, our default) | {t_ours60:.3f} | - | - |")
+    print("| case | hcdamp CPU (s) | sdypy-ema CPU (s) | speed-up CPU | speed-up wall |")
+    print("|---|---|---|---|---|")
+    for name, a, b, ratio, ratio_wall in rows:
+        print(f"| {name} | {a:.3f} | {b:.3f} | {ratio:.1f}x | {ratio_wall:.1f}x |")
+    print(f"| LSCF poles, 13 FRFs, orders 1..60 (every order, our default), wall | {t_ours60:.3f} | - | - | - |")
     print()
     print("| method | time (s) | max freq. error (%) | damping error per mode 162.7/541.4/601.3/884.5 Hz (%) |")
     print("|---|---|---|---|")
