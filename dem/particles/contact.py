@@ -34,8 +34,13 @@ def damping_alpha(restitution):
     return -ln * math.sqrt(5.0 / (ln * ln + math.pi**2))
 
 
+# elastic Hertz contact duration t_c = 2 (d_max / v) int_0^1 (1 - u^(5/2))^(-1/2) du,
+# d_max = (15 m* v^2 / (16 E* sqrt(R*)))^(2/5): t_c = TC_CONST (m*^2 / (R* E*^2 v))^(1/5)
+TC_CONST = 0.8 * math.gamma(0.4) * math.gamma(0.5) / math.gamma(0.9) * (15 / 16) ** 0.4  # 2.86827
+
+
 def contact_time(mass_eff, radius_eff, modulus_eff, speed):
-    """Elastic Hertz contact duration (s): 2.868 (m*^2 / (R* E*^2 v))^(1/5).
+    """Elastic Hertz contact duration (s): 2.86827 (m*^2 / (R* E*^2 v))^(1/5), exact.
 
     Parameters
     ----------
@@ -44,7 +49,7 @@ def contact_time(mass_eff, radius_eff, modulus_eff, speed):
     speed : float
         Normal impact speed (m/s).
     """
-    return 2.868 * (mass_eff**2 / (radius_eff * modulus_eff**2 * speed)) ** 0.2
+    return TC_CONST * (mass_eff**2 / (radius_eff * modulus_eff**2 * speed)) ** 0.2
 
 
 @dataclass(frozen=True)

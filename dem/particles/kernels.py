@@ -51,7 +51,9 @@ State layout (structure of arrays; float64 unless said; ``ncell`` cells of up to
             particles move in the inertial frame.
 ``reaction`` (ncell, 3)  output: Fz (N) exerted by the particles on the cell walls
             (contact forces only; a resting bed gives minus its weight), Mx, My (N m)
-            about the cell centre (right-handed, conjugate to ROTX and ROTY).
+            about the cell centre (right-handed, conjugate to ROTX and ROTY).  The next
+            step reads it back (the wall work averages the loads of both ends of a step),
+            so callers read it but never overwrite it between steps.
 
 The step (coupling contract)
 ----------------------------
@@ -232,7 +234,6 @@ def _wall_contact(c, i, wall, nwx, nwy, nwz, s, rx, ry, rz, ps, hist_pw, cp, en,
     ps[c, TX, i] -= s * (nwy * ftz - nwz * fty)
     ps[c, TY, i] -= s * (nwz * ftx - nwx * ftz)
     ps[c, TZ, i] -= s * (nwx * fty - nwy * ftx)
-    en[c, E_WALL] += (fx * vwx + fy * vwy + fz * vwz) * dt
     en[c, E_DAMP_PW] += fdamp * vn * dt
     en[c, E_TAN_PW] -= (ftx * vtx + fty * vty + ftz * vtz) * dt
     if delta > en[c, E_MAXOVERLAP]:
@@ -393,6 +394,10 @@ def forces_cell(c, ps, hist_pp, hist_pw, nl, ip, cp, en, kin, dt, reaction):
     hh = cp[c, HHEX]
     limz = hz - rad
     limh = hh - rad
+    # loads of the previous state, for the trapezoidal wall work below
+    r0 = reaction[c, 0]
+    r1 = reaction[c, 1]
+    r2 = reaction[c, 2]
     reaction[c, 0] = 0.0
     reaction[c, 1] = 0.0
     reaction[c, 2] = 0.0
@@ -426,6 +431,12 @@ def forces_cell(c, ps, hist_pp, hist_pw, nl, ip, cp, en, kin, dt, reaction):
         if ended != 0 and model == MINDLIN:
             _clear_wall_history(hist_pw, c, i, ended)
         ps[c, WMASK, i] = float(mask)
+    # work of the walls on the particles over the step, -(Fz dw + Mx dROTX + My dROTY) with
+    # ROTX = dw/dy, ROTY = -dw/dx: the loads of the previous and the new state averaged
+    # (trapezoid), as the two half kicks of the step receive them; the new loads alone (a
+    # rectangle rule) would leave an O(dt) error in the energy balance.
+    en[c, E_WALL] += 0.5 * dt * (-wd * (r0 + reaction[c, 0]) - syd * (r1 + reaction[c, 1])
+                                 + sxd * (r2 + reaction[c, 2]))
 
 
 @njit(cache=True, nogil=True, fastmath=_FM)
@@ -498,6 +509,9 @@ def run_harmonic(ps, hist_pp, hist_pw, nl, ip, cp, en, kin, reaction, amp, omega
         kin[c, 2] = 0.0
         kin[c, 4] = 0.0
         kin[c, 5] = 0.0
+        p0 = proj[c, 0]  # accumulated in registers: no per-step stores to rows shared between threads
+        p1 = proj[c, 1]
+        p2 = proj[c, 2]
         for s in range(nsteps):
             t1 = (step0 + s + 1) * dt
             th = t1 - 0.5 * dt
@@ -506,9 +520,12 @@ def run_harmonic(ps, hist_pp, hist_pw, nl, ip, cp, en, kin, reaction, amp, omega
             kin[c, 3] = amp * omega * math.cos(omega * th)
             step_cell(c, ps, hist_pp, hist_pw, nl, ip, cp, en, kin, dt, reaction)
             fz = reaction[c, 0] * dt
-            proj[c, 0] += fz * sn
-            proj[c, 1] += fz * math.cos(omega * t1)
-            proj[c, 2] += fz
+            p0 += fz * sn
+            p1 += fz * math.cos(omega * t1)
+            p2 += fz
+        proj[c, 0] = p0
+        proj[c, 1] = p1
+        proj[c, 2] = p2
 
 
 @njit(cache=True, nogil=True, parallel=True)

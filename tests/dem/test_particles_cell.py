@@ -88,8 +88,9 @@ def test_wall_normals_follow_the_corrected_plane_equations():
 
 @pytest.mark.parametrize("column", [0, 1, 2], ids=["translate", "rotate-x-slope", "rotate-y-slope"])
 def test_moving_elastic_cell_balances_wall_work(column):
-    """e = 1, mu = 0: the work of the moving walls is the bed's energy change (1e-2 at 1 us,
-    the Verlet per-collision error), for translation and for both rotations."""
+    """e = 1, mu = 0: the work of the moving walls is the bed's energy change (2e-3 at 1 us:
+    the per-collision onset error of Verlet, and for 0.02 rad rotations the O(theta^2) of
+    the small-rotation wall kinematics), for translation and for both rotations."""
     contact = default_contact(pp=ContactPair(0.0, 1.0), pw=ContactPair(0.0, 1.0))
     ens = CellEnsemble(20, 1, contact=contact, seed=4)
     ens.settle()
@@ -105,7 +106,31 @@ def test_moving_elastic_cell_balances_wall_work(column):
     e1 = (e.kinetic + e.rotational + e.potential + e.elastic_normal).values
     work = ens.accumulated().wall_work.values
     assert abs(work[0]) > 1e-7
-    np.testing.assert_allclose(e1 - e0, work, rtol=1e-2)
+    np.testing.assert_allclose(e1 - e0, work, rtol=2e-3)
+
+
+def test_translating_cell_wall_work_is_what_the_kicks_receive():
+    """The wall work is accumulated with the loads of both ends of a step (trapezoid), as
+    Verlet's two half kicks receive them: the balance of an elastic bed in a translating
+    cell then converges to 1e-6 (125 ns, 10 ms); the end-of-step loads alone leave 4e-5."""
+    contact = default_contact(pp=ContactPair(0.0, 1.0), pw=ContactPair(0.0, 1.0))
+    base = CellEnsemble(20, 4, contact=contact, seed=4)
+    base.settle()
+    dt = 1.25e-7
+    ens = CellEnsemble(20, 4, contact=contact, positions=base.positions(), dt=dt)
+    t = np.arange(1, 80001) * dt
+    omega = 2 * np.pi * 200
+    kin = np.zeros((t.size, 6))
+    kin[:, 0] = 1e-4 * np.sin(omega * t)
+    kin[:, 3] = 1e-4 * omega * np.cos(omega * (t - dt / 2))
+    e = ens.stored_energy()
+    e0 = (e.kinetic + e.rotational + e.potential + e.elastic_normal).values
+    ens.run_prescribed(kin)
+    e = ens.stored_energy()
+    e1 = (e.kinetic + e.rotational + e.potential + e.elastic_normal).values
+    work = ens.accumulated().wall_work.values
+    assert (np.abs(work) > 5e-7).all()
+    np.testing.assert_allclose(e1 - e0, work, rtol=1e-5)
 
 
 def test_dissipative_cell_energy_balance():
