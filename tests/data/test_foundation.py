@@ -78,3 +78,21 @@ def test_cli_imports_only_the_named_command():
     assert proc.returncode == 0, proc.stderr
     assert proc.stdout.strip().splitlines()[-1] == "[]"
     assert "--fill" in proc.stdout
+
+
+def test_every_subcommand_help_formats():
+    """Every (sub)subcommand's --help renders (argparse %-expands help strings: a bare % breaks it)."""
+    import argparse
+
+    from validation.cli import build_parser
+
+    def walk(parser, path):
+        assert parser.format_help(), path
+        for action in parser._actions:
+            if isinstance(action, argparse._SubParsersAction):
+                for name, sub in action.choices.items():
+                    yield from walk(sub, path + [name])
+        yield path
+
+    paths = list(walk(build_parser(), ["hcdamp"]))
+    assert ["hcdamp", "surrogate", "table5"] in paths and len(paths) > 12

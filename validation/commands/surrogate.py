@@ -40,7 +40,7 @@ def register(subparsers):
     p.add_argument("--fill", type=float, nargs="+", default=list(surrogate.PAPER_FILLS))
     p.add_argument("--mesh", default=None, help="plate mesh NXxNY (default: the scene's)")
     p.add_argument("--points", type=int, default=None, help="representative points per patch side")
-    p.add_argument("--two-patch", action="store_true", help="also the centre + (L/3, 0) case at 75% and 86.1%")
+    p.add_argument("--two-patch", action="store_true", help="also the centre + (L/3, 0) case at 75%% and 86.1%%")
     p.add_argument("--ema", default="half-power", choices=("half-power", "lscf", "circle", "none"),
                    help="EMA of the L1 FRFs (none: the harmonic balance's linearised damping only)")
     p.add_argument("--ci", action="store_true", help="also solve with the maps' damping CI ends (3x the cost)")
