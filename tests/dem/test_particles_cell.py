@@ -86,6 +86,12 @@ def test_wall_normals_follow_the_corrected_plane_equations():
     np.testing.assert_allclose(n[1::2], -ref, atol=1e-15)
 
 
+def _stored(ens):
+    """Energy stored in each cell's bed (kinetic, rotational, potential, elastic normal), J."""
+    e = ens.stored_energy()
+    return (e.kinetic + e.rotational + e.potential + e.elastic_normal).values
+
+
 @pytest.mark.parametrize("column", [0, 1, 2], ids=["translate", "rotate-x-slope", "rotate-y-slope"])
 def test_moving_elastic_cell_balances_wall_work(column):
     """e = 1, mu = 0: the work of the moving walls is the bed's energy change (2e-3 at 1 us:
@@ -99,11 +105,9 @@ def test_moving_elastic_cell_balances_wall_work(column):
     kin = np.zeros((n, 6))
     kin[:, column] = amp * np.sin(omega * t)
     kin[:, column + 3] = amp * omega * np.cos(omega * (t - ens.dt / 2))
-    e = ens.stored_energy()
-    e0 = (e.kinetic + e.rotational + e.potential + e.elastic_normal).values
+    e0 = _stored(ens)
     ens.run_prescribed(kin)
-    e = ens.stored_energy()
-    e1 = (e.kinetic + e.rotational + e.potential + e.elastic_normal).values
+    e1 = _stored(ens)
     work = ens.accumulated().wall_work.values
     assert abs(work[0]) > 1e-7
     np.testing.assert_allclose(e1 - e0, work, rtol=2e-3)
@@ -123,11 +127,9 @@ def test_translating_cell_wall_work_is_what_the_kicks_receive():
     kin = np.zeros((t.size, 6))
     kin[:, 0] = 1e-4 * np.sin(omega * t)
     kin[:, 3] = 1e-4 * omega * np.cos(omega * (t - dt / 2))
-    e = ens.stored_energy()
-    e0 = (e.kinetic + e.rotational + e.potential + e.elastic_normal).values
+    e0 = _stored(ens)
     ens.run_prescribed(kin)
-    e = ens.stored_energy()
-    e1 = (e.kinetic + e.rotational + e.potential + e.elastic_normal).values
+    e1 = _stored(ens)
     work = ens.accumulated().wall_work.values
     assert (np.abs(work) > 5e-7).all()
     np.testing.assert_allclose(e1 - e0, work, rtol=1e-5)

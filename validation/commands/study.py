@@ -101,6 +101,12 @@ def _say(args, text):
     print(text, file=sys.stderr if args.json else sys.stdout)
 
 
+def _publish(args, name, doc, fig, lines):
+    """Write name.json and name.png (:func:`_write`) and print `lines` with the written paths."""
+    paths = _write(Path(args.output), name, doc, fig)
+    _say(args, "\n".join(lines + [f"written: {paths[0]}, {paths[1]}"]))
+
+
 def _check_ema_tradeoff(args):
     args.resolution = args.resolution or ([1.0] if args.quick else [1.0, 0.5, 0.25])
     if any(r <= 0 for r in args.resolution) or any(not 0 <= o < 1 for o in args.overlap):
@@ -132,11 +138,10 @@ def _ema_tradeoff(args, methods):
                                                                          "damping_error", "found", "pareto",
                                                                          "warning")))]
     doc = {"study": "tradeoff", "part": "ema", **{k: v for k, v in ds.attrs.items()}, "cases": cases}
-    paths = _write(Path(args.output), "tradeoff_ema", doc, tradeoff_figure(ds))
     lines = [f"{'method':>10} {'Δf Hz':>6} {'overlap':>7} {'CPU s':>7} {'ζ error %':>9} {'found':>5} pareto"]
     lines += [f"{c['method']:>10} {c['resolution_hz']:6.2f} {c['overlap']:7.3f} {c['cpu_s']:7.3f} "
               f"{100 * c['damping_error']:9.2f} {c['found']:5d} {'*' if c['pareto'] else ''}" for c in cases]
-    _say(args, "\n".join(lines + [f"written: {paths[0]}, {paths[1]}"]))
+    _publish(args, "tradeoff_ema", doc, tradeoff_figure(ds), lines)
     return doc
 
 
@@ -155,11 +160,10 @@ def _ema_stability(args, methods):
               "threshold": float(ds["threshold"].values[j])}
              for i, r in enumerate(ds["ratio"].values) for j, m in enumerate(ds["method"].values)]
     doc = {"study": "stability", "part": "ema resolution", **ds.attrs, "cases": cases}
-    paths = _write(Path(args.output), "stability_ema", doc, stability_figure(ds))
     lines = [f"{'Δf/(ζf)':>8} {'method':>10} {'ζ error %':>9} warned (threshold)"]
     lines += [f"{c['ratio']:8.3g} {c['method']:>10} {100 * c['damping_error']:9.2f} "
               f"{'yes' if c['warned'] else 'no '} ({c['threshold']:.3g})" for c in cases]
-    _say(args, "\n".join(lines + [f"written: {paths[0]}, {paths[1]}"]))
+    _publish(args, "stability_ema", doc, stability_figure(ds), lines)
     return doc
 
 
@@ -184,14 +188,13 @@ def _ema_maps(args, methods):
                  for i, v in enumerate(sm["separation"].values) for j, m in enumerate(sm["method"].values)]
     doc = {"study": "stability", "part": "ema noise and separation", "noise_map": {**nm.attrs, "cases": noise_cases},
            "separation_map": {**sm.attrs, "cases": sep_cases}}
-    paths = _write(Path(args.output), "stability_ema_maps", doc, ema_maps_figure(nm, sm))
     lines = [f"{'noise %':>7} {'method':>10} {'median ζ err %':>14} {'worst %':>7} warned"]
     lines += [f"{100 * c['noise']:7.2g} {c['method']:>10} {100 * c['median_error']:14.2f} {100 * c['max_error']:7.2f} "
               f"{c['warned_fraction']:.0%}" for c in noise_cases]
     lines += [f"{'sep/ζf':>7} {'method':>10} {'mean ζ err %':>14} {'found':>5} close-warning any-warning"]
     lines += [f"{c['separation']:7.3g} {c['method']:>10} {100 * c['damping_error']:14.2f} {c['found']:5d} "
               f"{'yes' if c['close_warning'] else 'no':>13} {'yes' if c['any_warning'] else 'no'}" for c in sep_cases]
-    _say(args, "\n".join(lines + [f"written: {paths[0]}, {paths[1]}"]))
+    _publish(args, "stability_ema_maps", doc, ema_maps_figure(nm, sm), lines)
     return doc
 
 
@@ -211,12 +214,11 @@ def _expansion_stability(args, methods):
               "warned": bool(ds["warned"].values[i, j])}
              for i, k in enumerate(ds["mode"].values) for j in range(ds.sizes["step"])]
     doc = {"study": "stability", "part": "expansion pinned gap", **ds.attrs, "cases": cases}
-    paths = _write(Path(args.output), "stability_expansion", doc, pinned_gap_figure(ds))
     lines = [f"{'mode':>4} {'f Hz':>7} {'f_p Hz':>7} {'gap %':>7} {'MAC':>6} "
              f"warned (threshold {ds.attrs['threshold']:g})"]
     lines += [f"{c['mode']:4d} {c['frequency_hz']:7.1f} {c['pinned_frequency_hz']:7.1f} {100 * c['gap']:7.2f} "
               f"{c['mac']:6.3f} {'yes' if c['warned'] else 'no'}" for c in cases]
-    _say(args, "\n".join(lines + [f"written: {paths[0]}, {paths[1]}"]))
+    _publish(args, "stability_expansion", doc, pinned_gap_figure(ds), lines)
     return doc
 
 
@@ -234,11 +236,10 @@ def _dem_stability(args, methods):
               "refused": bool(ds["refused"].values[i, j]), "limit_s": float(ds["limit"].values[i])}
              for i, v in enumerate(ds["speed"].values) for j, a in enumerate(ds["dt_factor"].values)]
     doc = {"study": "stability", "part": "dem time step", **ds.attrs, "cases": cases}
-    paths = _write(Path(args.output), "stability_dem", doc, restitution_figure(ds))
     lines = [f"{'v m/s':>6} {'dt/limit':>8} {'dt us':>7} {'error %':>8} refused"]
     lines += [f"{c['speed_m_s']:6.2g} {c['dt_factor']:8.2g} {1e6 * c['dt_s']:7.3g} {100 * c['error']:8.2f} "
               f"{'yes' if c['refused'] else 'no'}" for c in cases]
-    _say(args, "\n".join(lines + [f"written: {paths[0]}, {paths[1]}"]))
+    _publish(args, "stability_dem", doc, restitution_figure(ds), lines)
     return doc
 
 
@@ -251,11 +252,10 @@ def _expansion_tradeoff(args, methods):
               "warnings": int(ds["warnings"].values[i]), "used": str(ds["used"].values[i]),
               "pareto": bool(ds["pareto"].values[i])} for i, m in enumerate(ds["method"].values)]
     doc = {"study": "tradeoff", "part": "expansion", **ds.attrs, "cases": cases}
-    paths = _write(Path(args.output), "tradeoff_expansion", doc, expansion_tradeoff_figure(ds))
     lines = [f"{'method':>7} {'CPU s':>7} {'1-MAC':>8} {'min MAC':>7} warned used pareto"]
     lines += [f"{c['method']:>7} {c['cpu_s']:7.3f} {c['mac_error']:8.4f} {c['min_mac']:7.3f} {c['warnings']:6d} "
               f"{c['used']} {'*' if c['pareto'] else ''}" for c in cases]
-    _say(args, "\n".join(lines + [f"written: {paths[0]}, {paths[1]}"]))
+    _publish(args, "tradeoff_expansion", doc, expansion_tradeoff_figure(ds), lines)
     return doc
 
 
@@ -281,14 +281,14 @@ def _simulator_tradeoff(args, methods):
     doc = {"study": "tradeoff", "part": "simulator", **ds.attrs,
            "exp": {lab: float(v) for lab, v in zip(ds["label"].values, ds["exp"].values)}, "cases": cases,
            "l2_runs": simulator_tradeoff_runs(ds)}
-    paths = _write(Path(args.output), "tradeoff_simulator", doc, simulator_tradeoff_figure(ds))
     lines = [f"{'level':>5} {'pts':>5} {'Δf Hz':>6} {'CPU s':>6} {'err vs exp %':>12} {'vs ref %':>8} "
              "pareto (exp, ref)"]
     lines += [f"{c['level']:>5} {c['n_side'] or '-':>5} {'-' if c['resolution_hz'] is None else c['resolution_hz']:>6} "
               f"{c['cpu_s']:6.3f} "
               f"{100 * c['error_vs_exp']:12.1f} {100 * c['error_vs_reference']:8.2f} "
               f"{'*' if c['pareto'] else ' '}{'*' if c['pareto_reference'] else ' '}" for c in cases]
-    _say(args, "\n".join(lines + [f"reference: {ds.attrs['reference']}", f"written: {paths[0]}, {paths[1]}"]))
+    _publish(args, "tradeoff_simulator", doc, simulator_tradeoff_figure(ds),
+             lines + [f"reference: {ds.attrs['reference']}"])
     return doc
 
 
@@ -303,7 +303,6 @@ def _representation(args, methods):
     match = match_acting_cells(sweep)
     err = paper_error(sweep, over=("fill", "mode"))
     doc = representation_doc(sweep, match, err)
-    paths = _write(Path(args.output), "representation_l1", doc, representation_figure(sweep))
     lines = [f"{'cells':>6} {'mean |err| %':>12} {'max |err| %':>11}   (L1 vs Table 5 experiment, fills "
              f"{', '.join(f'{f:g}' for f in EXPERIMENT_FILLS)})"]
     lines += [f"{r['acting_cells']:6.0f} {100 * r['mean_abs_error']:12.1f} {100 * r['max_abs_error']:11.1f}"
@@ -313,7 +312,7 @@ def _representation(args, methods):
         row = [m for m in doc["match"] if m["fill"] == fill]
         lines.append(f"  {fill:5.3f}: " + ", ".join("-" if m["acting_cells"] is None else f"{m['acting_cells']:.0f}"
                                                     for m in row))
-    _say(args, "\n".join(lines + [f"written: {paths[0]}, {paths[1]}"]))
+    _publish(args, "representation_l1", doc, representation_figure(sweep), lines)
     return doc
 
 

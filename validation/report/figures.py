@@ -355,6 +355,25 @@ def speed_accuracy(timings):
     return fig
 
 
+def mark_pareto(ax, cost, error, on):
+    """Mark the Pareto front on log-log axes: a dotted staircase through the points `on` and rings.
+
+    Parameters
+    ----------
+    ax : matplotlib.axes.Axes
+    cost, error : numpy.ndarray
+        Plotted coordinates of every point (e.g. CPU s and error %).
+    on : numpy.ndarray of bool
+        Which points are on the front (:func:`pareto_front`).
+    """
+    idx = np.flatnonzero(on)
+    order = idx[np.argsort(cost[idx])]
+    ax.step(cost[order], error[order], "k:", where="post")
+    ax.scatter(cost[order], error[order], s=150, facecolors="none", edgecolors="k", label="Pareto front")
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+
+
 def pareto_front(cost, error):
     """Return the indices of the points not dominated in (cost, error), both minimised.
 

@@ -19,7 +19,7 @@ from expansion.correlate import mac
 from expansion.expand import METHODS, expand
 from expansion.femodes import fe_modes
 from expansion.measured import measured_modes
-from validation.report.figures import pareto_front
+from validation.report.figures import mark_pareto, pareto_front
 from validation.studies.expansion_stability import builtin_layout
 
 
@@ -89,12 +89,7 @@ def expansion_tradeoff_figure(ds):
     cpu, err = ds["cpu_s"].values, ds["mac_error"].values
     for i, m in enumerate(ds["method"].values):
         ax.scatter(cpu[i], err[i], color=f"C{i}", s=50, label=f"{m} (used: {ds['used'].values[i]})")
-    front = np.flatnonzero(ds["pareto"].values)
-    order = front[np.argsort(cpu[front])]
-    ax.step(cpu[order], err[order], "k:", where="post")
-    ax.scatter(cpu[order], err[order], s=150, facecolors="none", edgecolors="k", label="Pareto front")
-    ax.set_xscale("log")
-    ax.set_yscale("log")
+    mark_pareto(ax, cpu, err, ds["pareto"].values)
     ax.set_xlabel("CPU time of expand() (s)")
     ax.set_ylabel(f"mean 1 - MAC over {ds.attrs['n_modes']} modes")
     ax.set_title(f"Expansion speed vs accuracy ({ds.attrs['mesh']} plate, {ds.attrs['shift']:+.0%} frequency error, "

@@ -30,7 +30,7 @@ from scipy.optimize import least_squares
 from data import load_damping_table
 from data.atomic import atomic_path
 from data.errors import InputError
-from validation.report.figures import pareto_front
+from validation.report.figures import mark_pareto, pareto_front
 
 
 def _scene_damping(modes, labels):
@@ -407,13 +407,7 @@ def simulator_tradeoff_figure(ds):
             label = "L0 (rigid mass)" if lv == "L0" else (
                 f"L1, {ds['n_side'].values[i]}x{ds['n_side'].values[i]} points, {ds['resolution_hz'].values[i]:g} Hz")
             ax.scatter(cpu[i], max(err[i], 1e-3), color=f"C{i}", marker="s" if lv == "L0" else "o", s=45, label=label)
-        on = np.flatnonzero(ds[front].values)
-        order = on[np.argsort(cpu[on])]
-        ax.step(cpu[order], np.maximum(err[order], 1e-3), "k:", where="post")
-        ax.scatter(cpu[order], np.maximum(err[order], 1e-3), s=150, facecolors="none", edgecolors="k",
-                   label="Pareto front")
-        ax.set_xscale("log")
-        ax.set_yscale("log")
+        mark_pareto(ax, cpu, np.maximum(err, 1e-3), ds[front].values)
         ax.set_xlabel("CPU time (s, modal plate built once outside)")
         ax.set_ylabel(ylabel, fontsize=8)
         ax.grid(True, which="both", alpha=0.3)
@@ -450,12 +444,7 @@ def _l2_panel(ax, ds):
                         textcoords="offset points")
             seen.add(key)
         seen.add(lv)
-    on = np.flatnonzero(ds["run_pareto"].values)
-    order = on[np.argsort(cpu[on])]
-    ax.step(cpu[order], err[order], "k:", where="post")
-    ax.scatter(cpu[order], err[order], s=160, facecolors="none", edgecolors="k", label="Pareto front")
-    ax.set_xscale("log")
-    ax.set_yscale("log")
+    mark_pareto(ax, cpu, err, ds["run_pareto"].values)
     ax.set_xlabel("CPU time (s; L2: whole run, numbers = N_rep)")
     ax.set_ylabel(f"(1,1) |damping error| vs {ds.attrs['l2_reference']} (%)", fontsize=8)
     ax.set_title("mode (1,1), stepped sine " + "/".join(f"{v:g}" for v in ds.attrs["l2_lines_hz"]) + " Hz,\n"

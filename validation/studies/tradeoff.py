@@ -24,7 +24,7 @@ from ema.frf import estimate_frf
 from ema.modal import METHODS, identify
 from ema.synth import default_modes, simulate_sweep
 from validation.pipeline import damping_error
-from validation.report.figures import pareto_front
+from validation.report.figures import mark_pareto, pareto_front
 
 def ema_tradeoff(resolutions=(1.0, 0.5, 0.25), overlaps=(0.5, 2 / 3), methods=METHODS, duration_s=60.0,
                  noise=0.02, seed=0, band_hz=(100.0, 990.0), progress=None):
@@ -117,13 +117,7 @@ def tradeoff_figure(ds):
             if s.any():
                 ax.scatter(ds["cpu_s"].values[s], 100 * ds["damping_error"].values[s], marker=mk, color=f"C{i}",
                            s=40, label=f"{m}, Δf = {r:g} Hz")
-    front = np.flatnonzero(ds["pareto"].values)
-    order = front[np.argsort(ds["cpu_s"].values[front])]
-    ax.step(ds["cpu_s"].values[order], 100 * ds["damping_error"].values[order], "k:", where="post")
-    ax.scatter(ds["cpu_s"].values[order], 100 * ds["damping_error"].values[order], s=130, facecolors="none",
-               edgecolors="k", label="Pareto front")
-    ax.set_xscale("log")
-    ax.set_yscale("log")
+    mark_pareto(ax, ds["cpu_s"].values, 100 * ds["damping_error"].values, ds["pareto"].values)
     for axis in (ax.xaxis, ax.yaxis):
         axis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
         axis.set_minor_formatter(FuncFormatter(lambda v, _: f"{v:g}" if str(f"{v:g}")[0] in "25" else ""))
