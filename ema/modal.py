@@ -21,7 +21,7 @@ estimate ± (1.96 σ_noise + b_model + b_resolution):
   H1 noise that a per-channel covariance misses: over ~2 neighbouring lines (Welch) and
   between channels (the reference channel's noise enters every H1 alike: 82–90% correlated
   near the resonances of the synthetic sweep).  That miss made the former noise-only
-  intervals 2–5× too narrow (coverage 12–71% for LSCF; tests/bench/RESULTS_modal.md).
+  intervals 2–5× too narrow (coverage 12–71% for LSCF; BENCHMARKS.md, modal session 2).
 * b_model — the change of the estimate when the other residual-term model is used
   (classical 1, f² vs extended, :mod:`ema.lsfd`): out-of-band modes and background.
 * b_resolution (damping only) — :data:`RESOLUTION_RESIDUAL` (Δf/(ζf))⁴ ζ, the bias the

@@ -4,7 +4,7 @@ The shift-invert operator (K - sigma M)^-1 is factorised once per call, by Super
 symmetric mode with a minimum-degree ordering on A^T + A (K - sigma M is positive definite
 for sigma < 0), and shared by the rounds of :func:`eigs_below`; scipy's default inside
 ``eigsh`` (COLAMD, unsymmetric mode) factorised each round anew and took ~3x longer per
-factorisation on the 112x104 plate (tests/bench/RESULTS_expansion.md).
+factorisation on the 112x104 plate (BENCHMARKS.md, Expansion).
 """
 
 import numpy as np

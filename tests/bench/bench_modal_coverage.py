@@ -2,7 +2,7 @@
 
 Run by hand:  /work/venv/bin/python tests/bench/bench_modal_coverage.py [--seeds 30] [--noise 0.01 0.05 0.1]
               [--workers 2] [--cache DIR]
-Writes a Markdown table to stdout (copied into tests/bench/RESULTS_modal.md).
+Writes a Markdown table to stdout (copied into BENCHMARKS.md, modal session 2).
 
 Data: the exact base-excited sweep of :mod:`ema.synth` (paper's four modes + six weak ones, 13 channels +
 base, 100 s, 10-1000 Hz, 0.5 g) simulated once without noise; each realisation adds white noise of the given

@@ -5,7 +5,7 @@ The FRF noise of a swept base excitation is ~85% correlated between channels nea
 reference channel's noise enters every H1 alike) and over ~2 neighbouring lines: the default-run test
 builds exactly that structure on the analytic transmissibility; the slow one runs the whole chain
 (exact sweep at 10% noise, Welch H1).  Tolerance: ≥ 85% covered, 2.6-3 binomial standard deviations under
-the ~94% measured (30 realisations) for 48 intervals (tests/bench/RESULTS_modal.md has the 30-realisation tables).
+the ~94% measured (30 realisations) for 48 intervals (BENCHMARKS.md, "Session 2: honest intervals", has the 30-realisation tables).
 """
 
 import numpy as np
