@@ -16,11 +16,10 @@ the factorisation.
 """
 
 import numpy as np
-import scipy.sparse.linalg as sla
 
 from data.errors import InputError
+from expansion.femodes import symmetric_lu
 
-_PIVOT_THRESHOLD = 0.01  # SuperLU diag_pivot_thresh in symmetric mode
 _SOLVE_BLOCK = 4  # right-hand sides per SuperLU solve call (module doc)
 
 
@@ -35,13 +34,12 @@ def _blockwise(solve):
 
 def _factorise(A, perm):
     """LU of A (csc) with the symmetric permutation `perm` (computed if None); returns (solve, perm)."""
-    opts = dict(options=dict(SymmetricMode=True), diag_pivot_thresh=_PIVOT_THRESHOLD)
     if perm is None:
-        lu = sla.splu(A, permc_spec="MMD_AT_PLUS_A", **opts)
+        lu = symmetric_lu(A)
         return _blockwise(lu.solve), np.argsort(lu.perm_c)  # L U = Pr A Pc with A Pc = A[:, argsort(perm_c)]
     inv = np.empty_like(perm)
     inv[perm] = np.arange(perm.size)
-    lu = sla.splu(A[perm][:, perm].tocsc(), permc_spec="NATURAL", **opts)
+    lu = symmetric_lu(A[perm][:, perm], permc_spec="NATURAL")
     return _blockwise(lambda b: lu.solve(np.asfortranarray(b[perm]))[inv]), perm
 
 

@@ -17,11 +17,19 @@ from data.errors import InputError
 SIGMA = -1.0  # rad^2/s^2: just below zero, so free (singular-K) models factorise too
 
 
+PIVOT_THRESHOLD = 0.01  # SuperLU diag_pivot_thresh in symmetric mode
+
+
+def symmetric_lu(A, permc_spec="MMD_AT_PLUS_A"):
+    """SuperLU of a structurally symmetric matrix in symmetric mode: diagonal pivots where they pass
+    :data:`PIVOT_THRESHOLD`, a fill-reducing ordering on A^T + A (or `permc_spec`, e.g. "NATURAL")."""
+    return sla.splu(A.tocsc(), permc_spec=permc_spec, diag_pivot_thresh=PIVOT_THRESHOLD,
+                    options=dict(SymmetricMode=True))
+
+
 def shift_invert(K, M, sigma=SIGMA):
     """(K - sigma M)^-1 as a LinearOperator (one sparse LU), for ``eigsh(..., OPinv=...)``."""
-    lu = sla.splu((K - sigma * M).tocsc(), permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.01,
-                  options=dict(SymmetricMode=True))
-    return sla.LinearOperator(K.shape, matvec=lu.solve, dtype=float)
+    return sla.LinearOperator(K.shape, matvec=symmetric_lu(K - sigma * M).solve, dtype=float)
 
 
 def eigs_below(K, M, fmax_hz, start=12):
