@@ -30,6 +30,7 @@ from scipy.linalg import solve_triangular
 from threadpoolctl import threadpool_limits
 
 from data.errors import InputError
+from ema import polyroots
 
 #: Outputs (the strongest) on which pole shapes are evaluated for the MAC stability criterion.
 SHAPE_OUTPUTS = 32
@@ -109,40 +110,57 @@ def poles_all_orders(values, frequency, max_order, min_order=2, step=1, weights=
     t = t.transpose(2, 0, 3, 1).reshape(p1 * n_i, p1 * n_i)
     # G_o = L^{-1} S_o; C_k = Σ_o G_o[k]^T G_o[k]; cumulative over k
     g = (chol_inv_t.T @ np.moveaxis(s, 0, 1).reshape(p1, n_o * p1 * n_i)).reshape(p1, n_o, p1 * n_i)
-    c_cum = np.cumsum(np.ascontiguousarray(g.transpose(0, 2, 1)) @ g, axis=0)
+    c_cum = np.ascontiguousarray(g.transpose(0, 2, 1)) @ g
+    np.cumsum(c_cum, axis=0, out=c_cum)
     # pole shapes only serve the MAC stability criterion: a subset of the strongest outputs suffices
     sub = np.sort(np.argsort(-np.sum(np.abs(h) ** 2, axis=(0, 2)))[:SHAPE_OUTPUTS])
     g_sub = np.ascontiguousarray(g[:, sub, :])
 
-    def one(p):
+    def denominator(p):
+        """α of order p (p n_i × n_i; A_p = I), or None when M_p is singular."""
         m = p * n_i
         mp = t[: m + n_i, : m + n_i] - c_cum[p, : m + n_i, : m + n_i]
         try:
-            alpha = np.linalg.solve(mp[:m, :m], -mp[:m, m:])  # (p n_i, n_i), A_p = I
+            return np.linalg.solve(mp[:m, :m], -mp[:m, m:])
         except np.linalg.LinAlgError:
             return None
+
+    def companion_eig(alpha):
+        """Eigenvalues and vectors of the block companion matrix of A(z) (poly-reference)."""
+        m = alpha.shape[0]
+        p = m // n_i
         comp = np.zeros((m, m))
         comp[:-n_i, n_i:] = np.eye(m - n_i)
         comp[-n_i:, :] = -alpha.reshape(p, n_i, n_i).transpose(1, 0, 2).reshape(n_i, m)  # [-A_0 ... -A_{p-1}]
-        if n_i == 1:  # scalar denominator: the eigenvector's first entry is 1
-            zr = np.linalg.eigvals(comp)
-            vec = np.ones((1, zr.size))
-        else:
-            zr, vec = np.linalg.eig(comp)
+        return np.linalg.eig(comp)
+
+    def poles_and_shapes(p, alpha, zr, vec):
         keep = (np.abs(zr) < 1) & (zr.imag > 0)
         zr, vec = zr[keep], vec[:n_i, keep]
         lam = np.log(zr) / dt + 2j * np.pi * f[0]
         # numerator β_o = -R_p^{-1} S_o,p α (normal equations), shapes B_o(z_r) v_r
         full = np.vstack([alpha, np.eye(n_i)])  # (m + n_i, n_i)
-        ga = g_sub[: p + 1, :, : m + n_i] @ full  # (p+1, o, n_i)
+        ga = g_sub[: p + 1, :, : (p + 1) * n_i] @ full  # (p+1, o, n_i)
         beta = (-chol_inv_t[: p + 1, : p + 1] @ ga.reshape(p + 1, -1)).reshape(p + 1, sub.size, n_i)
-        zpow = zr[None, :] ** np.arange(p + 1)[:, None]  # (p+1, poles)
-        shapes = np.einsum("joi,jr,ir->or", beta, zpow, vec, optimize=True)
+        zpow = np.vander(zr, p + 1, increasing=True).T  # z_r^j, (p+1, poles)
+        shapes = np.sum((beta.transpose(2, 1, 0) @ zpow) * vec[:, None, :], axis=0)  # Σ_i Σ_j β_oji z_r^j v_ir
         return {"order": p, "poles": lam, "shapes": shapes / weights[sub, None], "outputs": sub}
+
+    orders = range(max(min_order, 1), max_order + 1, step)
+    if n_i == 1:
+        # scalar denominator: roots of every order warm-started from the previous one (ema.polyroots);
+        # the eigenvector's single entry is 1
+        solved = [(p, a) for p in orders if (a := denominator(p)) is not None]
+        roots = polyroots.roots_sequence(a[:, 0] for _, a in solved)
+        return [poles_and_shapes(p, a, z, np.ones((1, z.size))) for (p, a), z in zip(solved, roots)]
+
+    def one(p):
+        alpha = denominator(p)
+        return None if alpha is None else poles_and_shapes(p, alpha, *companion_eig(alpha))
 
     # orders are independent: solve them in parallel (LAPACK releases the GIL; one BLAS thread each)
     with ThreadPoolExecutor(max_workers=os.cpu_count() or 1) as pool:
-        out = list(pool.map(one, range(max(min_order, 1), max_order + 1, step)))
+        out = list(pool.map(one, orders))
     return [o for o in out if o is not None]
 
 
