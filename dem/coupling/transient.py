@@ -4,8 +4,8 @@ The modal plate (:mod:`dem.coupling.modal`) and ``N_rep`` representative DEM cel
 patch run in one numba time loop (:mod:`dem.coupling._coupled_kernel`), in chunks of
 steps per Python call for progress, checkpoints and resumption:
 
-* Representative cells sit at well-spread points of their patch (an R2 low-discrepancy
-  sequence starting at the patch centre); each stands for ``cells / N_rep`` cells.  Its
+* Representative cells sit on a midpoint grid of their patch, mirrored about its axes
+  (:func:`representative_points`); each stands for ``cells / N_rep`` cells.  Its
   walls follow the plate's ABSOLUTE deflection (``Phi q + z_b``) and slopes there; its
   wall reactions times ``cells / N_rep`` act back as consistent nodal loads.
 * Start: the spheres are deposited and settled under gravity in cells at rest
@@ -45,27 +45,37 @@ from dem.particles.engine import CellEnsemble
 CHUNK_SAMPLES = 64
 #: Largest coupling block, steps (the cells run this many steps between plate updates).
 MAX_BLOCK = 8
-_R2 = (0.7548776662466927, 0.5698402909980532)  # Roberts' R2 sequence constants
 #: Modes with a base participation below this fraction of the largest are not excited (``auto_n_rep``).
 EXCITED_PARTICIPATION = 0.05
 
 
-def representative_points(patch, n):
-    """`n` well-spread points in `patch` (m), symmetric about both of its axes: ``(x, y)`` arrays.
+def _quadrant_grid(k, aspect):
+    """Factors ``(a, b)``, ``a b = k``, of the quadrant grid whose cells are the squarest for ``aspect = hx / hy``."""
+    return min(((a, k // a) for a in range(1, k + 1) if k % a == 0), key=lambda ab: abs(math.log(ab[0] / ab[1] / aspect)))
 
-    ``n // 4`` points of Roberts' R2 sequence in one quadrant are mirrored into all four;
-    an odd remainder adds the centre, a remainder of 2 or 3 a pair on the X axis.  A
-    full bed excites only modes symmetric about the patch axes through a centred patch,
-    and so does this layout: an asymmetric sample of a few cells would also drive the
-    antisymmetric modes (e.g. (2,2) near 475 Hz) that the real bed leaves alone.
+
+def representative_points(patch, n):
+    """`n` points in `patch` (m) that sample its modes like all its cells, symmetric about both its axes: ``(x, y)``.
+
+    ``n // 4`` points form the midpoint grid ``a x b`` (``a b = n // 4``, cells as square as the
+    factors allow) of one quadrant, mirrored into all four: each stands for an equal area, and
+    the mean of a smooth ``phi^2`` over them converges like the midpoint rule (the measured
+    sampling error of the paper's four modes: 2% at 16 cells, 1.2% at 24, 0.6% at 64 — an R2
+    low-discrepancy sequence still had 9% at 100).  An odd remainder adds the centre, a
+    remainder of 2 or 3 a pair on the X axis.  A full bed excites only modes symmetric about
+    the patch axes through a centred patch, and so does this layout: an asymmetric sample of a
+    few cells would also drive the antisymmetric modes (e.g. (2,2) near 475 Hz) that the real
+    bed leaves alone.  Counts whose ``n // 4`` has no near-square factors (a prime: a strip)
+    sample worse; :func:`sampling_error` measures any layout.
     """
     x0, x1, y0, y1 = patch.bounds()
     cx, cy, hx, hy = 0.5 * (x0 + x1), 0.5 * (y0 + y1), 0.5 * (x1 - x0), 0.5 * (y1 - y0)
-    i = np.arange(n // 4)
-    u = hx * ((0.5 + i * _R2[0]) % 1.0)
-    v = hy * ((0.5 + i * _R2[1]) % 1.0)
-    dx = [u, -u, u, -u]
-    dy = [v, v, -v, -v]
+    dx, dy = [], []
+    if n >= 4:
+        a, b = _quadrant_grid(n // 4, hx / hy)
+        u, v = np.meshgrid(hx * (np.arange(a) + 0.5) / a, hy * (np.arange(b) + 0.5) / b)
+        u, v = u.ravel(), v.ravel()
+        dx, dy = [u, -u, u, -u], [v, v, -v, -v]
     if n % 2:
         dx.append(np.zeros(1))
         dy.append(np.zeros(1))
@@ -73,6 +83,15 @@ def representative_points(patch, n):
         dx.append(np.array([0.5 * hx, -0.5 * hx]))
         dy.append(np.zeros(2))
     return cx + np.concatenate(dx), cy + np.concatenate(dy)
+
+
+def candidate_counts(patch):
+    """The N_rep that ``auto`` chooses from: 1, 2, and the ``4 a b`` whose quadrant grid has cells at most 2:1."""
+    x0, x1, y0, y1 = patch.bounds()
+    aspect = (x1 - x0) / (y1 - y0)
+    quads = [k for k in range(1, patch.cells // 4 + 1)
+             if abs(math.log(_quadrant_grid(k, aspect)[0] / _quadrant_grid(k, aspect)[1] / aspect)) <= math.log(2.0)]
+    return np.array([n for n in (1, 2) if n <= patch.cells] + [4 * k for k in quads], dtype=int)
 
 
 def patch_cells(patch):
@@ -108,9 +127,9 @@ def excited_mode_rows(scene, plate=None, modes=None):
 
 
 def sampling_error(plate, modes, patch, n_max=None):
-    """Modal sampling error of the first ``n`` symmetric representative cells against all the patch's cells.
+    """Modal sampling error of the representative layouts of :func:`candidate_counts` against all the patch's cells.
 
-    For each mode ``k`` and ``n`` in ``1, 2, 4, 8, 12, ...`` (:func:`representative_points`),
+    For each mode ``k`` and candidate ``n`` (:func:`representative_points`),
     ``e_k(n) = max(|<phi_k^2>_n / <phi_k^2> - 1|, |<phi_k>_n - <phi_k>| / <phi_k^2>^(1/2))``,
     ``<.>`` the mean over the patch's cells (:func:`patch_cells`), ``<.>_n`` over the ``n`` points.
     ``<phi^2>`` is the particle mass the cells put on the mode (added mass and the dissipation
@@ -126,31 +145,23 @@ def sampling_error(plate, modes, patch, n_max=None):
     n_max = patch.cells if n_max is None else min(int(n_max), patch.cells)
     xc, yc = patch_cells(patch)
     full = point_rows(plate, modes, xc, yc)[:, 0, :]
-    ms, m = np.mean(full**2, axis=0), np.mean(full, axis=0)
-    x4, y4 = representative_points(patch, 4 * max(1, n_max // 4))
-    quad = point_rows(plate, modes, x4, y4)[:, 0, :].reshape(4, -1, full.shape[1])  # (mirror, i, mode)
-    counts = 4 * np.arange(1, quad.shape[1] + 1)
-    mean_sq = np.cumsum(np.sum(quad**2, axis=0), axis=0) / counts[:, None]
-    mean = np.cumsum(np.sum(quad, axis=0), axis=0) / counts[:, None]
-    small = [k for k in (1, 2) if k <= n_max]
-    for k in reversed(small):
-        x, y = representative_points(patch, k)
-        r = point_rows(plate, modes, x, y)[:, 0, :]
-        mean_sq, mean = np.vstack([np.mean(r**2, axis=0), mean_sq]), np.vstack([np.mean(r, axis=0), mean])
-    counts = np.concatenate([small, counts])
-    rms = np.sqrt(ms)
-    err = np.maximum(np.abs(mean_sq / ms - 1), np.abs(mean - m) / rms)
-    keep = counts <= n_max
-    return counts[keep], err[keep]
+    ms, m, rms = np.mean(full**2, axis=0), np.mean(full, axis=0), np.sqrt(np.mean(full**2, axis=0))
+    counts = candidate_counts(patch)
+    counts = counts[counts <= n_max]
+    err = np.empty((counts.size, full.shape[1]))
+    for i, n in enumerate(counts):
+        r = point_rows(plate, modes, *representative_points(patch, n))[:, 0, :]
+        err[i] = np.maximum(np.abs(np.mean(r**2, axis=0) / ms - 1), np.abs(np.mean(r, axis=0) - m) / rms)
+    return counts, err
 
 
 def auto_n_rep(scene, patch, plate=None, modes=None):
     """Smallest symmetric N_rep from which on the modal sampling error stays within ``scene.target_accuracy``.
 
     The error (:func:`sampling_error`, worst over the excited modes of
-    :func:`excited_mode_rows`) is not monotone in ``n`` (a low-discrepancy sequence
-    fills the patch unevenly), so the count returned is the first after which every
-    larger candidate also meets the target; the patch's own cell count (every cell
+    :func:`excited_mode_rows`) need not fall monotonically with ``n`` (grids of other
+    shapes sample differently), so the count returned is the first candidate after which
+    every larger candidate also meets the target; the patch's own cell count (every cell
     simulated) is the ceiling.
     """
     plate, modes = excited_mode_rows(scene, plate, modes)

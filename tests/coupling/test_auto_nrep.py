@@ -58,9 +58,20 @@ def test_stricter_target_gives_more_cells(paper):
     assert n[0] < n[1] < n[2] < 2400, n
 
 
-def test_one_mode_band_needs_fewer_cells_than_the_full_sweep(paper):
+@pytest.mark.parametrize("target", [0.05, 0.01])
+def test_one_mode_band_needs_fewer_cells_than_the_full_sweep(paper, target):
     # Mode (1,1) alone (a sweep around it) is nearly flat over the patch: far fewer cells suffice.
-    assert _auto(paper, 0.05, f0_hz=140.0, f1_hz=180.0) < _auto(paper, 0.05) / 10
+    assert _auto(paper, target, f0_hz=140.0, f1_hz=180.0) <= _auto(paper, target) / 2
+
+
+def test_midpoint_layout_samples_the_four_modes_within_2_percent_from_16_cells(paper):
+    """The grid layout's phi^2 error on (1,1), (3,1), (1,3), (3,3), measured against the 2401 cell centres: at
+    most 2% from 16 cells, 1.3% for the near-square grids from 24 (an R2 sequence still had 9% at 100)."""
+    scene, plate, _ = paper
+    _, m = excited_mode_rows(*paper)
+    counts, err = sampling_error(plate, m, scene.patches[0], 400)
+    assert err[counts == 16].max() < 0.02
+    assert err[(counts >= 24) & (counts <= 400)].max() < 0.013
 
 
 def test_unreachable_target_warns_and_simulates_every_cell(paper):
