@@ -17,7 +17,8 @@ estimate ± (1.96 σ_noise + b_model + b_resolution):
 
 * σ_noise — LSCF: the refinement's cluster-robust (sandwich) covariance over blocks of 4
   lines × all channels; SDOF: a wild residual bootstrap whose random unit phase is shared
-  by a block of 4 lines *and all channels*.  Both keep the two correlations of swept-sine
+  by a block of 4 lines *and all channels*, its level pooled over ±8 lines
+  (:func:`_level_smoothed`).  Both keep the two correlations of swept-sine
   H1 noise that a per-channel covariance misses: over ~2 neighbouring lines (Welch) and
   between channels (the reference channel's noise enters every H1 alike: 82–90% correlated
   near the resonances of the synthetic sweep).  That miss made the former noise-only
@@ -29,8 +30,8 @@ estimate ± (1.96 σ_noise + b_model + b_resolution):
   (2/3)(Δf/(ζf))² ζ when the correction could not be made.
 
 Measured coverage over 30 noise realisations of the paper's sweep (1, 5, 10% noise): 87–100% per
-mode and quantity for LSCF and the circle fit, 80–100% for half-power (its frequency interval
-of the 162.7 Hz mode is the weakest); ``ci="noise"`` gives σ_noise alone.  Not covered: errors
+mode and quantity for LSCF and the circle fit, 90–100% for half-power; pooled over the modes
+93–96% for every method and level; ``ci="noise"`` gives σ_noise alone.  Not covered: errors
 of the FRF estimator itself beyond the window's resolution bias (sweep rate, leakage), and
 nonlinearity.  A bootstrap over Welch segments (``ema.frf.estimate_frf(keep_segments=True)``)
 is not used: with a sine sweep each line is excited by only ~3 of the ~150 segments, so ~5%
@@ -47,6 +48,7 @@ coherence at the resonance (clipping, nonlinearity), or a wide confidence interv
 import functools
 
 import numpy as np
+from scipy.ndimage import uniform_filter1d
 from threadpoolctl import threadpool_limits
 
 from data.errors import InputError
@@ -74,6 +76,8 @@ LOOSE_MAC = 0.8
 LOOSE_MAX_DAMPING = 0.3
 #: Lines sharing one random phase in the wild bootstrap (Welch noise is correlated over ~3 lines).
 BOOTSTRAP_BLOCK = 4
+#: Half-width (lines) over which the bootstrap's residual level is pooled (:func:`_level_smoothed`).
+BOOTSTRAP_LEVEL_LINES = 8
 #: Half-width of the sub-band (in the SDOF estimate's ζf) searched by LSCF for a second pole under a peak.
 MERGED_BAND = 3.0
 #: Highest LSCF order of that search.
@@ -334,7 +338,7 @@ def _sdof(values, corrected, f, estimator, background, n_bootstrap, seed, iterat
                           "the estimate failed in every iteration; the damping ratio reported is only the "
                           f"starting guess {zeta[r]:.3g} (use LSCF or a wider band)")
     corr = corrected.reshape(cols.shape)
-    resid = corr - lsfd.fit(corr, f, fn, zeta)[2]
+    resid = _level_smoothed(corr - lsfd.fit(corr, f, fn, zeta)[2])
     rng = np.random.default_rng(seed)
     n_block = -(-resid.shape[0] // BOOTSTRAP_BLOCK)
     boot = []
@@ -354,8 +358,26 @@ def _sdof(values, corrected, f, estimator, background, n_bootstrap, seed, iterat
         "frequency": fn, "damping_ratio": zeta, "reasons": reasons, "frequency_sd": sd[0], "damping_ratio_sd": sd[1],
         "alternative": (alt_f, alt_z), "powers": lsfd.RESIDUAL_POWERS,
         "noise": f"wild residual bootstrap, {n_bootstrap} replicas, one random phase per block of "
-                 f"{BOOTSTRAP_BLOCK} lines shared by all channels",
+                 f"{BOOTSTRAP_BLOCK} lines shared by all channels, level pooled over ±{BOOTSTRAP_LEVEL_LINES} lines",
     }
+
+
+def _level_smoothed(resid, half_width=BOOTSTRAP_LEVEL_LINES):
+    """The residuals with each line's magnitude raised to the RMS over ±`half_width` lines where that is larger.
+
+    An SDOF estimate rests on the few lines around its peak or −3 dB points.  A bootstrap that
+    re-uses those lines' own residual magnitudes draws its noise level from a handful of
+    samples: its σ then scattered 7× between realisations (half-power frequency of the
+    162.7 Hz mode at 10% noise: 80% coverage, 93% with this; BENCHMARKS.md, modal session 3).
+    The local level pooled over neighbouring lines keeps the noise's frequency dependence, and
+    the phases keep its channel correlation.  A line whose own residual is larger (a sharp
+    resonance's systematic remnant) keeps it: smoothing that away lowered the circle fit's
+    coverage at 1% noise.
+    """
+    power = np.abs(resid) ** 2
+    level = np.maximum(power, uniform_filter1d(power, size=2 * half_width + 1, axis=0, mode="nearest"))
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return np.where(power > 0, resid * np.sqrt(level / power), 0.0)
 
 
 def _merged(values, f, fn, zeta):

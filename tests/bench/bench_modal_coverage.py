@@ -9,7 +9,8 @@ base, 100 s, 10-1000 Hz, 0.5 g) simulated once without noise; each realisation a
 fraction of each channel's RMS exactly as ``simulate_sweep(noise=...)`` does (seeded), then
 ``estimate_frf`` (H1, Hann, 0.5 Hz, 2/3 overlap, 120-1000 Hz) and the three methods.  For each method,
 noise level, mode and quantity (f, ζ): coverage = fraction of realisations whose 95% interval holds the true
-value; also the median interval half-width, the Monte Carlo RMS error and the mean error (bias), all relative.
+value; also the median interval half-width (and for f its spread, largest / smallest over the realisations),
+the Monte Carlo RMS error and the mean error (bias), all relative.
 The peer is the naive version: the same estimate with the noise-only intervals (``ci="noise"``) beside the
 default honest ones, from the same FRFs.
 FRFs are cached (``--cache``) so that the identification can be re-run cheaply.
@@ -86,8 +87,8 @@ def identify_one(args):
 def coverage_table(results):
     """Markdown rows: method, kind, noise, then per mode coverage of f and ζ, median half-width and RMS error."""
     lines = ["| noise | method | CI | coverage f (4 modes) | coverage ζ (4 modes) | ζ half-width % (median) | "
-             "ζ RMS error % | ζ bias % | f half-width % | f RMS error % | warned |",
-             "|---|---|---|---|---|---|---|---|---|---|---|"]
+             "ζ RMS error % | ζ bias % | f half-width % | f half-width max/min | f RMS error % | warned |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for (noise, m, kind), rows in sorted(results.items()):
         f = np.array([r["f"] for r in rows])
         z = np.array([r["z"] for r in rows])
@@ -97,6 +98,7 @@ def coverage_table(results):
         cov_z = np.mean((zc[..., 0] <= TRUE_Z) & (TRUE_Z <= zc[..., 1]), axis=0)
         hw_z = np.median((zc[..., 1] - zc[..., 0]) / 2 / TRUE_Z, axis=0) * 100
         hw_f = np.median((fc[..., 1] - fc[..., 0]) / 2 / TRUE_F, axis=0) * 100
+        spread_f = np.max(fc[..., 1] - fc[..., 0], axis=0) / np.min(fc[..., 1] - fc[..., 0], axis=0)
         rms_z = np.sqrt(np.mean((z / TRUE_Z - 1) ** 2, axis=0)) * 100
         bias_z = np.mean(z / TRUE_Z - 1, axis=0) * 100
         rms_f = np.sqrt(np.mean((f / TRUE_F - 1) ** 2, axis=0)) * 100
@@ -105,7 +107,7 @@ def coverage_table(results):
         def fmt(v, p):
             return " / ".join(f"{x:.{p}f}" for x in v)
         lines.append(f"| {noise:.0%} | {m} | {kind} | {fmt(cov_f, 2)} | {fmt(cov_z, 2)} | {fmt(hw_z, 3)} | "
-                     f"{fmt(rms_z, 3)} | {fmt(bias_z, 3)} | {fmt(hw_f, 4)} | {fmt(rms_f, 4)} | {warned:.0%} |")
+                     f"{fmt(rms_z, 3)} | {fmt(bias_z, 3)} | {fmt(hw_f, 4)} | {fmt(spread_f, 1)} | {fmt(rms_f, 4)} | {warned:.0%} |")
     return "\n".join(lines)
 
 
