@@ -75,13 +75,16 @@ class MapGrid:
     Attributes
     ----------
     accel_g : tuple of float
-        Peak wall accelerations, g (ascending, > 0): log-like spacing 0.3-30 g, dense
-        over 1-8 g where the resonances limit themselves.
+        Peak wall accelerations, g (ascending, > 0): log-like spacing 0.3-30 g, densest
+        over 1-2.6 g, where the bed lifts off and mu, kappa fall steeply (with 3 points
+        there the interpolated kappa was 0.05 off the engine at 500 Hz: BENCHMARKS.md).
     frequency_hz : tuple of float
         Excitation frequencies, Hz (ascending, > 0): whole numbers of 1 us steps per
-        cycle, log-spaced over the excited modes (140-880 Hz with particles).
+        cycle, log-spaced over the excited modes (140-880 Hz with particles), with 625 Hz
+        between 500 and 1000 Hz, where kappa changes most with frequency.
     cells : int
-        Independent cells (own random packing) at each point.
+        Independent cells (own random packing) at each point (8: the packings' chaotic
+        scatter is ~±0.05 in mu with 4).
     cycles : int
         Measured vibration cycles per point, in ``blocks`` equal blocks; each block of
         each cell is one sample of the CI (batch means).
@@ -98,9 +101,9 @@ class MapGrid:
         neighbouring points differ by their physics, not by their packings).
     """
 
-    accel_g: tuple = (0.3, 0.7, 1.0, 1.3, 1.7, 2.2, 3.0, 4.0, 5.5, 7.5, 11.0, 16.0, 30.0)
-    frequency_hz: tuple = (125.0, 250.0, 500.0, 1000.0)
-    cells: int = 4
+    accel_g: tuple = (0.3, 0.7, 1.0, 1.15, 1.3, 1.5, 1.7, 1.95, 2.2, 2.6, 3.0, 4.0, 5.5, 7.5, 11.0, 16.0, 30.0)
+    frequency_hz: tuple = (125.0, 250.0, 500.0, 625.0, 1000.0)
+    cells: int = 8
     cycles: int = 16
     blocks: int = 4
     rest_cycles: int = 4
