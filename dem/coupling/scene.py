@@ -40,6 +40,10 @@ G = 9.80665
 PAPER_PATCH_SIZE_M = (0.25, 0.25)
 PAPER_PATCH_CELLS = 2400
 EXCITATION_KINDS = ("linear-sweep", "log-sweep", "stepped-sine", "random")
+#: Version of the representative-cell layout (:func:`dem.coupling.transient.representative_points`; 2: the
+#: mirrored midpoint grid). Part of :meth:`Scene.identity`, so cached runs and checkpoints of another layout are
+#: not reused.
+LAYOUT_VERSION = 2
 #: Largest default time step, s (DESIGN.md); "auto" picks the largest divisor of 1/fs below it.
 DEFAULT_DT_MAX_S = 1.0e-6
 #: Steps per output sample of a bare plate with ``dt_s = "auto"``.
@@ -250,6 +254,7 @@ class Scene:
                 sorted(self.plate_overrides.items()), self.mesh, sorted(self.excited_damping.items()),
                 self.other_damping, self.patches, self.contact, self.dt, self.settle_s,
                 self.target_accuracy, self.excitation, self.max_mode_hz, self.fs, str(self.sensors),
+                ("layout", LAYOUT_VERSION),
             )
         )
 
