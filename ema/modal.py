@@ -365,14 +365,13 @@ def _sdof(values, corrected, f, estimator, background, n_bootstrap, seed, iterat
 def _level_smoothed(resid, half_width=BOOTSTRAP_LEVEL_LINES):
     """The residuals with each line's magnitude raised to the RMS over ±`half_width` lines where that is larger.
 
-    An SDOF estimate rests on the few lines around its peak or −3 dB points.  A bootstrap that
-    re-uses those lines' own residual magnitudes draws its noise level from a handful of
-    samples: its σ then scattered 7× between realisations (half-power frequency of the
-    162.7 Hz mode at 10% noise: 80% coverage, 93% with this; BENCHMARKS.md, modal session 3).
-    The local level pooled over neighbouring lines keeps the noise's frequency dependence, and
-    the phases keep its channel correlation.  A line whose own residual is larger (a sharp
-    resonance's systematic remnant) keeps it: smoothing that away lowered the circle fit's
-    coverage at 1% noise.
+    The LSFD fit absorbs part of the noise at the lines near a resonance, where it has most
+    leverage, so their residuals understate the noise that the SDOF estimates rest on (the
+    peak, the −3 dB points).  Pooling the level with the neighbouring lines' (phases kept, so
+    the channel correlation stays) restored the half-power frequency interval of the 162.7 Hz
+    mode at 10% noise: median half-width +28%, coverage 0.80 → 0.93 (BENCHMARKS.md, modal
+    session 3).  A line whose own residual is larger (a sharp resonance's systematic remnant)
+    keeps it: averaging that away lowered the circle fit's coverage at 1% noise.
     """
     power = np.abs(resid) ** 2
     level = np.maximum(power, uniform_filter1d(power, size=2 * half_width + 1, axis=0, mode="nearest"))

@@ -1,9 +1,11 @@
 """L1 against L2 on all four excited modes, centre patch 75% (issue 7's cross-validation).
 
-For each excited mode, L1 (harmonic balance, shipped maps) locates the hump of the 1Z/base
-transmissibility and its half-power band; six lines across the band are then run by L2 (the
+For each excited mode, L1 (harmonic balance, shipped maps) locates the hump of the mode's modal-filtered
+transmissibility (:func:`modal_filter`) and its half-power band; six lines across the band are then run by L2 (the
 coupled transient, stepped sine, N_rep representative cells, one run per mode and N_rep, cached
-as JSON in OUT_DIR) and by L1 at the same lines.  Both are reduced by the same one-mode fit
+as JSON in OUT_DIR, the recording beside it) and by L1 at the same lines.  Both are reduced, at 1Z and at a
+modal filter of the 13 sensors that rejects the other excited modes (:func:`modal_filter`), by the same
+one-mode fit
 (``validation.studies.simulator_tradeoff.sdof_fit``: one mode + a complex constant, least squares
 on the six complex points); the table gives ζ of each and their ratio.  L2's CPU time is the run's
 own process CPU; L1's is the harmonic balance at the six lines with the modal plate prebuilt.  Each case's
@@ -24,12 +26,14 @@ import time
 import warnings
 
 import numpy as np
+import xarray as xr
 from scipy.signal import find_peaks
 
+from data import atomic
 from data.atomic import atomic_path
 from dem.coupling import harmonic
-from dem.coupling.modal import modal_plate
-from dem.coupling.transient import simulate_l2
+from dem.coupling.modal import modal_plate, sensor_rows
+from dem.coupling.transient import EXCITED_PARTICIPATION, simulate_l2
 from validation.studies.simulator_tradeoff import LEAD_IN_DWELLS, mode1_scene, sdof_fit, stepped_transmissibility
 
 MODES = ("(1,1)", "(3,1)", "(1,3)", "(3,3)")
@@ -37,17 +41,36 @@ LINES = 6
 DWELL_S = 0.1
 
 
+def modal_filter(scene, plate_and_modes, label):
+    """Sensor weights that pass mode `label` and reject the other excited modes: the min-norm w with
+    ``w . phi_k = 1`` for the target and 0 for the others, from the bare plate's shapes at the sensors.
+
+    The same weights combine L1's and L2's 13 transmissibilities, so neighbouring humps ((3,1) under
+    (1,3) at 1Z) leave the one-mode fit; the rigid base motion stays as a constant (``sum w``).
+    """
+    plate, modes = plate_and_modes
+    gamma = np.abs(modes.participation.values)  # the base drives these, whatever the case's top line
+    modes = modes.isel(mode=np.flatnonzero(gamma >= EXCITED_PARTICIPATION * gamma.max()))
+    rows = sensor_rows(plate, modes, scene.sensor_table())  # (sensor, excited mode)
+    labels = [str(v) for v in modes.label.values]
+    target = np.zeros(len(labels))
+    target[labels.index(label)] = 1.0
+    return np.linalg.pinv(rows.T) @ target / np.sign(rows[0, labels.index(label)])
+
+
 def l1_humps(scene, plate_and_modes):
-    """Per excited mode: L1's 1Z peak nearest its eigenfrequency and six lines across its half-power band
-    (bounded by the neighbouring minima), Hz, from a 1 Hz L1 sweep."""
+    """Per excited mode: the peak of L1's modal-filtered response nearest its eigenfrequency and six lines
+    across its half-power band (bounded by the neighbouring minima), Hz, from a 1 Hz L1 sweep."""
     f = np.arange(100.0, 1000.0, 1.0)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         sol, eq = harmonic.solve_scene(scene, frequency_hz=f, plate_and_modes=plate_and_modes)
-    mag = np.abs(sol.frf.sel(response="1Z").values[:, 0])
+    names = [str(v) for v in scene.sensor_table().channel.values]
+    t_all = sol.frf.sel(response=names).values[:, :, 0].T
     labels = [str(v) for v in eq.label.values]
     out = {}
     for label in MODES:
+        mag = np.abs(modal_filter(scene, plate_and_modes, label) @ t_all)
         f_eq = float(eq.frequency.values[labels.index(label)])
         peaks = find_peaks(mag)[0]
         k = peaks[np.argmin(np.abs(f[peaks] - f_eq))]  # the local maximum nearest L1's eigenfrequency
@@ -72,21 +95,32 @@ def run_case(out_dir, label, lines, n_rep, guess_hz):
     with warnings.catch_warnings():
         warnings.filterwarnings("ignore", message="no retained mode has label")
         warnings.filterwarnings("ignore", message="2 retained modes have label")
-        c0 = time.process_time()
-        rec = simulate_l2(scene, progress=False)
-        l2_cpu = time.process_time() - c0
+        if path.with_suffix(".nc").exists():  # a case whose analysis failed after its L2 run
+            rec = xr.load_dataset(path.with_suffix(".nc"), engine="h5netcdf")
+        else:
+            rec = simulate_l2(scene, progress=False)
+            atomic.write_netcdf(rec, path.with_suffix(".nc"))
+        l2_cpu = float(rec.attrs["cpu_s"])
         n_lead = LEAD_IN_DWELLS * rec.sizes["time"] // (len(lines) + LEAD_IN_DWELLS)
-        t2, unsteady = stepped_transmissibility(rec.isel(time=slice(n_lead, None)), lines)
+        steady = rec.isel(time=slice(n_lead, None))
+        names = [str(v) for v in scene.sensor_table().channel.values]
+        per_sensor = [stepped_transmissibility(steady, lines, response=c) for c in names]
+        t2_all = np.array([t for t, _ in per_sensor])  # (sensor, line)
+        unsteady = np.max([np.max(np.abs(u)) for _, u in per_sensor[:1]])
         pm = modal_plate(scene)  # the case's own retained modes (up to 2x its top line), as L2 uses
         c0 = time.process_time()
         sol, _ = harmonic.solve_scene(scene, frequency_hz=np.asarray(lines), plate_and_modes=pm)
         l1_cpu = time.process_time() - c0
-    t1 = sol.frf.sel(response="1Z").values[:, 0]
-    fits = {lvl: dict(zip(("fn_hz", "zeta", "zeta_sigma", "rms"), sdof_fit(lines, T, guess_hz)))
-            for lvl, T in (("L2", t2), ("L1", t1))}
+    t1_all = sol.frf.sel(response=names).values[:, :, 0].T
+    w = modal_filter(scene, pm, label)
+    fits = {f"{lvl}{kind}": dict(zip(("fn_hz", "zeta", "zeta_sigma", "rms"), sdof_fit(lines, T, guess_hz)))
+            for lvl, T_all in (("L2", t2_all), ("L1", t1_all))
+            for kind, T in (("", T_all[0]), ("_filtered", w @ T_all))}
     out = {"mode": label, "n_rep": n_rep, "dwell_s": DWELL_S, "lines_hz": list(lines),
-           "L2_abs_T": np.abs(t2).tolist(), "L1_abs_T": np.abs(t1).tolist(),
-           "L2_unsteady": float(np.max(np.abs(unsteady))), "l2_cpu_s": l2_cpu, "l1_cpu_s": l1_cpu, "fit": fits,
+           "L2_abs_T": np.abs(t2_all[0]).tolist(), "L1_abs_T": np.abs(t1_all[0]).tolist(),
+           "L2_abs_T_filtered": np.abs(w @ t2_all).tolist(), "L1_abs_T_filtered": np.abs(w @ t1_all).tolist(),
+           "filter_weights": dict(zip(names, w.tolist())),
+           "L2_unsteady": float(unsteady), "l2_cpu_s": l2_cpu, "l1_cpu_s": l1_cpu, "fit": fits,
            "cells_per_representative": float(scene.cells_per_representative(scene.patches[0]))}
     with atomic_path(path, suffix=".json") as tmp:
         Path(tmp).write_text(json.dumps(out, indent=1))
@@ -94,20 +128,24 @@ def run_case(out_dir, label, lines, n_rep, guess_hz):
 
 
 def table(out_dir, n_reps):
-    """Markdown table of every cached case."""
-    print("| mode | lines Hz | N_rep | L2 ζ ± 1σ | L1 ζ ± 1σ | L1/L2 − 1 | L2 fn / L1 fn Hz | L2 CPU s | L1 CPU s | L2 unsteady |")
-    print("|---|---|---|---|---|---|---|---|---|---|")
+    """Markdown table of every cached case: 1Z and the modal-filtered response."""
+    print("| mode | lines Hz | N_rep | response | L2 ζ ± 1σ | L1 ζ ± 1σ | L1/L2 − 1 | L2 fn / L1 fn Hz | L2 CPU s "
+          "| L1 CPU s | L2 unsteady |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|")
     for label in MODES:
         for n in n_reps:
             path = Path(out_dir) / f"{label.strip('()').replace(',', '')}_n{n}.json"
             if not path.exists():
                 continue
             c = json.loads(path.read_text())
-            a, b = c["fit"]["L2"], c["fit"]["L1"]
-            print(f"| {label} | {c['lines_hz'][0]:g}–{c['lines_hz'][-1]:g} | {n} | {a['zeta']:.4f} ± {a['zeta_sigma']:.4f} "
-                  f"| {b['zeta']:.4f} ± {b['zeta_sigma']:.4f} | {100 * (b['zeta'] / a['zeta'] - 1):+.1f}% "
-                  f"| {a['fn_hz']:.1f} / {b['fn_hz']:.1f} | {c['l2_cpu_s']:.0f} | {c['l1_cpu_s']:.2f} "
-                  f"| {100 * c['L2_unsteady']:.1f}% |")
+            for kind, name in (("", "1Z"), ("_filtered", "modal filter")):
+                if "L2" + kind not in c["fit"]:  # a case from before the modal filter
+                    continue
+                a, b = c["fit"]["L2" + kind], c["fit"]["L1" + kind]
+                print(f"| {label} | {c['lines_hz'][0]:g}–{c['lines_hz'][-1]:g} | {n} | {name} "
+                      f"| {a['zeta']:.4f} ± {a['zeta_sigma']:.4f} | {b['zeta']:.4f} ± {b['zeta_sigma']:.4f} "
+                      f"| {100 * (b['zeta'] / a['zeta'] - 1):+.1f}% | {a['fn_hz']:.1f} / {b['fn_hz']:.1f} "
+                      f"| {c['l2_cpu_s']:.0f} | {c['l1_cpu_s']:.2f} | {100 * c['L2_unsteady']:.1f}% |")
 
 
 def main():
