@@ -19,11 +19,10 @@ Cholesky factor L of R is nested the same way, so with G_o = L⁻¹ S_o
     M_p = T_p − Σ_{k ≤ p} C_k,    C_k = Σ_o G_o[k]ᵀ G_o[k]   (rows k of G_o),
 
 i.e. every order of the stabilization diagram costs one cumulative sum after a single
-O(N_o p³) pass, instead of O(N_o p³) per order.
+O(N_o p³) pass, instead of O(N_o p³) per order.  With one reference the denominator is a
+scalar polynomial, whose roots are warm-started from the previous order's
+(:func:`ema.polyroots.roots_sequence`, O(p²) per order instead of the companion's O(p³)).
 """
-
-import os
-from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 from scipy.linalg import solve_triangular
@@ -154,14 +153,14 @@ def poles_all_orders(values, frequency, max_order, min_order=2, step=1, weights=
         roots = polyroots.roots_sequence(a[:, 0] for _, a in solved)
         return [poles_and_shapes(p, a, z, np.ones((1, z.size))) for (p, a), z in zip(solved, roots)]
 
-    def one(p):
+    # poly-reference: the block companion eigenproblem of each order (numpy's geev holds the GIL, so a
+    # thread pool over the orders measured no gain: BENCHMARKS.md, modal)
+    out = []
+    for p in orders:
         alpha = denominator(p)
-        return None if alpha is None else poles_and_shapes(p, alpha, *companion_eig(alpha))
-
-    # orders are independent: solve them in parallel (LAPACK releases the GIL; one BLAS thread each)
-    with ThreadPoolExecutor(max_workers=os.cpu_count() or 1) as pool:
-        out = list(pool.map(one, orders))
-    return [o for o in out if o is not None]
+        if alpha is not None:
+            out.append(poles_and_shapes(p, alpha, *companion_eig(alpha)))
+    return out
 
 
 def pole_frequency_damping(poles):
