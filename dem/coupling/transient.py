@@ -49,9 +49,14 @@ MAX_BLOCK = 8
 EXCITED_PARTICIPATION = 0.05
 
 
+def _elongation(a, b, aspect):
+    """|log| of the length-to-width ratio of the cells of an ``a x b`` grid on a quadrant of ``aspect = hx / hy``."""
+    return abs(math.log(aspect * b / a))
+
+
 def _quadrant_grid(k, aspect):
     """Factors ``(a, b)``, ``a b = k``, of the quadrant grid whose cells are the squarest for ``aspect = hx / hy``."""
-    return min(((a, k // a) for a in range(1, k + 1) if k % a == 0), key=lambda ab: abs(math.log(ab[0] / ab[1] / aspect)))
+    return min(((a, k // a) for a in range(1, k + 1) if k % a == 0), key=lambda ab: _elongation(*ab, aspect))
 
 
 def representative_points(patch, n):
@@ -89,8 +94,7 @@ def candidate_counts(patch):
     """The N_rep that ``auto`` chooses from: 1, 2, and the ``4 a b`` whose quadrant grid has cells at most 2:1."""
     x0, x1, y0, y1 = patch.bounds()
     aspect = (x1 - x0) / (y1 - y0)
-    quads = [k for k in range(1, patch.cells // 4 + 1)
-             if abs(math.log(_quadrant_grid(k, aspect)[0] / _quadrant_grid(k, aspect)[1] / aspect)) <= math.log(2.0)]
+    quads = [k for k in range(1, patch.cells // 4 + 1) if _elongation(*_quadrant_grid(k, aspect), aspect) <= math.log(2.0)]
     return np.array([n for n in (1, 2) if n <= patch.cells] + [4 * k for k in quads], dtype=int)
 
 
@@ -145,7 +149,8 @@ def sampling_error(plate, modes, patch, n_max=None):
     n_max = patch.cells if n_max is None else min(int(n_max), patch.cells)
     xc, yc = patch_cells(patch)
     full = point_rows(plate, modes, xc, yc)[:, 0, :]
-    ms, m, rms = np.mean(full**2, axis=0), np.mean(full, axis=0), np.sqrt(np.mean(full**2, axis=0))
+    ms, m = np.mean(full**2, axis=0), np.mean(full, axis=0)
+    rms = np.sqrt(ms)
     counts = candidate_counts(patch)
     counts = counts[counts <= n_max]
     err = np.empty((counts.size, full.shape[1]))

@@ -106,7 +106,7 @@ def run_case(out_dir, label, lines, n_rep, guess_hz):
         names = [str(v) for v in scene.sensor_table().channel.values]
         per_sensor = [stepped_transmissibility(steady, lines, response=c) for c in names]
         t2_all = np.array([t for t, _ in per_sensor])  # (sensor, line)
-        unsteady = np.max([np.max(np.abs(u)) for _, u in per_sensor[:1]])
+        unsteady = np.max(np.abs(per_sensor[0][1]))  # the steady-state check at 1Z
         pm = modal_plate(scene)  # the case's own retained modes (up to 2x its top line), as L2 uses
         c0 = time.process_time()
         sol, _ = harmonic.solve_scene(scene, frequency_hz=np.asarray(lines), plate_and_modes=pm)
