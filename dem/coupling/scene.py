@@ -13,7 +13,8 @@ TOML layout (every table optional except ``[[patch]]`` for a treated plate)::
                        cells = 2400; n_rep = 100 or "auto"
     [particles]        contact = "coulomb" | "mindlin"; dt_s = "auto" (the largest
                        1/(fs k) <= 1 us; 1/(8 fs) for a bare plate) or seconds;
-                       target_accuracy = 0.1 (for n_rep = "auto"); settle_s = 0.05
+                       target_accuracy = 0.1 (for n_rep = "auto"); settle_s = 0.05;
+                       run_in_cycles = 160 (2 g at 250 Hz before settling; 0: as poured)
     [excitation]       kind = "linear-sweep" | "log-sweep" | "stepped-sine" | "random";
                        amplitude_g; f0_hz, f1_hz with rate_hz_per_s (linear), rate_oct_per_min
                        (log) or duration_s; frequencies_hz + dwell_s (stepped); f0_hz, f1_hz,
@@ -46,6 +47,13 @@ EXCITATION_KINDS = ("linear-sweep", "log-sweep", "stepped-sine", "random")
 LAYOUT_VERSION = 2
 #: Largest default time step, s (DESIGN.md); "auto" picks the largest divisor of 1/fs below it.
 DEFAULT_DT_MAX_S = 1.0e-6
+#: Run-in of every bed before it is used (L2's cells, L1's map cells): a pure sine of
+#: RUN_IN_G at RUN_IN_HZ for RUN_IN_CYCLES cycles, then settled again.  From a fresh pour
+#: the bed's dissipation near lift-off falls by up to 40% over the first 100-300 cycles;
+#: after this run-in it stays within its scatter (BENCHMARKS.md, session 4).
+RUN_IN_G = 2.0
+RUN_IN_HZ = 250.0
+RUN_IN_CYCLES = 160
 #: Steps per output sample of a bare plate with ``dt_s = "auto"``.
 BARE_STEPS_PER_SAMPLE = 8
 
@@ -168,6 +176,9 @@ class Scene:
         DEM and plate time step, s (``1/(fs dt)`` is an integer).
     settle_s : float
         Settling time of the particles before the excitation starts, s.
+    run_in_cycles : int
+        Cycles of the run-in (``RUN_IN_G`` at ``RUN_IN_HZ``) the poured beds get before
+        they settle on the plate (0: as poured and settled).
     target_accuracy : float
         Relative accuracy aimed at by ``n_rep = "auto"``.
     excitation : Excitation
@@ -187,6 +198,7 @@ class Scene:
     contact: str = "coulomb"
     dt: float = 0.0
     settle_s: float = 0.05
+    run_in_cycles: int = RUN_IN_CYCLES
     target_accuracy: float = 0.1
     excitation: Excitation = field(default_factory=Excitation)
     max_mode_hz: float = 0.0
@@ -253,7 +265,7 @@ class Scene:
             (
                 sorted(self.plate_overrides.items()), self.mesh, sorted(self.excited_damping.items()),
                 self.other_damping, self.patches, self.contact, self.dt, self.settle_s,
-                self.target_accuracy, self.excitation, self.max_mode_hz, self.fs, str(self.sensors),
+                ("run_in", self.run_in_cycles, RUN_IN_G, RUN_IN_HZ), self.target_accuracy, self.excitation, self.max_mode_hz, self.fs, str(self.sensors),
                 ("layout", LAYOUT_VERSION),
             )
         )
@@ -385,7 +397,7 @@ def scene_from_dict(d):
     if not isinstance(patches, list):
         raise InputError("patches are written as [[patch]] tables")
     particles = d.get("particles", {})
-    _check_keys(particles, {"contact", "dt_s", "settle_s", "target_accuracy"}, "particles")
+    _check_keys(particles, {"contact", "dt_s", "settle_s", "run_in_cycles", "target_accuracy"}, "particles")
     exc = _excitation(d.get("excitation", {"duration_s": 99.0}))
     modes = d.get("modes", {})
     _check_keys(modes, {"max_frequency_hz"}, "modes")
@@ -411,6 +423,7 @@ def scene_from_dict(d):
         contact=str(particles.get("contact", "coulomb")),
         dt=dt,
         settle_s=_number(particles, "settle_s", 0.05, "particles", allow_zero=True),
+        run_in_cycles=particles.get("run_in_cycles", RUN_IN_CYCLES),
         target_accuracy=_number(particles, "target_accuracy", 0.1, "particles"),
         excitation=exc,
         max_mode_hz=_number(modes, "max_frequency_hz", 2.0 * exc.top_frequency_hz, "modes"),
@@ -483,6 +496,9 @@ def validate_scene(scene):
             a0, a1, b0, b1 = q.bounds()
             if min(x1, a1) - max(x0, a0) > tol and min(y1, b1) - max(y0, b0) > tol:
                 raise InputError(f"patch[{i}] overlaps patch[{j}]")
+    if not (isinstance(scene.run_in_cycles, int) and not isinstance(scene.run_in_cycles, bool)
+            and scene.run_in_cycles >= 0):
+        raise InputError(f"particles.run_in_cycles must be an integer >= 0, got {scene.run_in_cycles!r}")
     if not 0 < scene.target_accuracy < 1:
         raise InputError(f"particles.target_accuracy must be in (0, 1), got {scene.target_accuracy}")
     for label, zeta in list(scene.excited_damping.items()) + [("other", scene.other_damping)]:

@@ -46,6 +46,7 @@ from importlib import resources
 import os
 from pathlib import Path
 import time
+import warnings
 
 import numpy as np
 from scipy.interpolate import PchipInterpolator
@@ -54,7 +55,7 @@ import xarray as xr
 from data import load_materials
 from data.atomic import write_netcdf
 from data.errors import InputError
-from dem.coupling.scene import CONTACT_MODELS, FULL_CELL, G, particles_per_cell
+from dem.coupling.scene import CONTACT_MODELS, FULL_CELL, G, RUN_IN_CYCLES, RUN_IN_G, RUN_IN_HZ, particles_per_cell
 
 SCHEMA = "describing_function"
 SCHEMA_VERSION = 1
@@ -94,6 +95,13 @@ class MapGrid:
         Measured cycles below 1 g (the bed rests on the floor: no scatter to average).
     discard_cycles : int
         Cycles run and dropped after the settled bed starts moving (lift-off transient).
+    run_in_g, run_in_hz, run_in_cycles : float, float, int
+        Run-in of the shared bed before any point: ``run_in_cycles`` cycles of a pure sine
+        of ``run_in_g`` (g) at ``run_in_hz`` (Hz), then settled again (0 cycles: none);
+        the defaults are L2's (:data:`dem.coupling.scene.RUN_IN_CYCLES`).  From a fresh
+        pour, kappa at 500 Hz fell by 0.1-0.4 (1.0-1.5 g) over the first 100-300 cycles,
+        so a map measured on cycles 4-20 of a fresh pour over-damps against a bed that has
+        been shaken for longer; after the run-in the points stay within their scatter.
     dt_s : float
         DEM time step, s.
     seed : int
@@ -108,6 +116,9 @@ class MapGrid:
     blocks: int = 4
     rest_cycles: int = 4
     discard_cycles: int = 4
+    run_in_g: float = RUN_IN_G
+    run_in_hz: float = RUN_IN_HZ
+    run_in_cycles: int = RUN_IN_CYCLES
     dt_s: float = 1.0e-6
     seed: int = 0
 
@@ -125,6 +136,9 @@ class MapGrid:
                 raise InputError(f"map grid {name} must be an integer >= blocks ({self.blocks}), got {v!r}")
         if not (isinstance(self.discard_cycles, int) and self.discard_cycles >= 0 and self.dt_s > 0):
             raise InputError("map grid discard_cycles must be an integer >= 0 and dt_s positive")
+        if not (isinstance(self.run_in_cycles, int) and self.run_in_cycles >= 0
+                and self.run_in_g > 0 and self.run_in_hz > 0):
+            raise InputError("map grid run_in_cycles must be an integer >= 0, run_in_g and run_in_hz positive")
 
     def measured_cycles(self, accel_g):
         """Cycles measured at `accel_g` (fewer for a bed at rest below 1 g)."""
@@ -136,6 +150,7 @@ class MapGrid:
         for a in self.accel_g:
             for f in self.frequency_hz:
                 total += (self.measured_cycles(a) + self.discard_cycles) / (f * self.dt_s)
+        total += self.run_in_cycles / (self.run_in_hz * self.dt_s)
         return total * self.cells * n_particles
 
 
@@ -157,7 +172,8 @@ def _check_contact(contact):
 
 
 def _settled_cells(n, material, contact, grid, impact_speed):
-    """A settled ensemble of ``grid.cells`` cells of `n` spheres (the map's initial state)."""
+    """The map's initial state: ``grid.cells`` cells of `n` spheres poured, settled, run in
+    (``grid.run_in_*``) and settled again."""
     from dem.particles.engine import CellEnsemble, default_contact
 
     mats = load_materials()
@@ -165,6 +181,7 @@ def _settled_cells(n, material, contact, grid, impact_speed):
     ens = CellEnsemble(n, cells=grid.cells, contact=model, dt=grid.dt_s, impact_speed=impact_speed,
                        gravity=G, seed=grid.seed)
     ens.settle()
+    ens.run_in(grid.run_in_g, grid.run_in_hz, grid.run_in_cycles)
     return ens
 
 
@@ -217,8 +234,8 @@ def _mean_ci(samples, confidence=0.95):
 def build_map(fill, material="acrylic", contact="coulomb", grid=DEFAULT_GRID, workers=1, progress=False):
     """Compute a describing-function map with the cell engine.
 
-    The cells are settled once under gravity; every grid point starts from that
-    settled state, drops ``grid.discard_cycles`` cycles and measures the first
+    The cells are poured, settled under gravity, run in and settled again, once; every
+    grid point starts from that state, drops ``grid.discard_cycles`` cycles and measures the first
     harmonic of the wall force over ``grid.blocks`` blocks per cell.  The 95%
     confidence intervals are Student-t intervals over the ``cells x blocks`` samples.
 
@@ -384,7 +401,9 @@ def load_map(fill, material="acrylic", contact="coulomb", path=None, build=False
     """Return the describing-function map for a fill fraction.
 
     Looks for `path` if given, else the user cache, else the shipped maps; builds
-    (and writes to the user cache) a missing map only if `build`.
+    (and writes to the user cache) a missing map only if `build`.  A cached map built
+    before the run-in protocol (no ``grid_run_in_cycles`` attribute) is ignored with a
+    warning.
 
     Raises
     ------
@@ -400,7 +419,12 @@ def load_map(fill, material="acrylic", contact="coulomb", path=None, build=False
     name = map_filename(n, material, contact)
     cached = user_cache_dir() / name
     if cached.is_file():
-        return read_map(cached)
+        ds = read_map(cached)
+        if "grid_run_in_cycles" in ds.attrs:
+            return ds
+        warnings.warn(f"{cached} was built before the beds were run in (it over-damps near lift-off) "
+                      f"and is ignored; rebuild it with: hcdamp surrogate build --fill {fill:g}",
+                      UserWarning, stacklevel=2)
     shipped = shipped_map_path(n, material, contact)
     if shipped is not None:
         with resources.as_file(shipped) as p:

@@ -9,7 +9,9 @@ steps per Python call for progress, checkpoints and resumption:
   walls follow the plate's ABSOLUTE deflection (``Phi q + z_b``) and slopes there; its
   wall reactions times ``cells / N_rep`` act back as consistent nodal loads.
 * Start: the spheres are deposited and settled under gravity in cells at rest
-  (:meth:`dem.particles.engine.CellEnsemble.settle`); the plate is pre-deflected by their
+  (:meth:`dem.particles.engine.CellEnsemble.settle`), run in (``scene.run_in_cycles``
+  of a 2 g, 250 Hz sine, :meth:`~dem.particles.engine.CellEnsemble.run_in`) and settled
+  again, the walls level and uncoupled; the plate is pre-deflected by their
   weight (``q_0 = Omega^-2 Phi^T f_weight``), the spheres are moved with it, and plate and
   cells then settle together for ``scene.settle_s`` before the excitation starts.
   The plate's own weight is a static offset of a linear system and is left out.
@@ -36,7 +38,7 @@ from dem.coupling._coupled_kernel import coupled_chunk
 from dem.coupling.checkpoint import fingerprint, load_checkpoint, save_checkpoint
 from dem.coupling.excitation import base_acceleration, random_grid
 from dem.coupling.modal import modal_plate, point_rows, propagator, sensor_rows
-from dem.coupling.scene import G, contact_model, impact_speed_estimate
+from dem.coupling.scene import G, RUN_IN_G, RUN_IN_HZ, contact_model, impact_speed_estimate
 from dem.coupling.virtual import virtual_recording
 from dem.particles import kernels as K
 from dem.particles.engine import CellEnsemble
@@ -222,6 +224,7 @@ def _ensemble(scene, layout):
     ens = CellEnsemble(layout["particles"], contact=contact_model(scene, patch), dt=scene.dt,
                        impact_speed=impact_speed_estimate(scene), gravity=G)
     ens.settle()
+    ens.run_in(RUN_IN_G, RUN_IN_HZ, scene.run_in_cycles)
     return ens
 
 

@@ -313,6 +313,24 @@ class CellEnsemble:
         self.en[:] = 0.0
         return elapsed
 
+    def run_in(self, accel_g, frequency_hz, cycles):
+        """Shake the cells in: `cycles` cycles of a pure sine of peak `accel_g` (g) at
+        `frequency_hz` (Hz), then :meth:`settle` again (the step counter restarts at 0).
+
+        A poured and settled bed compacts under vibration, and its dissipation near
+        lift-off falls with it over the first few hundred cycles; a run-in brings the bed
+        to the state a test article's particles are in after its first sweeps.
+        """
+        if not (isinstance(cycles, int) and cycles >= 0 and accel_g > 0 and frequency_hz > 0):
+            raise InputError(f"run-in needs cycles >= 0 (integer), accel_g > 0 and frequency_hz > 0, "
+                             f"got {cycles!r}, {accel_g!r}, {frequency_hz!r}")
+        if cycles == 0:
+            return
+        w = 2.0 * math.pi * frequency_hz
+        self.run_harmonic(accel_g * self.gravity / w**2, w, int(round(cycles / (frequency_hz * self.dt))))
+        self.check_health()
+        self.settle()
+
     def copy(self):
         """An independent copy of the ensemble (same state)."""
         new = object.__new__(CellEnsemble)

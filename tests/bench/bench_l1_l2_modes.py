@@ -33,7 +33,7 @@ from data import atomic
 from data.atomic import atomic_path
 from dem.coupling import harmonic
 from dem.coupling.modal import modal_plate, sensor_rows
-from dem.coupling.transient import EXCITED_PARTICIPATION, simulate_l2
+from dem.coupling.transient import simulate_l2
 from validation.studies.simulator_tradeoff import LEAD_IN_DWELLS, mode1_scene, sdof_fit, stepped_transmissibility
 
 MODES = ("(1,1)", "(3,1)", "(1,3)", "(3,3)")
@@ -42,20 +42,28 @@ DWELL_S = 0.1
 
 
 def modal_filter(scene, plate_and_modes, label):
-    """Sensor weights that pass mode `label` and reject the other excited modes: the min-norm w with
-    ``w . phi_k = 1`` for the target and 0 for the others, from the bare plate's shapes at the sensors.
+    """Sensor weights that pass mode `label` and reject the other three excited modes of :data:`MODES`:
+    the min-norm w with ``w . phi_k = 1`` for the target and 0 for the others, from the bare plate's
+    shapes at the sensors.
 
     The same weights combine L1's and L2's 13 transmissibilities, so neighbouring humps ((3,1) under
-    (1,3) at 1Z) leave the one-mode fit; the rigid base motion stays as a constant (``sum w``).
+    (1,3) at 1Z) leave the one-mode fit; the rigid base motion stays as a constant (``sum w``).  Modes
+    above the band ((5,1), (1,5), (5,3) when the top line nears 1 kHz) are not rejected: they are
+    nearly collinear with these at the 13 sensors (the min-norm weights reached 1e11), and their
+    quasi-static part is the fit's complex constant.
     """
     plate, modes = plate_and_modes
-    gamma = np.abs(modes.participation.values)  # the base drives these, whatever the case's top line
-    modes = modes.isel(mode=np.flatnonzero(gamma >= EXCITED_PARTICIPATION * gamma.max()))
-    rows = sensor_rows(plate, modes, scene.sensor_table())  # (sensor, excited mode)
     labels = [str(v) for v in modes.label.values]
-    target = np.zeros(len(labels))
-    target[labels.index(label)] = 1.0
-    return np.linalg.pinv(rows.T) @ target / np.sign(rows[0, labels.index(label)])
+    gamma = np.abs(modes.participation.values)
+    present = [m for m in MODES if m in labels]  # those retained (all up to 2x the top line)
+    keep = [max((i for i, v in enumerate(labels) if v == m), key=lambda i: gamma[i]) for m in present]
+    rows = sensor_rows(plate, modes.isel(mode=keep), scene.sensor_table())  # (sensor, excited mode)
+    cond = np.linalg.cond(rows)
+    if cond > 1e3:
+        raise RuntimeError(f"modal filter: the modes' shapes at the sensors are ill-conditioned ({cond:.3g})")
+    target = np.zeros(len(present))
+    target[present.index(label)] = 1.0
+    return np.linalg.pinv(rows.T) @ target / np.sign(rows[0, present.index(label)])
 
 
 def l1_humps(scene, plate_and_modes):

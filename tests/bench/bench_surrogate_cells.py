@@ -22,12 +22,12 @@ whole recorded wall motion.  ``layout`` is the like-for-like test: L1's harmonic
 L2's own cell positions with the maps and with the in-situ D.  Run by hand:
 
     /work/venv/bin/python tests/bench/bench_surrogate_cells.py l2 N_REP DWELL_S F1,F2,... OUT.json  (+ OUT.npz)
-    /work/venv/bin/python tests/bench/bench_surrogate_cells.py prescribed OUT.json CELLS [F1,F2,...]
+    /work/venv/bin/python tests/bench/bench_surrogate_cells.py prescribed OUT.json CELLS [F1,F2,... [RUN_IN_CYCLES]]
     /work/venv/bin/python tests/bench/bench_surrogate_cells.py replay OUT.npz CELL F T_START T_END CELLS [T_MEASURE]
     /work/venv/bin/python tests/bench/bench_surrogate_cells.py layout OUT.json shipped|MAP.h5 ...
     /work/venv/bin/python tests/bench/bench_surrogate_cells.py finemap MAP.h5 CELLS [fine|dense]
     /work/venv/bin/python tests/bench/bench_surrogate_cells.py lines F1,F2,... shipped|MAP.h5 ...
-    /work/venv/bin/python tests/bench/bench_surrogate_cells.py history F G1,G2,... [CELLS BLOCKS]
+    /work/venv/bin/python tests/bench/bench_surrogate_cells.py history F G1,G2,... [CELLS BLOCKS RUN_IN_CYCLES]
     /work/venv/bin/python tests/bench/bench_surrogate_cells.py summary OUT.json T_FROM T_TO
     /work/venv/bin/python tests/bench/bench_surrogate_cells.py probe
 """
@@ -128,22 +128,26 @@ def l2_cells(n_rep, dwell, freqs, series_path=None):
 _SETTLED = {}
 
 
-def _settled(n, cells, dt, seed):
-    """Settled map-protocol cells, cached per (n, cells, dt, seed): a fresh copy."""
-    key = (n, cells, dt, seed)
+def _settled(n, cells, dt, seed, run_in_cycles=0):
+    """Settled map-protocol cells, cached per (n, cells, dt, seed, run-in): a fresh copy.
+
+    ``run_in_cycles = 0`` is the poured bed of the maps before session 4 (the forms of the
+    sessions 2-3 sections); the shipped maps now use ``surrogate.DEFAULT_GRID.run_in_cycles``.
+    """
+    key = (n, cells, dt, seed, run_in_cycles)
     if key not in _SETTLED:
-        grid = surrogate.MapGrid(cells=cells, dt_s=dt, seed=seed)
+        grid = surrogate.MapGrid(cells=cells, dt_s=dt, seed=seed, run_in_cycles=run_in_cycles)
         _SETTLED[key] = surrogate._settled_cells(n, "acrylic", "coulomb", grid, impact_speed=1.0)
     return _SETTLED[key].copy()
 
 
-def prescribed_point(n, accel_g, ratios, f, dt, cells, discard, measured, seed=0):
+def prescribed_point(n, accel_g, ratios, f, dt, cells, discard, measured, seed=0, run_in_cycles=0):
     """(mu, kappa) per cell under a first harmonic of `accel_g` plus harmonics ``k = 2, 3..``.
 
     ``ratios[k-2]`` is the complex ratio of the k-th harmonic of the wall acceleration to the
     first (the L2 cell's); the force's first harmonic is projected on the first harmonic's phase.
     """
-    ens = _settled(n, cells, dt, seed)
+    ens = _settled(n, cells, dt, seed, run_in_cycles)
     m = n * surrogate.particle_mass_kg("acrylic")
     w = 2 * np.pi * f
     a_hat = [accel_g * G] + [accel_g * G * complex(*r) for r in ratios]
@@ -170,8 +174,9 @@ def prescribed_point(n, accel_g, ratios, f, dt, cells, discard, measured, seed=0
     return dict(mass=dm.real.tolist(), damping=(-dm.imag).tolist())
 
 
-def prescribed(path, cells=16, lines=None):
-    """Add the engine under the L2 cells' own multi-harmonic wall motion (group means) to an `l2` JSON."""
+def prescribed(path, cells=16, lines=None, run_in_cycles=0):
+    """Add the engine under the L2 cells' own multi-harmonic wall motion (group means) to an `l2` JSON
+    (beds poured, or run in by `run_in_cycles`)."""
     with open(path) as fh:
         res = json.load(fh)
     n = res["particles_per_cell"]
@@ -191,8 +196,10 @@ def prescribed(path, cells=16, lines=None):
             ratios = np.mean([[complex(*h) * np.exp(-1j * k * np.angle(complex(*c["a1"])))
                                for k, h in enumerate(c["harmonics_over_1"], start=1)] for c in cs], axis=0)
             ratios = [[float(r.real), float(r.imag)] for r in ratios]
-            e = prescribed_point(n, a, ratios, f, grid.dt_s, cells, grid.discard_cycles, grid.cycles)
-            e1 = prescribed_point(n, a, [], f, grid.dt_s, cells, grid.discard_cycles, grid.cycles)
+            e = prescribed_point(n, a, ratios, f, grid.dt_s, cells, grid.discard_cycles, grid.cycles,
+                                 run_in_cycles=run_in_cycles)
+            e1 = prescribed_point(n, a, [], f, grid.dt_s, cells, grid.discard_cycles, grid.cycles,
+                                  run_in_cycles=run_in_cycles)
             g = dict(x=key, accel_g=a, ratios=ratios,
                      l2_mass=float(np.mean([c["mass_ratio"] for c in cs])),
                      l2_damping=float(np.mean([c["damping_ratio"] for c in cs])),
@@ -206,7 +213,7 @@ def prescribed(path, cells=16, lines=None):
                   f" k {g['multi_damping']:.3f}+-{g['multi_damping_se']:.3f} | sine mu {g['sine_mass']:.3f}"
                   f" k {g['sine_damping']:.3f}+-{g['sine_damping_se']:.3f}", flush=True)
     res["prescribed_engine"] = dict(cells=cells, discard=grid.discard_cycles, measured=grid.cycles,
-                                    cpu_s=time.process_time() - t0)
+                                    run_in_cycles=run_in_cycles, cpu_s=time.process_time() - t0)
     with open(path, "w") as fh:
         json.dump(res, fh, indent=1)
 
@@ -314,15 +321,17 @@ def _first_harmonic_dm(proj, s0, ns, dt, w, accel, m):
     return fs / accel / m, -fc / (w * accel / w ** 2) / (m * w)
 
 
-def history(f, accels, cells=8, blocks=12, block_cycles=16):
-    """Pure sine continued: (mu, kappa) per block of `block_cycles` cycles, settled-from-rest start."""
+def history(f, accels, cells=8, blocks=12, run_in_cycles=0, block_cycles=16):
+    """Pure sine continued: (mu, kappa) per block of `block_cycles` cycles, settled-from-rest start
+    (poured, or run in by ``run_in_cycles`` of the default run-in and settled again)."""
     m = 27 * surrogate.particle_mass_kg("acrylic")
     dt = surrogate.DEFAULT_GRID.dt_s
     w = 2 * np.pi * f
     for a in accels:
-        ens = _settled(27, cells, dt, 0)
+        ens = _settled(27, cells, dt, 0, run_in_cycles)
         ns = int(round(block_cycles / (f * dt)))
-        print(f"f = {f} Hz, {a} g, {cells} packings: mu, kappa (mean, s.e.), kappa of packings 0-3")
+        print(f"f = {f} Hz, {a} g, {cells} packings, run-in {run_in_cycles} cycles: "
+              "mu, kappa (mean, s.e.), kappa of packings 0-3")
         for b in range(blocks):
             s0 = ens.step_count
             mu, ka = _first_harmonic_dm(ens.run_harmonic(a * G / w ** 2, w, ns), s0, ns, dt, w, a * G, m)
@@ -463,6 +472,7 @@ if __name__ == "__main__":
     elif sys.argv[1] == "probe":
         probe()
     elif sys.argv[1] == "prescribed":
-        prescribed(sys.argv[2], int(sys.argv[3]), [float(v) for v in sys.argv[4].split(",")] if len(sys.argv) > 4 else None)
+        prescribed(sys.argv[2], int(sys.argv[3]), [float(v) for v in sys.argv[4].split(",")] if len(sys.argv) > 4 else None,
+                   int(sys.argv[5]) if len(sys.argv) > 5 else 0)
     else:
         sys.exit(f"unknown form {sys.argv[1]!r}: see the module docstring")

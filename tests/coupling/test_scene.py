@@ -66,6 +66,8 @@ def test_auto_n_rep_resolves_once_from_the_modal_sampling():
         ({"plate__mesh": "1x1"}, "at least 2"),
         ({"excitation": {"f0_hz": 10.0, "f1_hz": 7000.0, "duration_s": 1.0}}, "Nyquist"),
         ({"typo": {}}, "unknown key"),
+        ({"particles__run_in_cycles": -1}, "run_in_cycles"),
+        ({"particles__run_in_cycles": 10.5}, "run_in_cycles"),
     ],
 )
 def test_invalid_scenes_fail_with_one_sentence(changes, message):
@@ -77,3 +79,10 @@ def test_invalid_scenes_fail_with_one_sentence(changes, message):
 def test_bare_plate_auto_step_is_eight_per_sample():
     s = _scene(patch=[])
     assert s.steps_per_sample == 8
+
+
+def test_run_in_is_part_of_the_scene_identity():
+    """Cached runs and checkpoints of beds run in differently are not reused."""
+    default = _scene()
+    assert default.run_in_cycles == 160
+    assert _scene(particles__run_in_cycles=0).identity() != default.identity()

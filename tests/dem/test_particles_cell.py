@@ -291,3 +291,21 @@ def test_step_is_callable_from_njit_and_matches_the_driver(settled):
     _coupled_loop(*a.arrays(), 500, a.dt, out)
     np.testing.assert_array_equal(out, ref)
     np.testing.assert_array_equal(a.ps, b.ps)
+
+
+def test_run_in_leaves_a_settled_bed_that_carries_its_weight(settled):
+    """After the run-in (2 g, 250 Hz) the bed is at rest again: the walls carry its weight
+    (same 2e-3 as a fresh bed), the clock restarts, and zero cycles change nothing."""
+    ens = settled.copy()
+    ens.run_in(2.0, 250.0, 20)
+    assert ens.step_count == 0
+    e = ens.stored_energy()
+    assert float((e.kinetic + e.rotational).max()) < 1e-4 * 36 * ens.contact.mass * G * ens.contact.radius
+    react = mean_reaction(ens, np.zeros(6))
+    np.testing.assert_allclose(react[:, 0], -36 * ens.contact.mass * G, rtol=2e-3)
+    same = settled.copy()
+    same.run_in(2.0, 250.0, 0)
+    np.testing.assert_array_equal(same.ps, settled.ps)
+    for bad in ((2.0, 250.0, -1), (2.0, 250.0, 1.5), (0.0, 250.0, 10), (2.0, -1.0, 10)):
+        with pytest.raises(InputError, match="run-in"):
+            settled.copy().run_in(*bad)

@@ -8,7 +8,7 @@ from dem.coupling.scene import scene_from_dict
 
 #: A tiny grid: enough to see a resting bed (0.5 g) and flying beds (3, 10 g) at two frequencies.
 TINY_GRID = surrogate.MapGrid(accel_g=(0.5, 3.0, 10.0), frequency_hz=(125.0, 500.0), cells=2, cycles=4,
-                              blocks=2, rest_cycles=2, discard_cycles=2)
+                              blocks=2, rest_cycles=2, discard_cycles=2, run_in_cycles=20)
 
 
 @pytest.fixture(scope="session")

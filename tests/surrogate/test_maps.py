@@ -1,5 +1,7 @@
 """Describing-function maps: physics of the cell engine's first harmonic, files, loading, CLI."""
 
+from dataclasses import asdict
+
 import numpy as np
 import pytest
 import xarray as xr
@@ -51,7 +53,9 @@ def test_map_records_assumptions_and_cost(tiny_map):
 def test_load_order_cache_then_shipped(tiny_map, tmp_path, monkeypatch):
     monkeypatch.setenv("HCDAMP_CACHE", str(tmp_path))
     shipped = surrogate.load_map(0.75)  # nothing cached: the shipped map
-    assert shipped.attrs["grid_cells"] == surrogate.DEFAULT_GRID.cells
+    grid = {k[5:]: v for k, v in shipped.attrs.items() if k.startswith("grid_")}
+    default = {k: (list(v) if isinstance(v, tuple) else v) for k, v in asdict(surrogate.DEFAULT_GRID).items()}
+    assert {k: (v.tolist() if hasattr(v, "tolist") else v) for k, v in grid.items()} == default  # regenerated
     surrogate.write_map(tiny_map, tmp_path / "maps" / surrogate.map_filename(27))
     cached = surrogate.load_map(0.75)
     xr.testing.assert_allclose(cached.mass_ratio, tiny_map.mass_ratio)
@@ -100,3 +104,13 @@ def test_cli_build_bad_input(argv, tmp_path, capsys):
     err = capsys.readouterr().err.strip().splitlines()
     assert status == 2 and len(err) == 1 and err[0].startswith("hcdamp: error:")
     assert not out.exists()
+
+
+def test_cached_map_from_before_the_run_in_is_ignored(tiny_map, tmp_path, monkeypatch):
+    monkeypatch.setenv("HCDAMP_CACHE", str(tmp_path))
+    old = tiny_map.copy()
+    old.attrs = {k: v for k, v in tiny_map.attrs.items() if not k.startswith("grid_run_in")}
+    surrogate.write_map(old, tmp_path / "maps" / surrogate.map_filename(27))
+    with pytest.warns(UserWarning, match="run in"):
+        ds = surrogate.load_map(0.75)
+    assert ds.attrs["grid_cells"] == surrogate.DEFAULT_GRID.cells  # the shipped map instead
