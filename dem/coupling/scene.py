@@ -265,7 +265,8 @@ class Scene:
             (
                 sorted(self.plate_overrides.items()), self.mesh, sorted(self.excited_damping.items()),
                 self.other_damping, self.patches, self.contact, self.dt, self.settle_s,
-                ("run_in", self.run_in_cycles, RUN_IN_G, RUN_IN_HZ), self.target_accuracy, self.excitation, self.max_mode_hz, self.fs, str(self.sensors),
+                ("run_in", self.run_in_cycles, RUN_IN_G, RUN_IN_HZ), self.target_accuracy,
+                self.excitation, self.max_mode_hz, self.fs, str(self.sensors),
                 ("layout", LAYOUT_VERSION),
             )
         )
