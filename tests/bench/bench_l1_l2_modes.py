@@ -15,9 +15,14 @@ Run by hand (one process per mode group to use both cores):
 
     /work/venv/bin/python tests/bench/bench_l1_l2_modes.py OUT_DIR N_REP [N_REP ...] [--modes "(1,1)" "(3,1)" ...]
     /work/venv/bin/python tests/bench/bench_l1_l2_modes.py OUT_DIR --table N_REP [N_REP ...]
+
+``--damping "(3,3)=0.2"`` overrides an excited mode's modal damping in both (a diagnostic: which
+neighbouring mode the cells' second harmonic drives); each case also records the 1Z acceleration's
+second-harmonic ratio per line (``L2_second_harmonic_1Z``).
 """
 
 import argparse
+from dataclasses import replace
 import json
 import os
 from pathlib import Path
@@ -33,6 +38,7 @@ from data import atomic
 from data.atomic import atomic_path
 from dem.coupling import harmonic
 from dem.coupling.modal import modal_plate, sensor_rows
+from dem.coupling.scene import validate_scene
 from dem.coupling.transient import simulate_l2
 from validation.studies.simulator_tradeoff import LEAD_IN_DWELLS, mode1_scene, sdof_fit, stepped_transmissibility
 
@@ -94,12 +100,31 @@ def l1_humps(scene, plate_and_modes):
     return out
 
 
-def run_case(out_dir, label, lines, n_rep, guess_hz):
-    """L2 and L1 at the lines of one mode; cached in OUT_DIR."""
-    path = Path(out_dir) / f"{label.strip('()').replace(',', '')}_n{n_rep}.json"
+def _case_path(out_dir, label, n_rep, damping=None):
+    tag = "".join(f"_d{k.strip('()').replace(',', '')}-{v:g}" for k, v in sorted((damping or {}).items()))
+    return Path(out_dir) / f"{label.strip('()').replace(',', '')}_n{n_rep}{tag}.json"
+
+
+def second_harmonic_ratio(rec, lines, channel="1Z"):
+    """``|a_2| / |a_1|`` of `channel`'s absolute acceleration over the second half of each dwell."""
+    per = rec.sizes["time"] // (len(lines) + LEAD_IN_DWELLS)
+    out = []
+    for k, f in enumerate(lines):
+        seg = rec.isel(time=slice((k + LEAD_IN_DWELLS) * per + per // 2, (k + LEAD_IN_DWELLS + 1) * per))
+        t, x = seg.time.values, seg.accel.sel(channel=channel).values.astype(float)
+        a1, a2 = (abs(np.mean(x * np.exp(-2j * np.pi * h * f * t))) for h in (1, 2))
+        out.append(float(a2 / a1))
+    return out
+
+
+def run_case(out_dir, label, lines, n_rep, guess_hz, damping=None):
+    """L2 and L1 at the lines of one mode (excited-mode damping overridden by `damping`); cached in OUT_DIR."""
+    path = _case_path(out_dir, label, n_rep, damping)
     if path.exists():
         return json.loads(path.read_text())
     scene = mode1_scene(n_rep, 1.0, DWELL_S, lines)
+    if damping:
+        scene = validate_scene(replace(scene, excited_damping={**scene.excited_damping, **damping}))
     with warnings.catch_warnings():
         warnings.filterwarnings("ignore", message="no retained mode has label")
         warnings.filterwarnings("ignore", message="2 retained modes have label")
@@ -128,21 +153,22 @@ def run_case(out_dir, label, lines, n_rep, guess_hz):
            "L2_abs_T": np.abs(t2_all[0]).tolist(), "L1_abs_T": np.abs(t1_all[0]).tolist(),
            "L2_abs_T_filtered": np.abs(w @ t2_all).tolist(), "L1_abs_T_filtered": np.abs(w @ t1_all).tolist(),
            "filter_weights": dict(zip(names, w.tolist())),
-           "L2_unsteady": float(unsteady), "l2_cpu_s": l2_cpu, "l1_cpu_s": l1_cpu, "fit": fits,
+           "L2_unsteady": float(unsteady), "L2_second_harmonic_1Z": second_harmonic_ratio(rec, lines),
+           "excited_damping": scene.excited_damping, "l2_cpu_s": l2_cpu, "l1_cpu_s": l1_cpu, "fit": fits,
            "cells_per_representative": float(scene.cells_per_representative(scene.patches[0]))}
     with atomic_path(path, suffix=".json") as tmp:
         Path(tmp).write_text(json.dumps(out, indent=1))
     return out
 
 
-def table(out_dir, n_reps):
+def table(out_dir, n_reps, damping=None):
     """Markdown table of every cached case: 1Z and the modal-filtered response."""
     print("| mode | lines Hz | N_rep | response | L2 ζ ± 1σ | L1 ζ ± 1σ | L1/L2 − 1 | L2 fn / L1 fn Hz | L2 CPU s "
           "| L1 CPU s | L2 unsteady |")
     print("|---|---|---|---|---|---|---|---|---|---|---|")
     for label in MODES:
         for n in n_reps:
-            path = Path(out_dir) / f"{label.strip('()').replace(',', '')}_n{n}.json"
+            path = _case_path(out_dir, label, n, damping)
             if not path.exists():
                 continue
             c = json.loads(path.read_text())
@@ -162,10 +188,13 @@ def main():
     ap.add_argument("n_rep", type=int, nargs="+")
     ap.add_argument("--modes", nargs="+", default=list(MODES))
     ap.add_argument("--table", action="store_true")
+    ap.add_argument("--damping", nargs="+", default=[], metavar="LABEL=ZETA",
+                    help='override an excited mode\'s damping in L1 and L2, e.g. "(3,3)=0.2"')
     args = ap.parse_args()
     os.makedirs(args.out_dir, exist_ok=True)
+    damping = {k: float(v) for k, v in (d.split("=") for d in args.damping)}
     if args.table:
-        table(args.out_dir, args.n_rep)
+        table(args.out_dir, args.n_rep, damping)
         return
     base = mode1_scene(args.n_rep[0], 1.0, DWELL_S, (150.0, 1000.0))  # modes retained to 2000 Hz
     pm = modal_plate(base)
@@ -176,7 +205,7 @@ def main():
     humps = json.loads(humps_path.read_text())
     for label in args.modes:
         for n in args.n_rep:
-            c = run_case(args.out_dir, label, humps[label]["lines_hz"], n, humps[label]["peak_hz"])
+            c = run_case(args.out_dir, label, humps[label]["lines_hz"], n, humps[label]["peak_hz"], damping)
             print(label, n, json.dumps(c["fit"]), flush=True)
 
 
