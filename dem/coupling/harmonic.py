@@ -26,6 +26,11 @@ not converge are flagged and warned about, never silently returned.
 Assumptions: those of the maps (vertical harmonic wall motion, wall tilt neglected,
 single harmonic, gravity) plus superposition of modes at one frequency, the cells at
 a point all moving with that point's amplitude, and no interaction between cells.
+Where the single harmonic fails, measured against L2: a flying bed's wall force has a
+strong second harmonic, and where ``2 f`` falls on a lightly damped mode that the patch
+drives (the low flank of (3,1) on (3,3) at 75% fill) the coupled bed dissipates less and
+L1 over-damps by about 20%; with that mode damped, L1 and L2 agree within 2%
+(BENCHMARKS.md, session 4).
 """
 
 import time
