@@ -114,3 +114,23 @@ def test_cached_map_from_before_the_run_in_is_ignored(tiny_map, tmp_path, monkey
     with pytest.warns(UserWarning, match="run in"):
         ds = surrogate.load_map(0.75)
     assert ds.attrs["grid_cells"] == surrogate.DEFAULT_GRID.cells  # the shipped map instead
+
+
+@pytest.mark.slow
+def test_run_in_makes_the_bed_stationary():
+    """Near lift-off (500 Hz, 1.3 g) a poured bed's kappa keeps falling for ~100 cycles; after the
+    run-in it stays put (BENCHMARKS.md, session 4, 8 packings: poured 0.75 -> 0.63, run in
+    0.60 -> 0.58 from cycles 16-32 to 112-128; the s.e. of one block is 0.08-0.1, but the two
+    blocks share their packings)."""
+    from dataclasses import replace
+
+    m_omega = 27 * surrogate.particle_mass_kg("acrylic") * 2 * np.pi * 500.0
+
+    def drift(grid):
+        ens = surrogate._settled_cells(27, "acrylic", "coulomb", grid, impact_speed=1.0)
+        k = [float(surrogate._point((ens, 500.0, 1.3, replace(grid, discard_cycles=d)))["damping"].mean())
+             for d in (16, 112)]
+        return (k[0] - k[1]) / m_omega
+
+    assert drift(replace(surrogate.DEFAULT_GRID, run_in_cycles=0)) > 0.08  # the poured bed still ages
+    assert abs(drift(surrogate.DEFAULT_GRID)) < 0.05  # the run-in bed does not
