@@ -34,6 +34,7 @@ from data import load_bare_modes, load_contact_pair, load_materials, load_plate,
 from data.errors import InputError
 from dem.particles.contact import CONTACT_MODELS, ContactModel
 from dem.particles.packing import FULL_CELL_PARTICLES as FULL_CELL, particles_for_fill
+from dem.particles.runin import RUN_IN_CYCLES, RUN_IN_G, RUN_IN_HZ, check_run_in
 
 #: Standard gravity, m/s^2.
 G = 9.80665
@@ -47,13 +48,6 @@ EXCITATION_KINDS = ("linear-sweep", "log-sweep", "stepped-sine", "random")
 LAYOUT_VERSION = 2
 #: Largest default time step, s (DESIGN.md); "auto" picks the largest divisor of 1/fs below it.
 DEFAULT_DT_MAX_S = 1.0e-6
-#: Run-in of every bed before it is used (L2's cells, L1's map cells): a pure sine of
-#: RUN_IN_G at RUN_IN_HZ for RUN_IN_CYCLES cycles, then settled again.  From a fresh pour
-#: the bed's dissipation near lift-off falls by up to 40% over the first 100-300 cycles;
-#: after this run-in it stays within its scatter (BENCHMARKS.md, session 4).
-RUN_IN_G = 2.0
-RUN_IN_HZ = 250.0
-RUN_IN_CYCLES = 160
 #: Steps per output sample of a bare plate with ``dt_s = "auto"``.
 BARE_STEPS_PER_SAMPLE = 8
 
@@ -497,9 +491,7 @@ def validate_scene(scene):
             a0, a1, b0, b1 = q.bounds()
             if min(x1, a1) - max(x0, a0) > tol and min(y1, b1) - max(y0, b0) > tol:
                 raise InputError(f"patch[{i}] overlaps patch[{j}]")
-    if not (isinstance(scene.run_in_cycles, int) and not isinstance(scene.run_in_cycles, bool)
-            and scene.run_in_cycles >= 0):
-        raise InputError(f"particles.run_in_cycles must be an integer >= 0, got {scene.run_in_cycles!r}")
+    check_run_in(RUN_IN_G, RUN_IN_HZ, scene.run_in_cycles, where="particles.run_in_cycles")
     if not 0 < scene.target_accuracy < 1:
         raise InputError(f"particles.target_accuracy must be in (0, 1), got {scene.target_accuracy}")
     for label, zeta in list(scene.excited_damping.items()) + [("other", scene.other_damping)]:

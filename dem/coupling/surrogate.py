@@ -55,7 +55,8 @@ import xarray as xr
 from data import load_materials
 from data.atomic import write_netcdf
 from data.errors import InputError
-from dem.coupling.scene import CONTACT_MODELS, FULL_CELL, G, RUN_IN_CYCLES, RUN_IN_G, RUN_IN_HZ, particles_per_cell
+from dem.coupling.scene import CONTACT_MODELS, FULL_CELL, G, particles_per_cell
+from dem.particles.runin import RUN_IN_CYCLES, RUN_IN_G, RUN_IN_HZ, check_run_in
 
 SCHEMA = "describing_function"
 SCHEMA_VERSION = 1
@@ -98,7 +99,7 @@ class MapGrid:
     run_in_g, run_in_hz, run_in_cycles : float, float, int
         Run-in of the shared bed before any point: ``run_in_cycles`` cycles of a pure sine
         of ``run_in_g`` (g) at ``run_in_hz`` (Hz), then settled again (0 cycles: none);
-        the defaults are L2's (:data:`dem.coupling.scene.RUN_IN_CYCLES`).  From a fresh
+        the defaults are L2's (:mod:`dem.particles.runin`).  From a fresh
         pour, kappa at 500 Hz fell by 0.1-0.4 (1.0-1.5 g) over the first 100-300 cycles,
         so a map measured on cycles 4-20 of a fresh pour over-damps against a bed that has
         been shaken for longer; after the run-in the points stay within their scatter.
@@ -136,9 +137,7 @@ class MapGrid:
                 raise InputError(f"map grid {name} must be an integer >= blocks ({self.blocks}), got {v!r}")
         if not (isinstance(self.discard_cycles, int) and self.discard_cycles >= 0 and self.dt_s > 0):
             raise InputError("map grid discard_cycles must be an integer >= 0 and dt_s positive")
-        if not (isinstance(self.run_in_cycles, int) and self.run_in_cycles >= 0
-                and self.run_in_g > 0 and self.run_in_hz > 0):
-            raise InputError("map grid run_in_cycles must be an integer >= 0, run_in_g and run_in_hz positive")
+        check_run_in(self.run_in_g, self.run_in_hz, self.run_in_cycles, where="map grid run_in_*")
 
     def measured_cycles(self, accel_g):
         """Cycles measured at `accel_g` (fewer for a bed at rest below 1 g)."""

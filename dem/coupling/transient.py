@@ -38,10 +38,11 @@ from dem.coupling._coupled_kernel import coupled_chunk
 from dem.coupling.checkpoint import fingerprint, load_checkpoint, save_checkpoint
 from dem.coupling.excitation import base_acceleration, random_grid
 from dem.coupling.modal import modal_plate, point_rows, propagator, sensor_rows
-from dem.coupling.scene import G, RUN_IN_G, RUN_IN_HZ, contact_model, impact_speed_estimate
+from dem.coupling.scene import G, contact_model, impact_speed_estimate
 from dem.coupling.virtual import virtual_recording
 from dem.particles import kernels as K
 from dem.particles.engine import CellEnsemble
+from dem.particles.runin import RUN_IN_G, RUN_IN_HZ
 
 #: Output samples per chunk of the time loop (the unit of progress and checkpoints).
 CHUNK_SAMPLES = 64

@@ -19,6 +19,7 @@ from dem.particles.cell import CellGeometry
 from dem.particles.contact import ContactModel
 from dem.particles.materials import rayleigh_time
 from dem.particles.packing import deposit
+from dem.particles.runin import check_run_in
 
 __all__ = ["CellEnsemble", "default_contact", "time_step_limit", "check_time_step"]
 
@@ -319,11 +320,10 @@ class CellEnsemble:
 
         A poured and settled bed compacts under vibration, and its dissipation near
         lift-off falls with it over the first few hundred cycles; a run-in brings the bed
-        to the state a test article's particles are in after its first sweeps.
+        to the state a test article's particles are in after its first sweeps
+        (:mod:`dem.particles.runin`).
         """
-        if not (isinstance(cycles, int) and cycles >= 0 and accel_g > 0 and frequency_hz > 0):
-            raise InputError(f"run-in needs cycles >= 0 (integer), accel_g > 0 and frequency_hz > 0, "
-                             f"got {cycles!r}, {accel_g!r}, {frequency_hz!r}")
+        check_run_in(accel_g, frequency_hz, cycles)
         if cycles == 0:
             return
         w = 2.0 * math.pi * frequency_hz
