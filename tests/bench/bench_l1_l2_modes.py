@@ -40,7 +40,8 @@ from dem.coupling import harmonic
 from dem.coupling.modal import modal_plate, sensor_rows
 from dem.coupling.scene import validate_scene
 from dem.coupling.transient import simulate_l2
-from validation.studies.simulator_tradeoff import LEAD_IN_DWELLS, mode1_scene, sdof_fit, stepped_transmissibility
+from validation.studies.simulator_tradeoff import (LEAD_IN_DWELLS, first_harmonic, mode1_scene, sdof_fit,
+                                                   stepped_transmissibility)
 
 MODES = ("(1,1)", "(3,1)", "(1,3)", "(3,3)")
 LINES = 6
@@ -112,8 +113,7 @@ def second_harmonic_ratio(rec, lines, channel="1Z"):
     for k, f in enumerate(lines):
         seg = rec.isel(time=slice((k + LEAD_IN_DWELLS) * per + per // 2, (k + LEAD_IN_DWELLS + 1) * per))
         t, x = seg.time.values, seg.accel.sel(channel=channel).values.astype(float)
-        a1, a2 = (abs(np.mean(x * np.exp(-2j * np.pi * h * f * t))) for h in (1, 2))
-        out.append(float(a2 / a1))
+        out.append(float(abs(first_harmonic(x, t, 2 * f)) / abs(first_harmonic(x, t, f))))
     return out
 
 
