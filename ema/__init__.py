@@ -1,20 +1,35 @@
-"""ema: recordings, FRF estimation and modal identification."""
+"""ema: recordings, FRF estimation and modal identification.
 
-# --- recordings and FRF estimation (ema.recording, ema.io, ema.uff, ema.netcdf, ema.csvio,
-# --- ema.sep005, ema.spectra, ema.frf) -----------------------------------------------------------
-from ema.csvio import read_recording_csv, write_recording_csv
-from ema.frf import check_frf, estimate_frf, frf_from_segments, frf_from_spectra
-from ema.io import read_recording
-from ema.netcdf import open_recording, read_frf, write_frf, write_recording
-from ema.recording import G, check_recording, convert_units, make_recording, select_reference
-from ema.sep005 import from_sep005, to_sep005
-from ema.spectra import get_window, window_corrections
-from ema.uff import read_frf_uff, read_recording_uff, write_frf_uff, write_recording_uff
+The names below are loaded on first use (PEP 562), so that ``import ema.modal`` does
+not pay for the FFT, file-format and CSV stacks behind the recording functions (about
+1 s of imports: pyfftw with dask, pyuff, pandas).
+"""
 
-__all__ = [
-    "G", "check_frf", "check_recording", "convert_units", "estimate_frf", "frf_from_segments",
-    "frf_from_spectra", "from_sep005", "get_window", "make_recording", "open_recording", "read_frf",
-    "read_frf_uff", "read_recording", "read_recording_csv", "read_recording_uff", "select_reference",
-    "to_sep005", "window_corrections", "write_frf", "write_frf_uff", "write_recording",
-    "write_recording_csv", "write_recording_uff",
-]
+import importlib
+
+# --- recordings and FRF estimation: name -> module -------------------------------------------
+_HOME = {
+    "read_recording_csv": "csvio", "write_recording_csv": "csvio",
+    "check_frf": "frf", "estimate_frf": "frf", "frf_from_segments": "frf", "frf_from_spectra": "frf",
+    "read_recording": "io",
+    "open_recording": "netcdf", "read_frf": "netcdf", "write_frf": "netcdf", "write_recording": "netcdf",
+    "G": "recording", "check_recording": "recording", "convert_units": "recording",
+    "make_recording": "recording", "select_reference": "recording",
+    "from_sep005": "sep005", "to_sep005": "sep005",
+    "get_window": "spectra", "window_corrections": "spectra",
+    "read_frf_uff": "uff", "read_recording_uff": "uff", "write_frf_uff": "uff", "write_recording_uff": "uff",
+}
+
+__all__ = sorted(_HOME)
+
+
+def __getattr__(name):
+    if name not in _HOME:
+        raise AttributeError(f"module 'ema' has no attribute {name!r}")
+    value = getattr(importlib.import_module(f"ema.{_HOME[name]}"), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__():
+    return sorted(set(globals()) | set(_HOME))
