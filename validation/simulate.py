@@ -91,7 +91,7 @@ def representation(scene, fidelity, data=None):
 
 
 def run_fidelity(scene, fidelity, *, resolution_hz=0.5, method="lscf", output=None, checkpoint=None,
-                 resume=False, progress=True):
+                 resume=False, progress=True, harmonics=1):
     """Simulate `scene` at `fidelity` and return its excited modes.
 
     Parameters
@@ -111,6 +111,8 @@ def run_fidelity(scene, fidelity, *, resolution_hz=0.5, method="lscf", output=No
         L2: continue a killed run from its checkpoint.
     progress : bool
         L2: tqdm progress bar on stderr.
+    harmonics : {1, 2}
+        L1 only: 2 adds the cells' second harmonic (two-harmonic maps needed).
 
     Returns
     -------
@@ -127,6 +129,8 @@ def run_fidelity(scene, fidelity, *, resolution_hz=0.5, method="lscf", output=No
         raise InputError(f"the FRF resolution must be positive, got {resolution_hz} Hz")
     if resume and fidelity != "L2":
         raise InputError("resume applies to fidelity L2 only")
+    if harmonics != 1 and fidelity != "L1":
+        raise InputError("harmonics applies to fidelity L1 only")
     labels = list(scene.excited_damping)
     if fidelity == "L0":
         from dem.coupling.lumped import simulate_l0
@@ -136,7 +140,7 @@ def run_fidelity(scene, fidelity, *, resolution_hz=0.5, method="lscf", output=No
     elif fidelity == "L1":
         from dem.coupling.harmonic import solve_scene
 
-        data, model = solve_scene(scene, resolution_hz=resolution_hz)
+        data, model = solve_scene(scene, resolution_hz=resolution_hz, harmonics=harmonics)
         modes = excited_modes(model, labels)
     else:
         data = _simulate_l2(scene, output, checkpoint, resume, progress)

@@ -443,7 +443,7 @@ def target_modes(modes, labels):
 
 
 def solve_scene(scene, maps=None, frequency_hz=None, n_side=DEFAULT_POINTS_PER_SIDE, bound="mean", build=False,
-                plate_and_modes=None, resolution_hz=0.5):
+                plate_and_modes=None, resolution_hz=0.5, harmonics=1, maps_2h=None):
     """L1 for a scene: harmonic balance of its modal plate with the patches' maps.
 
     Parameters
@@ -467,12 +467,17 @@ def solve_scene(scene, maps=None, frequency_hz=None, n_side=DEFAULT_POINTS_PER_S
         ``(plate, modes)`` from :func:`dem.coupling.modal.modal_plate` to reuse.
     resolution_hz : float
         Default frequency step, Hz.
+    harmonics : {1, 2}
+        2: refine with the cells' second harmonic (:func:`dem.coupling.two_harmonic.refine`).
+    maps_2h : sequence of xarray.Dataset, optional
+        Two-harmonic maps, one per patch with particles (default:
+        :func:`dem.coupling.second_harmonic.load_map`); only with ``harmonics=2``.
 
     Returns
     -------
     solution : xarray.Dataset
-        :func:`harmonic_balance` output (attrs add ``cells_per_patch``,
-        ``particle_mass_per_patch_kg``).
+        :func:`harmonic_balance` output, or :func:`dem.coupling.two_harmonic.refine`'s
+        (attrs add ``cells_per_patch``, ``particle_mass_per_patch_kg``).
     modes_l1 : xarray.Dataset
         :func:`equivalent_modes` of the scene's excited-mode labels.
     """
@@ -482,6 +487,8 @@ def solve_scene(scene, maps=None, frequency_hz=None, n_side=DEFAULT_POINTS_PER_S
     exc = scene.excitation
     if exc.kind == "random":
         raise InputError("L1 (harmonic balance) needs a sweep or stepped-sine excitation, not random")
+    if harmonics not in (1, 2):
+        raise InputError(f"L1 harmonics must be 1 or 2, got {harmonics!r}")
     if frequency_hz is None:
         if exc.kind == "stepped-sine":
             frequency_hz = np.sort(np.asarray(exc.frequencies_hz, float))
@@ -500,6 +507,14 @@ def solve_scene(scene, maps=None, frequency_hz=None, n_side=DEFAULT_POINTS_PER_S
     phi_s = sensor_rows(plate, modes, sensors)
     sol = harmonic_balance(modes, phi_p, phi_s, points, maps, frequency_hz, base_accel_g=exc.amplitude_g,
                            bound=bound, sensor_names=list(sensors["channel"].values))
+    if harmonics == 2 and patches:
+        from dem.coupling import second_harmonic, two_harmonic
+
+        if maps_2h is None:
+            maps_2h = [second_harmonic.load_map(p.fill, p.material, scene.contact) for p in patches]
+        if len(maps_2h) != len(patches):
+            raise InputError(f"{len(patches)} patches with particles need as many two-harmonic maps, got {len(maps_2h)}")
+        sol = two_harmonic.refine(sol, modes, phi_p, phi_s, maps, maps_2h, bound=bound)
     sol = sol.assign_coords(response_x=("response", sensors["x"].values), response_y=("response", sensors["y"].values))
     sol.attrs["cells_per_patch"] = [int(p.cells) for p in patches]
     sol.attrs["particle_mass_per_patch_kg"] = [float(points["particle_mass_kg"].values[points["patch"].values == i].sum())

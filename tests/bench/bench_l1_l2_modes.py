@@ -16,7 +16,8 @@ Run by hand (one process per mode group to use both cores):
     /work/venv/bin/python tests/bench/bench_l1_l2_modes.py OUT_DIR N_REP [N_REP ...] [--modes "(1,1)" "(3,1)" ...]
     /work/venv/bin/python tests/bench/bench_l1_l2_modes.py OUT_DIR --table N_REP [N_REP ...]
 
-``--damping "(3,3)=0.2"`` overrides an excited mode's modal damping in both (a diagnostic: which
+``--harmonics 2`` runs L1 with the cells' second harmonic (:mod:`dem.coupling.two_harmonic`; the
+same L2 recordings).  ``--damping "(3,3)=0.2"`` overrides an excited mode's modal damping in both (a diagnostic: which
 neighbouring mode the cells' second harmonic drives); each case also records the 1Z acceleration's
 second-harmonic ratio per line (``L2_second_harmonic_1Z``).
 """
@@ -101,9 +102,10 @@ def l1_humps(scene, plate_and_modes):
     return out
 
 
-def _case_path(out_dir, label, n_rep, damping=None):
+def _case_path(out_dir, label, n_rep, damping=None, harmonics=1):
+    """The case's JSON; its L2 recording is the same name with ``.nc`` and without the ``_h2`` tag."""
     tag = "".join(f"_d{k.strip('()').replace(',', '')}-{v:g}" for k, v in sorted((damping or {}).items()))
-    return Path(out_dir) / f"{label.strip('()').replace(',', '')}_n{n_rep}{tag}.json"
+    return Path(out_dir) / f"{label.strip('()').replace(',', '')}_n{n_rep}{tag}{'_h2' if harmonics == 2 else ''}.json"
 
 
 def second_harmonic_ratio(rec, lines, channel="1Z"):
@@ -117,9 +119,11 @@ def second_harmonic_ratio(rec, lines, channel="1Z"):
     return out
 
 
-def run_case(out_dir, label, lines, n_rep, guess_hz, damping=None):
-    """L2 and L1 at the lines of one mode (excited-mode damping overridden by `damping`); cached in OUT_DIR."""
-    path = _case_path(out_dir, label, n_rep, damping)
+def run_case(out_dir, label, lines, n_rep, guess_hz, damping=None, harmonics=1):
+    """L2 and L1 (`harmonics` 1 or 2) at the lines of one mode (excited-mode damping overridden by
+    `damping`); cached in OUT_DIR, the L2 recording shared by both L1s."""
+    path = _case_path(out_dir, label, n_rep, damping, harmonics)
+    rec_path = _case_path(out_dir, label, n_rep, damping).with_suffix(".nc")
     if path.exists():
         return json.loads(path.read_text())
     scene = mode1_scene(n_rep, 1.0, DWELL_S, lines)
@@ -128,11 +132,11 @@ def run_case(out_dir, label, lines, n_rep, guess_hz, damping=None):
     with warnings.catch_warnings():
         warnings.filterwarnings("ignore", message="no retained mode has label")
         warnings.filterwarnings("ignore", message="2 retained modes have label")
-        if path.with_suffix(".nc").exists():  # a case whose analysis failed after its L2 run
-            rec = xr.load_dataset(path.with_suffix(".nc"), engine="h5netcdf")
+        if rec_path.exists():  # the other L1's case, or one whose analysis failed after its L2 run
+            rec = xr.load_dataset(rec_path, engine="h5netcdf")
         else:
             rec = simulate_l2(scene, progress=False)
-            atomic.write_netcdf(rec, path.with_suffix(".nc"))
+            atomic.write_netcdf(rec, rec_path)
         l2_cpu = float(rec.attrs["cpu_s"])
         n_lead = LEAD_IN_DWELLS * rec.sizes["time"] // (len(lines) + LEAD_IN_DWELLS)
         steady = rec.isel(time=slice(n_lead, None))
@@ -142,8 +146,11 @@ def run_case(out_dir, label, lines, n_rep, guess_hz, damping=None):
         unsteady = np.max(np.abs(per_sensor[0][1]))  # the steady-state check at 1Z
         pm = modal_plate(scene)  # the case's own retained modes (up to 2x its top line), as L2 uses
         c0 = time.process_time()
-        sol, _ = harmonic.solve_scene(scene, frequency_hz=np.asarray(lines), plate_and_modes=pm)
+        sol, _ = harmonic.solve_scene(scene, frequency_hz=np.asarray(lines), plate_and_modes=pm, harmonics=harmonics)
         l1_cpu = time.process_time() - c0
+    l1_second = ({"L1_second_harmonic_1Z": (np.abs(sol.frf_2h.sel(response="1Z").values[:, 0])
+                                            / np.abs(sol.frf.sel(response="1Z").values[:, 0])).tolist()}
+                 if harmonics == 2 else {})
     t1_all = sol.frf.sel(response=names).values[:, :, 0].T
     w = modal_filter(scene, pm, label)
     fits = {f"{lvl}{kind}": dict(zip(("fn_hz", "zeta", "zeta_sigma", "rms"), sdof_fit(lines, T, guess_hz)))
@@ -153,7 +160,8 @@ def run_case(out_dir, label, lines, n_rep, guess_hz, damping=None):
            "L2_abs_T": np.abs(t2_all[0]).tolist(), "L1_abs_T": np.abs(t1_all[0]).tolist(),
            "L2_abs_T_filtered": np.abs(w @ t2_all).tolist(), "L1_abs_T_filtered": np.abs(w @ t1_all).tolist(),
            "filter_weights": dict(zip(names, w.tolist())),
-           "L2_unsteady": float(unsteady), "L2_second_harmonic_1Z": second_harmonic_ratio(rec, lines),
+           "L2_unsteady": float(unsteady), "L2_second_harmonic_1Z": second_harmonic_ratio(rec, lines), **l1_second,
+           "harmonics": harmonics,
            "excited_damping": scene.excited_damping, "l2_cpu_s": l2_cpu, "l1_cpu_s": l1_cpu, "fit": fits,
            "cells_per_representative": float(scene.cells_per_representative(scene.patches[0]))}
     with atomic_path(path, suffix=".json") as tmp:
@@ -161,14 +169,14 @@ def run_case(out_dir, label, lines, n_rep, guess_hz, damping=None):
     return out
 
 
-def table(out_dir, n_reps, damping=None):
+def table(out_dir, n_reps, damping=None, harmonics=1):
     """Markdown table of every cached case: 1Z and the modal-filtered response."""
     print("| mode | lines Hz | N_rep | response | L2 ζ ± 1σ | L1 ζ ± 1σ | L1/L2 − 1 | L2 fn / L1 fn Hz | L2 CPU s "
           "| L1 CPU s | L2 unsteady |")
     print("|---|---|---|---|---|---|---|---|---|---|---|")
     for label in MODES:
         for n in n_reps:
-            path = _case_path(out_dir, label, n, damping)
+            path = _case_path(out_dir, label, n, damping, harmonics)
             if not path.exists():
                 continue
             c = json.loads(path.read_text())
@@ -190,11 +198,13 @@ def main():
     ap.add_argument("--table", action="store_true")
     ap.add_argument("--damping", nargs="+", default=[], metavar="LABEL=ZETA",
                     help='override an excited mode\'s damping in L1 and L2, e.g. "(3,3)=0.2"')
+    ap.add_argument("--harmonics", type=int, choices=(1, 2), default=1,
+                    help="L1 with the cells' second harmonic (2: the two-harmonic maps)")
     args = ap.parse_args()
     os.makedirs(args.out_dir, exist_ok=True)
     damping = {k: float(v) for k, v in (d.split("=") for d in args.damping)}
     if args.table:
-        table(args.out_dir, args.n_rep, damping)
+        table(args.out_dir, args.n_rep, damping, args.harmonics)
         return
     base = mode1_scene(args.n_rep[0], 1.0, DWELL_S, (150.0, 1000.0))  # modes retained to 2000 Hz
     pm = modal_plate(base)
@@ -205,7 +215,8 @@ def main():
     humps = json.loads(humps_path.read_text())
     for label in args.modes:
         for n in args.n_rep:
-            c = run_case(args.out_dir, label, humps[label]["lines_hz"], n, humps[label]["peak_hz"], damping)
+            c = run_case(args.out_dir, label, humps[label]["lines_hz"], n, humps[label]["peak_hz"], damping,
+                         args.harmonics)
             print(label, n, json.dumps(c["fit"]), flush=True)
 
 

@@ -43,6 +43,7 @@ def test_l0_particles_lower_the_frequencies(capsys):
         (["--excitation", "kind=linear-sweep,f0_hz=10,f1_hz=7000,duration_s=1"], "Nyquist"),
         (["--excitation", "f1_hz"], "KEY=VALUE"),
         (["--resume"], "L2"),
+        (["--harmonics", "2"], "L1 only"),
     ],
 )
 def test_bad_input_exits_2_with_one_line_and_no_file(argv, message, capsys, tmp_path):

@@ -97,6 +97,8 @@ def test_grid_rejects_nonsense():
     ["surrogate", "build", "--fill", "1.5", "--quick"],
     ["surrogate", "build", "--fill", "0.5", "0.75", "--quick"],
     ["surrogate", "build", "--fill", "0.5", "--material", "steel", "--quick"],
+    ["surrogate", "build", "--harmonics", "2", "--fill", "0.5", "0.75", "--quick"],
+    ["surrogate", "build", "--harmonics", "2", "--fill", "0", "--quick"],
 ])
 def test_cli_build_bad_input(argv, tmp_path, capsys):
     out = tmp_path / "m.h5"

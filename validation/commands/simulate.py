@@ -31,6 +31,8 @@ def register(subparsers):
     p.add_argument("--duration", type=float, help="simulated seconds of excitation (settling excluded)")
     p.add_argument("--n-rep", help="representative cells per patch (an integer or 'auto')")
     p.add_argument("--resolution", type=float, default=0.5, help="FRF line spacing, Hz (default 0.5)")
+    p.add_argument("--harmonics", type=int, choices=(1, 2), default=1,
+                   help="L1: 2 adds the cells' second harmonic (two-harmonic maps; shipped for 75%% fill)")
     p.add_argument("--method", choices=("lscf", "half-power", "circle"), default="lscf",
                    help="L2 modal identification method (default lscf)")
     p.add_argument("--checkpoint", help="L2 checkpoint file (default: OUT.ckpt.npz next to -o)")
@@ -121,7 +123,7 @@ def run(args):
     scene = scene_from_dict(d)
     modes, _, info = run_fidelity(scene, args.fidelity, resolution_hz=args.resolution, method=args.method,
                                   output=args.output, checkpoint=args.checkpoint, resume=args.resume,
-                                  progress=not args.no_progress)
+                                  progress=not args.no_progress, harmonics=args.harmonics)
     out = {"fidelity": args.fidelity, "modes": modes, "cpu_s": time.process_time() - t0, **info}
     if args.json:
         print(json.dumps(out))

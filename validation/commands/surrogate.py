@@ -2,7 +2,8 @@
 
 ``hcdamp surrogate build [--fill F ...] [-o FILE | --ship]`` runs the cell engine on the
 map grid and writes one HDF5 map per fill fraction (user cache by default, ``--ship``
-into ``data/maps/``).  ``hcdamp surrogate table5`` runs the harmonic balance of the
+into ``data/maps/``); ``--harmonics 2`` builds the two-harmonic maps instead
+(:mod:`dem.coupling.second_harmonic`).  ``hcdamp surrogate table5`` runs the harmonic balance of the
 paper's centre patch for the six fill fractions (and the two-patch case) and prints the
 comparison with Tables 3 and 5.
 """
@@ -13,7 +14,7 @@ import time
 from pathlib import Path
 
 from data.errors import InputError
-from dem.coupling import surrogate
+from dem.coupling import second_harmonic, surrogate
 from dem.coupling.scene import CONTACT_MODELS
 
 
@@ -33,6 +34,8 @@ def register(subparsers):
     p.add_argument("--workers", type=int, default=2, help="parallel processes (default 2)")
     p.add_argument("--quick", action="store_true",
                    help="a coarse 5 x 2 grid with 2 cells (tests and demos; not for results)")
+    p.add_argument("--harmonics", type=int, choices=(1, 2), default=1,
+                   help="2: the two-harmonic maps of L1 --harmonics 2 (about 10 min per fill on 2 cores)")
     p.add_argument("--json", action="store_true", help="print one JSON document")
     p.set_defaults(func=run_build)
 
@@ -51,6 +54,8 @@ def register(subparsers):
 
 QUICK_GRID = surrogate.MapGrid(accel_g=(0.5, 1.5, 3.0, 6.0, 12.0), frequency_hz=(125.0, 500.0), cells=2,
                                cycles=6, blocks=2, rest_cycles=2, discard_cycles=2)
+QUICK_GRID_2H = second_harmonic.SecondHarmonicGrid(accel_g=(1.0, 2.0), frequency_hz=(400.0, 800.0), ratio=(0.0, 1.0),
+                                                   phases=3, cells=3, cycles=4, discard_cycles=2, run_in_cycles=8)
 
 
 def run_build(args):
@@ -58,7 +63,12 @@ def run_build(args):
         raise InputError("-o writes one map: give exactly one --fill (or omit -o to write the user cache)")
     if args.workers < 1:
         raise InputError(f"--workers must be a positive integer, got {args.workers}")
-    grid = QUICK_GRID if args.quick else surrogate.DEFAULT_GRID
+    if args.harmonics == 2:
+        grid = QUICK_GRID_2H if args.quick else second_harmonic.DEFAULT_GRID
+        builder, writer, filename = second_harmonic.build_map, second_harmonic.write_map, second_harmonic.map_filename_2h
+    else:
+        grid = QUICK_GRID if args.quick else surrogate.DEFAULT_GRID
+        builder, writer, filename = surrogate.build_map, surrogate.write_map, surrogate.map_filename
     for f in args.fill:
         if surrogate.particles_per_cell(f) == 0:
             raise InputError("fill fraction 0 has no particles: the bare plate needs no map")
@@ -71,13 +81,13 @@ def run_build(args):
     t0 = time.perf_counter()
     for f in args.fill:
         n = surrogate.particles_per_cell(f)
-        path = Path(args.output) if args.output else folder / surrogate.map_filename(n, args.material, args.contact)
+        path = Path(args.output) if args.output else folder / filename(n, args.material, args.contact)
         print(f"hcdamp: building map F = {f:g} ({n} particles per cell) -> {path}", file=sys.stderr)
-        ds = surrogate.build_map(f, args.material, args.contact, grid=grid, workers=args.workers,
-                                 progress=not args.json)
-        surrogate.write_map(ds, path)
-        done.append({"fill_fraction": f, "particles_per_cell": n, "path": str(path),
-                     "wall_time_s": ds.attrs["wall_time_s"], "particle_steps": ds.attrs["particle_steps"]})
+        ds = builder(f, args.material, args.contact, grid=grid, workers=args.workers, progress=not args.json)
+        writer(ds, path)
+        done.append({"fill_fraction": f, "particles_per_cell": n, "path": str(path), "harmonics": args.harmonics,
+                     "wall_time_s": ds.attrs["wall_time_s"], "cpu_s": ds.attrs["cpu_s"],
+                     "particle_steps": ds.attrs.get("particle_steps")})
     summary = {"maps": done, "wall_time_s": time.perf_counter() - t0, "grid": "quick" if args.quick else "default"}
     if args.json:
         print(json.dumps(summary))
