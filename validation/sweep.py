@@ -91,11 +91,12 @@ def ema_modes(frf, modes_l1, method="half-power", tol=0.05):
     return np.array(fr), np.array(zr), notes
 
 
-def l1_case(scene, n_side=None, bound="mean", ema_method="half-power"):
+def l1_case(scene, n_side=None, bound="mean", ema_method="half-power", harmonics=1):
     """Run L1 on a scene; return the per-mode result Dataset (frequencies, damping, cost) and the FRFs.
 
     ``damping_ratio`` is the EMA of the FRFs with `ema_method` (None: skip it, and
-    ``damping_ratio`` is then the harmonic balance's linearised value).
+    ``damping_ratio`` is then the harmonic balance's linearised value); `harmonics` 2 adds
+    the cells' second harmonic (:func:`dem.coupling.harmonic.solve_scene`).
     """
     from dem.coupling import harmonic
 
@@ -105,7 +106,7 @@ def l1_case(scene, n_side=None, bound="mean", ema_method="half-power"):
     kw = {} if n_side is None else {"n_side": n_side}
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
-        sol, eq = harmonic.solve_scene(scene, plate_and_modes=pm, bound=bound, **kw)
+        sol, eq = harmonic.solve_scene(scene, plate_and_modes=pm, bound=bound, harmonics=harmonics, **kw)
     for w in caught:
         warnings.warn(str(w.message), w.category, stacklevel=2)
     t_hb = time.process_time() - t0
@@ -137,6 +138,7 @@ def l1_case(scene, n_side=None, bound="mean", ema_method="half-power"):
             "cpu_modes_s": t_modes,
             "cpu_l1_s": t_hb - t_modes,
             "ema_method": str(ema_method),
+            "harmonics": int(harmonics),
         },
     )
     return ds, sol
@@ -304,7 +306,7 @@ def combine_cases(paths):
     return xr.concat(parts, dim="case", coords="different", compat="equals", join="outer")
 
 
-def table5_study(fills, mesh=None, n_side=None, two_patch=False, ci=False, ema_method="half-power"):
+def table5_study(fills, mesh=None, n_side=None, two_patch=False, ci=False, ema_method="half-power", harmonics=1):
     """L1 for the paper's centre patch at each fill, beside Tables 3 and 5.
 
     Parameters
@@ -321,6 +323,8 @@ def table5_study(fills, mesh=None, n_side=None, two_patch=False, ci=False, ema_m
         Also solve with the maps' damping CI ends (3x the cost).
     ema_method : str or None
         EMA of the L1 FRFs (None: the harmonic balance's linearised damping only).
+    harmonics : {1, 2}
+        2: L1 with the cells' second harmonic (needs a two-harmonic map for every fill).
 
     Returns
     -------
@@ -346,10 +350,10 @@ def table5_study(fills, mesh=None, n_side=None, two_patch=False, ci=False, ema_m
     rows = []
     for fill, layout in runs:
         sc = base.with_patches(layout).with_fill(fill)
-        ds, _ = l1_case(sc, n_side=n_side, ema_method=ema_method)
+        ds, _ = l1_case(sc, n_side=n_side, ema_method=ema_method, harmonics=harmonics)
         if ci:
-            lo, _ = l1_case(sc, n_side=n_side, bound="lo", ema_method=None)
-            hi, _ = l1_case(sc, n_side=n_side, bound="hi", ema_method=None)
+            lo, _ = l1_case(sc, n_side=n_side, bound="lo", ema_method=None, harmonics=harmonics)
+            hi, _ = l1_case(sc, n_side=n_side, bound="hi", ema_method=None, harmonics=harmonics)
             ds["damping_ratio_hb_ci"] = (("mode", "bound"), np.stack([lo.damping_ratio_hb.values,
                                                                       hi.damping_ratio_hb.values], axis=1))
         labels = list(ds["label"].values)

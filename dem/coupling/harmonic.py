@@ -30,7 +30,8 @@ Where the single harmonic fails, measured against L2: a flying bed's wall force 
 strong second harmonic, and where ``2 f`` falls on a lightly damped mode that the patch
 drives (the low flank of (3,1) on (3,3) at 75% fill) the coupled bed dissipates less and
 L1 over-damps by about 20%; with that mode damped, L1 and L2 agree within 2%
-(BENCHMARKS.md, session 4).
+(BENCHMARKS.md, session 4).  ``solve_scene(..., harmonics=2)`` adds the second harmonic
+(:mod:`dem.coupling.two_harmonic`), which brings that case within 5% of L2.
 """
 
 import time

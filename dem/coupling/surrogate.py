@@ -23,7 +23,8 @@ Assumptions (stated in every map's attrs):
 
 * vertical harmonic wall motion only: the walls' tilt (slopes of the plate, ~3% of
   the deflection at the particles' heights) and its moments are neglected;
-* single harmonic: the force's higher harmonics do not feed back on the plate;
+* single harmonic: the force's higher harmonics do not feed back on the plate (the
+  two-harmonic maps of :mod:`dem.coupling.second_harmonic` add the second);
 * gravity along -Z, the cell level with the plate;
 * below the smallest ``Gamma`` of a map the bed is held at that ``Gamma``'s values
   (below 1 g the bed rests on the floor and ``mass_ratio`` -> 1); beyond the largest

@@ -152,6 +152,19 @@ def test_shipped_map_agrees_with_the_single_harmonic_map_without_a_second_harmon
             assert np.all(np.abs(mine - theirs) < allowed), (f, name, mine, theirs, allowed)
 
 
+def test_shipped_map_is_the_default_grid(tmp_path, monkeypatch):
+    """The shipped map was regenerated with :data:`second_harmonic.DEFAULT_GRID`; the cache goes first."""
+    from dataclasses import asdict
+
+    monkeypatch.setenv("HCDAMP_CACHE", str(tmp_path))
+    shipped = second_harmonic.load_map(0.75)
+    grid = {k[5:]: (v.tolist() if hasattr(v, "tolist") else v) for k, v in shipped.attrs.items() if k.startswith("grid_")}
+    assert grid == {k: (list(v) if isinstance(v, tuple) else v) for k, v in asdict(second_harmonic.DEFAULT_GRID).items()}
+    mine = _map_2h()
+    second_harmonic.write_map(mine, tmp_path / "maps" / second_harmonic.map_filename_2h(27))
+    assert second_harmonic.load_map(0.75).sizes["accel"] == mine.sizes["accel"]
+
+
 def test_shipped_map_second_harmonic_in_phase_lowers_the_damping():
     """The physics behind L1's (3,1) correction: at 400 Hz and 1.7-2.2 g (the cells on (3,1)'s flank), a
     wall second harmonic as large as the first lowers kappa by more than 0.1 (2 standard errors) in phase

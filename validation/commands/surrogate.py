@@ -47,6 +47,8 @@ def register(subparsers):
     p.add_argument("--ema", default="half-power", choices=("half-power", "lscf", "circle", "none"),
                    help="EMA of the L1 FRFs (none: the harmonic balance's linearised damping only)")
     p.add_argument("--ci", action="store_true", help="also solve with the maps' damping CI ends (3x the cost)")
+    p.add_argument("--harmonics", type=int, choices=(1, 2), default=1,
+                   help="2: with the cells' second harmonic (two-harmonic maps: shipped for 75%% fill only)")
     p.add_argument("-o", "--output", default=None, help="write the comparison as NetCDF")
     p.add_argument("--json", action="store_true", help="print one JSON document")
     p.set_defaults(func=run_table5)
@@ -101,7 +103,7 @@ def run_table5(args):
     from validation.sweep import table5_study  # heavy imports only when used
 
     ds = table5_study(fills=args.fill, mesh=args.mesh, n_side=args.points, two_patch=args.two_patch, ci=args.ci,
-                      ema_method=None if args.ema == "none" else args.ema)
+                      ema_method=None if args.ema == "none" else args.ema, harmonics=args.harmonics)
     if args.output:
         from data.atomic import write_netcdf
 
