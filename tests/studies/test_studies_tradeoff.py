@@ -154,8 +154,11 @@ def test_l2_tradeoff_physics(l2_runs):
     assert abs(zeta[l2[0]] / zeta[l1[0]] - 1) < 0.25
     assert ds["run_error"].values[l2[0]] == 0.0  # the only L2 run is its own reference
     _non_dominated(ds["run_cpu_s"].values, ds["run_error"].values, ds["run_pareto"].values)
+    # the second harmonic moves (1,1) little: 2f has no excited mode nearby (BENCHMARKS: -8.4% -> +2.7% vs L2)
+    l1h = np.flatnonzero(ds["run_level"].values == "L1-2h")
+    assert l1h.size == 1 and abs(zeta[l1h[0]] / zeta[l1[0]] - 1) < 0.15
     runs = simulator_tradeoff_runs(ds)
-    assert [r["level"] for r in runs] == ["L0", "L1", "L2"] and runs[0]["dt_s"] is None
+    assert [r["level"] for r in runs] == ["L0", "L1", "L1-2h", "L2"] and runs[0]["dt_s"] is None
 
 
 def test_l2_case_is_read_back_from_its_cache(l2_runs):

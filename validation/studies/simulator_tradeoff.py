@@ -311,7 +311,8 @@ def l2_case(n_rep, dt_us, dwell_s, cache_dir=None, progress=False):
 
 
 def l2_tradeoff(grid="quick", n_sides=(2, 4), cache_dir=None, progress=False):
-    """Mode (1,1) damping by the same stepped-sine fit for L0, L1 (per points/side) and L2 (per knobs).
+    """Mode (1,1) damping by the same stepped-sine fit for L0, L1 with one and two harmonics ("L1-2h"; per
+    points/side) and L2 (per knobs).
 
     Parameters
     ----------
@@ -346,13 +347,14 @@ def l2_tradeoff(grid="quick", n_sides=(2, 4), cache_dir=None, progress=False):
     cpu = time.process_time() - t
     rows.append(("L0", 0, np.nan, np.nan, 0, cpu, sdof_fit(lines, frf0.frf.sel(response="1Z").values[:, 0], 160.0), 0.0))
     for n in n_sides:
-        t = time.process_time()
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore", RuntimeWarning)  # map-range notes; the fit is what is compared
-            sol, _ = solve_scene(scene, n_side=int(n), frequency_hz=lines)
-        cpu = time.process_time() - t
-        rows.append(("L1", 0, np.nan, np.nan, int(n), cpu, sdof_fit(lines, sol.frf.sel(response="1Z").values[:, 0], 160.0),
-                     0.0))
+        for level, harmonics in (("L1", 1), ("L1-2h", 2)):
+            t = time.process_time()
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", RuntimeWarning)  # map-range notes; the fit is what is compared
+                sol, _ = solve_scene(scene, n_side=int(n), frequency_hz=lines, harmonics=harmonics)
+            cpu = time.process_time() - t
+            rows.append((level, 0, np.nan, np.nan, int(n), cpu,
+                         sdof_fit(lines, sol.frf.sel(response="1Z").values[:, 0], 160.0), 0.0))
     for n, dt, dw in cases:
         c = l2_case(int(n), float(dt), float(dw), cache_dir=cache_dir, progress=progress)
         rows.append(("L2", c["n_rep"], c["dt_s"], c["dwell_s"], 0, c["cpu_s"],
@@ -431,9 +433,11 @@ def _l2_panel(ax, ds):
         lv = str(level[i])
         if lv == "L0":
             ax.scatter(cpu[i], err[i], marker="s", color="k", s=45, label="L0 (rigid mass)")
-        elif lv == "L1":
+        elif lv in ("L1", "L1-2h"):
             n = int(ds["run_n_side"].values[i])
-            ax.scatter(cpu[i], err[i], marker="^", color="C3", s=45, label="L1 (harmonic balance)" if "L1" not in seen else None)
+            name = "L1 (harmonic balance)" if lv == "L1" else "L1, two harmonics"
+            ax.scatter(cpu[i], err[i], marker="^" if lv == "L1" else "v", color="C3" if lv == "L1" else "C6", s=45,
+                       label=name if lv not in seen else None)
             ax.annotate(f"{n}x{n}", (cpu[i], err[i]), fontsize=6, xytext=(3, 3), textcoords="offset points")
         else:
             dt, dw = float(ds["run_dt_s"].values[i]), float(ds["run_dwell_s"].values[i])
