@@ -61,15 +61,40 @@ class _System:
         m = self.mass[None, :]
         return m * d1, m * nu * mag * unit**2, z
 
-    def residual(self, x, rows):
-        """Residual (rows, 4P) in g of the unknowns `x` (rows, 4P) in g."""
-        P = self.mass.size
-        a1 = (x[:, :P] + 1j * x[:, P:2 * P]) * G
-        a2 = (x[:, 2 * P:3 * P] + 1j * x[:, 3 * P:]) * G
+    def loads(self, x, rows):
+        """Point loads ``(m d1 a1, m nu a1^2/|a1|)`` (N) of the unknowns `x` (rows, 4P) in g."""
+        a1, a2 = _unpack(x, self.mass.size)
         D1, f2, _ = self.forces(a1, a2, rows)
-        r1 = a1 - self.a0[rows] - np.einsum("fij,fj->fi", self.G1[rows], D1 * a1)
-        r2 = a2 - np.einsum("fij,fj->fi", self.G2[rows], f2)
-        return np.concatenate([r1.real, r1.imag, r2.real, r2.imag], axis=1) / G
+        return D1 * a1, f2
+
+    def residual(self, x, rows, loads=None):
+        """Residual (rows, 4P) in g of the unknowns `x` (rows, 4P) in g."""
+        a1, a2 = _unpack(x, self.mass.size)
+        g1, g2 = self.loads(x, rows) if loads is None else loads
+        r1 = a1 - self.a0[rows] - np.einsum("fij,fj->fi", self.G1[rows], g1)
+        r2 = a2 - np.einsum("fij,fj->fi", self.G2[rows], g2)
+        return _pack(r1, r2)
+
+    def jacobian(self, x, rows, loads, h):
+        """``d residual / d x`` (rows, 4P, 4P) by finite differences of the loads.
+
+        A point's loads depend on its own four unknowns only, so four evaluations (one
+        component of every point at once) give all ``4 x 4`` point blocks.
+        """
+        P = self.mass.size
+        dg = np.empty((2, rows.size, 4, P), complex)  # d(load) / d(component k of the same point)
+        for k in range(4):
+            xp = x.copy()
+            xp[:, k * P:(k + 1) * P] += h
+            g1, g2 = self.loads(xp, rows)
+            dg[0, :, k], dg[1, :, k] = (g1 - loads[0]) / h, (g2 - loads[1]) / h
+        eye = np.eye(P)
+        C = np.zeros((2, rows.size, P, 4, P), complex)  # (harmonic, row, residual point, k, point)
+        C[0, :, :, 0], C[0, :, :, 1], C[1, :, :, 2], C[1, :, :, 3] = eye, 1j * eye, eye, 1j * eye
+        for n, Gn in enumerate((self.G1, self.G2)):
+            C[n] -= Gn[rows][:, :, None, :] * dg[n][:, None, :, :] / G
+        C = C.reshape(2, rows.size, P, 4 * P)
+        return np.concatenate([C[0].real, C[0].imag, C[1].real, C[1].imag], axis=1)
 
 
 def _pack(a1, a2):
@@ -87,7 +112,8 @@ def _newton(system, x0, tol, max_iter, h=1e-7):
     rows = np.arange(nf)
     conv = np.zeros(nf, bool)
     iters = np.full(nf, max_iter)
-    r = system.residual(x, rows)
+    loads = system.loads(x, rows)
+    r = system.residual(x, rows, loads)
     for it in range(max_iter + 1):
         res = np.abs(r).max(axis=1) / np.maximum(np.abs(x[rows]).max(axis=1), 1e-12)
         done = res < tol
@@ -95,24 +121,26 @@ def _newton(system, x0, tol, max_iter, h=1e-7):
         iters[rows[done]] = it
         if done.all() or it == max_iter:
             break
-        rows, x_a, r_a, res = rows[~done], x[rows[~done]], r[~done], res[~done]
+        keep = ~done
+        rows, x_a, r_a = rows[keep], x[rows[keep]], r[keep]
+        loads = tuple(g[keep] for g in loads)
         step_h = h * np.maximum(np.abs(x_a).max(axis=1, keepdims=True), 1e-3)
-        J = np.empty((rows.size, n, n))
-        for j in range(n):
-            xp = x_a.copy()
-            xp[:, j] += step_h[:, 0]
-            J[:, :, j] = (system.residual(xp, rows) - r_a) / step_h
+        J = system.jacobian(x_a, rows, loads, step_h)
         dx = -np.linalg.solve(J, r_a[:, :, None])[:, :, 0]
         lam = np.ones(rows.size)
         trial = x_a + dx
-        rt = system.residual(trial, rows)
+        loads = system.loads(trial, rows)
+        rt = system.residual(trial, rows, loads)
         for _ in range(8):  # backtracking where the residual grew
             worse = np.flatnonzero(np.abs(rt).max(axis=1) >= np.abs(r_a).max(axis=1))
             if worse.size == 0:
                 break
             lam[worse] /= 2
             trial[worse] = x_a[worse] + lam[worse, None] * dx[worse]
-            rt[worse] = system.residual(trial[worse], rows[worse])
+            sub = system.loads(trial[worse], rows[worse])
+            for g, gs in zip(loads, sub):
+                g[worse] = gs
+            rt[worse] = system.residual(trial[worse], rows[worse], sub)
         x[rows] = trial
         r = rt
     return x, conv, iters
