@@ -122,16 +122,16 @@ class SecondHarmonicGrid:
 DEFAULT_GRID = SecondHarmonicGrid()
 
 
-def wall_motion(a1, a2, omega, t, dt):
-    """Kinematics rows (steps, 6) of a vertical two-harmonic wall motion.
+def wall_motion(harmonics, omega, t, dt):
+    """Kinematics rows (steps, 6) of a vertical multi-harmonic wall motion.
 
-    The wall acceleration is ``Re[a1 e^{i w t} + a2 e^{2 i w t}]`` (m/s^2): the
-    displacement is written at the step times `t`, the velocity half a step earlier
-    (the engine's leapfrog convention, as in :func:`dem.particles.kernels.run_harmonic`).
+    The wall acceleration is ``Re[sum_k a_k e^{i k w t}]`` (m/s^2, ``harmonics = (a_1, a_2,
+    ...)``): the displacement is written at the step times `t`, the velocity half a step
+    earlier (the engine's leapfrog convention, as in :func:`dem.particles.kernels.run_harmonic`).
     """
     kin = np.zeros((t.size, 6))
     th = t - 0.5 * dt
-    for k, a in ((1, a1), (2, a2)):
+    for k, a in enumerate(harmonics, start=1):
         kin[:, 0] += (-a / (k * omega) ** 2 * np.exp(1j * k * omega * t)).real
         kin[:, 3] += (a / (1j * k * omega) * np.exp(1j * k * omega * th)).real
     return kin
@@ -162,7 +162,7 @@ def _point(task):
         if ns == 0:
             continue
         t = (s0 + np.arange(1, ns + 1)) * grid.dt_s
-        reaction = ens.run_prescribed(wall_motion(a1, a2, w, t, grid.dt_s))
+        reaction = ens.run_prescribed(wall_motion((a1, a2), w, t, grid.dt_s))
         s0 += ns
     ens.check_health()
     F1, F2 = harmonics_of_force(reaction[:, :, 0], t, w, grid.dt_s)

@@ -40,7 +40,7 @@ import warnings
 
 import numpy as np
 
-from dem.coupling import surrogate
+from dem.coupling import second_harmonic, surrogate
 from dem.coupling._coupled_kernel import coupled_chunk
 from dem.coupling.modal import modal_plate, point_rows, propagator, sensor_rows
 from dem.coupling.scene import G
@@ -155,12 +155,7 @@ def prescribed_point(n, accel_g, ratios, f, dt, cells, discard, measured, seed=0
 
     def series(s0, ns):
         t1 = (s0 + np.arange(1, ns + 1)) * dt
-        th = t1 - 0.5 * dt
-        kin = np.zeros((ns, 6))
-        for k, a in enumerate(a_hat, start=1):
-            kin[:, 0] += (-a / (k * w) ** 2 * np.exp(1j * k * w * t1)).real
-            kin[:, 3] += (a / (1j * k * w) * np.exp(1j * k * w * th)).real
-        return t1, kin
+        return t1, second_harmonic.wall_motion(a_hat, w, t1, dt)
 
     s0 = 0
     for ns in (int(round(discard * spc)), int(round(measured * spc))):

@@ -50,7 +50,7 @@ def test_wall_motion_and_force_harmonics_round_trip():
     w = 2 * np.pi * f
     t = np.arange(1, 10 * 2500 + 1) * dt
     a1, a2 = 3.0 * np.exp(0.4j), 2.0 * np.exp(-1.1j)
-    kin = second_harmonic.wall_motion(a1, a2, w, t, dt)
+    kin = second_harmonic.wall_motion((a1, a2), w, t, dt)
     acc = np.diff(kin[:, 0], 2) / dt**2
     want = (a1 * np.exp(1j * w * t[1:-1]) + a2 * np.exp(2j * w * t[1:-1])).real
     np.testing.assert_allclose(acc, want, atol=1e-3 * abs(a1))
