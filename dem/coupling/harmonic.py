@@ -515,7 +515,7 @@ def solve_scene(scene, maps=None, frequency_hz=None, n_side=DEFAULT_POINTS_PER_S
             maps_2h = [second_harmonic.load_map(p.fill, p.material, scene.contact) for p in patches]
         if len(maps_2h) != len(patches):
             raise InputError(f"{len(patches)} patches with particles need as many two-harmonic maps, got {len(maps_2h)}")
-        sol = two_harmonic.refine(sol, modes, phi_p, phi_s, maps, maps_2h, bound=bound)
+        sol = two_harmonic.refine(sol, modes, phi_p, phi_s, maps, maps_2h, bound=bound, modes_up_to_hz=scene.max_mode_hz)
     sol = sol.assign_coords(response_x=("response", sensors["x"].values), response_y=("response", sensors["y"].values))
     sol.attrs["cells_per_patch"] = [int(p.cells) for p in patches]
     sol.attrs["particle_mass_per_patch_kg"] = [float(points["particle_mass_kg"].values[points["patch"].values == i].sum())

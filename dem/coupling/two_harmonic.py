@@ -146,7 +146,8 @@ def _newton(system, x0, tol, max_iter, h=1e-7):
     return x, conv, iters
 
 
-def refine(solution, modes, phi_points, phi_sensors, maps, maps_2h, bound="mean", tol=1e-7, max_iter=40):
+def refine(solution, modes, phi_points, phi_sensors, maps, maps_2h, bound="mean", tol=1e-7, max_iter=40,
+           modes_up_to_hz=None):
     """Two-harmonic balance, started from a single-harmonic solution.
 
     Parameters
@@ -167,6 +168,9 @@ def refine(solution, modes, phi_points, phi_sensors, maps, maps_2h, bound="mean"
         Convergence tolerance on the max-norm residual relative to the largest unknown.
     max_iter : int
         Newton iterations.
+    modes_up_to_hz : float, optional
+        Frequency up to which `modes` holds every plate mode (the scene's
+        ``max_mode_hz``; default: the highest retained mode).
 
     Returns
     -------
@@ -189,8 +193,9 @@ def refine(solution, modes, phi_points, phi_sensors, maps, maps_2h, bound="mean"
     t0 = time.process_time()
     f = solution["frequency"].values
     w = 2 * np.pi * f
-    if 2 * f.max() > modes["frequency"].values.max():
-        warnings.warn(f"modes are retained up to {modes['frequency'].values.max():.0f} Hz, below twice the top "
+    reach = modes["frequency"].values.max() if modes_up_to_hz is None else modes_up_to_hz
+    if 2 * f.max() > reach:
+        warnings.warn(f"modes are retained up to {reach:.0f} Hz, below twice the top "
                       f"frequency {f.max():g} Hz: the second harmonic misses modes", RuntimeWarning, stacklevel=2)
     phi_p = np.asarray(phi_points, float)
     phi_s = np.asarray(phi_sensors, float)
@@ -216,9 +221,12 @@ def refine(solution, modes, phi_points, phi_sensors, maps, maps_2h, bound="mean"
         warnings.warn(f"two-harmonic balance did not converge at {bad.size} of {f.size} frequencies "
                       f"({bad.min():g}-{bad.max():g} Hz): see 'converged'", RuntimeWarning, stacklevel=2)
     zmax = min(fn.max_ratio for fn in functions_2h)
-    if np.abs(z).max(initial=0.0) > zmax:
-        warnings.warn(f"the walls' second harmonic reaches {np.abs(z).max():.2f} of the first, beyond the "
-                      f"two-harmonic map's {zmax:g}: held at its edge", RuntimeWarning, stacklevel=2)
+    # beyond the map's |z| it matters only where the walls could lift the bed, |a1| (1 + |z|) > 1 g
+    # (a bed at rest moves with its walls); nodal points with |a1| ~ 0 reach any |z| harmlessly
+    zf = np.where(np.abs(a1) * (1.0 + np.abs(z)) > G, np.abs(z), 0.0)
+    if zf.max(initial=0.0) > zmax:
+        warnings.warn(f"the walls' second harmonic reaches {zf.max():.2f} of the first where the bed can fly, "
+                      f"beyond the two-harmonic map's {zmax:g}: held at its edge", RuntimeWarning, stacklevel=2)
     Q1 = -H1 * (gam[None] * Ab + (D1 * a1) @ phi_p)
     Q2 = -H2 * (f2 @ phi_p)
     a1_s = Ab - w[:, None] ** 2 * (Q1 @ phi_s.T)

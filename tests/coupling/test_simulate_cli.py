@@ -57,8 +57,9 @@ def test_bad_input_exits_2_with_one_line_and_no_file(argv, message, capsys, tmp_
     assert not out.exists()
 
 
-def test_l1_goes_through_the_surrogate_with_the_same_contract(capsys):
-    assert main(["simulate", "--fidelity", "L1", "--fill", "0.75", "--json"]) == 0
+@pytest.mark.parametrize("harmonics", ["1", "2"])
+def test_l1_goes_through_the_surrogate_with_the_same_contract(harmonics, capsys):
+    assert main(["simulate", "--fidelity", "L1", "--fill", "0.75", "--harmonics", harmonics, "--json"]) == 0
     res = json.loads(capsys.readouterr().out)
     assert {"fidelity", "modes", "cpu_s", "particles_per_cell", "cells_per_representative", "particle_mass_kg"} <= set(res)
     bare = dict(zip(load_bare_modes().label.values, load_bare_modes().damping_ratio.values))

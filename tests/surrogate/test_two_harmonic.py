@@ -123,7 +123,7 @@ def test_leaving_the_two_harmonic_map_is_loud(small_scene, small_plate, syntheti
     maps = [synthetic_map()]
     sol = harmonic.harmonic_balance(modes, phi_p, phi_s, pts, maps, F, base_accel_g=2.0)
     big = _map_2h(nu=lambda a, r, p: 30.0 + 0 * a, ratio=(0.0, 0.2))  # a second harmonic far beyond |z| = 0.2
-    with pytest.warns(RuntimeWarning, match="beyond the two-harmonic map"):
+    with pytest.warns(RuntimeWarning, match="where the bed can fly, beyond the two-harmonic map"):
         two_harmonic.refine(sol, modes, phi_p, phi_s, maps, [big])
     strong = _map_2h(d1_change=lambda a, r, p: -0.3 * np.clip(a - 1.0, 0.0, 1.0) * r * np.cos(p),
                      nu=lambda a, r, p: np.clip(a - 1.0, 0.0, 1.0) * (0.4 - 0.3j) + 0 * r)  # needs iterations
