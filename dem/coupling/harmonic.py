@@ -90,6 +90,42 @@ def patch_points(patches, n_side=DEFAULT_POINTS_PER_SIDE):
     )
 
 
+def plate_receptance(modes, phi_points, w, base_accel=1.0):
+    """The modal plate seen from the points at angular frequencies `w` (rad/s).
+
+    Returns
+    -------
+    Hinv : numpy.ndarray
+        ``(F, K)`` modal receptances ``1 / (Omega^2 - w^2 + 2 i zeta Omega w)``.
+    Gm : numpy.ndarray
+        ``(F, P, P)`` point receptance ``w^2 Phi_P H^-1 Phi_P^T`` (1/kg): ``a = a0 + Gm (D a)``
+        with ``D a`` the points' inertial loads (N).
+    a0 : numpy.ndarray
+        ``(F, P)`` point accelerations of the bare plate under the base acceleration
+        `base_accel` (m/s^2).
+    """
+    Om = 2 * np.pi * modes["frequency"].values
+    zeta = modes["damping_ratio"].values
+    Hinv = 1.0 / (Om[None] ** 2 - w[:, None] ** 2 + 2j * zeta[None] * Om[None] * w[:, None])
+    a0 = base_accel * (1.0 + w[:, None] ** 2 * ((Hinv * modes["participation"].values[None]) @ phi_points.T))
+    Gm = w[:, None, None] ** 2 * ((phi_points[None] * Hinv[:, None, :]) @ phi_points.T)
+    return Hinv, Gm, a0
+
+
+def plate_response(modes, Hinv, w, base_accel, loads, phi_points, phi_sensors):
+    """Modal amplitudes ``Q`` (F, K) and sensor accelerations (F, S) under the base acceleration
+    `base_accel` (m/s^2; 0 for a harmonic the base does not carry) and the points' inertial
+    loads ``D a`` (F, P; N): ``H Q = -Gamma A_b - Phi_P^T (D a)``, ``a_s = A_b - w^2 Phi_S Q``."""
+    Q = -Hinv * (modes["participation"].values[None] * base_accel + loads @ phi_points)
+    return Q, base_accel - w[:, None] ** 2 * (Q @ phi_sensors.T)
+
+
+def linear_points(Gm, D, a0):
+    """Point accelerations (F, P) with the dynamic masses `D` (F, P; kg) frozen: ``(I - Gm D) a = a0``."""
+    eye = np.eye(a0.shape[1])
+    return np.linalg.solve(eye[None] - Gm * D[:, None, :], a0[:, :, None])[:, :, 0]
+
+
 def _dynamic_mass(functions, group, mass, u, freq):
     """``D (F, P)`` in kg and ``dD/du`` in kg/g for amplitudes `u` (g) at `freq` (Hz)."""
     D = np.empty(u.shape, complex)
@@ -213,21 +249,15 @@ def harmonic_balance(modes, phi_points, phi_sensors, points, maps, frequency_hz,
     mcell = np.array([fn.mass_kg for fn in functions])
     mass = points["particle_mass_kg"].values
     w = 2 * np.pi * f
-    Om = 2 * np.pi * modes["frequency"].values
-    zeta = modes["damping_ratio"].values
-    gam = modes["participation"].values
     Ab = base_accel_g * G
-    Hinv = 1.0 / (Om[None] ** 2 - w[:, None] ** 2 + 2j * zeta[None] * Om[None] * w[:, None])  # (F, K)
-    a0 = Ab * (1.0 + w[:, None] ** 2 * ((Hinv * gam[None]) @ phi_p.T))  # (F, P)
-    Gm = w[:, None, None] ** 2 * ((phi_p[None] * Hinv[:, None, :]) @ phi_p.T)  # (F, P, P)
+    Hinv, Gm, a0 = plate_receptance(modes, phi_p, w, Ab)
     if mass.size:
         u, a, conv, iters, branches = _solve_branches(Gm, a0, mass, functions, group, f, tol, max_iter)
     else:  # bare plate: nothing to iterate
         u, a = np.zeros((f.size, 0)), np.zeros((f.size, 0), complex)
         conv, iters, branches = np.ones(f.size, bool), np.zeros(f.size, int), np.ones(f.size, int)
     D, _ = _dynamic_mass(functions, group, mass, u, f)
-    Q = -Hinv * (gam[None] * Ab + (D * a) @ phi_p)  # (F, K)
-    a_s = Ab - w[:, None] ** 2 * (Q @ phi_s.T)
+    Q, a_s = plate_response(modes, Hinv, w, Ab, D * a, phi_p, phi_s)
     _warn(f, conv, u, functions, group)
     names = list(sensor_names) if sensor_names is not None else [f"s{i}" for i in range(phi_s.shape[0])]
     ds = xr.Dataset(
@@ -284,8 +314,7 @@ def _solve_branches(Gm, a0, mass, functions, group, f, tol, max_iter, probe_iter
     Returns (u, a, converged, iterations, branches) with ``branches`` 2 where the
     bare-plate start converges to another solution than the rigid start.
     """
-    npnt = a0.shape[1]
-    a_rigid = np.linalg.solve(np.eye(npnt)[None] - Gm * mass[None, None, :], a0[:, :, None])[:, :, 0]
+    a_rigid = linear_points(Gm, np.broadcast_to(mass, a0.shape), a0)
     u, a, conv, iters = _newton(Gm, a0, functions, group, mass, f, np.abs(a_rigid) / G, tol, max_iter)
     for _ in range(3):  # continuation: restart failures from the nearest converged neighbour
         bad = np.flatnonzero(~conv)

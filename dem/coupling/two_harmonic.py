@@ -26,15 +26,8 @@ import warnings
 
 import numpy as np
 
+from dem.coupling.harmonic import linear_points, plate_receptance, plate_response
 from dem.coupling.scene import G
-
-
-def _receptance(modes, phi_p, w):
-    """``(F, P, P)`` point receptance ``w^2 Phi_P H(w)^-1 Phi_P^T`` and ``H^-1`` (F, K)."""
-    Om = 2 * np.pi * modes["frequency"].values
-    zeta = modes["damping_ratio"].values
-    Hinv = 1.0 / (Om[None] ** 2 - w[:, None] ** 2 + 2j * zeta[None] * Om[None] * w[:, None])
-    return w[:, None, None] ** 2 * ((phi_p[None] * Hinv[:, None, :]) @ phi_p.T), Hinv
 
 
 class _System:
@@ -199,18 +192,16 @@ def refine(solution, modes, phi_points, phi_sensors, maps, maps_2h, bound="mean"
                       f"frequency {f.max():g} Hz: the second harmonic misses modes", RuntimeWarning, stacklevel=2)
     phi_p = np.asarray(phi_points, float)
     phi_s = np.asarray(phi_sensors, float)
-    gam = modes["participation"].values
     Ab = solution.attrs["base_accel_g"] * G
     mass = solution["particle_mass_kg"].values
     group = solution["patch"].values
     functions = [DescribingFunction(m, bound=bound) for m in maps]
     functions_2h = [SecondHarmonicFunction(m) for m in maps_2h]
-    G1, H1 = _receptance(modes, phi_p, w)
-    G2, H2 = _receptance(modes, phi_p, 2 * w)
-    a0 = Ab * (1.0 + w[:, None] ** 2 * ((H1 * gam[None]) @ phi_p.T))
+    H1, G1, a0 = plate_receptance(modes, phi_p, w, Ab)
+    H2, G2, _ = plate_receptance(modes, phi_p, 2 * w)
     system = _System(G1, G2, a0, mass, f, functions, functions_2h, group)
     rows = np.arange(f.size)
-    a1 = _single_harmonic_points(solution["dynamic_mass"].values, a0, G1)
+    a1 = linear_points(G1, solution["dynamic_mass"].values, a0)
     _, f2, _ = system.forces(a1, np.zeros_like(a1), rows)
     a2 = np.einsum("fij,fj->fi", G2, f2)
     x, conv, iters = _newton(system, _pack(a1, a2), tol, max_iter)
@@ -227,10 +218,8 @@ def refine(solution, modes, phi_points, phi_sensors, maps, maps_2h, bound="mean"
     if zf.max(initial=0.0) > zmax:
         warnings.warn(f"the walls' second harmonic reaches {zf.max():.2f} of the first where the bed can fly, "
                       f"beyond the two-harmonic map's {zmax:g}: held at its edge", RuntimeWarning, stacklevel=2)
-    Q1 = -H1 * (gam[None] * Ab + (D1 * a1) @ phi_p)
-    Q2 = -H2 * (f2 @ phi_p)
-    a1_s = Ab - w[:, None] ** 2 * (Q1 @ phi_s.T)
-    a2_s = -(2 * w[:, None]) ** 2 * (Q2 @ phi_s.T)
+    Q1, a1_s = plate_response(modes, H1, w, Ab, D1 * a1, phi_p, phi_s)
+    _, a2_s = plate_response(modes, H2, 2 * w, 0.0, f2, phi_p, phi_s)
     out = solution.copy()
     out["frf"] = (out["frf"].dims, (a1_s / Ab)[:, :, None], out["frf"].attrs)
     out["frf_2h"] = (out["frf"].dims, (a2_s / Ab)[:, :, None],
@@ -245,10 +234,3 @@ def refine(solution, modes, phi_points, phi_sensors, maps, maps_2h, bound="mean"
     out.attrs.update(harmonics=2, cpu_2h_s=time.process_time() - t0,
                      assumptions=out.attrs["assumptions"].replace("single harmonic", "two harmonics"))
     return out
-
-
-def _single_harmonic_points(D, a0, G1):
-    """The single-harmonic complex point accelerations: ``(I - G D) a = a0`` with its dynamic mass `D`."""
-    npnt = D.shape[1]
-    A = np.eye(npnt)[None] - G1 * D[:, None, :]
-    return np.linalg.solve(A, a0[:, :, None])[:, :, 0]

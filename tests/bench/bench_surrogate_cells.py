@@ -30,6 +30,10 @@ L2's own cell positions with the maps and with the in-situ D.  Run by hand:
     /work/venv/bin/python tests/bench/bench_surrogate_cells.py history F G1,G2,... [CELLS BLOCKS RUN_IN_CYCLES]
     /work/venv/bin/python tests/bench/bench_surrogate_cells.py summary OUT.json T_FROM T_TO
     /work/venv/bin/python tests/bench/bench_surrogate_cells.py probe
+    /work/venv/bin/python tests/bench/bench_surrogate_cells.py second F G [CELLS RUN_IN_CYCLES]
+
+``second`` is the session-5 scan behind the two-harmonic maps: (mu, kappa) of run-in beds under
+a wall acceleration ``G (cos wt + r cos(2wt + phi))``, r = 0, 0.5, 1 and phi = 0, 90, 180, 270 deg.
 """
 
 import json
@@ -167,6 +171,17 @@ def prescribed_point(n, accel_g, ratios, f, dt, cells, discard, measured, seed=0
     F1 = 2 / T * (fz * np.exp(-1j * w * t1)[:, None]).sum(axis=0) * dt
     dm = -F1 / (m * a_hat[0])
     return dict(mass=dm.real.tolist(), damping=(-dm.imag).tolist())
+
+
+def second_scan(f, accel_g, cells=8, run_in_cycles=160):
+    """Print (mu, kappa) +- s.e. over `cells` run-in packings under a second harmonic r e^{i phi} (75% fill)."""
+    for r, p in [(0.0, 0)] + [(r, p) for r in (0.5, 1.0) for p in (0, 90, 180, 270)]:
+        z = r * np.exp(1j * np.radians(p))
+        res = prescribed_point(27, accel_g, [(z.real, z.imag)] if r else [], f, 1e-6, cells, 4, 16,
+                               run_in_cycles=run_in_cycles)
+        k = np.array(res["damping"])
+        print(f"f {f:g} Hz, {accel_g:g} g, r {r:g}, phi {p:3d} deg: mu {np.mean(res['mass']):.3f} "
+              f"kappa {k.mean():.3f} +- {k.std(ddof=1) / np.sqrt(k.size):.3f}", flush=True)
 
 
 def prescribed(path, cells=16, lines=None, run_in_cycles=0):
@@ -466,6 +481,8 @@ if __name__ == "__main__":
         summary(sys.argv[2], float(sys.argv[3]), float(sys.argv[4]))
     elif sys.argv[1] == "probe":
         probe()
+    elif sys.argv[1] == "second":
+        second_scan(float(sys.argv[2]), float(sys.argv[3]), *[int(v) for v in sys.argv[4:]])
     elif sys.argv[1] == "prescribed":
         prescribed(sys.argv[2], int(sys.argv[3]), [float(v) for v in sys.argv[4].split(",")] if len(sys.argv) > 4 else None,
                    int(sys.argv[5]) if len(sys.argv) > 5 else 0)

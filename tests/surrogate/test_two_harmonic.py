@@ -107,10 +107,9 @@ def test_two_harmonic_solution_is_a_fixed_point(small_scene, small_plate, synthe
     change, nu = second_harmonic.SecondHarmonicFunction(m2)(u, F[:, None], z)
     np.testing.assert_allclose(out.dynamic_mass.values, mass * (base + change), rtol=1e-9, atol=1e-12)
     w = 2 * np.pi * F
-    G1, H1 = two_harmonic._receptance(modes, phi_p, w)
-    G2, _ = two_harmonic._receptance(modes, phi_p, 2 * w)
-    a0 = 0.5 * G * (1.0 + w[:, None] ** 2 * ((H1 * modes.participation.values[None]) @ phi_p.T))
-    a1 = two_harmonic._single_harmonic_points(out.dynamic_mass.values, a0, G1)
+    _, G1, a0 = harmonic.plate_receptance(modes, phi_p, w, 0.5 * G)
+    _, G2, _ = harmonic.plate_receptance(modes, phi_p, 2 * w)
+    a1 = harmonic.linear_points(G1, out.dynamic_mass.values, a0)
     np.testing.assert_allclose(np.abs(a1) / G, u, rtol=1e-5)
     a2 = np.einsum("fij,fj->fi", G2, mass * nu * a1**2 / np.abs(a1))
     np.testing.assert_allclose(np.abs(a2) / G, out.cell_accel_2h.values, rtol=1e-4, atol=1e-6)
