@@ -205,6 +205,14 @@ def refine(solution, modes, phi_points, phi_sensors, maps, maps_2h, bound="mean"
     _, f2, _ = system.forces(a1, np.zeros_like(a1), rows)
     a2 = np.einsum("fij,fj->fi", G2, f2)
     x, conv, iters = _newton(system, _pack(a1, a2), tol, max_iter)
+    for side in (-1, 1):  # continuation: restart failures from the nearest converged neighbour
+        bad, good = np.flatnonzero(~conv), np.flatnonzero(conv)
+        if bad.size == 0 or good.size == 0:
+            break
+        nb = good[np.clip(np.searchsorted(good, bad) + min(side, 0), 0, good.size - 1)]
+        sub = _System(G1[bad], G2[bad], a0[bad], mass, f[bad], functions, functions_2h, group)
+        xb, cb, ib = _newton(sub, x[nb], tol, max_iter)
+        x[bad[cb]], conv[bad[cb]], iters[bad] = xb[cb], True, iters[bad] + ib
     a1, a2 = _unpack(x, mass.size)
     D1, f2, z = system.forces(a1, a2, rows)
     if not conv.all():
