@@ -200,7 +200,7 @@ def test_bad_input(monkeypatch, tmp_path):
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         with pytest.raises(InputError, match="no two-harmonic map"):
-            second_harmonic.load_map(0.5)
+            second_harmonic.load_map(0.639)  # not shipped
 
 
 def test_cli_builds_a_two_harmonic_map(tmp_path, capsys):
