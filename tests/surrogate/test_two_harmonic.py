@@ -137,15 +137,17 @@ def test_leaving_the_two_harmonic_map_is_loud(small_scene, small_plate, syntheti
                             [_map_2h()])
 
 
-def test_shipped_map_agrees_with_the_single_harmonic_map_without_a_second_harmonic():
+@pytest.mark.parametrize("fill", [0.5, 0.75, 0.861])
+def test_shipped_map_agrees_with_the_single_harmonic_map_without_a_second_harmonic(fill):
     """Same fill, material and run-in protocol, independent runs (another motion phase, no blocks): at
     z = 0 the two maps must agree within 0.05 (the single-harmonic map's interpolation, 250-500 Hz at
-    400 Hz) plus two standard errors of the two-harmonic point, from lift-off (1 g) up.  Below it, at
-    800 Hz the resting bed sits near its contact resonance, where the single-harmonic map's 625 and
-    1000 Hz columns (mu 1.15 and 0.96 at 0.7 g) interpolate worst."""
-    m2 = second_harmonic.load_map(0.75)
-    m2 = m2.isel(accel=m2.accel.values >= 1.0)
-    fn = DescribingFunction(load_map(0.75))
+    400 Hz) plus two standard errors of the two-harmonic point, above lift-off (> 1 g).  At 1 g the
+    bed sits on its lift-off threshold (86.1%, 400 Hz: kappa 0.19 against the interpolated 0.34); below
+    it, at 800 Hz the resting bed is near its contact resonance, where the single-harmonic map's 625
+    and 1000 Hz columns (mu 1.15 and 0.96 at 0.7 g, 75%) interpolate worst."""
+    m2 = second_harmonic.load_map(fill)
+    m2 = m2.isel(accel=m2.accel.values > 1.0)
+    fn = DescribingFunction(load_map(fill))
     a = m2.accel.values
     for j, f in enumerate(m2.frequency.values):
         at = m2.isel(frequency=j, ratio=0, phase=0)
@@ -161,9 +163,12 @@ def test_shipped_map_is_the_default_grid(tmp_path, monkeypatch):
     from dataclasses import asdict
 
     monkeypatch.setenv("HCDAMP_CACHE", str(tmp_path))
-    shipped = second_harmonic.load_map(0.75)
-    grid = {k[5:]: (v.tolist() if hasattr(v, "tolist") else v) for k, v in shipped.attrs.items() if k.startswith("grid_")}
-    assert grid == {k: (list(v) if isinstance(v, tuple) else v) for k, v in asdict(second_harmonic.DEFAULT_GRID).items()}
+    for fill in (0.5, 0.75, 0.861):
+        shipped = second_harmonic.load_map(fill)
+        grid = {k[5:]: (v.tolist() if hasattr(v, "tolist") else v) for k, v in shipped.attrs.items()
+                if k.startswith("grid_")}
+        default = asdict(second_harmonic.DEFAULT_GRID)
+        assert grid == {k: (list(v) if isinstance(v, tuple) else v) for k, v in default.items()}, fill
     mine = _map_2h()
     second_harmonic.write_map(mine, tmp_path / "maps" / second_harmonic.map_filename_2h(27))
     assert second_harmonic.load_map(0.75).sizes["accel"] == mine.sizes["accel"]
