@@ -10,7 +10,7 @@ modes, the particle mass acting on the plate, cost).
 
 L1 cases identify damping from their FRFs like a test (:func:`ema.modal.identify`,
 half-power by default), beside the harmonic-balance solution's own linearised value
-(``damping_ratio_hb``).
+(``damping_ratio_hb``); the level ``L1-2h`` is L1 with the cells' second harmonic.
 """
 
 import hashlib
@@ -28,7 +28,9 @@ from data import load_bare_modes, load_damping_table
 from data.atomic import write_netcdf
 from data.errors import InputError
 
-FIDELITIES = ("L0", "L1", "L2")
+#: Levels of a sweep: the simulator's, and "L1-2h", L1 with the cells' second harmonic
+#: (two-harmonic maps needed for every fill).
+FIDELITIES = ("L0", "L1", "L1-2h", "L2")
 CASE_SCHEMA = "sweep_case"
 
 
@@ -127,7 +129,7 @@ def l1_case(scene, n_side=None, bound="mean", ema_method="half-power", harmonics
         coords={"mode": np.arange(1, eq.sizes["mode"] + 1), "label": ("mode", eq["label"].values),
                 "plate_mode": ("mode", eq["mode"].values)},
         attrs={
-            "fidelity": "L1",
+            "fidelity": "L1" if harmonics == 1 else "L1-2h",
             "particle_mass_kg": sol.attrs["particle_mass_kg"],
             "cells_per_patch": sol.attrs["cells_per_patch"],
             "points_per_patch": sol.attrs["points_per_patch"],
@@ -154,8 +156,8 @@ def run_case(scene, fidelity, path):
     L1 runs here; L0 and L2 run through ``hcdamp simulate``'s runners (L2: virtual
     recording -> FRF -> LSCF, like a test).
     """
-    if fidelity == "L1":
-        ds, _ = l1_case(scene)
+    if fidelity in ("L1", "L1-2h"):
+        ds, _ = l1_case(scene, harmonics=2 if fidelity == "L1-2h" else 1)
     else:
         ds = _other_fidelity(scene, fidelity)
     ds.attrs.update(

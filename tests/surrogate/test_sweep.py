@@ -38,21 +38,26 @@ def sweep_setup(tmp_path, monkeypatch, tiny_map):
 
 def test_small_sweep_runs_resumes_and_combines(sweep_setup, capsys):
     scene, out = sweep_setup
-    argv = ["sweep", str(scene), "--fill", "0", "0.75", "--patch=0,0", "-o", str(out), "--workers", "2", "--json"]
+    argv = ["sweep", str(scene), "--fill", "0", "0.75", "--patch=0,0", "--fidelity", "L1", "L1-2h", "-o", str(out),
+            "--workers", "2", "--json"]
     assert main(argv) == 0
     doc = json.loads(capsys.readouterr().out)
-    assert doc["ran"] == 2 and doc["skipped"] == 0 and len(doc["cases"]) == 2
+    assert doc["ran"] == 4 and doc["skipped"] == 0 and len(doc["cases"]) == 4
     ds = xr.open_dataset(out / "sweep.nc", engine="h5netcdf").load()
-    bare = ds.where(ds.fill_fraction == 0, drop=True).isel(case=0)
-    treated = ds.where(ds.fill_fraction == 0.75, drop=True).isel(case=0)
     m11 = int(np.flatnonzero(ds.label.values == "(1,1)")[0])
-    assert float(bare.damping_ratio_hb[m11]) == pytest.approx(0.0227, rel=1e-9)  # Table 3, linear plate
-    assert float(treated.particle_mass_kg) == pytest.approx(2400 * 27 * 1180 * 4 / 3 * np.pi * 1e-9, rel=1e-9)
-    assert float(treated.damping_ratio_hb[m11]) > float(bare.damping_ratio_hb[m11])
-    assert len(list(out.glob("L1_*.nc"))) == 2
+    zeta = {}
+    for fid in ("L1", "L1-2h"):
+        bare = ds.where((ds.fill_fraction == 0) & (ds.fidelity == fid), drop=True).isel(case=0)
+        treated = ds.where((ds.fill_fraction == 0.75) & (ds.fidelity == fid), drop=True).isel(case=0)
+        assert float(bare.damping_ratio_hb[m11]) == pytest.approx(0.0227, rel=1e-9)  # Table 3, linear plate
+        assert float(treated.particle_mass_kg) == pytest.approx(2400 * 27 * 1180 * 4 / 3 * np.pi * 1e-9, rel=1e-9)
+        assert float(treated.damping_ratio_hb[m11]) > float(bare.damping_ratio_hb[m11])
+        zeta[fid] = float(treated.damping_ratio_hb[m11])
+    assert zeta["L1-2h"] != zeta["L1"] and abs(zeta["L1-2h"] / zeta["L1"] - 1) < 0.2  # (1,1): small correction
+    assert len(list(out.glob("L1_*.nc"))) == 2 and len(list(out.glob("L1-2h_*.nc"))) == 2
     assert main(argv) == 0  # resumed: every case file is complete
     doc = json.loads(capsys.readouterr().out)
-    assert doc["ran"] == 0 and doc["skipped"] == 2
+    assert doc["ran"] == 0 and doc["skipped"] == 4
 
 
 @pytest.mark.parametrize("extra", [
