@@ -16,7 +16,8 @@ Run by hand (one process per mode group to use both cores):
     /work/venv/bin/python tests/bench/bench_l1_l2_modes.py OUT_DIR N_REP [N_REP ...] [--modes "(1,1)" "(3,1)" ...]
     /work/venv/bin/python tests/bench/bench_l1_l2_modes.py OUT_DIR --table N_REP [N_REP ...]
 
-``--harmonics 2`` runs L1 with the cells' second harmonic (:mod:`dem.coupling.two_harmonic`; the
+``--layout "0,0;0.2,0"`` copies the centre patch to these centres (m; the humps file is per OUT_DIR, so
+give each layout its own).  ``--harmonics 2`` runs L1 with the cells' second harmonic (:mod:`dem.coupling.two_harmonic`; the
 same L2 recordings).  ``--damping "(3,3)=0.2"`` overrides an excited mode's modal damping in both (a diagnostic: which
 neighbouring mode the cells' second harmonic drives); each case also records the 1Z acceleration's
 second-harmonic ratio per line (``L2_second_harmonic_1Z``).
@@ -102,9 +103,19 @@ def l1_humps(scene, plate_and_modes):
     return out
 
 
-def _case_path(out_dir, label, n_rep, damping=None, harmonics=1):
+def _scene(n_rep, lines, damping=None, layout=None):
+    """The centre-patch stepped-sine scene at `lines` (:func:`mode1_scene`), with excited-mode damping
+    overridden by `damping` and the patch copied to the centres `layout` (m)."""
+    scene = mode1_scene(n_rep, 1.0, DWELL_S, lines)
+    if damping:
+        scene = validate_scene(replace(scene, excited_damping={**scene.excited_damping, **damping}))
+    return scene.with_patches(layout) if layout else scene
+
+
+def _case_path(out_dir, label, n_rep, damping=None, harmonics=1, layout=None):
     """The case's JSON; its L2 recording is the same name with ``.nc`` and without the ``_h2`` tag."""
     tag = "".join(f"_d{k.strip('()').replace(',', '')}-{v:g}" for k, v in sorted((damping or {}).items()))
+    tag += "".join(f"_p{x:+.3f}{y:+.3f}" for x, y in (layout or ()))
     return Path(out_dir) / f"{label.strip('()').replace(',', '')}_n{n_rep}{tag}{'_h2' if harmonics == 2 else ''}.json"
 
 
@@ -119,16 +130,14 @@ def second_harmonic_ratio(rec, lines, channel="1Z"):
     return out
 
 
-def run_case(out_dir, label, lines, n_rep, guess_hz, damping=None, harmonics=1):
+def run_case(out_dir, label, lines, n_rep, guess_hz, damping=None, harmonics=1, layout=None):
     """L2 and L1 (`harmonics` 1 or 2) at the lines of one mode (excited-mode damping overridden by
-    `damping`); cached in OUT_DIR, the L2 recording shared by both L1s."""
-    path = _case_path(out_dir, label, n_rep, damping, harmonics)
-    rec_path = _case_path(out_dir, label, n_rep, damping).with_suffix(".nc")
+    `damping`, patches at `layout`); cached in OUT_DIR, the L2 recording shared by both L1s."""
+    path = _case_path(out_dir, label, n_rep, damping, harmonics, layout)
+    rec_path = _case_path(out_dir, label, n_rep, damping, layout=layout).with_suffix(".nc")
     if path.exists():
         return json.loads(path.read_text())
-    scene = mode1_scene(n_rep, 1.0, DWELL_S, lines)
-    if damping:
-        scene = validate_scene(replace(scene, excited_damping={**scene.excited_damping, **damping}))
+    scene = _scene(n_rep, lines, damping, layout)
     with warnings.catch_warnings():
         warnings.filterwarnings("ignore", message="no retained mode has label")
         warnings.filterwarnings("ignore", message="2 retained modes have label")
@@ -163,20 +172,21 @@ def run_case(out_dir, label, lines, n_rep, guess_hz, damping=None, harmonics=1):
            "L2_unsteady": float(unsteady), "L2_second_harmonic_1Z": second_harmonic_ratio(rec, lines), **l1_second,
            "harmonics": harmonics,
            "excited_damping": scene.excited_damping, "l2_cpu_s": l2_cpu, "l1_cpu_s": l1_cpu, "fit": fits,
-           "cells_per_representative": float(scene.cells_per_representative(scene.patches[0]))}
+           "cells_per_representative": float(scene.cells_per_representative(scene.patches[0])),
+           "layout": [list(p.centre) for p in scene.patches]}
     with atomic_path(path, suffix=".json") as tmp:
         Path(tmp).write_text(json.dumps(out, indent=1))
     return out
 
 
-def table(out_dir, n_reps, damping=None, harmonics=1):
+def table(out_dir, n_reps, damping=None, harmonics=1, layout=None):
     """Markdown table of every cached case: 1Z and the modal-filtered response."""
     print("| mode | lines Hz | N_rep | response | L2 ζ ± 1σ | L1 ζ ± 1σ | L1/L2 − 1 | L2 fn / L1 fn Hz | L2 CPU s "
           "| L1 CPU s | L2 unsteady |")
     print("|---|---|---|---|---|---|---|---|---|---|---|")
     for label in MODES:
         for n in n_reps:
-            path = _case_path(out_dir, label, n, damping, harmonics)
+            path = _case_path(out_dir, label, n, damping, harmonics, layout)
             if not path.exists():
                 continue
             c = json.loads(path.read_text())
@@ -200,13 +210,16 @@ def main():
                     help='override an excited mode\'s damping in L1 and L2, e.g. "(3,3)=0.2"')
     ap.add_argument("--harmonics", type=int, choices=(1, 2), default=1,
                     help="L1 with the cells' second harmonic (2: the two-harmonic maps)")
+    ap.add_argument("--layout", default=None, metavar="X,Y;X,Y",
+                    help="patch centres in m (default: the centre patch alone)")
     args = ap.parse_args()
+    layout = ([tuple(float(v) for v in c.split(",")) for c in args.layout.split(";")] if args.layout else None)
     os.makedirs(args.out_dir, exist_ok=True)
     damping = {k: float(v) for k, v in (d.split("=") for d in args.damping)}
     if args.table:
-        table(args.out_dir, args.n_rep, damping, args.harmonics)
+        table(args.out_dir, args.n_rep, damping, args.harmonics, layout)
         return
-    base = mode1_scene(args.n_rep[0], 1.0, DWELL_S, (150.0, 1000.0))  # modes retained to 2000 Hz
+    base = _scene(args.n_rep[0], (150.0, 1000.0), layout=layout)  # modes retained to 2000 Hz
     pm = modal_plate(base)
     humps_path = Path(args.out_dir) / "humps.json"
     if not humps_path.exists():
@@ -216,7 +229,7 @@ def main():
     for label in args.modes:
         for n in args.n_rep:
             c = run_case(args.out_dir, label, humps[label]["lines_hz"], n, humps[label]["peak_hz"], damping,
-                         args.harmonics)
+                         args.harmonics, layout)
             print(label, n, json.dumps(c["fit"]), flush=True)
 
 
