@@ -24,15 +24,14 @@ the correction's own map noise at ``z = 0`` cancels.
 
 Assumptions: those of the single-harmonic maps (vertical wall motion, gravity along
 -Z), the third and higher harmonics dropped, edge values held outside the grid (the
-solver warns beyond the largest ``|z|``).  Regenerate the shipped map (75% fill) with::
+solver warns beyond the largest ``|z|``).  Regenerate the shipped maps (50, 75 and 86.1%
+fill; 9-17 min each on 2 cores) with::
 
-    hcdamp surrogate build --harmonics 2 --fill 0.75 --ship --workers 2
+    hcdamp surrogate build --harmonics 2 --fill 0.5 0.75 0.861 --ship --workers 2
 """
 
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import asdict, dataclass
 from importlib import resources
-from pathlib import Path
 import time
 
 import numpy as np
@@ -41,8 +40,8 @@ import xarray as xr
 from data.atomic import write_netcdf
 from data.errors import InputError
 from dem.coupling.scene import G, particles_per_cell
-from dem.coupling.surrogate import (_check_contact, _settled_cells, map_filename, particle_mass_kg,
-                                    user_cache_dir)
+from dem.coupling.surrogate import (_check_contact, _settled_cells, check_axes, map_filename, open_map,
+                                    particle_mass_kg, run_points, shipped_map_path, user_cache_dir)
 from dem.particles.runin import RUN_IN_CYCLES, RUN_IN_G, RUN_IN_HZ, check_run_in
 
 SCHEMA = "describing_function_2h"
@@ -99,10 +98,7 @@ class SecondHarmonicGrid:
     seed: int = 0
 
     def __post_init__(self):
-        for name in ("accel_g", "frequency_hz"):
-            v = np.asarray(getattr(self, name), dtype=float)
-            if v.ndim != 1 or v.size < 2 or not np.all(np.isfinite(v)) or np.any(v <= 0) or np.any(np.diff(v) <= 0):
-                raise InputError(f"two-harmonic grid {name} must hold at least two positive ascending numbers")
+        check_axes(self, ("accel_g", "frequency_hz"), "two-harmonic grid")
         r = np.asarray(self.ratio, float)
         if r.ndim != 1 or r.size < 2 or r[0] != 0.0 or np.any(np.diff(r) <= 0) or not np.all(np.isfinite(r)):
             raise InputError(f"two-harmonic grid ratio must start at 0 and ascend, got {r.tolist()}")
@@ -199,11 +195,7 @@ def build_map(fill, material="acrylic", contact="coulomb", grid=DEFAULT_GRID, wo
     ens = _settled_cells(n, material, contact, grid, impact_speed=2.0 * float(peak.max()))
     keys = [(a, f, r, p) for a in accel for f in freq for r in ratio for p in (phase if r > 0 else phase[:1])]
     tasks = [(ens, float(f), float(a), complex(r * np.exp(1j * p)), grid, m_cell) for a, f, r, p in keys]
-    if workers > 1:
-        with ProcessPoolExecutor(max_workers=workers) as pool:
-            results = list(_progress(pool.map(_point, tasks), len(tasks), progress, n))
-    else:
-        results = list(_progress(map(_point, tasks), len(tasks), progress, n))
+    results = run_points(_point, tasks, workers, progress, f"2-harmonic map N={n}")
     shape = (accel.size, freq.size, ratio.size, phase.size)
     out = {k: np.zeros(shape) for k in ("mass_ratio", "damping_ratio", "nu_real", "nu_imag", "cpu_s")}
     se = {k: np.zeros(shape) for k in ("mass_ratio", "damping_ratio", "nu")}
@@ -251,14 +243,6 @@ def build_map(fill, material="acrylic", contact="coulomb", grid=DEFAULT_GRID, wo
     )
 
 
-def _progress(iterable, total, show, n):
-    if not show:
-        return iterable
-    from tqdm import tqdm
-
-    return tqdm(iterable, total=total, desc=f"2-harmonic map N={n}", unit="point")
-
-
 def map_filename_2h(n_particles, material="acrylic", contact="coulomb"):
     """File name of the two-harmonic map, e.g. ``acrylic_coulomb_n27_2h.h5``."""
     return map_filename(n_particles, material, contact).replace(".h5", "_2h.h5")
@@ -284,15 +268,7 @@ def write_map(ds, path):
 
 def read_map(path):
     """Read and validate a two-harmonic map file."""
-    path = Path(path)
-    if not path.is_file():
-        raise FileNotFoundError(2, "No such file", str(path))
-    try:
-        with xr.open_dataset(path, engine="h5netcdf") as ds:
-            ds = ds.load()
-    except (OSError, ValueError) as exc:
-        raise InputError(f"{path} is not a readable HDF5 map ({exc.__class__.__name__})") from None
-    return _validate(ds, str(path))
+    return open_map(path, _validate)
 
 
 def load_map(fill, material="acrylic", contact="coulomb", path=None):
@@ -310,8 +286,8 @@ def load_map(fill, material="acrylic", contact="coulomb", path=None):
     cached = user_cache_dir() / name
     if cached.is_file():
         return read_map(cached)
-    shipped = resources.files("data").joinpath("maps", name)
-    if shipped.is_file():
+    shipped = shipped_map_path(n, material, contact, filename=map_filename_2h)
+    if shipped is not None:
         with resources.as_file(shipped) as p:
             return read_map(p)
     raise InputError(f"no two-harmonic map for {n} {material} particles per cell ({contact}); build it with: "

@@ -71,6 +71,14 @@ ASSUMPTIONS = (
 )
 
 
+def check_axes(grid, names, where):
+    """Raise InputError unless each attribute `names` of `grid` holds >= 2 positive ascending numbers."""
+    for name in names:
+        v = np.asarray(getattr(grid, name), dtype=float)
+        if v.ndim != 1 or v.size < 2 or not np.all(np.isfinite(v)) or np.any(v <= 0) or np.any(np.diff(v) <= 0):
+            raise InputError(f"{where} {name} must hold at least two positive ascending numbers, got {v.tolist()}")
+
+
 @dataclass(frozen=True)
 class MapGrid:
     """Where and how long the cell engine is run to build a map.
@@ -125,10 +133,7 @@ class MapGrid:
     seed: int = 0
 
     def __post_init__(self):
-        for name in ("accel_g", "frequency_hz"):
-            v = np.asarray(getattr(self, name), dtype=float)
-            if v.ndim != 1 or v.size < 2 or not np.all(np.isfinite(v)) or np.any(v <= 0) or np.any(np.diff(v) <= 0):
-                raise InputError(f"map grid {name} must hold at least two positive ascending numbers, got {v.tolist()}")
+        check_axes(self, ("accel_g", "frequency_hz"), "map grid")
         if not (isinstance(self.cells, int) and isinstance(self.blocks, int) and self.cells * self.blocks >= 3):
             raise InputError(f"map grid needs cells x blocks >= 3 samples for a confidence interval, "
                              f"got {self.cells!r} x {self.blocks!r}")
@@ -155,6 +160,7 @@ class MapGrid:
 
 
 DEFAULT_GRID = MapGrid()
+
 
 
 def particle_mass_kg(material):
@@ -278,11 +284,7 @@ def build_map(fill, material="acrylic", contact="coulomb", grid=DEFAULT_GRID, wo
     v_max = 2.0 * float(np.max(accel[:, None] * G / (2 * np.pi * freq[None, :])))
     ens = _settled_cells(n, material, contact, grid, impact_speed=v_max)
     tasks = [(ens, float(f), float(a), grid) for a in accel for f in freq]
-    if workers > 1:
-        with ProcessPoolExecutor(max_workers=workers) as pool:
-            results = _progress(pool.map(_point, tasks), len(tasks), progress, n)
-    else:
-        results = _progress(map(_point, tasks), len(tasks), progress, n)
+    results = run_points(_point, tasks, workers, progress, f"map N={n}")
     shape = (accel.size, freq.size)
     omega = 2.0 * np.pi * freq[None, :]
     out = {}
@@ -326,12 +328,19 @@ def build_map(fill, material="acrylic", contact="coulomb", grid=DEFAULT_GRID, wo
     )
 
 
-def _progress(iterable, total, show, n):
-    if not show:
-        return list(iterable)
-    from tqdm import tqdm
+def run_points(point, tasks, workers, progress, desc):
+    """``[point(t) for t in tasks]`` on `workers` processes, with a tqdm bar labelled `desc` if `progress`."""
+    def collect(results):
+        if not progress:
+            return list(results)
+        from tqdm import tqdm
 
-    return list(tqdm(iterable, total=total, desc=f"map N={n}", unit="point"))
+        return list(tqdm(results, total=len(tasks), desc=desc, unit="point"))
+
+    if workers > 1:
+        with ProcessPoolExecutor(max_workers=workers) as pool:
+            return collect(pool.map(point, tasks))
+    return collect(map(point, tasks))
 
 
 def map_filename(n_particles, material="acrylic", contact="coulomb"):
@@ -372,13 +381,15 @@ def _validate(ds, source):
     return ds
 
 
-def read_map(path):
-    """Read and validate a map file.
+def open_map(path, validate=None):
+    """Read an HDF5 map file into memory, checked by ``validate(ds, source)`` (default: this schema's).
 
     Raises
     ------
+    FileNotFoundError
+        If there is no such file.
     InputError
-        If the file is not a describing-function map of this schema version.
+        If the file is not readable HDF5, or not a map of the expected schema version.
     """
     path = Path(path)
     if not path.is_file():
@@ -388,12 +399,23 @@ def read_map(path):
             ds = ds.load()
     except (OSError, ValueError) as exc:
         raise InputError(f"{path} is not a readable HDF5 map ({exc.__class__.__name__})") from None
-    return _validate(ds, str(path))
+    return (validate or _validate)(ds, str(path))
 
 
-def shipped_map_path(n_particles, material="acrylic", contact="coulomb"):
-    """The shipped map's resource (a Traversable) or None if none is shipped."""
-    res = resources.files("data").joinpath("maps", map_filename(n_particles, material, contact))
+def read_map(path):
+    """Read and validate a map file.
+
+    Raises
+    ------
+    InputError
+        If the file is not a describing-function map of this schema version.
+    """
+    return open_map(path)
+
+
+def shipped_map_path(n_particles, material="acrylic", contact="coulomb", filename=map_filename):
+    """The shipped map's resource (a Traversable; `filename` names it) or None if none is shipped."""
+    res = resources.files("data").joinpath("maps", filename(n_particles, material, contact))
     return res if res.is_file() else None
 
 
@@ -546,6 +568,6 @@ def rigid_map(fill, material="acrylic", accel_g=(0.1, 100.0), frequency_hz=(1.0,
 
 __all__ = [
     "ASSUMPTIONS", "DEFAULT_GRID", "DescribingFunction", "FULL_CELL", "G", "MapGrid", "PAPER_FILLS",
-    "build_map", "load_map", "map_filename", "particle_mass_kg", "read_map", "rigid_map",
-    "shipped_map_path", "user_cache_dir", "write_map",
+    "build_map", "check_axes", "load_map", "map_filename", "open_map", "particle_mass_kg", "read_map",
+    "rigid_map", "run_points", "shipped_map_path", "user_cache_dir", "write_map",
 ]

@@ -33,6 +33,22 @@ def small_scene():
     return scene_from_dict(small_scene_dict())
 
 
+def _rows(plate, modes, scene, n_side=4):
+    from dem.coupling import harmonic
+    from dem.coupling.modal import point_rows, sensor_rows
+
+    pts = harmonic.patch_points(scene.patches, n_side)
+    phi_p = point_rows(plate, modes, pts.x.values, pts.y.values)[:, 0, :]
+    phi_s = sensor_rows(plate, modes, scene.sensor_table())
+    return pts, phi_p, phi_s
+
+
+@pytest.fixture(scope="session")
+def rows():
+    """``rows(plate, modes, scene, n_side=4)``: the patch points and the modal rows at them and at the sensors."""
+    return _rows
+
+
 @pytest.fixture(scope="session")
 def small_plate(small_scene):
     from dem.coupling.modal import modal_plate

@@ -10,19 +10,11 @@ import scipy.sparse.linalg as spla
 
 from data.errors import InputError
 from dem.coupling import harmonic
-from dem.coupling.modal import point_rows, sensor_rows
 from dem.coupling.scene import G
 from dem.coupling.surrogate import DescribingFunction, rigid_map
 from dem.plate import point_operator
 
 F = np.arange(100.0, 300.01, 0.5)
-
-
-def _rows(plate, modes, scene, n_side=4):
-    pts = harmonic.patch_points(scene.patches, n_side)
-    phi_p = point_rows(plate, modes, pts.x.values, pts.y.values)[:, 0, :]
-    phi_s = sensor_rows(plate, modes, scene.sensor_table())
-    return pts, phi_p, phi_s
 
 
 def _direct(modes, phi_p, phi_s, D, f, accel_g=0.5):
@@ -40,9 +32,9 @@ def _direct(modes, phi_p, phi_s, D, f, accel_g=0.5):
     return [np.array(x) for x in zip(*out)]
 
 
-def test_rigid_particles_equal_the_linear_added_mass_plate(small_scene, small_plate):
+def test_rigid_particles_equal_the_linear_added_mass_plate(small_scene, small_plate, rows):
     plate, modes = small_plate
-    pts, phi_p, phi_s = _rows(plate, modes, small_scene)
+    pts, phi_p, phi_s = rows(plate, modes, small_scene)
     sol = harmonic.harmonic_balance(modes, phi_p, phi_s, pts, [rigid_map(0.75)], F)
     D = np.broadcast_to(pts.particle_mass_kg.values, (F.size, pts.sizes["point"]))
     a_p, a_s = _direct(modes, phi_p, phi_s, D, F)
@@ -51,10 +43,10 @@ def test_rigid_particles_equal_the_linear_added_mass_plate(small_scene, small_pl
     assert sol.converged.all()
 
 
-def test_rigid_frequency_matches_the_fe_plate_with_point_masses(small_scene, small_plate):
+def test_rigid_frequency_matches_the_fe_plate_with_point_masses(small_scene, small_plate, rows):
     """Independent check: eigenvalues of the full FE model K, M + W^T m W (not the modal basis)."""
     plate, modes = small_plate
-    pts, phi_p, phi_s = _rows(plate, modes, small_scene)
+    pts, phi_p, phi_s = rows(plate, modes, small_scene)
     sol = harmonic.harmonic_balance(modes, phi_p, phi_s, pts, [rigid_map(0.75)], F)
     eq = harmonic.equivalent_modes(modes, phi_p, sol, [0])
     W = point_operator(plate, pts.x.values, pts.y.values).w
@@ -66,9 +58,9 @@ def test_rigid_frequency_matches_the_fe_plate_with_point_masses(small_scene, sma
     assert float(eq.damping_ratio[0]) < modes.damping_ratio.values[0]  # same damping force, more mass
 
 
-def test_solution_is_a_fixed_point_of_the_describing_function(small_scene, small_plate, synthetic_map):
+def test_solution_is_a_fixed_point_of_the_describing_function(small_scene, small_plate, synthetic_map, rows):
     plate, modes = small_plate
-    pts, phi_p, phi_s = _rows(plate, modes, small_scene)
+    pts, phi_p, phi_s = rows(plate, modes, small_scene)
     ds = synthetic_map()
     sol = harmonic.harmonic_balance(modes, phi_p, phi_s, pts, [ds], F)
     assert sol.converged.all()
@@ -96,38 +88,38 @@ def test_particles_add_damping_and_bare_plate_is_exact(small_scene_factory, smal
     assert sol.attrs["particle_mass_kg"] == pytest.approx(2400 * 27 * 1180 * 4 / 3 * np.pi * 1e-9, rel=1e-9)
 
 
-def test_more_points_per_patch_change_little(small_scene, small_plate, synthetic_map):
+def test_more_points_per_patch_change_little(small_scene, small_plate, synthetic_map, rows):
     """The sampling assumption: 4 x 4 points vs 6 x 6 for the 250 mm patch (around mode 1)."""
     plate, modes = small_plate
     res = []
     band = np.arange(120.0, 200.0, 0.5)
     for n in (4, 6):
-        pts, phi_p, phi_s = _rows(plate, modes, small_scene, n)
+        pts, phi_p, phi_s = rows(plate, modes, small_scene, n)
         sol = harmonic.harmonic_balance(modes, phi_p, phi_s, pts, [synthetic_map()], band)
         res.append(harmonic.equivalent_modes(modes, phi_p, sol, [0]))
     assert float(res[0].frequency[0]) == pytest.approx(float(res[1].frequency[0]), rel=0.005)
     assert float(res[0].damping_ratio[0]) == pytest.approx(float(res[1].damping_ratio[0]), rel=0.05)
 
 
-def test_non_convergence_is_loud(small_scene, small_plate, synthetic_map):
+def test_non_convergence_is_loud(small_scene, small_plate, synthetic_map, rows):
     plate, modes = small_plate
-    pts, phi_p, phi_s = _rows(plate, modes, small_scene)
+    pts, phi_p, phi_s = rows(plate, modes, small_scene)
     with pytest.warns(RuntimeWarning, match="did not converge"):
         sol = harmonic.harmonic_balance(modes, phi_p, phi_s, pts, [synthetic_map()], F, max_iter=0)
     assert not sol.converged.all()
     assert sol.attrs["converged_all"] == 0
 
 
-def test_leaving_the_map_is_loud(small_scene, small_plate, synthetic_map):
+def test_leaving_the_map_is_loud(small_scene, small_plate, synthetic_map, rows):
     plate, modes = small_plate
-    pts, phi_p, phi_s = _rows(plate, modes, small_scene)
+    pts, phi_p, phi_s = rows(plate, modes, small_scene)
     with pytest.warns(RuntimeWarning, match="beyond the map's largest"):
         harmonic.harmonic_balance(modes, phi_p, phi_s, pts, [synthetic_map(accel_max=1.2)], F)
 
 
-def test_bad_input(small_scene, small_plate):
+def test_bad_input(small_scene, small_plate, rows):
     plate, modes = small_plate
-    pts, phi_p, phi_s = _rows(plate, modes, small_scene)
+    pts, phi_p, phi_s = rows(plate, modes, small_scene)
     rm = [rigid_map(0.75)]
     with pytest.raises(InputError):
         harmonic.harmonic_balance(modes, phi_p, phi_s, pts, rm, F[::-1])

@@ -9,18 +9,10 @@ import pytest
 import xarray as xr
 
 from dem.coupling import harmonic, second_harmonic, two_harmonic
-from dem.coupling.modal import point_rows, sensor_rows
 from dem.coupling.scene import G
 from dem.coupling.surrogate import DescribingFunction, load_map
 
 F = np.arange(120.0, 300.01, 2.0)
-
-
-def _rows(plate, modes, scene, n_side=4):
-    pts = harmonic.patch_points(scene.patches, n_side)
-    phi_p = point_rows(plate, modes, pts.x.values, pts.y.values)[:, 0, :]
-    phi_s = sensor_rows(plate, modes, scene.sensor_table())
-    return pts, phi_p, phi_s
 
 
 def _map_2h(d1_change=lambda a, r, p: 0.0 * a, nu=lambda a, r, p: 0.0 * a, ratio=(0.0, 0.5, 1.0, 1.5)):
@@ -75,9 +67,10 @@ def test_a_bed_at_rest_moves_with_its_walls_at_both_harmonics():
     np.testing.assert_allclose(res["nu"], z, atol=0.03)
 
 
-def test_without_a_second_harmonic_the_balance_is_the_single_harmonic_one(small_scene, small_plate, synthetic_map):
+def test_without_a_second_harmonic_the_balance_is_the_single_harmonic_one(small_scene, small_plate, synthetic_map,
+                                                                          rows):
     plate, modes = small_plate
-    pts, phi_p, phi_s = _rows(plate, modes, small_scene)
+    pts, phi_p, phi_s = rows(plate, modes, small_scene)
     maps = [synthetic_map()]
     sol = harmonic.harmonic_balance(modes, phi_p, phi_s, pts, maps, F)
     out = two_harmonic.refine(sol, modes, phi_p, phi_s, maps, [_map_2h()])
@@ -87,10 +80,10 @@ def test_without_a_second_harmonic_the_balance_is_the_single_harmonic_one(small_
     assert np.abs(out.frf_2h.values).max() == 0.0 and out.converged.all() and out.attrs["harmonics"] == 2
 
 
-def test_two_harmonic_solution_is_a_fixed_point(small_scene, small_plate, synthetic_map):
+def test_two_harmonic_solution_is_a_fixed_point(small_scene, small_plate, synthetic_map, rows):
     """Recompute both harmonics from the returned amplitudes and phases: the balance must close."""
     plate, modes = small_plate
-    pts, phi_p, phi_s = _rows(plate, modes, small_scene)
+    pts, phi_p, phi_s = rows(plate, modes, small_scene)
     maps = [synthetic_map()]
     flying = lambda a: np.clip(a - 1.0, 0.0, 1.0)  # noqa: E731 - zero for a bed at rest
     m2 = _map_2h(d1_change=lambda a, r, p: -0.3 * flying(a) * r * (np.cos(p) + 0.5j * np.sin(p)),
@@ -116,9 +109,9 @@ def test_two_harmonic_solution_is_a_fixed_point(small_scene, small_plate, synthe
     np.testing.assert_allclose(a2 * np.abs(a1) / a1**2, z, rtol=1e-4, atol=1e-6)
 
 
-def test_leaving_the_two_harmonic_map_is_loud(small_scene, small_plate, synthetic_map):
+def test_leaving_the_two_harmonic_map_is_loud(small_scene, small_plate, synthetic_map, rows):
     plate, modes = small_plate
-    pts, phi_p, phi_s = _rows(plate, modes, small_scene)
+    pts, phi_p, phi_s = rows(plate, modes, small_scene)
     maps = [synthetic_map()]
     sol = harmonic.harmonic_balance(modes, phi_p, phi_s, pts, maps, F, base_accel_g=2.0)
     big = _map_2h(nu=lambda a, r, p: 30.0 + 0 * a, ratio=(0.0, 0.2))  # a second harmonic far beyond |z| = 0.2

@@ -32,7 +32,7 @@ def register(subparsers):
     p.add_argument("--n-rep", help="representative cells per patch (an integer or 'auto')")
     p.add_argument("--resolution", type=float, default=0.5, help="FRF line spacing, Hz (default 0.5)")
     p.add_argument("--harmonics", type=int, choices=(1, 2), default=1,
-                   help="L1: 2 adds the cells' second harmonic (two-harmonic maps; shipped for 75%% fill)")
+                   help="L1: 2 adds the cells' second harmonic (two-harmonic maps; shipped for 50, 75 and 86.1%% fill)")
     p.add_argument("--method", choices=("lscf", "half-power", "circle"), default="lscf",
                    help="L2 modal identification method (default lscf)")
     p.add_argument("--checkpoint", help="L2 checkpoint file (default: OUT.ckpt.npz next to -o)")

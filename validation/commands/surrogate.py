@@ -35,7 +35,7 @@ def register(subparsers):
     p.add_argument("--quick", action="store_true",
                    help="a coarse 5 x 2 grid with 2 cells (tests and demos; not for results)")
     p.add_argument("--harmonics", type=int, choices=(1, 2), default=1,
-                   help="2: the two-harmonic maps of L1 --harmonics 2 (about 10 min per fill on 2 cores)")
+                   help="2: the two-harmonic maps of L1 --harmonics 2 (9-17 min per fill on 2 cores)")
     p.add_argument("--json", action="store_true", help="print one JSON document")
     p.set_defaults(func=run_build)
 
@@ -48,7 +48,7 @@ def register(subparsers):
                    help="EMA of the L1 FRFs (none: the harmonic balance's linearised damping only)")
     p.add_argument("--ci", action="store_true", help="also solve with the maps' damping CI ends (3x the cost)")
     p.add_argument("--harmonics", type=int, choices=(1, 2), default=1,
-                   help="2: with the cells' second harmonic (two-harmonic maps: shipped for 75%% fill only)")
+                   help="2: with the cells' second harmonic (two-harmonic maps: shipped for 50, 75 and 86.1%% fill)")
     p.add_argument("-o", "--output", default=None, help="write the comparison as NetCDF")
     p.add_argument("--json", action="store_true", help="print one JSON document")
     p.set_defaults(func=run_table5)
