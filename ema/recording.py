@@ -18,24 +18,18 @@ from data.errors import InputError
 SCHEMA = "recording"
 SCHEMA_VERSION = 1
 
-#: Standard gravity (m/s²), the factor between "g" and "m/s2".
-G = 9.80665
+from ema import units as _units
+from ema.units import G  # noqa: F401  (re-exported: the recording's g)
 
-#: Canonical unit -> size in m/s².
-UNIT_SCALE = {"g": G, "m/s2": 1.0}
-
-_UNIT_ALIASES = {
-    "g": "g", "gn": "g", "g0": "g",
-    "m/s2": "m/s2", "m/s^2": "m/s2", "m/s**2": "m/s2", "m/s²": "m/s2", "m s-2": "m/s2",
-    "m/(s^2)": "m/s2", "m/sec2": "m/s2", "m/sec^2": "m/s2",
-}
+#: Canonical acceleration unit -> size in m/s².
+UNIT_SCALE = {u: s for u, (q, s) in _units.UNITS.items() if q == "acceleration"}
 
 #: Relative tolerance on sample spacing before a time base counts as non-uniform.
 TIME_TOLERANCE = 1e-3
 
 
 def canonical_unit(unit, channel="?"):
-    """Return the canonical spelling ("g" or "m/s2") of an acceleration unit.
+    """Return the canonical spelling of a channel's acceleration unit ("g", "m/s2", "mm/s2", ...).
 
     Parameters
     ----------
@@ -49,17 +43,12 @@ def canonical_unit(unit, channel="?"):
     InputError
         If the unit is not an acceleration unit we know.
     """
-    key = str(unit).strip().replace(" ", "").lower()
-    if key not in _UNIT_ALIASES:
-        raise InputError(
-            f"channel {channel!r} has unknown unit {unit!r}; expected one of 'g', 'm/s2' (or 'm/s^2')"
-        )
-    return _UNIT_ALIASES[key]
+    return _units.canonical_unit(unit, f"channel {channel!r}", {"acceleration"})
 
 
 def unit_factor(from_unit, to_unit):
     """Return the factor that converts values in `from_unit` to `to_unit` (both canonical)."""
-    return UNIT_SCALE[from_unit] / UNIT_SCALE[to_unit]
+    return _units.unit_factor(from_unit, to_unit)
 
 
 def _per_channel(value, n, default, name, dtype=None):
