@@ -1,7 +1,7 @@
 """The recording schema: accelerometer time histories as an ``xarray.Dataset``.
 
 A recording holds ``accel(channel, time)`` (float32) with, per channel, the coords
-``x``, ``y`` (m, plate frame), ``direction`` ("+Z"), ``unit`` ("g" or "m/s2"),
+``x``, ``y`` (m, plate frame), ``direction`` ("+Z"), ``unit`` (canonical, :mod:`ema.units`: "g", "m/s2", ... or "N", "lbf" for force channels),
 ``is_reference`` (bool), ``node`` (int, -1 if unknown) and ``sensitivity``
 (mV per unit, NaN if unknown); attrs ``schema="recording"``, ``schema_version``,
 ``fs`` (Hz), ``excitation`` (text) and ``start_timestamp`` (ISO 8601 or "").
@@ -21,6 +21,10 @@ SCHEMA_VERSION = 1
 from ema import units as _units
 from ema.units import G  # noqa: F401  (re-exported: the recording's g)
 
+#: Quantities a recording's channels may measure: accelerometers, and force gauges or
+#: impedance heads for force-referenced FRFs.
+QUANTITIES = ("acceleration", "force")
+
 #: Canonical acceleration unit -> size in m/s².
 UNIT_SCALE = {u: s for u, (q, s) in _units.UNITS.items() if q == "acceleration"}
 
@@ -29,7 +33,7 @@ TIME_TOLERANCE = 1e-3
 
 
 def canonical_unit(unit, channel="?"):
-    """Return the canonical spelling of a channel's acceleration unit ("g", "m/s2", "mm/s2", ...).
+    """Return the canonical spelling of a channel's unit ("g", "m/s2", "mm/s2", "N", "lbf", ...).
 
     Parameters
     ----------
@@ -41,9 +45,9 @@ def canonical_unit(unit, channel="?"):
     Raises
     ------
     InputError
-        If the unit is not an acceleration unit we know.
+        If the unit is not an acceleration or force unit we know.
     """
-    return _units.canonical_unit(unit, f"channel {channel!r}", {"acceleration"})
+    return _units.canonical_unit(unit, f"channel {channel!r}", QUANTITIES)
 
 
 def unit_factor(from_unit, to_unit):
