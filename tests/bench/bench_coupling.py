@@ -9,7 +9,7 @@ modes, wall kinematics, consistent loads).
 "driven": bare cells under a prescribed 160 Hz, 2 g motion; coupled cells on the plate
 under a 0.5 g, 160 Hz base sine (comparable bed activity, not identical).
 
-Run:  NUMBA_NUM_THREADS=2 /work/venv/bin/python tests/bench/bench_coupling.py
+Run:  NUMBA_NUM_THREADS=2 python tests/bench/bench_coupling.py
 """
 
 import os

@@ -9,9 +9,9 @@ Cases (each one `hcdamp simulate` process, run concurrently; JSON to OUT/<case>.
   resolution -> compared with Table 5 (never fitted);
 * two75, two861: two patches, centre and (L/3, 0), at 75% and 86.1%, the mode-1 band.
 
-Run:  /work/venv/bin/python tests/bench/bench_coupling_l2.py OUT [N_REP]
-Then: /work/venv/bin/python tests/bench/bench_coupling_l2.py OUT --table
-      /work/venv/bin/python tests/bench/bench_coupling_l2.py OUT --reanalyse NAME FMIN FMAX
+Run:  python tests/bench/bench_coupling_l2.py OUT [N_REP]
+Then: python tests/bench/bench_coupling_l2.py OUT --table
+      python tests/bench/bench_coupling_l2.py OUT --reanalyse NAME FMIN FMAX
 (the last re-runs the EMA on a written recording with LSCF, half-power and circle fit: the
 recording is written before the identification, which may refuse a heavily damped band).
 """
@@ -21,7 +21,7 @@ from pathlib import Path
 import subprocess
 import sys
 
-HCDAMP = "/work/venv/bin/hcdamp"
+HCDAMP = [sys.executable, "-m", "validation.cli"]  # the hcdamp of this interpreter's environment
 L = 1.4
 
 
@@ -46,7 +46,7 @@ def run(out, n_rep):
     for name, argv in cases(n_rep).items():
         if (out / f"{name}.json").exists():
             continue
-        cmd = [HCDAMP, "simulate", *argv, "--json", "--no-progress", "-o", str(out / f"{name}.nc")]
+        cmd = [*HCDAMP, "simulate", *argv, "--json", "--no-progress", "-o", str(out / f"{name}.nc")]
         if (out / f"{name}.nc.ckpt.npz").exists():
             cmd.append("--resume")  # a killed run continues from its checkpoint
         (out / f"{name}.cmd").write_text(" ".join(cmd) + "\n")

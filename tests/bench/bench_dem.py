@@ -1,8 +1,8 @@
 """Cell DEM speed against LIGGGHTS 3.8 on the same scene, and its thread scaling (run by hand).
 
 Scene: one closed hexagonal cell (4.76 mm x 25.4 mm), 36 acrylic spheres, Hertz-Tsuji +
-Mindlin history, walls vibrating at 160 Hz, 5 g, dt = 1 us (the peer deck in
-/work/shared/peers/liggghts).
+Mindlin history, walls vibrating at 160 Hz, 5 g, dt = 1 us (the LIGGGHTS scene in
+tests/bench/liggghts: ``scene.py`` writes the cells, ``vib.in`` runs them).
 
 ``--part liggghts``: one cell, both engines.  LIGGGHTS is timed as the difference of two
 run lengths, so start-up and settling cancel; both engines are timed by the CPU time of
@@ -33,7 +33,7 @@ split, and of cells handed out one by one), and, as
 the side-by-side peer, the same interleaved 1-vs-2 measurement of a perfectly parallel
 compute-bound toy kernel: the ceiling this machine offers at that moment.
 
-    /work/venv/bin/python tests/bench/bench_dem.py [--part all|liggghts|threads|power|phase] [--repeats 5] [--out DIR]
+    python tests/bench/bench_dem.py [--part all|liggghts|threads|power|phase] [--repeats 5] [--out DIR]
 
 ``all`` is ``liggghts`` + ``threads``; ``power`` is run on its own (about 45 CPU minutes).
 """
@@ -46,6 +46,7 @@ import resource
 import shutil
 import statistics
 import subprocess
+import sys
 import tempfile
 import time
 from pathlib import Path
@@ -59,7 +60,7 @@ from dem.particles import kernels as K
 from dem.particles.engine import CellEnsemble
 from dem.particles.response import cell_response
 
-PEER = Path("/work/shared/peers/liggghts")
+PEER = Path(__file__).resolve().parent / "liggghts"  # scene.py + vib.in
 FREQ = 160.0
 OMEGA = 2 * np.pi * FREQ
 AMP = 5 * 9.81 / OMEGA**2
@@ -71,10 +72,17 @@ def children_cpu():
     return r.ru_utime + r.ru_stime
 
 
+def lig_scene(cells, name, workdir):
+    """Write the LIGGGHTS scene `name` (`cells` cells) and its input script into `workdir`."""
+    subprocess.run([sys.executable, str(PEER / "scene.py"), name, str(workdir)], check=True,
+                   stdout=subprocess.DEVNULL)
+    shutil.copy(PEER / "vib.in", Path(workdir) / "vib.in")
+
+
 def liggghts_run(workdir, nvib):
     """(CPU s, wall s) of one LIGGGHTS run of `nvib` vibration steps after 20000 settling steps."""
     cpu0, t0 = children_cpu(), time.perf_counter()
-    subprocess.run(["liggghts", "-in", "in.vib", "-var", "scene", "cell1", "-var", "nsettle", "20000",
+    subprocess.run(["liggghts", "-in", "vib.in", "-var", "scene", "cell1", "-var", "nsettle", "20000",
                     "-var", "nvib", str(nvib), "-var", "gacc", "5.0", "-var", "freq", "160",
                     "-var", "measure", "0", "-log", "none"], cwd=workdir, check=True,
                    stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
@@ -84,10 +92,7 @@ def liggghts_run(workdir, nvib):
 def liggghts_rate(repeats, short=50_000, long=150_000):
     """Median particle-steps/s of LIGGGHTS (CPU-time and wall-time based)."""
     work = Path(tempfile.mkdtemp(prefix="lig_bench_"))
-    for name in ("gen_inputs.py", "in.vib"):
-        shutil.copy(PEER / name, work / name)
-    subprocess.run(["python3", "-c", "import gen_inputs as g; g.cells_scene(1, 'cell1')"], cwd=work, check=True,
-                   stdout=subprocess.DEVNULL)
+    lig_scene(1, "cell1", work)
     cpu, wall = [], []
     for _ in range(repeats):
         c1, w1 = liggghts_run(work, short)
@@ -266,12 +271,9 @@ def liggghts_cells_power(cells, power_file=None, cycles=165, warmup=5, blocks=20
     """Per-cell mean power (uW) of LIGGGHTS' `cells`-cell scene at 5 g, 160 Hz, with its t-interval."""
     if power_file is None:
         work = Path(tempfile.mkdtemp(prefix="lig_power_"))
-        for name in ("gen_inputs.py", "in.vib"):
-            shutil.copy(PEER / name, work / name)
         scene = f"cells{cells}"
-        subprocess.run(["python3", "-c", f"import gen_inputs as g; g.cells_scene({cells}, '{scene}')"], cwd=work,
-                       check=True, stdout=subprocess.DEVNULL)
-        subprocess.run(["liggghts", "-in", "in.vib", "-var", "scene", scene, "-var", "nsettle", "100000",
+        lig_scene(cells, scene, work)
+        subprocess.run(["liggghts", "-in", "vib.in", "-var", "scene", scene, "-var", "nsettle", "100000",
                         "-var", "nvib", str(cycles * CYCLE), "-var", "gacc", "5.0", "-var", "freq", "160",
                         "-var", "measure", "1", "-log", "none"], cwd=work, check=True,
                        stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)

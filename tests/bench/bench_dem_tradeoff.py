@@ -8,7 +8,7 @@ seconds per simulated cell-second.  Steps above the stable limit run with
 ``allow_unstable_dt`` to show where the method breaks.  Writes a PNG chart and a
 Markdown table.
 
-    /work/venv/bin/python tests/bench/bench_dem_tradeoff.py [--duration 0.5] [--cells 8] [--out tests/bench/out]
+    python tests/bench/bench_dem_tradeoff.py [--duration 0.5] [--cells 8] [--out tests/bench/out]
 """
 
 import argparse

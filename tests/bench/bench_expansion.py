@@ -1,6 +1,6 @@
 """EMS speed: 4 modes on the 112x104 plate (34k DOFs), ours vs four independent scipy spsolve calls.
 
-Run by hand:  /work/venv/bin/python tests/bench/bench_expansion.py [--mesh 112x104] [--repeats 5]
+Run by hand:  python tests/bench/bench_expansion.py [--mesh 112x104] [--repeats 5]
 
 Contenders, each timed in process CPU time (``time.process_time``; SuperLU is single-threaded),
 after one untimed warm-up of every contender, interleaved in a fresh random order in every

@@ -1,6 +1,6 @@
 """Acceptance figures: auto vs forced EMS (the naive method, side by side) on the built-in plate.
 
-Run by hand:  /work/venv/bin/python tests/bench/bench_expansion_acceptance.py [--mesh 57x53] [--no-patch]
+Run by hand:  python tests/bench/bench_expansion_acceptance.py [--mesh 57x53] [--no-patch]
 
 Same scenario as tests/expansion/test_acceptance_plate.py: truth = plate with G_xz -15%,
 G_yz +10%, densities +5% and (unless --no-patch) a soft patch, core shear -40% over

@@ -1,7 +1,7 @@
 """Threshold study for the expansion diagnostics: when do EMS, static and SEREP go wrong?
 
 Run by hand:
-  /work/venv/bin/python tests/bench/bench_expansion_thresholds.py [--mesh 56x52] [--random 8] \
+  python tests/bench/bench_expansion_thresholds.py [--mesh 56x52] [--random 8] \
       [--write tests/expansion/data]
 
 Runs :func:`validation.studies.expansion_stability.threshold_study` (truth = built-in plate with

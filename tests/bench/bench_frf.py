@@ -14,7 +14,7 @@ whole record, one segment, ``fft_len`` = the record length) are not Welch averag
 (symmetric); hcdamp and scipy use the periodic Hann.  The window's samples do not change the cost;
 the agreement column reruns hcdamp with ``numpy.hanning``.
 
-Run:  /work/venv/bin/python tests/bench/bench_frf.py [--runs 5] [--threads N] [--split]
+Run:  python tests/bench/bench_frf.py [--runs 5] [--threads N] [--split]
 (``--split``: process CPU seconds of hcdamp's stages, single thread.)
 """
 

@@ -6,7 +6,7 @@ Reported: peak Python allocations (tracemalloc) and peak resident set size (getr
 process (peak mark reset after imports, /proc/self/clear_refs), minus its RSS after imports — side by side with scipy.signal.csd/welch on the same data
 held in memory (the naive way, which needs the whole recording as float64), one channel at a time.
 
-Run:  /work/venv/bin/python tests/bench/bench_frf_memory.py [--duration 1000] [--keep FILE]
+Run:  python tests/bench/bench_frf_memory.py [--duration 1000] [--keep FILE]
 """
 
 import argparse

@@ -5,7 +5,7 @@
 file is read back by the other library (round trip), and pyuff's writer is tried in
 mode='overwrite' to show how it damages files.  Medians of ``--runs`` runs.
 
-Run:  /work/venv/bin/python tests/bench/bench_frf_uff.py [--duration 10] [--runs 3]
+Run:  python tests/bench/bench_frf_uff.py [--duration 10] [--runs 3]
 """
 
 import argparse

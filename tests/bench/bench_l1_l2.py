@@ -16,8 +16,8 @@ BENCHMARKS.md (coupling)) beside L1 on the same lines: 1Z FRF, the same fit, the
 sensor combination that isolates the (2,2) mode (which a symmetric patch cannot excite), and the
 sweep-rate check (a linear SDOF driven by the recording's own base signal).  Run by hand:
 
-    /work/venv/bin/python tests/bench/bench_l1_l2.py N_REP DWELL_S F1,F2,...   [OUT.json]
-    /work/venv/bin/python tests/bench/bench_l1_l2.py swept RECORDING.nc F0 F1 DURATION_S \
+    python tests/bench/bench_l1_l2.py N_REP DWELL_S F1,F2,...   [OUT.json]
+    python tests/bench/bench_l1_l2.py swept RECORDING.nc F0 F1 DURATION_S \
         [FIT_LO FIT_HI F_GUESS EMA_LO EMA_HI]
 """
 

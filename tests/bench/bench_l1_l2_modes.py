@@ -13,8 +13,8 @@ scene retains the plate's modes up to twice its top line (the scene rule), L1 an
 
 Run by hand (one process per mode group to use both cores):
 
-    /work/venv/bin/python tests/bench/bench_l1_l2_modes.py OUT_DIR N_REP [N_REP ...] [--modes "(1,1)" "(3,1)" ...]
-    /work/venv/bin/python tests/bench/bench_l1_l2_modes.py OUT_DIR --table N_REP [N_REP ...]
+    python tests/bench/bench_l1_l2_modes.py OUT_DIR N_REP [N_REP ...] [--modes "(1,1)" "(3,1)" ...]
+    python tests/bench/bench_l1_l2_modes.py OUT_DIR --table N_REP [N_REP ...]
 
 ``--layout "0,0;0.2,0"`` copies the centre patch to these centres (m; the humps file is per OUT_DIR, so
 give each layout its own).  ``--harmonics 2`` runs L1 with the cells' second harmonic (:mod:`dem.coupling.two_harmonic`; the

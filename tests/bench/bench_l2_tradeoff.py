@@ -6,8 +6,8 @@ coupled transient of the paper's centre patch at 75% fill, stepped sine across m
 a killed case resumes from its checkpoint), then the study with L0 and L1 on the same lines, its
 JSON, PNG and a markdown table.  Run by hand:
 
-    /work/venv/bin/python tests/bench/bench_l2_tradeoff.py run CACHE_DIR WORKER N_WORKERS [EXTRA...]
-    /work/venv/bin/python tests/bench/bench_l2_tradeoff.py report CACHE_DIR OUT_DIR [EXTRA...]
+    python tests/bench/bench_l2_tradeoff.py run CACHE_DIR WORKER N_WORKERS [EXTRA...]
+    python tests/bench/bench_l2_tradeoff.py report CACHE_DIR OUT_DIR [EXTRA...]
 
 EXTRA: further cases ``N_REP,DT_US,DWELL_S`` (e.g. ``256,1.0,0.08``) appended to the grid.
 """

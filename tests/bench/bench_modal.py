@@ -1,6 +1,6 @@
 """Modal identification: speed and accuracy of hcdamp's three methods against sdypy-ema, side by side.
 
-Run by hand:  /work/venv/bin/python tests/bench/bench_modal.py [--runs 5]
+Run by hand:  python tests/bench/bench_modal.py [--runs 5]
 Writes a Markdown table to stdout (copied into BENCHMARKS.md (modal)).
 
 Data: the exact base-excited sweep of :mod:`ema.synth` (paper's four modes + six weak ones,

@@ -1,6 +1,6 @@
 """Empirical coverage of the 95% intervals of ``ema.modal.identify``: Monte Carlo over noise realisations.
 
-Run by hand:  /work/venv/bin/python tests/bench/bench_modal_coverage.py [--seeds 30] [--noise 0.01 0.05 0.1]
+Run by hand:  python tests/bench/bench_modal_coverage.py [--seeds 30] [--noise 0.01 0.05 0.1]
               [--workers 2] [--cache DIR]
 Writes a Markdown table to stdout (copied into BENCHMARKS.md, modal session 2).
 
@@ -119,7 +119,7 @@ def main():
     ap.add_argument("--kinds", nargs="+", default=["noise", "total"])
     ap.add_argument("--duration", type=float, default=100.0)
     ap.add_argument("--workers", type=int, default=2)
-    ap.add_argument("--cache", default="/tmp/hcdamp_coverage")
+    ap.add_argument("--cache", default="tests/bench/out/coverage", help="folder of cached runs (created)")
     args = ap.parse_args()
     Path(args.cache).mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()

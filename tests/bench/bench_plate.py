@@ -2,7 +2,7 @@
 
 Run by hand (not collected by pytest)::
 
-    /work/venv/bin/python tests/bench/bench_plate.py [--repeats 3] [--convergence]
+    python tests/bench/bench_plate.py [--repeats 3] [--convergence]
 
 Peers on the same mesh and plate (Table 1, clamped):
 

@@ -2,7 +2,7 @@
 
 Run by hand (results in BENCHMARKS.md (representation), figures in tests/bench/out/)::
 
-    /work/venv/bin/python tests/bench/bench_representation.py [MINDLIN_MAP.h5]
+    python tests/bench/bench_representation.py [MINDLIN_MAP.h5]
 
 1. Acting cells (representation / scaling) swept 0 -> 2400 at the six fills of Table 5,
    with the acting-cell counts that match each mode (exp and comp).

@@ -8,7 +8,7 @@
    measured on a short run of the coupled transient and scaled by its particle-steps.
 3. Table 5 by L1 with cached maps: wall time with and without the EMA of the FRFs.
 
-    /work/venv/bin/python tests/bench/bench_surrogate.py
+    python tests/bench/bench_surrogate.py
 """
 
 import json

@@ -21,16 +21,16 @@ the sine plus the L2 cell's measured 2nd and 3rd harmonics, and replaying the L2
 whole recorded wall motion.  ``layout`` is the like-for-like test: L1's harmonic balance on
 L2's own cell positions with the maps and with the in-situ D.  Run by hand:
 
-    /work/venv/bin/python tests/bench/bench_surrogate_cells.py l2 N_REP DWELL_S F1,F2,... OUT.json  (+ OUT.npz)
-    /work/venv/bin/python tests/bench/bench_surrogate_cells.py prescribed OUT.json CELLS [F1,F2,... [RUN_IN_CYCLES]]
-    /work/venv/bin/python tests/bench/bench_surrogate_cells.py replay OUT.npz CELL F T_START T_END CELLS [T_MEASURE]
-    /work/venv/bin/python tests/bench/bench_surrogate_cells.py layout OUT.json shipped|MAP.h5 ...
-    /work/venv/bin/python tests/bench/bench_surrogate_cells.py finemap MAP.h5 CELLS [fine|dense]
-    /work/venv/bin/python tests/bench/bench_surrogate_cells.py lines F1,F2,... shipped|MAP.h5 ...
-    /work/venv/bin/python tests/bench/bench_surrogate_cells.py history F G1,G2,... [CELLS BLOCKS RUN_IN_CYCLES]
-    /work/venv/bin/python tests/bench/bench_surrogate_cells.py summary OUT.json T_FROM T_TO
-    /work/venv/bin/python tests/bench/bench_surrogate_cells.py probe
-    /work/venv/bin/python tests/bench/bench_surrogate_cells.py second F G [CELLS RUN_IN_CYCLES]
+    python tests/bench/bench_surrogate_cells.py l2 N_REP DWELL_S F1,F2,... OUT.json  (+ OUT.npz)
+    python tests/bench/bench_surrogate_cells.py prescribed OUT.json CELLS [F1,F2,... [RUN_IN_CYCLES]]
+    python tests/bench/bench_surrogate_cells.py replay OUT.npz CELL F T_START T_END CELLS [T_MEASURE]
+    python tests/bench/bench_surrogate_cells.py layout OUT.json shipped|MAP.h5 ...
+    python tests/bench/bench_surrogate_cells.py finemap MAP.h5 CELLS [fine|dense]
+    python tests/bench/bench_surrogate_cells.py lines F1,F2,... shipped|MAP.h5 ...
+    python tests/bench/bench_surrogate_cells.py history F G1,G2,... [CELLS BLOCKS RUN_IN_CYCLES]
+    python tests/bench/bench_surrogate_cells.py summary OUT.json T_FROM T_TO
+    python tests/bench/bench_surrogate_cells.py probe
+    python tests/bench/bench_surrogate_cells.py second F G [CELLS RUN_IN_CYCLES]
 
 ``second`` is the session-5 scan behind the two-harmonic maps: (mu, kappa) of run-in beds under
 a wall acceleration ``G (cos wt + r cos(2wt + phi))``, r = 0, 0.5, 1 and phi = 0, 90, 180, 270 deg.

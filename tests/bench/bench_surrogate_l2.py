@@ -7,7 +7,7 @@ frequencies and the same base amplitude.  This measures L1's assumptions togethe
 (describing function of a settled bed, vertical motion only, single harmonic, 4 x 4 points
 per patch vs N_rep cells).  Run by hand:
 
-    /work/venv/bin/python tests/bench/bench_surrogate_l2.py [N_REP] [DWELL_S]
+    python tests/bench/bench_surrogate_l2.py [N_REP] [DWELL_S]
 """
 
 import json
