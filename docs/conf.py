@@ -11,6 +11,11 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))  # the packages, also without an installed distribution
 
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import gen_cli  # noqa: E402  (docs/gen_cli.py, beside this file)
+
+gen_cli.write(Path(__file__).resolve().parent / "_generated" / "cli.md")  # the CLI reference page
+
 project = "hcdamp"
 author = "hcdamp developers"
 copyright = "2026, hcdamp developers"
@@ -27,11 +32,10 @@ extensions = [
     "sphinx.ext.autosummary",
     "sphinx.ext.napoleon",
     "sphinx.ext.mathjax",
-    "sphinxarg.ext",
 ]
 
 source_suffix = {".md": "markdown", ".rst": "restructuredtext"}
-exclude_patterns = ["_build", "examples/*.py"]
+exclude_patterns = ["_build", "_generated", "examples/*.py"]
 myst_enable_extensions = ["dollarmath", "colon_fence", "deflist"]
 myst_heading_anchors = 3
 
