@@ -27,6 +27,7 @@ header layout of pyuff's writer, so pyuff reads them back.
 
 import mmap
 import re
+import warnings
 from contextlib import contextmanager
 from datetime import datetime
 
@@ -42,6 +43,7 @@ from pyuff.datasets.dataset_164 import _extract164
 from data.atomic import atomic_path
 from data.errors import InputError
 from ema import recording as _rec
+from ema import units as _units
 
 _DELIM = re.compile(rb"(?m)^ {4}-1[ \t]*\r?$")
 _DIRECTIONS = {1: "X", 2: "Y", 3: "Z", 4: "RX", 5: "RY", 6: "RZ"}
@@ -72,6 +74,43 @@ def _next_line(mm, pos):
     return mm[pos:end].rstrip(b"\r"), end + 1
 
 
+def _needed_bytes(header_lines):
+    """Bytes the samples of a 58b block need by its record 7 (None if unreadable).
+
+    Record 7 (line 7 of the header) holds the ordinate data type (2 real single, 4 real
+    double, 5 complex single, 6 complex double), the number of points and the abscissa
+    spacing (1 even, 0 uneven: each point also stores its abscissa).
+    """
+    if len(header_lines) < 7:
+        return None
+    line = header_lines[6]
+    try:
+        code, n_pts, even = int(line[0:10]), int(line[10:20]), int(line[20:30])
+    except ValueError:
+        return None
+    if code not in _DATA_TYPES:
+        return None
+    item = _DATA_TYPES[code].itemsize
+    if even == 1:
+        return n_pts * item
+    return n_pts * (item + (_DATA_TYPES[code].itemsize // 2 if code in (5, 6) else item))
+
+
+def _closed_at(mm, pos):
+    """True if a ``    -1`` delimiter line starts at `pos` (after optional line breaks)."""
+    while mm[pos:pos + 1] in (b"\r", b"\n"):
+        pos += 1
+    return mm[pos:pos + 6] == b"    -1" and mm[pos + 6:pos + 7] in (b"", b"\r", b"\n", b" ")
+
+
+def pyuff_half_count_warning(blocks, source):
+    """Emit one warning if any 58b block carries pyuff's halved byte count (see :func:`scan_blocks`)."""
+    bad = [b for b in blocks if "pyuff_half_count" in b]
+    if bad:
+        warnings.warn(f"{source}: {len(bad)} dataset(s) 58b declare half the data bytes they hold, the writer "
+                      f"bug of pyuff <= 2.5.x; read with the byte count the samples need", stacklevel=3)
+
+
 def scan_blocks(mm, source="UFF"):
     """Locate the datasets of a Universal File.
 
@@ -87,7 +126,11 @@ def scan_blocks(mm, source="UFF"):
     list of dict
         Per dataset: ``type`` (int), ``binary`` (bool), ``start`` and ``end`` (byte
         offsets of the block without its closing delimiter line) and, for 58b,
-        ``data_start`` and ``n_bytes``.
+        ``data_start`` and ``n_bytes``.  A 58b header declaring exactly half of the
+        bytes its samples need (record 7), with the closing ``-1`` right after the
+        needed bytes, is the writer bug of pyuff <= 2.5.x (it counts ``num_pts *
+        itemsize`` for complex and uneven data): such a block is read with the needed
+        count and marked ``pyuff_half_count`` (the declared count).
 
     Raises
     ------
@@ -116,8 +159,16 @@ def scan_blocks(mm, source="UFF"):
             except ValueError:
                 raise InputError(f"{source}: dataset {kind}b at byte {start} has a corrupt binary header") from None
             data_start = after_id
+            header_lines = []
             for _ in range(n_lines):
-                _, data_start = _next_line(mm, data_start)
+                line, data_start = _next_line(mm, data_start)
+                header_lines.append(line)
+            declared = n_bytes
+            needed = _needed_bytes(header_lines) if kind == 58 else None
+            if needed == 2 * n_bytes and _closed_at(mm, data_start + needed):
+                # pyuff <= 2.5.x writes num_pts * itemsize: half of what complex or uneven data need
+                n_bytes = needed
+                block["pyuff_half_count"] = declared
             if data_start + n_bytes > size:
                 raise InputError(
                     f"{source}: truncated file: dataset {kind}b at byte {start} declares {n_bytes} data bytes "
@@ -316,65 +367,254 @@ def read_recording_uff(path):
                                excitation=str(description).strip(), start_timestamp=timestamp, source=source)
 
 
-def read_frf_uff(path):
-    """Read FRFs / transmissibilities (dataset 58, function types 4 and 5) into the FRF schema.
+#: Function types of dataset 58 (record 6 field 1), for messages.
+FUNCTION_NAMES = {0: "general", 1: "time response", 2: "auto spectrum", 3: "cross spectrum", 4: "FRF",
+                  5: "transmissibility", 6: "coherence", 7: "auto correlation", 8: "cross correlation",
+                  9: "power spectral density", 10: "energy spectral density", 11: "probability density",
+                  12: "spectrum", 18: "mode indicator function", 26: "multiple coherence"}
+FUNC_COHERENCE = 6
+
+#: Specific data types of records 8-10 (abscissa, ordinate, denominator) -> quantity of ema.units.
+SPEC_QUANTITY = {8: "displacement", 9: "force", 11: "velocity", 12: "acceleration", 13: "force"}
+
+
+def _unit_system(headers):
+    """The 164 unit system: (length factor, force factor, description), or None if absent.
+
+    A dataset 164 gives factors that convert file units to SI by division
+    (``value_SI = value_file / factor``): length 1000 means millimetres.
+    """
+    h = next((h for h in headers if h["type"] == 164), None)
+    if h is None:
+        return None
+    return float(h["length"]), float(h["force"]), str(h.get("units_description", "")).strip() or f"code {h['units_code']}"
+
+
+def _label(header, key):
+    text = str(header.get(key, "")).strip()
+    return "" if text.upper() in ("", "NONE") else text
+
+
+def _spec_unit(code, system):
+    """(canonical unit in SI, factor file -> SI) of a spec data type under a 164 system, else None."""
+    q = SPEC_QUANTITY.get(int(code))
+    if q is None or system is None:
+        return None
+    length, force, _ = system
+    return _units.SI[q], 1.0 / (force if q == "force" else length)
+
+
+def _frf_units(h, system, where):
+    """Units of one FRF dataset: (canonical SI ratio, factor to SI, note), or ("", 1, note) if unknown.
+
+    The labels of records 9/10 come first ("g", "N", or a ratio such as "(1/N)*(m/s²)" in
+    record 9 alone); a missing label is filled from the record's specific data type and
+    the 164 unit system.
+    """
+    num_lab, den_lab = _label(h, "ordinate_axis_units_lab"), _label(h, "orddenom_axis_units_lab")
+    num = den = None
+    if num_lab and not den_lab and "/" in num_lab:
+        try:
+            num, den = _units.ratio_units(num_lab, where)
+        except InputError:
+            num = None
+        if num is not None:
+            note = f"58 header label {num_lab!r}"
+            num, den = (num, _units.UNITS[num][1]), (den, _units.UNITS[den][1])
+    if num is None:
+        parts, notes = [], []
+        for lab, key in ((num_lab, "ordinate_spec_data_type"), (den_lab, "orddenom_spec_data_type")):
+            if lab:
+                unit = _units.canonical_unit(lab, where)
+                parts.append((unit, _units.UNITS[unit][1]))
+                notes.append(repr(lab))
+                continue
+            spec = _spec_unit(h.get(key, 0), system)
+            if spec is None:
+                return "", 1.0, (f"unknown: the 58 header gives no unit label (records 9/10: {num_lab or 'NONE'!r} "
+                                 f"/ {den_lab or 'NONE'!r}) and no 164 unit system for its data types")
+            parts.append(spec)
+            notes.append(f"data type {int(h.get(key, 0))} in 164 system {system[2]!r}")
+        num, den = parts
+        note = "58 header " + " / ".join(notes)
+    qn, qd = _units.quantity(num[0]), _units.quantity(den[0])
+    factor = num[1] / den[1]
+    canonical = "g/g" if qn == qd == "acceleration" else f"{_units.SI[qn]}/{_units.SI[qd]}"
+    return canonical, factor, note
+
+
+def _hcdamp_settings(h):
+    """Estimator settings hcdamp's FRF writer keeps in ID line 2 (empty dict for other writers)."""
+    if str(h.get("id5", "")).strip() != "hcdamp frf":
+        return {}
+    words = str(h.get("id2", "")).split()
+    out = {}
+    if len(words) >= 2:
+        out["estimator"], out["window"] = words[0], words[1]
+    for w in words[2:]:
+        key, _, value = w.partition("=")
+        try:
+            if key in ("n_avg", "nperseg"):
+                out["n_averages" if key == "n_avg" else key] = int(value)
+            elif key in ("fs", "overlap"):
+                out[key] = float(value)
+        except ValueError:
+            pass
+    return out
+
+
+def _dof_key(h, node_key, dir_key):
+    return int(h[node_key]), _direction(h[dir_key])
+
+
+def _frf_entries(blocks, headers, mm, source):
+    """(header, x, values) of the FRF/transmissibility and coherence datasets; refuse other types."""
+    frfs, cohs, other = [], [], {}
+    for b, h in zip(blocks, headers):
+        if h["type"] != 58:
+            continue
+        ft = int(h["func_type"])
+        if ft not in (FUNC_FRF, FUNC_TRANSMISSIBILITY, FUNC_COHERENCE):
+            other[ft] = other.get(ft, 0) + 1
+            continue
+        if b["binary"]:
+            x, values = _binary_values(b, h, mm, source)
+        else:
+            full = _parse(b, mm, source, header_only=False)
+            x, values = np.asarray(full["x"], float), np.asarray(full["data"])
+        (cohs if ft == FUNC_COHERENCE else frfs).append((h, np.asarray(x, float), np.asarray(values)))
+    if not frfs:
+        found = ", ".join(f"{n} x type {t} ({FUNCTION_NAMES.get(t, 'other')})" for t, n in sorted(other.items()))
+        raise InputError(f"{source}: no FRF dataset (58 with function type 4 FRF or 5 transmissibility); "
+                         f"found {found or 'no dataset 58'}")
+    return frfs, cohs
+
+
+def read_frf_uff(path, reciprocity=True):
+    """Read FRFs / transmissibilities (dataset 58/58b, function types 4 and 5) into the FRF schema.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        A ``.uff`` / ``.unv`` file (ASCII 58 or binary 58b, any writer).
+    reciprocity : bool
+        A roving-hammer file (one response, several references) is turned into one
+        reference and several responses by Maxwell reciprocity (H_ij = H_ji), so the
+        mode shapes are over the hammer points; only for FRFs (function type 4), not
+        for transmissibilities.
 
     Returns
     -------
     xarray.Dataset
-        ``frf(frequency, response, reference)`` with attrs ``units`` and ``function``;
-        estimator and averaging attrs are not in dataset 58 and are set to "unknown"/0.
+        ``frf(frequency, response, reference)`` complex in SI-consistent units (attrs
+        ``units`` "m/s2/N", "m/s/N", "m/N" or "g/g" for acceleration transmissibility;
+        ``unit_factor`` the factor applied; ``units_source`` where the units came from,
+        or ``units`` "" when the file does not say), ``coherence(frequency, response,
+        reference)`` when the file holds a matching coherence (type 6) for every FRF,
+        coords ``node``/``direction`` per response and ``reference_node``/
+        ``reference_direction`` per reference.  Estimator attrs: files written by
+        hcdamp keep theirs (``window``, ``nperseg``, ``fs``: the resolution correction
+        of :mod:`ema.resolution` applies); for other writers ``estimator`` is
+        "unknown" and ``window``/``nperseg``/``fs`` are absent (the window is not in
+        dataset 58, so no resolution correction is made).
 
     Raises
     ------
     InputError
-        No FRF dataset, or FRFs on different frequency lines.
+        No FRF dataset (naming the function types found), FRFs and transmissibilities
+        mixed, FRFs on different frequency lines or of different units, an incomplete
+        response x reference matrix, a unit label that is not a known unit.
     """
     source = str(path)
     with _mapped(path) as mm:
         blocks = scan_blocks(mm, source)
-        entries = []
-        for b in blocks:
-            h = _parse(b, mm, source)
-            if h["type"] != 58 or int(h["func_type"]) not in (FUNC_FRF, FUNC_TRANSMISSIBILITY):
-                continue
-            if b["binary"]:
-                x, values = _binary_values(b, h, mm, source)
-            else:
-                full = _parse(b, mm, source, header_only=False)
-                x, values = np.asarray(full["x"], float), np.asarray(full["data"])
-            entries.append((h, np.asarray(x, float), np.asarray(values, complex)))
-    if not entries:
-        raise InputError(f"{source}: no FRF dataset (58 with function type 4 or 5)")
-    freqs = entries[0][1]
-    resp, ref = [], []
-    for h, x, _ in entries:
+        headers = [_parse(b, mm, source) for b in blocks]
+        system = _unit_system(headers)
+        frfs, cohs = _frf_entries(blocks, headers, mm, source)
+    pyuff_half_count_warning(blocks, source)
+    kinds = {int(h["func_type"]) for h, _, _ in frfs}
+    if len(kinds) > 1:
+        raise InputError(f"{source}: the file mixes FRFs (type 4) and transmissibilities (type 5); split it")
+    freqs = frfs[0][1]
+    hcdamp = _hcdamp_settings(frfs[0][0])
+    resp, ref, resp_dof, ref_dof, units = [], [], {}, {}, set()
+    for h, x, _ in frfs:
         if x.shape != freqs.shape or not np.allclose(x, freqs, rtol=1e-6, atol=1e-9):
             raise InputError(f"{source}: FRF datasets are on different frequency lines")
-        label, _, ref_label = str(h.get("id1", "")).strip().partition("/")
-        r = label.strip() if label.strip() and label.strip().upper() != "NONE" else _name(h, "rsp_node", "rsp_dir")
+        rk, qk = _dof_key(h, "rsp_node", "rsp_dir"), _dof_key(h, "ref_node", "ref_dir")
+        if hcdamp:
+            label, _, ref_label = str(h.get("id1", "")).strip().partition("/")
+            r, q = label.strip() or _name(h, "rsp_node", "rsp_dir"), ref_label.strip() or _name(h, "ref_node", "ref_dir")
+        else:
+            r, q = f"{rk[0]}{rk[1].lstrip('+')}", f"{qk[0]}{qk[1].lstrip('+')}"
         resp.append(r)
-        ref.append(ref_label.strip() or _name(h, "ref_node", "ref_dir"))
+        ref.append(q)
+        resp_dof.setdefault(r, rk)
+        ref_dof.setdefault(q, qk)
+        units.add(_frf_units(h, system, f"{source}: FRF {r}/{q}"))
+    if len(units) > 1:
+        raise InputError(f"{source}: FRFs of different units ({', '.join(sorted(u[0] or 'unknown' for u in units))})")
+    unit, factor, note = units.pop()
     responses, references = list(dict.fromkeys(resp)), list(dict.fromkeys(ref))
     frf = np.full((freqs.size, len(responses), len(references)), np.nan + 0j)
-    for (h, _, v), r, q in zip(entries, resp, ref):
-        frf[:, responses.index(r), references.index(q)] = v
-    first = entries[0][0]
-    function = "transmissibility" if int(first["func_type"]) == FUNC_TRANSMISSIBILITY else "frf"
-    num = str(first.get("ordinate_axis_units_lab", "")).strip()
-    den = str(first.get("orddenom_axis_units_lab", "")).strip()
-    units = f"{num}/{den}" if num and den and "NONE" not in (num.upper(), den.upper()) else ""
+    filled = np.zeros(frf.shape[1:], dtype=bool)
+    for (_, _, v), r, q in zip(frfs, resp, ref):
+        i, j = responses.index(r), references.index(q)
+        if filled[i, j]:
+            raise InputError(f"{source}: two FRF datasets for response {r} and reference {q}")
+        frf[:, i, j] = np.asarray(v, complex) * factor
+        filled[i, j] = True
+    if not filled.all():
+        i, j = np.argwhere(~filled)[0]
+        raise InputError(f"{source}: incomplete FRF matrix: {int((~filled).sum())} of {filled.size} response x "
+                         f"reference pairs missing (first: {responses[i]}/{references[j]}); give one file per "
+                         f"reference set")
+    coherence = _match_coherence(cohs, freqs, resp_dof, ref_dof, responses, references)
+    function = "transmissibility" if kinds == {FUNC_TRANSMISSIBILITY} or unit == "g/g" else "frf"
+    swapped = reciprocity and function == "frf" and len(responses) == 1 and len(references) > 1
+    if swapped:  # roving hammer
+        frf = frf.transpose(0, 2, 1)
+        coherence = None if coherence is None else coherence.transpose(0, 2, 1)
+        responses, references, resp_dof, ref_dof = references, responses, ref_dof, resp_dof
+    data = {"frf": (("frequency", "response", "reference"), frf)}
+    if coherence is not None:
+        data["coherence"] = (("frequency", "response", "reference"), coherence)
+    attrs = {"schema": "frf", "schema_version": 1, "estimator": "unknown", "overlap": 0.0, "n_averages": 0,
+             "units": unit, "unit_factor": factor, "units_source": note, "function": function,
+             "resolution": float(np.median(np.diff(freqs))) if freqs.size > 1 else 0.0,
+             "source": source, "source_format": "UFF 58b" if blocks[0]["binary"] else "UFF 58"}
+    if any(b.get("binary") for b in blocks):
+        attrs["source_format"] = "UFF 58b"
+    attrs.update(hcdamp)
+    if swapped:
+        attrs["reciprocity"] = ("roving hammer: the file's references are the responses here and its one "
+                                "response the reference (Maxwell reciprocity H_ij = H_ji)")
     ds = xr.Dataset(
-        {"frf": (("frequency", "response", "reference"), frf)},
+        data,
         coords={"frequency": ("frequency", freqs, {"units": "Hz"}),
                 "response": ("response", np.asarray(responses, dtype=object)),
-                "reference": ("reference", np.asarray(references, dtype=object))},
-        attrs={"schema": "frf", "schema_version": 1, "estimator": "unknown", "window": "unknown",
-               "nperseg": 0, "overlap": 0.0, "n_averages": 0,
-               "fs": 0.0, "units": units, "function": function,
-               "resolution": float(np.median(np.diff(freqs))) if freqs.size > 1 else 0.0},
+                "reference": ("reference", np.asarray(references, dtype=object)),
+                "node": ("response", np.array([resp_dof[r][0] for r in responses])),
+                "direction": ("response", np.array([resp_dof[r][1] for r in responses], dtype=object)),
+                "reference_node": ("reference", np.array([ref_dof[q][0] for q in references])),
+                "reference_direction": ("reference",
+                                        np.array([ref_dof[q][1] for q in references], dtype=object))},
+        attrs=attrs,
     )
     return ds
+
+
+def _match_coherence(cohs, freqs, resp_dof, ref_dof, responses, references):
+    """Coherence (F, O, I) from type-6 datasets matched by response and reference DOF, else None."""
+    if not cohs:
+        return None
+    out = np.full((freqs.size, len(responses), len(references)), np.nan)
+    by_dof = {(resp_dof[r], ref_dof[q]): (i, j) for i, r in enumerate(responses) for j, q in enumerate(references)}
+    for h, x, v in cohs:
+        key = (_dof_key(h, "rsp_node", "rsp_dir"), _dof_key(h, "ref_node", "ref_dir"))
+        if key in by_dof and x.shape == freqs.shape and np.allclose(x, freqs, rtol=1e-6, atol=1e-9):
+            out[:, by_dof[key][0], by_dof[key][1]] = np.abs(np.asarray(v))
+    return out if np.all(np.isfinite(out)) else None
 
 
 # --- writing ----------------------------------------------------------------------------------
@@ -436,6 +676,36 @@ def write_recording_uff(rec, path):
             fh.write(b"    -1\n")
 
 
+_SPEC_OF = {"acceleration": (12, "Acceleration"), "velocity": (11, "Velocity"),
+            "displacement": (8, "Displacement"), "force": (13, "Excitation Force")}
+
+
+def _record(unit, numerator):
+    """Record 9/10 fields (spec data type, length exponent, label, unit) of one FRF unit."""
+    try:
+        q = _units.quantity(_units.canonical_unit(unit))
+    except (InputError, KeyError):
+        return 0, 0, "NONE", unit or "NONE"
+    code, label = _SPEC_OF[q]
+    if q == "force" and numerator:
+        code, label = 9, "Reaction Force"
+    return code, 0 if q == "force" else 1, label, unit
+
+
+def _settings_line(attrs):
+    """ID line 2 of hcdamp's FRF datasets: the estimator settings :func:`_hcdamp_settings` reads back."""
+    words = [str(attrs.get("estimator", "unknown")) or "unknown", str(attrs.get("window", "unknown")) or "unknown"]
+    if "n_averages" in attrs:
+        words.append(f"n_avg={int(attrs['n_averages'])}")
+    if "nperseg" in attrs:
+        words.append(f"nperseg={int(attrs['nperseg'])}")
+    if "fs" in attrs:
+        words.append(f"fs={float(attrs['fs']):.10g}")
+    if "overlap" in attrs:
+        words.append(f"overlap={float(attrs['overlap']):.6g}")
+    return " ".join(w.replace(" ", "_") for w in words)
+
+
 def write_frf_uff(ds, path, binary=False):
     """Write FRFs as UFF dataset 58 (function type 5 for transmissibility, else 4), atomically.
 
@@ -457,6 +727,8 @@ def write_frf_uff(ds, path, binary=False):
     num, _, den = str(ds.attrs.get("units", "")).partition("/")
     ref_nodes = ds["reference_node"].values if "reference_node" in ds.coords else [-1] * ds.sizes["reference"]
     ref_dirs = ds["reference_direction"].values if "reference_direction" in ds.coords else ["+Z"] * ds.sizes["reference"]
+    settings = _settings_line(ds.attrs)
+    ordinate, denominator = _record(num, numerator=True), _record(den, numerator=False)
     with atomic_path(path) as tmp, open(tmp, "wb") as fh:
         for j, ref in enumerate(ds["reference"].values):
             for i, resp in enumerate(ds["response"].values):
@@ -465,16 +737,14 @@ def write_frf_uff(ds, path, binary=False):
                 flat[0::2], flat[1::2] = values.real, values.imag
                 node = int(ds["node"].values[i]) if "node" in ds.coords else -1
                 direction = ds["direction"].values[i] if "direction" in ds.coords else "+Z"
-                ids = (f"{resp}/{ref}", f"{ds.attrs.get('estimator', '')} {ds.attrs.get('window', '')} "
-                       f"n_avg={ds.attrs.get('n_averages', '')}", "NONE", "NONE", "hcdamp frf")
+                ids = (f"{resp}/{ref}", settings, "NONE", "NONE", "hcdamp frf")
                 payload = flat.astype("<f8").tobytes() if binary else _ascii_values(flat)
                 fh.write(_header58(
                     ids=ids, func_type=function, rsp_node=node if node >= 0 else i + 1,
                     rsp_dir=_direction_code(direction), ref_node=int(ref_nodes[j]) if int(ref_nodes[j]) >= 0 else 0,
                     ref_dir=_direction_code(ref_dirs[j]), ord_data_type=6, num_pts=values.size,
                     x_min=float(freqs[0]), dx=df, abscissa=(18, 0, "Frequency", "Hz"),
-                    ordinate=(12, 1, "Acceleration", num or "NONE"),
-                    denominator=(12, 1, "Acceleration", den or "NONE"),
+                    ordinate=ordinate, denominator=denominator,
                     binary_bytes=len(payload) if binary else None))
                 fh.write(payload)
                 fh.write(b"    -1\n")

@@ -12,6 +12,8 @@ quantities a shaker test records is small (acceleration, velocity, displacement,
 force).  A hand-kept table is smaller than the adapter a general library would need.
 """
 
+import re
+
 from data.errors import InputError
 
 #: Standard gravity (m/s²), the factor between "g" and "m/s2".
@@ -90,7 +92,7 @@ def canonical_unit(unit, where="?", quantities=None):
     InputError
         If the unit is unknown or of a quantity not accepted.
     """
-    key = str(unit).strip().replace(" ", "").lower()
+    key = _clean_label(unit).lower()
     canonical = _ALIASES.get(key)
     allowed = None if quantities is None else set(quantities)
     if canonical is None or (allowed is not None and UNITS[canonical][0] not in allowed):
@@ -98,6 +100,67 @@ def canonical_unit(unit, where="?", quantities=None):
         known = ", ".join(repr(u) for u, (q, _) in UNITS.items() if q in kinds)
         raise InputError(f"{where} has unknown unit {unit!r}; expected one of {known}")
     return canonical
+
+
+def _clean_label(label):
+    """A unit label without spaces, with a mis-decoded superscript two restored.
+
+    Writers on Windows store "m/s²" in Latin-1 (byte 0xB2); decoded as UTF-8 that byte
+    becomes U+FFFD.  After "s" (seconds) the only unit exponent a vibration channel
+    carries is two, so "s\ufffd" is read as "s²".
+    """
+    return str(label).strip().replace(" ", "").replace("s\ufffd", "s²").replace("s\xb2", "s²")
+
+
+def ratio_units(label, where="?"):
+    """Split a ratio unit as writers spell it into (numerator, denominator) canonical units.
+
+    Accepted forms: ``"m/s2/N"``, ``"(m/s^2)/N"``, ``"(m/s²)/(N)"``, ``"(1/N)*(m/s²)"``,
+    ``"(m/s2)*(1/N)"``, ``"g/g"``; spellings of each part as in :func:`canonical_unit`.
+
+    Parameters
+    ----------
+    label : str
+        The ratio unit as written.
+    where : str
+        What carries the unit, for the error message.
+
+    Returns
+    -------
+    (str, str)
+        Canonical numerator and denominator (keys of :data:`UNITS`).
+
+    Raises
+    ------
+    InputError
+        If the label is not a ratio of two known units.
+    """
+    text = _clean_label(label)
+    forms = [re.fullmatch(r"\(1/(.+)\)\*\((.+)\)", text), re.fullmatch(r"\((.+)\)\*\(1/(.+)\)", text)]
+    candidates = []
+    if forms[0]:
+        candidates.append((forms[0].group(2), forms[0].group(1)))
+    if forms[1]:
+        candidates.append((forms[1].group(1), forms[1].group(2)))
+    for i, ch in enumerate(text):
+        if ch == "/":
+            candidates.append((text[:i], text[i + 1:]))
+    found = set()
+    for num, den in candidates:
+        num, den = (_strip_parens(num), _strip_parens(den))
+        n, d = _ALIASES.get(num.lower()), _ALIASES.get(den.lower())
+        if n is not None and d is not None:
+            found.add((n, d))
+    if len(found) != 1:
+        raise InputError(f"{where} has unit {label!r}, not a ratio of two known units "
+                         f"(e.g. 'm/s2/N', '(m/s^2)/N', 'g/g')")
+    return found.pop()
+
+
+def _strip_parens(text):
+    while text.startswith("(") and text.endswith(")"):
+        text = text[1:-1]
+    return text
 
 
 def quantity(unit):

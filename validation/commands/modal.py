@@ -2,6 +2,7 @@
 
 import json
 import sys
+import warnings
 from pathlib import Path
 
 from data.errors import InputError
@@ -37,7 +38,12 @@ def run(args):
     reader = _READERS.get(path.suffix.lower())
     if reader is None:
         raise InputError(f"{path}: unknown FRF format {path.suffix!r}; expected one of {', '.join(_READERS)}")
-    modes = identify(reader(path), args.method, args.band)
+    with warnings.catch_warnings(record=True) as caught:  # reader warnings (e.g. pyuff's 58b byte count)
+        warnings.simplefilter("always")
+        frf = reader(path)
+    for w in caught:
+        print(f"hcdamp: warning: {w.message}", file=sys.stderr)
+    modes = identify(frf, args.method, args.band)
     if out is not None:
         write(modes, out)
     doc = to_json(modes)
