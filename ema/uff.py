@@ -264,13 +264,21 @@ def _name(header, node_key, dir_key):
     return f"{int(header[node_key])}{direction}"
 
 
-def _unit(header, si_length, source, name):
-    label = str(header.get("ordinate_axis_units_lab", "")).strip()
-    if label and label.upper() != "NONE":
+def _unit(header, system, source, name):
+    """Canonical unit of a time-history channel: its label, else its data type in the 164 system."""
+    label = _label(header, "ordinate_axis_units_lab")
+    if label:
         return _rec.canonical_unit(label, name)
-    if int(header.get("ordinate_spec_data_type", 0)) == 12 and si_length is not None and np.isclose(si_length, 1.0):
-        return "m/s2"
-    raise InputError(f"{source}: channel {name!r} has no ordinate unit label and no SI units dataset 164")
+    spec = _spec_unit(header.get("ordinate_spec_data_type", 0), system)
+    if spec is not None:
+        si, factor = spec
+        q = _units.quantity(si)
+        for unit, (quantity, size) in _units.UNITS.items():
+            if quantity == q and np.isclose(size, factor, rtol=1e-9):
+                return _rec.canonical_unit(unit, name)
+        raise InputError(f"{source}: channel {name!r} is in the 164 unit system {system[2]!r} "
+                         f"({1 / factor:g} units per {si}), which has no unit of the table of ema.units")
+    raise InputError(f"{source}: channel {name!r} has no ordinate unit label and no units dataset 164")
 
 
 def _fs(increments, source):
@@ -333,19 +341,20 @@ def read_recording_uff(path):
     with _mapped(path) as mm:
         blocks = scan_blocks(mm, source)
         headers = [_parse(b, mm, source) for b in blocks]
-        si_length = next((h["length"] for h in headers if h["type"] == 164 and h.get("units_code") == 1), None)
+        system = _unit_system(headers)
         description = next((h.get("description", "") for h in headers if h["type"] == 151), "")
         sets = [(b, h) for b, h in zip(blocks, headers) if h["type"] == 58 and int(h["func_type"]) == FUNC_TIME]
         if not sets:
             raise InputError(f"{source}: no time-history dataset (58 with function type 1)")
-        names, units, nodes, dirs, refs, incs, rows = [], [], [], [], [], [], []
+        names, units, nodes, dirs, refs, forces, incs, rows = [], [], [], [], [], [], [], []
         for b, h in sets:
             name = _name(h, "rsp_node", "rsp_dir")
             names.append(name)
-            units.append(_unit(h, si_length, source, name))
+            units.append(_unit(h, system, source, name))
             nodes.append(int(h["rsp_node"]))
             dirs.append(_direction(h["rsp_dir"]))
             refs.append(str(h.get("id4", "")).strip().lower() == "reference")
+            forces.append(int(h.get("ordinate_spec_data_type", 0)) == 13 or _units.quantity(units[-1]) == "force")
             if b["binary"]:
                 x, values = _binary_values(b, h, mm, source)
             else:
@@ -362,6 +371,10 @@ def read_recording_uff(path):
                 incs.append(float(np.median(dt)))
             rows.append(values.astype(np.float32, copy=False))
         timestamp = _timestamp(sets[0][1].get("id3", ""))
+        blocks_seen = blocks
+    pyuff_half_count_warning(blocks_seen, source)
+    if not any(refs):  # no channel marked by hcdamp's convention: the force gauges are the references
+        refs = forces
     fs = _fs(incs, source)
     return _rec.make_recording(rows, names, fs, unit=units, node=nodes, direction=dirs, is_reference=refs,
                                excitation=str(description).strip(), start_timestamp=timestamp, source=source)
