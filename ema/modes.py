@@ -11,7 +11,6 @@ import csv
 import io
 
 import numpy as np
-import pyuff
 import xarray as xr
 
 from data.atomic import atomic_path, write_netcdf
@@ -98,68 +97,206 @@ def write(modes, path):
         raise InputError(f"unknown modes file type {path!r}; use .nc, .h5, .uff, .unv or .csv")
 
 
-def _node_numbers(modes):
-    """UFF node numbers: the leading digits of channel names ("12Z" -> 12), else 1..n."""
-    nums = []
+#: UFF 55 components r1..r6 and the direction names of their DOFs.
+COMPONENTS = ("X", "Y", "Z", "RX", "RY", "RZ")
+
+
+def _node_components(modes):
+    """UFF (node, component index) per DOF from channel names ("12Z" -> (12, 2), "3RX" -> (3, 3)).
+
+    Channels that do not read as node digits + component (or repeat one) fall back to
+    nodes 1..n, component Z.
+    """
+    out = []
     for name in modes["channel"].values:
-        digits = "".join(ch for ch in str(name) if ch.isdigit())
-        nums.append(int(digits) if digits else -1)
-    if -1 in nums or len(set(nums)) != len(nums):
-        nums = list(range(1, len(nums) + 1))
-    return np.asarray(nums)
+        text = str(name)
+        digits = len(text) - len(text.lstrip("0123456789"))
+        comp = text[digits:].lstrip("+").upper()
+        if digits == 0 or comp not in COMPONENTS:
+            out = None
+            break
+        out.append((int(text[:digits]), COMPONENTS.index(comp)))
+    if out is None or len(set(out)) != len(out):
+        out = [(k + 1, 2) for k in range(modes.sizes["dof"])]
+    return out
 
 
 def write_uff55(modes, path):
-    """Write modes as UFF dataset 55 (complex eigenvalue, first order; Z components).
+    """Write modes as UFF dataset 55 (complex eigenvalue, first order), all components.
 
-    Each mode stores its pole λ = −ζΩ + iΩ√(1−ζ²) (rad/s) and its complex shape as the
-    third component of the nodes named by the channels' leading digits.
+    Each mode stores its pole λ = −ζΩ + iΩ√(1−ζ²) (rad/s) and its complex shape; a DOF
+    named ``<node><X|Y|Z|RX|RY|RZ>`` goes to that node and component (3 translations, or
+    6 values per node when any rotation is present), other names to nodes 1..n, Z.
     """
-    nodes = _node_numbers(modes)
-    with atomic_path(path, suffix=".uff") as tmp:
-        tmp.unlink()
-        uff = pyuff.UFF(str(tmp))
-        sets = []
+    dofs = _node_components(modes)
+    nodes = np.array(sorted({n for n, _ in dofs}))
+    per_node = 6 if any(c >= 3 for _, c in dofs) else 3
+    row = {n: i for i, n in enumerate(nodes)}
+    with atomic_path(path, suffix=".uff") as tmp, open(tmp, "w", encoding="ascii") as fh:
         for i in range(modes.sizes["mode"]):
             om = 2 * np.pi * float(modes["frequency"].values[i])
             z = float(modes["damping_ratio"].values[i])
-            shape = modes["shape"].values[i]
-            zero = np.zeros(shape.size, dtype=complex)
-            sets.append(pyuff.prepare_55(
-                model_type=1, id1="hcdamp modes", id2=f"method {modes.attrs['method']}", id3="NONE",
-                id4="NONE", id5="NONE", analysis_type=3, data_ch=2, spec_data_type=12, data_type=5,
-                n_data_per_node=3, r1=zero, r2=zero, r3=shape.astype(complex), node_nums=nodes,
-                load_case=1, mode_n=i + 1, eig=complex(-z * om, om * np.sqrt(1 - z * z)),
-                modal_a=0j, modal_b=0j))
-        uff.write_sets(sets, mode="add")
+            comps = np.zeros((nodes.size, per_node), dtype=complex)
+            for (n, c), v in zip(dofs, modes["shape"].values[i]):
+                comps[row[n], c] = v
+            fh.write(_block55(comps, nodes, i + 1, complex(-z * om, om * np.sqrt(1 - z * z)),
+                              f"method {modes.attrs['method']}"))
+
+
+def _block55(values, nodes, mode_n, eig, id2):
+    """Dataset 55 text, complex eigenvalue (analysis type 3), complex data, 3 or 6 values per node.
+
+    Written here because pyuff's writer keeps only the first three complex values per
+    node (the rotations are lost).
+    """
+    per_node = values.shape[1]
+    lines = ["    -1", "    55", "%-80s" % "hcdamp modes", "%-80s" % id2, "NONE", "NONE", "NONE",
+             "%10i%10i%10i%10i%10i%10i" % (1, 3, 3 if per_node == 6 else 2, 12, 5, per_node),
+             "%10i%10i%10i%10i" % (2, 6, 1, mode_n),
+             "%13.5E%13.5E%13.5E%13.5E%13.5E%13.5E" % (eig.real, eig.imag, 0.0, 0.0, 0.0, 0.0)]
+    for n, row in zip(nodes, values):
+        flat = np.empty(2 * per_node)
+        flat[0::2], flat[1::2] = row.real, row.imag
+        lines.append("%10i" % n)
+        for j in range(0, flat.size, 6):
+            lines.append("".join("%13.5E" % v for v in flat[j:j + 6]))
+    return "\n".join(lines + ["    -1"]) + "\n"
 
 
 def read_uff55(path):
-    """Read UFF dataset 55 modes (complex eigenvalue or normal mode) into a modes Dataset."""
-    try:
-        uff = pyuff.UFF(str(path))
-        types = uff.get_set_types()
-    except Exception as exc:  # pyuff raises bare Exceptions on corrupt files
-        raise InputError(f"{path}: not a readable Universal File ({exc})") from None
-    idx = [i for i, t in enumerate(types) if int(t) == 55]
-    if not idx:
+    """Read UFF dataset 55 modes (complex eigenvalue or normal mode) into a modes Dataset.
+
+    Every component the datasets hold (``n_data_per_node`` 3: x, y, z translations; 6:
+    and rotations) becomes a DOF ``<node><X|Y|Z|RX|RY|RZ>`` with direction ``+X`` ...
+    ``+RZ`` (in each node's displacement coordinate system, as written); components
+    that are zero at every node in every mode (unmeasured) are left out and named in
+    attrs ``components``.  Node coordinates from a dataset 15/2411 in the same file
+    give the DOFs' ``x``, ``y`` (m).
+    """
+    sets = _read_55_sets(path)
+    if not sets:
         raise InputError(f"{path}: no dataset 55 (modes) in the file")
     freq, zeta, shapes, nodes = [], [], [], None
-    for i in idx:
-        d = uff.read_sets(i)
-        if "eig" in d:
-            lam = complex(d["eig"])
+    for d in sets:
+        if d["eig"] is not None:
+            lam = d["eig"]
             freq.append(abs(lam) / (2 * np.pi))
             zeta.append(-lam.real / abs(lam))
         else:
-            freq.append(float(d["freq"]))
-            zeta.append(float(d.get("modal_damp_vis", np.nan)))
-        shapes.append(np.asarray(d["r3"], dtype=complex))
-        nodes = np.asarray(d["node_nums"], dtype=int)
+            freq.append(d["freq"])
+            zeta.append(d["damping"])
+        if nodes is not None and not np.array_equal(d["nodes"], nodes):
+            raise InputError(f"{path}: the datasets 55 are on different node sets")
+        nodes = d["nodes"]
+        shapes.append(d["values"].T)  # (component, node)
+    if len({s.shape for s in shapes}) > 1:
+        raise InputError(f"{path}: the datasets 55 have different numbers of components per node")
+    stack = np.array(shapes)  # (mode, component, node)
+    kept = [k for k in range(stack.shape[1]) if np.any(stack[:, k] != 0)] or [2]
+    channel, direction, node_of = [], [], []
+    for k in kept:
+        for n in nodes:
+            channel.append(f"{n}{COMPONENTS[k]}")
+            direction.append(f"+{COMPONENTS[k]}")
+            node_of.append(int(n))
+    shape = stack[:, kept, :].reshape(len(freq), -1)
+    dofs = {"channel": channel, "direction": direction}
+    xy = _node_xy(path, node_of)
+    if xy is not None:
+        dofs["x"], dofs["y"] = xy
     n = len(freq)
     nan2 = np.full((n, 2), np.nan)
-    return make_modes(freq, zeta, nan2, nan2, np.array(shapes), {"channel": [f"{k}Z" for k in nodes]},
-                      [""] * n, "uff55", source=str(path))
+    return make_modes(freq, zeta, nan2, nan2, shape, dofs, [""] * n, "uff55", source=str(path),
+                      components=[COMPONENTS[k] for k in kept])
+
+
+def _read_55_sets(path):
+    """Parse every dataset 55 of a file: pole or frequency, nodes and (node, component) values.
+
+    Written here and not left to pyuff, whose reader refuses complex data with six values
+    per node (translations and rotations), which hcdamp writes.  Fixed-width fields
+    (records 6-7: I10, record 8 and the values: E13.5) as in the dataset's description.
+    """
+    from ema.uff import _mapped, scan_blocks  # the file scanner of ema.uff
+
+    out = []
+    source = str(path)
+    with _mapped(path) as mm:
+        blocks = [b for b in scan_blocks(mm, source) if b["type"] == 55]
+        texts = [bytes(mm[b["start"]:b["end"]]).decode("latin-1") for b in blocks]
+    for b, text in zip(blocks, texts):
+        where = f"{source}: dataset 55 at byte {b['start']}"
+        lines = text.splitlines()
+        try:
+            rec6 = [int(lines[7][i:i + 10]) for i in range(0, 60, 10)]
+            analysis, data_type, per_node = rec6[1], rec6[4], rec6[5]
+            reals = [float(lines[9][i:i + 13].replace("D", "E")) for i in range(0, len(lines[9].rstrip()), 13)]
+        except (IndexError, ValueError):
+            raise InputError(f"{where}: corrupt header (records 6-8)") from None
+        if analysis not in (2, 3, 7):
+            raise InputError(f"{where}: analysis type {analysis} is not a mode (2 normal mode, 3/7 complex "
+                             f"eigenvalue)")
+        if data_type not in (2, 5) or per_node not in (3, 6):
+            raise InputError(f"{where}: data type {data_type} with {per_node} values per node is not supported")
+        n_values = per_node * (2 if data_type == 5 else 1)
+        nodes, values, k = [], [], 10
+        try:
+            while k < len(lines):
+                if not lines[k].strip():
+                    k += 1
+                    continue
+                nodes.append(int(lines[k].split()[0]))  # some writers overflow the I10 field
+                k += 1
+                row = []
+                while len(row) < n_values:
+                    line = lines[k].rstrip()
+                    row += [float(line[i:i + 13].replace("D", "E")) for i in range(0, len(line), 13)]
+                    k += 1
+                values.append(row[:n_values])
+        except (IndexError, ValueError):
+            raise InputError(f"{where}: corrupt node data near line {k + 1}") from None
+        v = np.asarray(values, dtype=float).reshape(len(nodes), n_values)
+        if data_type == 5:
+            v = v[:, 0::2] + 1j * v[:, 1::2]
+        if analysis == 2:  # normal mode: frequency, modal mass, viscous damping ratio, hysteretic damping
+            eig, f, damping = None, reals[0], reals[2] if len(reals) > 2 else np.nan
+        else:
+            eig, f, damping = complex(reals[0], reals[1]), None, None
+        out.append({"eig": eig, "freq": f, "damping": damping, "nodes": np.asarray(nodes, dtype=int),
+                    "values": v.astype(complex)})
+    return out
+
+
+def _node_xy(path, node_of):
+    """(x, y) in m of the given nodes from a dataset 15/2411 of the same file, else None."""
+    from ema.uff_geometry import read_nodes_uff  # geometry is optional in a modes file
+
+    try:
+        geo = read_nodes_uff(path)
+    except InputError:
+        return None
+    index = {int(k): i for i, k in enumerate(geo["node"])}
+    if not all(k in index for k in node_of):
+        return None
+    rows = [index[k] for k in node_of]
+    return geo["xyz"][rows, 0], geo["xyz"][rows, 1]
+
+
+def select_directions(modes, directions=("+Z", "-Z")):
+    """The modes restricted to DOFs measured along the given directions (e.g. out of plane).
+
+    Returns
+    -------
+    (xarray.Dataset, list of str)
+        The selected modes and the channel names left out.
+    """
+    dirs = [str(d) for d in modes["direction"].values]
+    keep = [i for i, d in enumerate(dirs) if d in directions]
+    dropped = [str(modes["channel"].values[i]) for i in range(len(dirs)) if i not in set(keep)]
+    if not keep:
+        raise InputError(f"the modes have no DOF along {', '.join(directions)} (directions: "
+                         f"{', '.join(sorted(set(dirs)))})")
+    return modes.isel(dof=keep), dropped
 
 
 def to_csv(modes):

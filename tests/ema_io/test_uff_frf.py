@@ -5,7 +5,9 @@ hcdamp; the FRFs are exact SDOF/2-DOF accelerances so values can be checked agai
 the analytic function.
 """
 
+import importlib.util
 import json
+import pathlib
 import warnings
 
 import numpy as np
@@ -18,6 +20,10 @@ from ema.modal import identify
 from ema.uff import read_frf_uff
 from ema.units import G
 from validation.cli import main
+
+_SPEC = importlib.util.spec_from_file_location("uff_fixtures", pathlib.Path(__file__).with_name("uff_fixtures.py"))
+fx = importlib.util.module_from_spec(_SPEC)
+_SPEC.loader.exec_module(fx)
 
 FREQS = np.arange(0.0, 400.0, 0.5)
 
@@ -148,35 +154,10 @@ def test_units_from_58_labels(tmp_path, num, den, factor):
     np.testing.assert_allclose(ds["frf"].values[:, 0, 0], h * factor, rtol=1e-10)
 
 
-def _ascii58(ordinate_label, ordinate_spec=1, denom_label="NONE", denom_spec=0, values=None):
-    """A hand-written ASCII 58 FRF block (format of the UFF 58 specification)."""
-    values = accelerance(FREQS[:8]) if values is None else values
-    lines = ["    -1", "    58", "Test FRF", "NONE", "01-Jan-25 00:00:00", "NONE", "NONE",
-             "    4         0    0         0 NONE               5   3 NONE               1   3",
-             f"{6:10d}{values.size:10d}{1:10d}{0.0:13.5e}{0.5:13.5e}{0.0:13.5e}",
-             f"{18:10d}{0:5d}{0:5d}{0:5d} {'Frequency':<20} {'Hz':<20}",
-             f"{ordinate_spec:10d}{0:5d}{0:5d}{0:5d} {'Frequency Function':<20} {ordinate_label:<20}",
-             f"{denom_spec:10d}{0:5d}{0:5d}{0:5d} {'NONE':<20} {denom_label:<20}",
-             f"{0:10d}{0:5d}{0:5d}{0:5d} {'NONE':<20} {'NONE':<20}"]
-    flat = np.empty(2 * values.size)
-    flat[0::2], flat[1::2] = values.real, values.imag
-    for i in range(0, flat.size, 4):
-        lines.append("".join(f"{v:20.11e}" for v in flat[i:i + 4]))
-    lines.append("    -1")
-    return "\n".join(lines) + "\n"
-
-
-def _ascii164(length, force, name="USER_DEFINED"):
-    """A hand-written UFF 164 unit system (factors divide file units into SI)."""
-    return ("    -1\n   164\n"
-            f"{9:10d} {name:<20}{2:10d}\n"
-            f"{length:25.16e}{force:25.16e}{1.0:25.16e}\n{273.15:25.16e}\n    -1\n")
-
-
 def test_ratio_label_in_latin1(tmp_path):
     # a commercial writer's "(1/N)*(m/s²)" in record 9 alone, the superscript two in Latin-1
     path = tmp_path / "latin1.uff"
-    path.write_bytes(_ascii58("(1/N)*(m/s\u00b2)").encode("latin-1"))
+    path.write_bytes(fx.ascii58("(1/N)*(m/s\u00b2)").encode("latin-1"))
     ds = read_frf_uff(path)
     assert ds.attrs["units"] == "m/s2/N" and ds.attrs["unit_factor"] == 1.0
     assert list(ds["response"].values) == ["5Z"] and list(ds["reference"].values) == ["1Z"]
@@ -186,16 +167,16 @@ def test_units_from_164_system(tmp_path):
     # no labels: acceleration (12) over excitation force (13) in a mm / mN system
     h = accelerance(FREQS[:40])
     path = tmp_path / "mm.uff"
-    path.write_text(_ascii164(1000.0, 1000.0) + _ascii58("NONE", 12, "NONE", 13, values=h))
+    path.write_text(fx.uff164(1000.0, 1000.0) + fx.ascii58("NONE", 12, "NONE", 13, values=h))
     ds = read_frf_uff(path)
     assert ds.attrs["units"] == "m/s2/N" and ds.attrs["unit_factor"] == pytest.approx(1.0)
     # inches and pound-force (US customary: length 1/0.0254 in per m, force 1/4.448 lbf per N)
-    path.write_text(_ascii164(1 / 0.0254, 1 / 4.4482216152605) + _ascii58("NONE", 12, "NONE", 13, values=h))
+    path.write_text(fx.uff164(1 / 0.0254, 1 / 4.4482216152605) + fx.ascii58("NONE", 12, "NONE", 13, values=h))
     ds = read_frf_uff(path)
     assert ds.attrs["unit_factor"] == pytest.approx(0.0254 / 4.4482216152605, rel=1e-12)
     np.testing.assert_allclose(ds["frf"].values[:, 0, 0], h * 0.0254 / 4.4482216152605, rtol=1e-10)
     # neither labels nor 164: units unknown, said so (frequencies and damping do not need them)
-    path.write_text(_ascii58("NONE", 12, "NONE", 13, values=h))
+    path.write_text(fx.ascii58("NONE", 12, "NONE", 13, values=h))
     ds = read_frf_uff(path)
     assert ds.attrs["units"] == "" and "unknown" in ds.attrs["units_source"]
 

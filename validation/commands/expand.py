@@ -9,7 +9,8 @@ import xarray as xr
 
 from data.atomic import write_netcdf
 from data.errors import InputError
-from ema.modes import read_csv, read_uff55
+from ema.modes import read_csv, read_uff55, select_directions
+from ema.uff_geometry import read_sensors_uff, select_out_of_plane
 from expansion.expand import METHODS, expand
 from expansion.sensors import map_sensors, read_sensor_table
 
@@ -20,7 +21,8 @@ def register(subparsers):
     p.add_argument("modes", metavar="MODES", help="modes file: .nc/.h5 (modes schema), .uff/.unv (dataset 55) or .csv")
     p.add_argument("--model", required=True, metavar="MODEL",
                    help='folder with M.mtx, K.mtx, dofs.csv; an ANSYS .full file; or "builtin"')
-    p.add_argument("--sensors", required=True, metavar="SENSORS", help="sensor CSV name,x,y[,direction] or name,node")
+    p.add_argument("--sensors", required=True, metavar="SENSORS", help="sensor CSV name,x,y[,direction] or name,node; or a .uff/.unv with node "
+                        "coordinates (15/2411) and the 58 response DOFs")
     p.add_argument("--method", choices=METHODS, default="auto", help="expansion method (default auto)")
     p.add_argument("--mesh", default=None, help='mesh of the "builtin" model, NXxNY (default: the plate default)')
     p.add_argument("--noise", type=float, default=0.02, help="relative sensor noise for the regularised fallback")
@@ -90,7 +92,19 @@ def run(args):
     sensors_path = Path(args.sensors)
     if not sensors_path.is_file():
         raise InputError(f"sensor file {sensors_path} not found")
-    sensors = read_sensor_table(sensors_path.read_text(), source=str(sensors_path))
+    if sensors_path.suffix.lower() in (".uff", ".unv"):  # geometry (15/2411) and the 58 response DOFs
+        sensors = read_sensors_uff(sensors_path)
+        sensors, dropped = select_out_of_plane(sensors)
+        if dropped:
+            print(f"hcdamp: note: {sensors_path}: {len(dropped)} sensor(s) not along Z left out "
+                  f"(the plate model reads out-of-plane motion): {', '.join(dropped[:6])}"
+                  + (" ..." if len(dropped) > 6 else ""), file=sys.stderr)
+    else:
+        sensors = read_sensor_table(sensors_path.read_text(), source=str(sensors_path))
+    if "direction" in modes.coords and any(str(d) not in ("+Z", "-Z", "Z") for d in modes["direction"].values):
+        modes, dropped = select_directions(modes, ("+Z", "-Z", "Z"))
+        print(f"hcdamp: note: {args.modes}: {len(dropped)} in-plane or rotation DOF(s) of the shapes left out",
+              file=sys.stderr)
     model, outline = read_model(args.model, args.mesh)
     smap = map_sensors(model.dofs, sensors, outline=outline)
     result = expand(model, smap, modes, method=args.method, noise=args.noise)
