@@ -452,6 +452,12 @@ def load_test(path):
             raise InputError(f"{path}: not a readable NetCDF/HDF5 file ({exc})") from None
         if is_frf:
             return "frf", read_frf(path)
+    if path.suffix.lower() in (".uff", ".unv"):  # time histories (58 type 1) or FRFs (types 4/5)
+        from ema.uff import FUNC_FRF, FUNC_TRANSMISSIBILITY, read_frf_uff, read_uff_headers
+
+        if any(h["type"] == 58 and int(h["func_type"]) in (FUNC_FRF, FUNC_TRANSMISSIBILITY)
+               for h in read_uff_headers(path)):
+            return "frf", read_frf_uff(path)
     return "recording", read_recording(path)
 
 

@@ -93,6 +93,17 @@ def test_cli_frf_to_uff_then_modal(resonant_csv, tmp_path, capsys):
         assert back.attrs[key] == ref.attrs[key]
 
 
+@pytest.mark.xfail(strict=True, raises=np.linalg.LinAlgError,
+                   reason="ema.lsfd's residual columns (f_lo/f)^p divide by the 0 Hz line of a default-band Welch "
+                          "FRF (any format, .nc too); the modal estimators' fix makes this pass: drop the marker")
+def test_cli_frf_to_uff_then_modal_all_defaults(resonant_csv, tmp_path, capsys):
+    uff = tmp_path / "f.uff"
+    assert main(["frf", str(resonant_csv), "-o", str(uff)]) == 0
+    assert main(["modal", str(uff), "--json"]) == 0
+    freqs = [m["frequency_hz"] for m in json.loads(capsys.readouterr().out)["modes"]]
+    assert min(abs(f - 120.0) for f in freqs) < 0.5
+
+
 def test_foreign_frf_has_no_window_attrs(tmp_path):
     path = tmp_path / "peer.uff"
     write_pyuff(path, [(1, 3, 1, 3, accelerance(FREQS))])

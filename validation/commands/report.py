@@ -14,7 +14,7 @@ def register(subparsers):
     """Add ``hcdamp report``."""
     p = subparsers.add_parser("report", help="test-vs-model correlation report (self-contained HTML + PDF)")
     p.add_argument("--test", required=True, metavar="RECORDING_OR_FRF",
-                   help="recording (.uff/.unv 58/58b, .nc/.h5, .csv) or FRF dataset (.nc/.h5)")
+                   help="recording (.uff/.unv 58/58b, .nc/.h5, .csv) or FRF dataset (.nc/.h5, .uff/.unv 58/58b)")
     p.add_argument("--model", default="builtin", metavar="SCENE_OR_FE",
                    help="'builtin' (the paper's scene), a scene .toml, or a folder with M.mtx, K.mtx, dofs.csv")
     p.add_argument("--fidelity", default="L0", choices=("L0", "L1"), help="scene model fidelity (default L0)")
@@ -27,7 +27,7 @@ def register(subparsers):
     p.add_argument("--resolution", type=float, default=0.5, help="FRF line spacing, Hz (default 0.5)")
     p.add_argument("--expansion", default="auto", choices=("auto", "ems", "serep", "static"),
                    help="expansion method (default auto)")
-    p.add_argument("--sensors", default=None, metavar="CSV", help="sensor table name,x,y (default: the scene's)")
+    p.add_argument("--sensors", default=None, metavar="CSV", help="sensor table name,x,y, or .uff/.unv geometry (default: the scene's)")
     p.add_argument("-o", "--output", default="report", metavar="DIR", help="report folder (default ./report)")
     p.set_defaults(func=run)
 
@@ -39,8 +39,13 @@ def run(args):
                         expansion=args.expansion)
     sensors = None
     if args.sensors is not None:
-        with open(args.sensors, encoding="utf-8") as fh:
-            sensors = read_sensors_csv(fh.read(), source=args.sensors)
+        if str(args.sensors).lower().endswith((".uff", ".unv")):  # UFF geometry and 58 response DOFs
+            from ema.uff_geometry import read_sensors_uff, select_out_of_plane
+
+            sensors = select_out_of_plane(read_sensors_uff(args.sensors))[0]
+        else:
+            with open(args.sensors, encoding="utf-8") as fh:
+                sensors = read_sensors_csv(fh.read(), source=args.sensors)
     bars = []  # created at the first stage, so bad input prints only its one error line
 
     def step(label):

@@ -1,0 +1,92 @@
+"""hcdamp's LSCF next to sdypy-EMA's LSCF on the FRF files of a real-file corpus.
+
+Usage (from a clone, with the ``peers`` extra installed)::
+
+    python tests/bench/bench_corpus_peer.py CORPUS_FOLDER [--max-order 60]
+
+For every ``.uff``/``.unv`` file of the folder that holds FRFs (dataset 58, types 4/5)
+with at least 20 lines above 0 Hz, both tools fit the same band (first line above 0 Hz
+to the last line) with the same highest model order: hcdamp by ``ema.modal.identify``
+(LSCF, default settings otherwise), sdypy-EMA by ``EMA.Model(...).get_poles()`` and
+``select_closest_poles`` at hcdamp's frequencies (its usual way of picking poles
+without the interactive chart).  Prints one Markdown table row per mode: the two
+frequencies and damping ratios, their relative differences, and whether they meet the
+targets (frequency within 0.1%, damping within 25%).
+"""
+
+import argparse
+import pathlib
+import time
+import warnings
+
+import numpy as np
+
+
+def frf_files(root):
+    """The corpus files holding FRFs."""
+    from data.errors import InputError
+    from ema.uff import read_uff_headers
+
+    for p in sorted(pathlib.Path(root).rglob("*")):
+        if p.suffix.lower() not in (".uff", ".unv"):
+            continue
+        try:
+            headers = read_uff_headers(p)
+        except InputError:
+            continue
+        if any(h["type"] == 58 and int(h["func_type"]) in (4, 5) for h in headers):
+            yield p
+
+
+def compare(path, max_order):
+    """Rows (file, f_hcdamp, f_peer, zeta_hcdamp, zeta_peer, df, dz) for one file."""
+    from sdypy import EMA
+
+    from ema.modal import identify
+    from ema.uff import read_frf_uff
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        ds = read_frf_uff(path)
+    f = ds["frequency"].values
+    band = (float(f[f > 0][0]), float(f[-1]))
+    if np.count_nonzero((f >= band[0]) & (f <= band[1])) < 20:
+        return [], f"{path.name}: fewer than 20 lines above 0 Hz, skipped"
+    t0 = time.perf_counter()
+    ours = identify(ds, "lscf", band, max_order=max_order)
+    t_ours = time.perf_counter() - t0
+    h = ds["frf"].values  # (frequency, response, reference)
+    flat = h.reshape(h.shape[0], -1).T  # (locations, frequency)
+    t0 = time.perf_counter()
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        peer = EMA.Model(frf=flat, freq=f, lower=band[0], upper=band[1], pol_order_high=max_order)
+        peer.get_poles(show_progress=False)
+        peer.select_closest_poles(list(ours["frequency"].values))
+    t_peer = time.perf_counter() - t0
+    rows = []
+    for fo, zo, fp, zp in zip(ours["frequency"].values, ours["damping_ratio"].values, peer.nat_freq, peer.nat_xi):
+        rows.append((path.name, fo, fp, zo, zp, abs(fo - fp) / fp, abs(zo - zp) / zp))
+    return rows, f"{path.name}: hcdamp {t_ours:.2f} s, sdypy-EMA {t_peer:.2f} s (order {max_order})"
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("corpus")
+    parser.add_argument("--max-order", type=int, default=60)
+    args = parser.parse_args(argv)
+    print("| file | f hcdamp (Hz) | f sdypy-EMA (Hz) | zeta hcdamp | zeta sdypy-EMA | df | dzeta | targets |")
+    print("|---|---|---|---|---|---|---|---|")
+    notes = []
+    for path in frf_files(args.corpus):
+        rows, note = compare(path, args.max_order)
+        notes.append(note)
+        for name, fo, fp, zo, zp, df, dz in rows:
+            ok = "yes" if df <= 1e-3 and dz <= 0.25 else "no"
+            print(f"| {name} | {fo:.3f} | {fp:.3f} | {zo:.5f} | {zp:.5f} | {100 * df:.3f}% | {100 * dz:.1f}% | {ok} |")
+    for n in notes:
+        print(n)
+
+
+if __name__ == "__main__":
+    main()
