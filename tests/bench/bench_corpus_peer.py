@@ -2,7 +2,12 @@
 
 Usage (from a clone, with the ``peers`` extra installed)::
 
-    python tests/bench/bench_corpus_peer.py CORPUS_FOLDER [--max-order 60]
+    python tests/bench/bench_corpus_peer.py CORPUS_FOLDER [--max-order 60] [--derive]
+
+``--derive`` first writes ``CORPUS_FOLDER/derived/pyuff_showcase_roving_hammer_{ascii,58b}.uff``
+from pyuff's measured accelerances ``CORPUS_FOLDER/pyuff/data/meas_point_{1,2,3}.txt`` the
+way pyuff's documented showcase does (roving hammer, 0-1000 Hz at 1 Hz), with the
+installed pyuff as the writer.
 
 For every ``.uff``/``.unv`` file of the folder that holds FRFs (dataset 58, types 4/5)
 with at least 20 lines above 0 Hz, both tools fit the same band (first line above 0 Hz
@@ -70,11 +75,33 @@ def compare(path, max_order):
     return rows, f"{path.name}: hcdamp {t_ours:.2f} s, sdypy-EMA {t_peer:.2f} s (order {max_order})"
 
 
+def derive_showcase(root):
+    """Write the showcase's three measured accelerances as UFF 58 (ASCII) and 58b with pyuff."""
+    import pyuff
+
+    root = pathlib.Path(root)
+    meas = [np.genfromtxt(root / "pyuff" / "data" / f"meas_point_{i}.txt", dtype=complex) for i in (1, 2, 3)]
+    (root / "derived").mkdir(exist_ok=True)
+    for binary, name in ((0, "ascii"), (1, "58b")):
+        path = root / "derived" / f"pyuff_showcase_roving_hammer_{name}.uff"
+        path.unlink(missing_ok=True)
+        uf = pyuff.UFF(str(path))
+        for i in range(3):
+            uf.write_sets(pyuff.prepare_58(
+                binary=binary, func_type=4, rsp_node=1, rsp_dir=1, ref_dir=1, ref_node=i + 1, data=meas[i],
+                x=np.arange(0, 1001), id1="id1", rsp_ent_name="TestCase", ref_ent_name="TestCase",
+                abscissa_spacing=1, abscissa_spec_data_type=18, ordinate_spec_data_type=12,
+                orddenom_spec_data_type=13), mode="add")
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("corpus")
     parser.add_argument("--max-order", type=int, default=60)
+    parser.add_argument("--derive", action="store_true", help="write the derived showcase files first")
     args = parser.parse_args(argv)
+    if args.derive:
+        derive_showcase(args.corpus)
     print("| file | f hcdamp (Hz) | f sdypy-EMA (Hz) | zeta hcdamp | zeta sdypy-EMA | df | dzeta | targets |")
     print("|---|---|---|---|---|---|---|---|")
     notes = []

@@ -95,6 +95,8 @@ def run(args):
     if sensors_path.suffix.lower() in (".uff", ".unv"):  # geometry (15/2411) and the 58 response DOFs
         sensors = read_sensors_uff(sensors_path)
         sensors, dropped = select_out_of_plane(sensors)
+        if "assumed" in sensors.attrs.get("length_units", ""):
+            print(f"hcdamp: note: {sensors_path}: no units dataset 164, coordinates read as metres", file=sys.stderr)
         if dropped:
             print(f"hcdamp: note: {sensors_path}: {len(dropped)} sensor(s) not along Z left out "
                   f"(the plate model reads out-of-plane motion): {', '.join(dropped[:6])}"
