@@ -1,5 +1,10 @@
 """Universal File Format: dataset 58/58b time histories and FRFs, with 151/164 headers.
 
+FRFs of any writer are read by :func:`read_frf_uff` (function types 4/5, coherence 6,
+references grouped by node and direction, units from the 58 labels or the 164 unit
+system); node geometry is in :mod:`ema.uff_geometry`, mode shapes (55) in
+:mod:`ema.modes`.
+
 Reading
 -------
 The file is memory-mapped and split into datasets by a scanner that trusts the byte
@@ -400,7 +405,8 @@ def _unit_system(headers):
     h = next((h for h in headers if h["type"] == 164), None)
     if h is None:
         return None
-    return float(h["length"]), float(h["force"]), str(h.get("units_description", "")).strip() or f"code {h['units_code']}"
+    name = str(h.get("units_description", "")).strip() or f"code {h['units_code']}"
+    return float(h["length"]), float(h["force"]), name
 
 
 def _label(header, key):
@@ -474,6 +480,16 @@ def _hcdamp_settings(h):
         except ValueError:
             pass
     return out
+
+
+def _pair_names(h, hcdamp):
+    """(response, reference) names of a 58 dataset: hcdamp's "resp/ref" in ID line 1, else node+direction."""
+    if hcdamp:
+        label, _, ref_label = str(h.get("id1", "")).strip().partition("/")
+        return (label.strip() or _name(h, "rsp_node", "rsp_dir"),
+                ref_label.strip() or _name(h, "ref_node", "ref_dir"))
+    rk, qk = _dof_key(h, "rsp_node", "rsp_dir"), _dof_key(h, "ref_node", "ref_dir")
+    return f"{rk[0]}{rk[1].lstrip('+')}", f"{qk[0]}{qk[1].lstrip('+')}"
 
 
 def _dof_key(h, node_key, dir_key):
@@ -555,11 +571,7 @@ def read_frf_uff(path, reciprocity=True):
         if x.shape != freqs.shape or not np.allclose(x, freqs, rtol=1e-6, atol=1e-9):
             raise InputError(f"{source}: FRF datasets are on different frequency lines")
         rk, qk = _dof_key(h, "rsp_node", "rsp_dir"), _dof_key(h, "ref_node", "ref_dir")
-        if hcdamp:
-            label, _, ref_label = str(h.get("id1", "")).strip().partition("/")
-            r, q = label.strip() or _name(h, "rsp_node", "rsp_dir"), ref_label.strip() or _name(h, "ref_node", "ref_dir")
-        else:
-            r, q = f"{rk[0]}{rk[1].lstrip('+')}", f"{qk[0]}{qk[1].lstrip('+')}"
+        r, q = _pair_names(h, bool(hcdamp))
         resp.append(r)
         ref.append(q)
         resp_dof.setdefault(r, rk)
@@ -582,7 +594,7 @@ def read_frf_uff(path, reciprocity=True):
         raise InputError(f"{source}: incomplete FRF matrix: {int((~filled).sum())} of {filled.size} response x "
                          f"reference pairs missing (first: {responses[i]}/{references[j]}); give one file per "
                          f"reference set")
-    coherence = _match_coherence(cohs, freqs, resp_dof, ref_dof, responses, references)
+    coherence = _match_coherence(cohs, freqs, bool(hcdamp), responses, references)
     function = "transmissibility" if kinds == {FUNC_TRANSMISSIBILITY} or unit == "g/g" else "frf"
     swapped = reciprocity and function == "frf" and len(responses) == 1 and len(references) > 1
     if swapped:  # roving hammer
@@ -595,9 +607,7 @@ def read_frf_uff(path, reciprocity=True):
     attrs = {"schema": "frf", "schema_version": 1, "estimator": "unknown", "overlap": 0.0, "n_averages": 0,
              "units": unit, "unit_factor": factor, "units_source": note, "function": function,
              "resolution": float(np.median(np.diff(freqs))) if freqs.size > 1 else 0.0,
-             "source": source, "source_format": "UFF 58b" if blocks[0]["binary"] else "UFF 58"}
-    if any(b.get("binary") for b in blocks):
-        attrs["source_format"] = "UFF 58b"
+             "source": source, "source_format": "UFF 58b" if any(b["binary"] for b in blocks) else "UFF 58"}
     attrs.update(hcdamp)
     if swapped:
         attrs["reciprocity"] = ("roving hammer: the file's references are the responses here and its one "
@@ -617,16 +627,16 @@ def read_frf_uff(path, reciprocity=True):
     return ds
 
 
-def _match_coherence(cohs, freqs, resp_dof, ref_dof, responses, references):
-    """Coherence (F, O, I) from type-6 datasets matched by response and reference DOF, else None."""
+def _match_coherence(cohs, freqs, hcdamp, responses, references):
+    """Coherence (F, O, I) from type-6 datasets matched to the FRFs by their names, else None."""
     if not cohs:
         return None
     out = np.full((freqs.size, len(responses), len(references)), np.nan)
-    by_dof = {(resp_dof[r], ref_dof[q]): (i, j) for i, r in enumerate(responses) for j, q in enumerate(references)}
     for h, x, v in cohs:
-        key = (_dof_key(h, "rsp_node", "rsp_dir"), _dof_key(h, "ref_node", "ref_dir"))
-        if key in by_dof and x.shape == freqs.shape and np.allclose(x, freqs, rtol=1e-6, atol=1e-9):
-            out[:, by_dof[key][0], by_dof[key][1]] = np.abs(np.asarray(v))
+        r, q = _pair_names(h, hcdamp)
+        if r in responses and q in references and x.shape == freqs.shape and np.allclose(x, freqs, rtol=1e-6,
+                                                                                          atol=1e-9):
+            out[:, responses.index(r), references.index(q)] = np.abs(np.asarray(v))
     return out if np.all(np.isfinite(out)) else None
 
 
@@ -719,8 +729,13 @@ def _settings_line(attrs):
     return " ".join(w.replace(" ", "_") for w in words)
 
 
-def write_frf_uff(ds, path, binary=False):
+def write_frf_uff(ds, path, binary=False, coherence=False):
     """Write FRFs as UFF dataset 58 (function type 5 for transmissibility, else 4), atomically.
+
+    With ``coherence``, the dataset's coherence follows as function type 6 (real), one
+    dataset per response and reference; ID line 1 names the pair ``"resp/ref"``, ID line 2
+    holds the estimator settings, ID line 5 is ``"hcdamp frf"`` (what
+    :func:`read_frf_uff` reads back).
 
     Parameters
     ----------
@@ -730,6 +745,8 @@ def write_frf_uff(ds, path, binary=False):
         Destination.
     binary : bool
         58b (complex double) instead of ASCII 58.
+    coherence : bool
+        Also write the coherence (``hcdamp frf -o X.uff`` does).
     """
     frf = ds["frf"]
     freqs = ds["frequency"].values
@@ -758,6 +775,27 @@ def write_frf_uff(ds, path, binary=False):
                     ref_dir=_direction_code(ref_dirs[j]), ord_data_type=6, num_pts=values.size,
                     x_min=float(freqs[0]), dx=df, abscissa=(18, 0, "Frequency", "Hz"),
                     ordinate=ordinate, denominator=denominator,
+                    binary_bytes=len(payload) if binary else None))
+                fh.write(payload)
+                fh.write(b"    -1\n")
+        if not coherence or "coherence" not in ds:
+            return
+        coh = ds["coherence"]
+        coh = coh if "reference" in coh.dims else coh.expand_dims(reference=ds["reference"].values)
+        coh = coh.transpose("frequency", "response", "reference").values
+        for j, ref in enumerate(ds["reference"].values):
+            for i, resp in enumerate(ds["response"].values):
+                values = np.asarray(coh[:, i, j], dtype=float)
+                node = int(ds["node"].values[i]) if "node" in ds.coords else -1
+                direction = ds["direction"].values[i] if "direction" in ds.coords else "+Z"
+                payload = values.astype("<f8").tobytes() if binary else _ascii_values(values)
+                fh.write(_header58(
+                    ids=(f"{resp}/{ref}", "multiple coherence", "NONE", "NONE", "hcdamp frf"),
+                    func_type=FUNC_COHERENCE, rsp_node=node if node >= 0 else i + 1,
+                    rsp_dir=_direction_code(direction), ref_node=int(ref_nodes[j]) if int(ref_nodes[j]) >= 0 else 0,
+                    ref_dir=_direction_code(ref_dirs[j]), ord_data_type=4, num_pts=values.size,
+                    x_min=float(freqs[0]), dx=df, abscissa=(18, 0, "Frequency", "Hz"),
+                    ordinate=(0, 0, "Coherence", "NONE"), denominator=(0, 0, "NONE", "NONE"),
                     binary_bytes=len(payload) if binary else None))
                 fh.write(payload)
                 fh.write(b"    -1\n")

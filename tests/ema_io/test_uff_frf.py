@@ -91,6 +91,13 @@ def test_cli_frf_to_uff_then_modal(resonant_csv, tmp_path, capsys):
     ref = ema.read_frf(nc)
     for key in ("window", "nperseg", "fs", "estimator", "n_averages"):
         assert back.attrs[key] == ref.attrs[key]
+    np.testing.assert_allclose(back["frf"].values, ref["frf"].values, rtol=1e-10)  # ASCII: 12 digits
+    for binary in (False, True):  # the writer's coherence option: it comes back
+        path = tmp_path / f"coh{int(binary)}.uff"
+        ema.write_frf_uff(ref, path, binary=binary, coherence=True)
+        again = read_frf_uff(path)
+        np.testing.assert_allclose(again["coherence"].values[:, :, 0], ref["coherence"].values,
+                                   rtol=0 if binary else 1e-10)
 
 
 @pytest.mark.xfail(strict=True, raises=np.linalg.LinAlgError,

@@ -21,8 +21,9 @@ def register(subparsers):
     p.add_argument("modes", metavar="MODES", help="modes file: .nc/.h5 (modes schema), .uff/.unv (dataset 55) or .csv")
     p.add_argument("--model", required=True, metavar="MODEL",
                    help='folder with M.mtx, K.mtx, dofs.csv; an ANSYS .full file; or "builtin"')
-    p.add_argument("--sensors", required=True, metavar="SENSORS", help="sensor CSV name,x,y[,direction] or name,node; or a .uff/.unv with node "
-                        "coordinates (15/2411) and the 58 response DOFs")
+    p.add_argument("--sensors", required=True, metavar="SENSORS",
+                   help="sensor CSV name,x,y[,direction] or name,node; or a .uff/.unv with node coordinates "
+                        "(15/2411) and the 58 response DOFs")
     p.add_argument("--method", choices=METHODS, default="auto", help="expansion method (default auto)")
     p.add_argument("--mesh", default=None, help='mesh of the "builtin" model, NXxNY (default: the plate default)')
     p.add_argument("--noise", type=float, default=0.02, help="relative sensor noise for the regularised fallback")

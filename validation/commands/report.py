@@ -27,7 +27,8 @@ def register(subparsers):
     p.add_argument("--resolution", type=float, default=0.5, help="FRF line spacing, Hz (default 0.5)")
     p.add_argument("--expansion", default="auto", choices=("auto", "ems", "serep", "static"),
                    help="expansion method (default auto)")
-    p.add_argument("--sensors", default=None, metavar="CSV", help="sensor table name,x,y, or .uff/.unv geometry (default: the scene's)")
+    p.add_argument("--sensors", default=None, metavar="CSV",
+                   help="sensor table name,x,y, or .uff/.unv geometry (default: the scene's)")
     p.add_argument("-o", "--output", default="report", metavar="DIR", help="report folder (default ./report)")
     p.set_defaults(func=run)
 
