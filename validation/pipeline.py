@@ -432,7 +432,8 @@ def model_from_spec(spec, fidelity="L0", fmax_hz=2000.0):
 
 
 def load_test(path):
-    """Open a test file: an FRF dataset (.nc/.h5 with ``frf``) or any recording :func:`ema.io.read_recording` reads.
+    """Open a test file: FRFs (.nc/.h5 with ``frf``, .uff/.unv with 58 types 4/5) or any recording
+    :func:`ema.io.read_recording` reads.
 
     Returns
     -------
