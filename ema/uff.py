@@ -492,6 +492,17 @@ def _pair_names(h, hcdamp):
     return f"{rk[0]}{rk[1].lstrip('+')}", f"{qk[0]}{qk[1].lstrip('+')}"
 
 
+def _exact_lines(freqs, settings):
+    """The frequency lines k fs/nperseg of an hcdamp file (its header keeps 6 digits), else `freqs`."""
+    fs, nperseg = settings.get("fs"), settings.get("nperseg")
+    if not fs or not nperseg or freqs.size < 2:
+        return freqs
+    df = fs / nperseg
+    k0 = np.round(freqs[0] / df)
+    exact = (k0 + np.arange(freqs.size)) * df
+    return exact if np.allclose(exact, freqs, rtol=1e-5, atol=1e-5 * df) else freqs
+
+
 def _dof_key(h, node_key, dir_key):
     return int(h[node_key]), _direction(h[dir_key])
 
@@ -566,6 +577,7 @@ def read_frf_uff(path, reciprocity=True):
         raise InputError(f"{source}: the file mixes FRFs (type 4) and transmissibilities (type 5); split it")
     freqs = frfs[0][1]
     hcdamp = _hcdamp_settings(frfs[0][0])
+    exact = _exact_lines(freqs, hcdamp)
     resp, ref, resp_dof, ref_dof, units = [], [], {}, {}, set()
     for h, x, _ in frfs:
         if x.shape != freqs.shape or not np.allclose(x, freqs, rtol=1e-6, atol=1e-9):
@@ -601,6 +613,7 @@ def read_frf_uff(path, reciprocity=True):
         frf = frf.transpose(0, 2, 1)
         coherence = None if coherence is None else coherence.transpose(0, 2, 1)
         responses, references, resp_dof, ref_dof = references, responses, ref_dof, resp_dof
+    freqs = exact
     data = {"frf": (("frequency", "response", "reference"), frf)}
     if coherence is not None:
         data["coherence"] = (("frequency", "response", "reference"), coherence)
@@ -754,7 +767,11 @@ def write_frf_uff(ds, path, binary=False, coherence=False):
         raise InputError("an FRF needs at least two frequency lines to be written as UFF 58")
     df = float(np.median(np.diff(freqs)))
     function = FUNC_TRANSMISSIBILITY if ds.attrs.get("function") == "transmissibility" else FUNC_FRF
-    num, _, den = str(ds.attrs.get("units", "")).partition("/")
+    units = str(ds.attrs.get("units", ""))
+    try:  # "m/s2/N": split where both sides are units (not at the first "/")
+        num, den = _units.ratio_units(units, "FRF") if units else ("", "")
+    except InputError:
+        num, den = units, ""
     ref_nodes = ds["reference_node"].values if "reference_node" in ds.coords else [-1] * ds.sizes["reference"]
     ref_dirs = ds["reference_direction"].values if "reference_direction" in ds.coords else ["+Z"] * ds.sizes["reference"]
     settings = _settings_line(ds.attrs)

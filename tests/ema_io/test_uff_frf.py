@@ -13,6 +13,7 @@ import warnings
 import numpy as np
 import pytest
 import pyuff
+import xarray as xr
 
 import ema
 from data.errors import InputError
@@ -92,6 +93,7 @@ def test_cli_frf_to_uff_then_modal(resonant_csv, tmp_path, capsys):
     for key in ("window", "nperseg", "fs", "estimator", "n_averages"):
         assert back.attrs[key] == ref.attrs[key]
     np.testing.assert_allclose(back["frf"].values, ref["frf"].values, rtol=1e-10)  # ASCII: 12 digits
+    np.testing.assert_allclose(back["frequency"].values, ref["frequency"].values, rtol=1e-14)
     for binary in (False, True):  # the writer's coherence option: it comes back
         path = tmp_path / f"coh{int(binary)}.uff"
         ema.write_frf_uff(ref, path, binary=binary, coherence=True)
@@ -109,6 +111,30 @@ def test_cli_frf_to_uff_then_modal_all_defaults(resonant_csv, tmp_path, capsys):
     assert main(["modal", str(uff), "--json"]) == 0
     freqs = [m["frequency_hz"] for m in json.loads(capsys.readouterr().out)["modes"]]
     assert min(abs(f - 120.0) for f in freqs) < 0.5
+
+
+def test_hcdamp_multi_reference_round_trip(tmp_path):
+    # an odd resolution (fs/nperseg = 0.30029... Hz): the header's 6 digits are restored from fs and nperseg
+    f = np.arange(40, 1300) * 2460.0 / 8192
+    h = np.stack([np.stack([(r + 1) * (q + 2) * accelerance(f) for q in range(2)], axis=-1) for r in range(3)], axis=1)
+    ds = xr.Dataset({"frf": (("frequency", "response", "reference"), h)},
+                    coords={"frequency": f, "response": ["a1", "a2", "a3"], "reference": ["hammer", "shaker"],
+                            "node": ("response", [11, 12, 13]), "direction": ("response", ["+Z", "-Z", "+X"]),
+                            "reference_node": ("reference", [1, 2]),
+                            "reference_direction": ("reference", ["+Z", "+Y"])},
+                    attrs={"schema": "frf", "estimator": "H1", "window": "hann", "nperseg": 8192, "fs": 2460.0,
+                           "n_averages": 12, "overlap": 2 / 3, "units": "m/s2/N", "function": "frf"})
+    for binary in (False, True):
+        path = tmp_path / f"mimo{int(binary)}.uff"
+        ema.write_frf_uff(ds, path, binary=binary)
+        back = read_frf_uff(path)
+        assert list(back["response"].values) == ["a1", "a2", "a3"]
+        assert list(back["reference"].values) == ["hammer", "shaker"]
+        assert list(back["direction"].values) == ["+Z", "-Z", "+X"]
+        assert list(back["reference_direction"].values) == ["+Z", "+Y"]
+        assert back.attrs["units"] == "m/s2/N" and back.attrs["nperseg"] == 8192
+        np.testing.assert_allclose(back["frequency"].values, f, rtol=1e-14)
+        np.testing.assert_allclose(back["frf"].values, h, rtol=0 if binary else 1e-10)
 
 
 def test_foreign_frf_has_no_window_attrs(tmp_path):
