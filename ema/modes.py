@@ -126,13 +126,18 @@ def write_uff55(modes, path):
 
     Each mode stores its pole λ = −ζΩ + iΩ√(1−ζ²) (rad/s) and its complex shape; a DOF
     named ``<node><X|Y|Z|RX|RY|RZ>`` goes to that node and component (3 translations, or
-    6 values per node when any rotation is present), other names to nodes 1..n, Z.
+    6 values per node when any rotation is present), other names to nodes 1..n, Z.  When
+    every DOF has a position (coords ``x``, ``y``), a dataset 2411 with the nodes comes
+    first, so the file is its own sensor geometry for ``hcdamp expand``.
     """
     dofs = _node_components(modes)
     nodes = np.array(sorted({n for n, _ in dofs}))
     per_node = 6 if any(c >= 3 for _, c in dofs) else 3
     row = {n: i for i, n in enumerate(nodes)}
+    xy = _node_positions(modes, dofs, nodes)
     with atomic_path(path, suffix=".uff") as tmp, open(tmp, "w", encoding="ascii") as fh:
+        if xy is not None:  # the DOFs' positions as nodes (2411, metres), so the file also serves as geometry
+            fh.write(_block2411(nodes, xy))
         for i in range(modes.sizes["mode"]):
             om = 2 * np.pi * float(modes["frequency"].values[i])
             z = float(modes["damping_ratio"].values[i])
@@ -141,6 +146,27 @@ def write_uff55(modes, path):
                 comps[row[n], c] = v
             fh.write(_block55(comps, nodes, i + 1, complex(-z * om, om * np.sqrt(1 - z * z)),
                               f"method {modes.attrs['method']}"))
+
+
+def _node_positions(modes, dofs, nodes):
+    """(n_nodes, 2) x, y in m per UFF node from the DOFs' coords, or None if any is unknown or differs."""
+    if "x" not in modes.coords or "y" not in modes.coords:
+        return None
+    x, y = modes["x"].values.astype(float), modes["y"].values.astype(float)
+    out = {}
+    for (n, _), px, py in zip(dofs, x, y):
+        if not (np.isfinite(px) and np.isfinite(py)) or out.setdefault(n, (px, py)) != (px, py):
+            return None
+    return np.array([out[n] for n in nodes])
+
+
+def _block2411(nodes, xy):
+    """Dataset 2411 text: nodes in the global system, double precision, z = 0."""
+    lines = ["    -1", "  2411"]
+    for n, (px, py) in zip(nodes, xy):
+        lines.append("%10i%10i%10i%10i" % (n, 0, 0, 11))
+        lines.append("%25.16E%25.16E%25.16E" % (px, py, 0.0))
+    return "\n".join(lines + ["    -1"]) + "\n"
 
 
 def _block55(values, nodes, mode_n, eig, id2):

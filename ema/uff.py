@@ -625,9 +625,10 @@ def read_frf_uff(path, reciprocity=True):
     if swapped:
         attrs["reciprocity"] = ("roving hammer: the file's references are the responses here and its one "
                                 "response the reference (Maxwell reciprocity H_ij = H_ji)")
+    xy = _response_xy(path, [resp_dof[r][0] for r in responses], attrs)
     ds = xr.Dataset(
         data,
-        coords={"frequency": ("frequency", freqs, {"units": "Hz"}),
+        coords={**xy, "frequency": ("frequency", freqs, {"units": "Hz"}),
                 "response": ("response", np.asarray(responses, dtype=object)),
                 "reference": ("reference", np.asarray(references, dtype=object)),
                 "node": ("response", np.array([resp_dof[r][0] for r in responses])),
@@ -638,6 +639,30 @@ def read_frf_uff(path, reciprocity=True):
         attrs=attrs,
     )
     return ds
+
+
+def _response_xy(path, nodes, attrs):
+    """Coords x, y (m) of the response nodes from the file's 15/2411 geometry, if it has one.
+
+    Geometry that cannot be used (a node missing, an unsupported coordinate system) leaves
+    the coords out and says why in ``attrs["geometry"]``.
+    """
+    from ema.uff_geometry import read_nodes_uff  # geometry is optional in an FRF file
+
+    try:
+        geo = read_nodes_uff(path)
+    except InputError as exc:
+        if "no node coordinates" not in str(exc):
+            attrs["geometry"] = f"not used: {exc}"
+        return {}
+    index = {int(n): i for i, n in enumerate(geo["node"])}
+    missing = [n for n in nodes if n not in index]
+    if missing:
+        attrs["geometry"] = f"not used: response node(s) {', '.join(map(str, missing[:5]))} have no coordinates"
+        return {}
+    rows = [index[n] for n in nodes]
+    attrs["geometry"] = f"x, y of the response nodes from dataset 15/2411, {geo['length_units']}"
+    return {"x": ("response", geo["xyz"][rows, 0], {"units": "m"}), "y": ("response", geo["xyz"][rows, 1], {"units": "m"})}
 
 
 def _match_coherence(cohs, freqs, hcdamp, responses, references):

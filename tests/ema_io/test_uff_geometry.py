@@ -9,6 +9,7 @@ import pyuff
 
 from data.errors import InputError
 from ema import modes as emodes
+from ema.uff import read_frf_uff
 from ema.uff_geometry import read_nodes_uff, read_sensors_uff
 
 _SPEC = importlib.util.spec_from_file_location("uff_fixtures", pathlib.Path(__file__).with_name("uff_fixtures.py"))
@@ -94,3 +95,36 @@ def test_uff55_zero_components_left_out(tmp_path):
     path.write_text(fx.uff55([1, 2], rows, 10.0))
     modes = emodes.read_uff55(path)
     assert list(modes["channel"].values) == ["1Z", "2Z"] and modes.attrs["components"] == ["Z"]
+
+
+def test_frf_file_with_geometry_through_modal_and_expand(tmp_path, capsys):
+    from validation.cli import main
+
+    freqs = np.arange(0.5, 400.0, 0.5)
+    w = 2 * np.pi * freqs
+    om = 2 * np.pi * 120.0
+    h = -w ** 2 / (om ** 2 - w ** 2 + 2j * 0.02 * om * w)
+    pos_mm = [(-300.0, -200.0), (250.0, -150.0), (-100.0, 300.0), (350.0, 250.0)]
+    shapes = [1.0, 0.7, -0.4, 0.2]
+    path = tmp_path / "test.uff"
+    uf = pyuff.UFF(str(path))
+    for k, s in enumerate(shapes):
+        uf.write_sets(pyuff.prepare_58(
+            binary=0, func_type=4, rsp_node=k + 1, rsp_dir=3, ref_node=1, ref_dir=3, id1="FRF", rsp_ent_name="pt",
+            ref_ent_name="pt", data=s * h, x=freqs, abscissa_spacing=1, abscissa_min=0.5, abscissa_inc=0.5,
+            abscissa_spec_data_type=18, ordinate_spec_data_type=12, ordinate_axis_units_lab="m/s2",
+            orddenom_spec_data_type=13, orddenom_axis_units_lab="N"), mode="add")
+    path.write_text(fx.uff164(1000.0, 1.0, "mm") + fx.uff2411(
+        [(k + 1, 0, 0, (x, y, 0.0)) for k, (x, y) in enumerate(pos_mm)]) + path.read_text())
+    frf = read_frf_uff(path)
+    np.testing.assert_allclose(frf["x"].values, [p[0] / 1000 for p in pos_mm])
+    modes = tmp_path / "modes.uff"
+    assert main(["modal", str(path), "-o", str(modes)]) == 0
+    back = emodes.read_uff55(modes)  # the modes file carries the positions (2411)
+    np.testing.assert_allclose(back["y"].values, [p[1] / 1000 for p in pos_mm])
+    capsys.readouterr()
+    for sensors in (path, modes):
+        code = main(["expand", str(modes), "--model", "builtin", "--mesh", "14x13", "--sensors", str(sensors),
+                     "--json"])
+        assert code == 0, capsys.readouterr().err
+        capsys.readouterr()
