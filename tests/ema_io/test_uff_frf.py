@@ -178,10 +178,12 @@ def test_pyuff_58b_half_byte_count_is_read_with_one_warning(tmp_path):
 
 def test_cli_modal_reports_pyuff_bug_once(tmp_path, capsys):
     path = tmp_path / "pyuff58b.uff"
-    write_pyuff(path, [(1, 3, 1, 3, accelerance(FREQS))], binary=1)
+    write_pyuff(path, [(1, 3, 1, 3, accelerance(FREQS)), (2, 3, 1, 3, accelerance(FREQS))], binary=1)
+    if int(path.read_bytes().split(b"\n")[1][31:43]) == FREQS.size * 16:
+        pytest.skip(f"the installed pyuff {pyuff.__version__} writes correct 58b byte counts")
     assert main(["modal", str(path), "--band", "60", "380"]) == 0
     err = [ln for ln in capsys.readouterr().err.splitlines() if "pyuff" in ln]
-    assert len(err) <= 1  # zero when the installed pyuff is fixed
+    assert len(err) == 1 and err[0].startswith("hcdamp: warning:") and "2 dataset(s) 58b" in err[0]
 
 
 # --- item 6: units from the 58 header and UFF 164 -------------------------------------------------------
