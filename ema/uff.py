@@ -522,6 +522,10 @@ def _frf_entries(blocks, headers, mm, source):
         else:
             full = _parse(b, mm, source, header_only=False)
             x, values = np.asarray(full["x"], float), np.asarray(full["data"])
+        if ft != FUNC_COHERENCE and not np.iscomplexobj(values):
+            raise InputError(f"{source}: FRF dataset 58 at byte {b['start']} holds real values (ordinate data type "
+                             f"{int(h['ord_data_type'])}: a magnitude or one part only); modal analysis needs "
+                             f"complex FRFs")
         (cohs if ft == FUNC_COHERENCE else frfs).append((h, np.asarray(x, float), np.asarray(values)))
     if not frfs:
         found = ", ".join(f"{n} x type {t} ({FUNCTION_NAMES.get(t, 'other')})" for t, n in sorted(other.items()))

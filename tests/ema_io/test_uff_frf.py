@@ -286,6 +286,10 @@ def test_function_types(tmp_path):
     coh.write_bytes(a.read_bytes() + b.read_bytes())
     ds = read_frf_uff(coh)
     np.testing.assert_allclose(ds["coherence"].values[:, :, 0], np.stack([c ** 2, c], axis=1))
+    real = tmp_path / "magnitude.uff"
+    write_pyuff(real, [(1, 3, 1, 3, np.abs(accelerance(FREQS)))])
+    with pytest.raises(InputError, match="holds real values .* needs complex FRFs"):
+        read_frf_uff(real)
     trans = tmp_path / "trans.uff"
     write_pyuff(trans, [(1, 3, 1, 3, accelerance(FREQS))], num="m/s2", den="g")
     trans.write_bytes(as_transmissibility(trans.read_bytes()))
