@@ -432,7 +432,8 @@ def model_from_spec(spec, fidelity="L0", fmax_hz=2000.0):
 
 
 def load_test(path):
-    """Open a test file: an FRF dataset (.nc/.h5 with ``frf``) or any recording :func:`ema.io.read_recording` reads.
+    """Open a test file: FRFs (.nc/.h5 with ``frf``, .uff/.unv with 58 types 4/5) or any recording
+    :func:`ema.io.read_recording` reads.
 
     Returns
     -------
@@ -452,6 +453,12 @@ def load_test(path):
             raise InputError(f"{path}: not a readable NetCDF/HDF5 file ({exc})") from None
         if is_frf:
             return "frf", read_frf(path)
+    if path.suffix.lower() in (".uff", ".unv"):  # time histories (58 type 1) or FRFs (types 4/5)
+        from ema.uff import FUNC_FRF, FUNC_TRANSMISSIBILITY, read_frf_uff, read_uff_headers
+
+        if any(h["type"] == 58 and int(h["func_type"]) in (FUNC_FRF, FUNC_TRANSMISSIBILITY)
+               for h in read_uff_headers(path)):
+            return "frf", read_frf_uff(path)
     return "recording", read_recording(path)
 
 
