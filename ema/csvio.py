@@ -14,7 +14,10 @@ Format::
 - Every other header is ``NAME [UNIT]`` with UNIT "g" or "m/s2" (also "m/s^2");
   a header without brackets is in g.  A channel named "base" or "ref*" is the default
   reference (:func:`ema.recording.select_reference`).
-- The sampling rate comes from the time column, which must be uniform.
+- The sampling rate comes from the time column, which must be uniform within the
+  precision it is printed with: times written with 6 decimals are rounded to ±0.5 µs,
+  so at 3.2 kHz (312.5 µs) the steps read 312 or 313 µs; the spacing check allows
+  twice the rounding of the printed values (:func:`time_rounding`).
 """
 
 import io
@@ -25,6 +28,8 @@ import numpy as np
 from data.atomic import atomic_path
 from data.errors import InputError
 from ema import recording as _rec
+
+_NUMBER = re.compile(r"^\s*[+-]?(?:\d*)(?:\.(?P<frac>\d*))?(?:[eE](?P<exp>[+-]?\d+))?\s*$")
 
 _HEADER = re.compile(r"^\s*(?P<name>[^\[\]]*?)\s*(?:\[(?P<unit>[^\]]*)\])?\s*$")
 
@@ -39,6 +44,45 @@ def _split_header(text, source):
         names.append(m.group("name"))
         units.append(m.group("unit"))
     return names, units
+
+
+def time_rounding(cells):
+    """Rounding error (s) of each time value as printed: half its format's last digit.
+
+    Parameters
+    ----------
+    cells : sequence of str
+        The time column's text ("0.000312", "3.125000e-04", "12").
+
+    Returns
+    -------
+    ndarray or float
+        Per cell, ``0.5 * 10**-D`` for fixed-point cells, D the most decimals of any
+        fixed-point cell (0.5e-6 for "%.6f"), and ``0.5 * 10**(e - M)`` for cells with
+        an exponent e, M the most mantissa decimals of any such cell ("%.6e");
+        0.0 if a cell is not a plain decimal number (then loadtxt decides).
+
+    Notes
+    -----
+    The most decimals of the column, not each cell's own: formats that drop trailing
+    zeros ("%g", Python's repr) print 0.5 as "0.5", which is exact, not rounded to 0.1.
+    """
+    exps, fracs, has_exp = [], [], []
+    for cell in cells:
+        m = _NUMBER.match(cell)
+        if m is None:
+            return 0.0
+        exps.append(int(m.group("exp") or 0))
+        fracs.append(len(m.group("frac") or ""))
+        has_exp.append(m.group("exp") is not None)
+    if not exps:
+        return 0.0
+    exps, fracs, has_exp = np.array(exps), np.array(fracs), np.array(has_exp)
+    digits = np.empty(exps.size)
+    for mask in (has_exp, ~has_exp):
+        if mask.any():
+            digits[mask] = exps[mask] - fracs[mask].max()
+    return 0.5 * 10.0**digits
 
 
 def read_recording_csv(path):
@@ -73,8 +117,11 @@ def read_recording_csv(path):
         raise InputError(f"{source}: unreadable data ({str(exc).splitlines()[0]})") from None
     if table.shape[1] != len(names):
         raise InputError(f"{source}: {table.shape[1]} data columns for {len(names)} header names")
+    rounding = time_rounding([line.partition(",")[0] for line in lines[i + 1:] if line.strip()])
+    if np.size(rounding) not in (1, table.shape[0]):
+        rounding = 0.0
     return _rec.make_recording(
-        table[:, 1:].T, names[1:], time=table[:, 0], unit=[u or "g" for u in units[1:]],
+        table[:, 1:].T, names[1:], time=table[:, 0], time_rounding=rounding, unit=[u or "g" for u in units[1:]],
         excitation=attrs.get("excitation", ""), start_timestamp=attrs.get("start_timestamp", ""), source=source,
     )
 

@@ -67,24 +67,53 @@ def _per_channel(value, n, default, name, dtype=None):
     return arr
 
 
-def _check_time(time, fs, source):
-    """Return fs from a time vector, checking it is uniform and increasing."""
+def _check_time(time, fs, source, rounding=0.0):
+    """Return fs from a time vector, checking it is uniform and increasing.
+
+    Parameters
+    ----------
+    time : array_like
+        Sample times (s).
+    fs : float or None
+        Sampling rate given besides (Hz), checked against the time base.
+    source : str
+        For the messages.
+    rounding : float or array_like
+        Rounding error of the printed time values (s), one or one per sample, e.g.
+        0.5e-6 for times printed with 6 decimals: a step may then be off the mean by
+        the rounding of its two ends besides the relative :data:`TIME_TOLERANCE`.
+        Not credited when the last printed digit exceeds a quarter of the step (the
+        column is then too coarse to tell rounding from jitter).
+
+    Notes
+    -----
+    The step is the mean over the whole record, ``(t[-1] - t[0]) / (n - 1)``, not the
+    median step: rounded times make the steps take two values (312 and 313 µs for
+    3.2 kHz at 6 decimals) and their median would be off fs by 0.16%.
+    """
     time = np.asarray(time, dtype=float)
     if time.ndim != 1 or time.size < 2:
         raise InputError(f"{source}: time base needs at least two samples")
     dt = np.diff(time)
-    step = np.median(dt)
-    if not np.all(np.isfinite(time)) or step <= 0:
-        raise InputError(f"{source}: time base is not finite and increasing")
-    worst = np.max(np.abs(dt - step)) / step
-    if worst > TIME_TOLERANCE:
-        i = int(np.argmax(np.abs(dt - step)))
+    if not np.all(np.isfinite(time)) or np.any(dt <= 0):
+        where = "" if not np.all(np.isfinite(time)) else \
+            f" (sample {int(np.argmax(dt <= 0)) + 1} repeats or goes back; printed with too few digits?)"
+        raise InputError(f"{source}: time base is not finite and increasing{where}")
+    step = (time[-1] - time[0]) / (time.size - 1)
+    rounding = np.broadcast_to(np.asarray(rounding, dtype=float), time.shape)
+    if 4 * 2 * np.max(rounding) > step:
+        rounding = np.zeros(time.shape)  # printed digits too coarse to tell rounding from jitter: not credited
+    off = np.abs(dt - step)
+    allowed = TIME_TOLERANCE * step + rounding[1:] + rounding[:-1]
+    if step <= 0 or np.any(off > allowed):
+        i = int(np.argmax(off - allowed))
         raise InputError(
             f"{source}: non-uniform time base (sample {i + 1} at t = {time[i + 1]:.6g} s is "
-            f"{worst:.1%} of a step off the median step {step:.6g} s)"
+            f"{off[i] / step:.1%} of a step off the mean step {step:.6g} s)"
         )
     fs_time = 1.0 / step
-    if fs is not None and abs(fs_time - fs) > TIME_TOLERANCE * fs:
+    slack = TIME_TOLERANCE + (rounding[0] + rounding[-1]) / (step * (time.size - 1))
+    if fs is not None and abs(fs_time - fs) > slack * fs:
         raise InputError(f"{source}: time base gives fs = {fs_time:.6g} Hz but fs = {fs:.6g} Hz was given")
     return float(fs if fs is not None else fs_time)
 
@@ -121,6 +150,7 @@ def make_recording(
     excitation="",
     start_timestamp="",
     source="recording",
+    time_rounding=0.0,
 ):
     """Build and validate a recording Dataset.
 
@@ -153,6 +183,10 @@ def make_recording(
         ISO 8601 time of the first sample, or "".
     source : str
         File name or origin, used in error messages.
+    time_rounding : float or array_like
+        Rounding error of the values of `time` (s), one or per sample, from their
+        printed precision (CSV: half the last printed digit); widens the spacing
+        check by the rounding of each step's two ends.
 
     Returns
     -------
@@ -189,7 +223,7 @@ def make_recording(
     if time is not None:
         if len(time) != n_time:
             raise InputError(f"{source}: time base has {len(time)} samples, channels have {n_time}")
-        fs = _check_time(time, fs, source)
+        fs = _check_time(time, fs, source, time_rounding)
     elif fs is None:
         raise InputError(f"{source}: no sampling rate (give fs or a time base)")
     fs = float(fs)
