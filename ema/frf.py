@@ -2,10 +2,14 @@
 
 For base (shaker) excitation measured by a reference accelerometer the FRF of an
 accelerometer is a transmissibility (attrs ``function="transmissibility"``, units
-``"g/g"``).  All channels are converted to g, streamed in blocks of
-segments (:mod:`ema.spectra`) and reduced to averaged cross spectra with the
-references; the estimators are then cheap functions of those spectra
-(:func:`frf_from_spectra`), so H1, H2 and Hv of one recording cost one pass.
+``"g/g"``; all channels converted to g).  With a force reference (impact hammer,
+shaker force gauge) it is an accelerance, mobility or receptance in SI units
+(:mod:`ema.frftype`, which also records the unit conversions in the attrs).  The
+channels are streamed in blocks of segments (:mod:`ema.spectra`) and reduced to
+averaged cross spectra with the references; the estimators are then cheap functions
+of those spectra (:func:`frf_from_spectra`), so H1, H2 and Hv of one recording cost
+one pass.  A recording that carries a sine-dwell schedule is estimated per dwell
+instead (:mod:`ema.dwell`).
 
 Conventions (those of ``scipy.signal.csd(x, y)``, x = reference, y = response):
 ``cross[f, c, r] = E[conj(X_r) X_c]``, densities one-sided in unit²/Hz.
@@ -25,11 +29,13 @@ import scipy.fft
 import xarray as xr
 
 from data.errors import InputError
+from ema import dwell as _dwell
+from ema import frftype
 from ema import recording as _rec
 from ema import spectra
 
-SCHEMA = "frf"
-SCHEMA_VERSION = 1
+SCHEMA = frftype.SCHEMA
+SCHEMA_VERSION = frftype.SCHEMA_VERSION
 ESTIMATORS = ("H1", "H2", "Hv")
 
 #: Condition number of the reference cross-spectral matrix above which H1/Hv warn.
@@ -63,8 +69,14 @@ def _density(freqs, nperseg, fs, window):
 
 
 def estimate_frf(rec, reference=None, *, resolution=0.5, window="hann", overlap=2 / 3, estimator="H1",
-                 band=None, keep_segments=False, block_segments=None, threads=None):
-    """Estimate FRFs (transmissibilities) of every response channel to the reference(s).
+                 band=None, keep_segments=False, block_segments=None, threads=None, frf_type=None,
+                 dwells=None, settle_fraction=None, settle_cycles=None, method=None):
+    """Estimate FRFs of every response channel to the reference(s).
+
+    The one front function: Welch averaging (H1, H2, Hv) for random, sweep and impact
+    recordings, or per-dwell first harmonics (:func:`ema.dwell.estimate_dwell_frf`) when
+    the recording carries a dwell schedule (attrs ``dwell_frequencies_hz``, ...), when
+    `dwells` is given, or when ``method="sine-dwell"``.
 
     Parameters
     ----------
@@ -93,6 +105,16 @@ def estimate_frf(rec, reference=None, *, resolution=0.5, window="hann", overlap=
         Segments per block read from `rec` (default: 32 MB of samples).
     threads : int, optional
         Threads sharing the segments (default all cores).
+    frf_type : {"transmissibility", "accelerance", "mobility", "receptance"}, optional
+        Default transmissibility (g/g) for an acceleration reference, accelerance
+        ((m/s²)/N) for a force reference (:mod:`ema.frftype`).
+    dwells : xarray.Dataset or mapping, optional
+        Sine-dwell schedule (:func:`ema.dwell.schedule`); selects the dwell estimator.
+    settle_fraction, settle_cycles : float, optional
+        Sine dwell: transient discarded at the start of each dwell, as a share of the
+        dwell (default 0.5) or in cycles (:func:`ema.dwell.estimate_dwell_frf`).
+    method : {"welch", "sine-dwell"}, optional
+        Force one estimator (default: sine-dwell when a schedule is known, else Welch).
 
     Returns
     -------
@@ -100,15 +122,24 @@ def estimate_frf(rec, reference=None, *, resolution=0.5, window="hann", overlap=
         ``frf(frequency, response, reference)`` complex128, ``coherence(frequency,
         response)``, ``cross(frequency, channel, reference)`` and ``psd(frequency,
         channel)`` (unit²/Hz); attrs schema, estimator, window, nperseg, overlap,
-        n_averages, fs, resolution, units, function.
+        n_averages, fs, resolution, units, function, numerator_units,
+        denominator_units, response_units_original, reference_units_original,
+        unit_conversion; coords ``unit`` (the spectra's unit), ``unit_original`` and
+        ``unit_factor`` over ``channel``.
 
     Raises
     ------
     InputError
-        Missing reference, band above Nyquist, record shorter than a segment, NaN/inf
-        samples, unknown window or estimator.
+        Missing reference, impossible FRF type for the reference, band above Nyquist,
+        record shorter than a segment, NaN/inf samples, unknown window or estimator.
     """
     _rec.check_recording(rec)
+    if method not in (None, "welch", "sine-dwell"):
+        raise InputError(f"unknown FRF method {method!r}; expected welch or sine-dwell")
+    if method == "sine-dwell" or (method is None and (dwells is not None or _dwell.has_schedule(rec))):
+        return _dwell.estimate_dwell_frf(rec, reference, dwells=dwells, settle_fraction=settle_fraction,
+                                         settle_cycles=settle_cycles, band=band,
+                                         frf_type=frf_type)
     estimator = _check_estimator(estimator)
     fs = float(rec.attrs["fs"])
     names = [str(c) for c in rec["channel"].values]
@@ -117,14 +148,14 @@ def estimate_frf(rec, reference=None, *, resolution=0.5, window="hann", overlap=
     resp_idx = np.array([i for i, c in enumerate(names) if c not in refs], dtype=np.int64)
     if estimator == "H2" and len(refs) > 1:
         raise InputError("H2 needs exactly one reference; use H1 or Hv with several references")
+    units = frftype.plan(rec, refs, [names[i] for i in resp_idx], frf_type)
     n_samples = rec.sizes["time"]
     nperseg, step, n_seg = spectra.segment_layout(n_samples, fs, resolution, overlap)
     win = spectra.get_window(window, nperseg)
     window = window.lower() if isinstance(window, str) else "custom"
     spectra.check_overlap(win, step, window, overlap)
     lines, freqs = _lines(nperseg, fs, band)
-    unit = "g"  # transmissibility in g/g whatever the channels' units
-    scale = np.array([_rec.unit_factor(str(u), unit) for u in rec["unit"].values])
+    scale = units["scale"]
     accel = rec["accel"]
 
     def read(start, stop):
@@ -141,12 +172,13 @@ def estimate_frf(rec, reference=None, *, resolution=0.5, window="hann", overlap=
     cross_da = xr.DataArray((cross * (density / n_seg)).transpose(2, 0, 1),
                             dims=("frequency", "channel", "reference"))
     psd_da = xr.DataArray((auto * (density / n_seg)).T, dims=("frequency", "channel"),
-                          attrs={"units": f"({unit})^2/Hz"})
+                          attrs={"units": "(unit)^2/Hz, unit in coord unit"})
     ds = xr.Dataset({"cross": cross_da, "psd": psd_da})
     ds = ds.assign_coords(
         frequency=("frequency", freqs, {"units": "Hz"}),
         channel=("channel", np.asarray(names, dtype=object)),
         reference=("reference", np.asarray(refs, dtype=object)),
+        **frftype.unit_coords(units),
     )
     if keep_segments:
         ds["segment_cross"] = (("segment", "frequency", "channel", "reference"), seg_cross)
@@ -162,8 +194,7 @@ def estimate_frf(rec, reference=None, *, resolution=0.5, window="hann", overlap=
         "n_averages": n_seg,
         "fs": fs,
         "resolution": fs / nperseg,
-        "units": f"{unit}/{unit}",
-        "function": "transmissibility",
+        **units["attrs"],
         "detrend": "constant",
         "excitation": str(rec.attrs.get("excitation", "")),
     }
@@ -242,6 +273,9 @@ def frf_from_spectra(ds, estimator="H1", cross=None, psd=None):
             h = (s_yy / np.conj(s_xy[:, 0, :]))[:, :, None]
         else:
             h = _hv(s_xx, s_xy, s_yy)
+    function = ds.attrs.get("function", "transmissibility")
+    if function in frftype.TYPES and function not in ("transmissibility", "accelerance"):
+        h = h * frftype.type_factor(ds["frequency"].values, function)[:, None, None]
     dims = ("frequency", "response", "reference")
     frf = xr.DataArray(h, dims=dims, coords=_coords(ds, dims),
                        attrs={"units": ds.attrs.get("units", ""), "estimator": estimator,

@@ -329,6 +329,10 @@ def select_reference(rec, reference=None):
         named = [c for c in names if c.lower() == "base" or c.lower().startswith("ref")]
         if len(named) == 1:
             return named
+        forces = [c for c, u in zip(names, rec["unit"].values)
+                  if _units.quantity(canonical_unit(u, c)) == "force"]
+        if not named and len(forces) == 1:
+            return forces  # an impact hammer or force gauge among accelerometers
         if named:
             raise InputError(
                 f"several channels could be the reference ({', '.join(named)}); pick one with "

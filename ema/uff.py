@@ -381,7 +381,11 @@ def read_frf_uff(path):
 
 def _header58(*, ids, func_type, rsp_node, rsp_dir, ref_node, ref_dir, ord_data_type, num_pts, x_min, dx,
               abscissa, ordinate, denominator, binary_bytes=None):
-    """The ASCII header of dataset 58 (13 lines, pyuff's layout), as bytes."""
+    """The ASCII header of dataset 58 (13 lines, pyuff's layout), as bytes.
+
+    Axes are ``(spec data type, length exponent, label, unit)`` or
+    ``(spec data type, length exponent, force exponent, label, unit)``.
+    """
     if binary_bytes is None:
         first = "%6i\n%6i%74s\n" % (-1, 58, " ")
     else:
@@ -391,8 +395,9 @@ def _header58(*, ids, func_type, rsp_node, rsp_dir, ref_node, ref_dir, ord_data_
     lines.append("%5i%10i%5i%10i %10s%10i%4i %10s%10i%4i\n" % (
         func_type, 0, 0, 0, "NONE", rsp_node, rsp_dir, "NONE", ref_node, ref_dir))
     lines.append("%10i%10i%10i%13.5e%13.5e%13.5e\n" % (ord_data_type, num_pts, 1, x_min, dx, 0.0))
-    for spec, len_exp, label, unit in (abscissa, ordinate, denominator, (0, 0, "NONE", "NONE")):
-        lines.append("%10i%5i%5i%5i %-20.20s %-20.20s\n" % (spec, len_exp, 0, 0, label, unit))
+    for axis in (abscissa, ordinate, denominator, (0, 0, "NONE", "NONE")):
+        spec, len_exp, force_exp, label, unit = axis if len(axis) == 5 else (axis[0], axis[1], 0) + tuple(axis[2:])
+        lines.append("%10i%5i%5i%5i %-20.20s %-20.20s\n" % (spec, len_exp, force_exp, 0, label, unit))
     return "".join(lines).encode("ascii", errors="replace")
 
 
@@ -430,14 +435,53 @@ def write_recording_uff(rec, path):
                 ids=ids, func_type=FUNC_TIME, rsp_node=node if node >= 0 else i + 1,
                 rsp_dir=_direction_code(rec["direction"].values[i]), ref_node=0, ref_dir=0,
                 ord_data_type=2, num_pts=n, x_min=0.0, dx=1.0 / fs,
-                abscissa=(17, 0, "Time", "s"), ordinate=(12, 1, "Acceleration", str(rec["unit"].values[i])),
+                abscissa=(17, 0, "Time", "s"), ordinate=_channel_axis(rec["unit"].values[i]),
                 denominator=(0, 0, "NONE", "NONE"), binary_bytes=data.nbytes))
             fh.write(data.tobytes())
             fh.write(b"    -1\n")
 
 
+#: Dataset 58 axis (spec data type, length exponent, force exponent, label) of each FRF
+#: numerator/denominator quantity (UFF record 9/10 codes: 8 displacement, 11 velocity,
+#: 12 acceleration, 13 excitation force).
+_AXES58 = {"acceleration": (12, 1, 0, "Acceleration"), "velocity": (11, 1, 0, "Velocity"),
+           "displacement": (8, 1, 0, "Displacement"), "force": (13, 0, 1, "Force")}
+
+
+def _frf_axes(ds):
+    """Ordinate and denominator axes of an FRF dataset for its 58 header."""
+    from ema import frftype, units
+
+    function = str(ds.attrs.get("function", ""))
+    if function in frftype.TYPES:
+        _, num, den = frftype.TYPES[function]
+        num, den = ds.attrs.get("numerator_units", num), ds.attrs.get("denominator_units", den)
+    else:  # an FRF read from elsewhere: its units as written, taken for acceleration/acceleration
+        num, _, den = str(ds.attrs.get("units", "")).partition("/")
+    axes = []
+    for unit in (num, den):
+        try:
+            q = units.quantity(units.canonical_unit(unit))
+        except (InputError, KeyError):
+            q = "acceleration"
+        axes.append(_AXES58[q] + (unit or "NONE",))
+    return axes
+
+
+def _channel_axis(unit):
+    """Dataset 58 ordinate axis of a recording channel (acceleration or force) in `unit`."""
+    from ema import units
+
+    return _AXES58[units.quantity(units.canonical_unit(unit))] + (str(unit),)
+
+
 def write_frf_uff(ds, path, binary=False):
-    """Write FRFs as UFF dataset 58 (function type 5 for transmissibility, else 4), atomically.
+    """Write FRFs as UFF dataset 58, atomically.
+
+    Function type 5 for a transmissibility (acceleration/acceleration), 4 for an
+    accelerance, mobility or receptance (ordinate acceleration, velocity or
+    displacement over excitation force, in the dataset's ``numerator_units`` /
+    ``denominator_units``).
 
     Parameters
     ----------
@@ -447,14 +491,23 @@ def write_frf_uff(ds, path, binary=False):
         Destination.
     binary : bool
         58b (complex double) instead of ASCII 58.
+
+    Raises
+    ------
+    InputError
+        Fewer than two lines, or unevenly spaced lines (a sine-dwell FRF on an uneven
+        schedule: write NetCDF instead).
     """
     frf = ds["frf"]
     freqs = ds["frequency"].values
     if freqs.size < 2:
         raise InputError("an FRF needs at least two frequency lines to be written as UFF 58")
     df = float(np.median(np.diff(freqs)))
+    if np.max(np.abs(np.diff(freqs) - df)) > 1e-6 * max(df, 1e-12) * max(1.0, freqs[-1] / df):
+        raise InputError("the FRF's lines are unevenly spaced (a sine-dwell schedule?); UFF 58 is written for "
+                         "even lines only here: write .nc instead")
     function = FUNC_TRANSMISSIBILITY if ds.attrs.get("function") == "transmissibility" else FUNC_FRF
-    num, _, den = str(ds.attrs.get("units", "")).partition("/")
+    ordinate, denominator = _frf_axes(ds)
     ref_nodes = ds["reference_node"].values if "reference_node" in ds.coords else [-1] * ds.sizes["reference"]
     ref_dirs = ds["reference_direction"].values if "reference_direction" in ds.coords else ["+Z"] * ds.sizes["reference"]
     with atomic_path(path) as tmp, open(tmp, "wb") as fh:
@@ -473,8 +526,7 @@ def write_frf_uff(ds, path, binary=False):
                     rsp_dir=_direction_code(direction), ref_node=int(ref_nodes[j]) if int(ref_nodes[j]) >= 0 else 0,
                     ref_dir=_direction_code(ref_dirs[j]), ord_data_type=6, num_pts=values.size,
                     x_min=float(freqs[0]), dx=df, abscissa=(18, 0, "Frequency", "Hz"),
-                    ordinate=(12, 1, "Acceleration", num or "NONE"),
-                    denominator=(12, 1, "Acceleration", den or "NONE"),
+                    ordinate=ordinate, denominator=denominator,
                     binary_bytes=len(payload) if binary else None))
                 fh.write(payload)
                 fh.write(b"    -1\n")

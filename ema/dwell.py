@@ -1,0 +1,396 @@
+"""Sine-dwell (stepped-sine) FRFs: the first harmonic of each response over the reference, per dwell.
+
+A stepped-sine test holds the excitation at one frequency for a dwell, then steps to
+the next.  After the transient of the step has died out the responses are periodic
+at the dwell frequency (plus harmonics where the structure is nonlinear), and the FRF
+at that frequency is the ratio of the complex amplitudes of the first harmonics of
+response and reference.  Shaker labs measure nonlinear damping this way: each line is
+taken at one known excitation level, without the leakage and averaging of Welch.
+
+Estimation per dwell (:func:`estimate_dwell_frf`):
+
+1. discard the transient: the first `settle_fraction` of the dwell (default half),
+   or `settle_cycles` cycles when given;
+2. keep the largest whole number of cycles left (at least :data:`MIN_CYCLES`, else
+   a one-line InputError naming the dwell and the numbers);
+3. least-squares fit of a constant and cos/sin of the first :data:`HARMONICS`
+   harmonics (those below Nyquist) to every channel over those cycles — over whole
+   cycles the columns are orthogonal and the fit equals a synchronous DFT, so it is
+   exact for a periodic signal whatever the sampling rate;
+4. FRF = X₁(response) / X₁(reference), converted like Welch FRFs (:mod:`ema.frftype`).
+
+The schedule (frequency, start and duration of each dwell, s from the recording's
+first sample) comes from the recording attrs ``dwell_frequencies_hz``,
+``dwell_starts_s``, ``dwell_durations_s`` (written by the simulator's virtual
+recording of a stepped-sine scene), or from a CSV file (:func:`read_schedule_csv`).
+
+Why not scipy or a package: scipy has no sine-dwell estimator, and a least-squares fit
+of a few columns is a dozen lines of numpy (``numpy.linalg.lstsq``).
+"""
+
+import csv
+import warnings
+
+import numpy as np
+import xarray as xr
+
+from data.errors import InputError
+from ema import frftype
+from ema import recording as _rec
+
+#: Recording attrs that carry a dwell schedule.
+ATTRS = ("dwell_frequencies_hz", "dwell_starts_s", "dwell_durations_s")
+
+#: CSV columns of a dwell schedule file.
+CSV_COLUMNS = ("frequency_hz", "start_s", "duration_s")
+
+#: Whole cycles that must remain in a dwell after its transient is discarded.
+MIN_CYCLES = 10
+
+#: Default share of each dwell discarded as transient.
+SETTLE_FRACTION = 0.5
+
+#: Harmonics fitted (the first is the FRF; the others measure the distortion).
+HARMONICS = 5
+
+#: Residual of the reference's fit (relative to its first harmonic's RMS) above which
+#: the reference is not a sine at the dwell frequency and the line is NaN.
+REFERENCE_RESIDUAL = 0.5
+
+
+def has_schedule(rec):
+    """True when a recording carries the three dwell attrs."""
+    return all(k in rec.attrs for k in ATTRS)
+
+
+def schedule(frequencies_hz, starts_s, durations_s, source="dwell schedule"):
+    """A validated dwell schedule.
+
+    Parameters
+    ----------
+    frequencies_hz, starts_s, durations_s : array_like, 1-D, same length
+        Dwell frequency (Hz), start (s from the recording's first sample) and
+        duration (s) of each dwell.
+    source : str
+        Where the schedule came from, for the messages.
+
+    Returns
+    -------
+    dict
+        ``frequency_hz``, ``start_s``, ``duration_s`` as float arrays.
+
+    Raises
+    ------
+    InputError
+        Different lengths, no dwell, non-finite or non-positive values, negative
+        starts, or overlapping dwells.
+    """
+    arrays = [np.atleast_1d(np.asarray(v, dtype=float)) for v in (frequencies_hz, starts_s, durations_s)]
+    if len({a.shape for a in arrays}) != 1 or arrays[0].ndim != 1:
+        raise InputError(f"{source}: dwell frequencies, starts and durations must be 1-D of one length, "
+                         f"got {', '.join(str(a.size) for a in arrays)}")
+    f, start, dur = arrays
+    if f.size == 0:
+        raise InputError(f"{source}: no dwells")
+    if not all(np.all(np.isfinite(a)) for a in arrays) or np.any(f <= 0) or np.any(dur <= 0) or np.any(start < 0):
+        raise InputError(f"{source}: dwell frequencies and durations must be positive and starts non-negative")
+    order = np.argsort(start, kind="stable")
+    end = start[order] + dur[order]
+    if np.any(start[order][1:] < end[:-1] - 1e-9):
+        k = int(np.flatnonzero(start[order][1:] < end[:-1] - 1e-9)[0])
+        raise InputError(f"{source}: dwell at {f[order][k + 1]:g} Hz starts at {start[order][k + 1]:g} s, "
+                         f"before the previous dwell ends ({end[k]:g} s)")
+    return {"frequency_hz": f, "start_s": start, "duration_s": dur}
+
+
+def schedule_attrs(sched):
+    """The recording attrs (:data:`ATTRS`) of a schedule."""
+    return dict(zip(ATTRS, (np.asarray(sched[k], dtype=float) for k in ("frequency_hz", "start_s", "duration_s"))))
+
+
+def read_schedule_csv(path):
+    """Read a dwell schedule CSV with header ``frequency_hz,start_s,duration_s``.
+
+    Raises
+    ------
+    InputError
+        Missing columns or non-numeric cells (one line naming the file).
+    """
+    source = str(path)
+    with open(path, encoding="utf-8", newline="") as fh:
+        rows = [r for r in csv.reader(line for line in fh if line.strip() and not line.startswith("#"))]
+    if not rows:
+        raise InputError(f"{source}: empty dwell schedule; expected header {','.join(CSV_COLUMNS)}")
+    header = [h.strip().lower() for h in rows[0]]
+    missing = [c for c in CSV_COLUMNS if c not in header]
+    if missing:
+        raise InputError(f"{source}: dwell schedule needs columns {','.join(CSV_COLUMNS)} (missing {', '.join(missing)})")
+    cols = [header.index(c) for c in CSV_COLUMNS]
+    try:
+        table = np.array([[float(r[i]) for i in cols] for r in rows[1:]], dtype=float).reshape(-1, 3)
+    except (ValueError, IndexError):
+        raise InputError(f"{source}: dwell schedule has a short row or a cell that is not a number") from None
+    return schedule(table[:, 0], table[:, 1], table[:, 2], source)
+
+
+def fit_window(fs, frequency, start, duration, settle_fraction=SETTLE_FRACTION, settle_cycles=None,
+               min_cycles=MIN_CYCLES, where="dwell"):
+    """Samples kept in one dwell after the transient, as whole cycles.
+
+    Parameters
+    ----------
+    fs : float
+        Sampling rate (Hz).
+    frequency, start, duration : float
+        The dwell (Hz, s, s).
+    settle_fraction : float
+        Share of the dwell discarded (ignored when `settle_cycles` is given).
+    settle_cycles : float, optional
+        Cycles discarded instead.
+    min_cycles : int
+        Whole cycles needed after the transient.
+    where : str
+        Names the schedule for the message.
+
+    Returns
+    -------
+    first, count : int
+        First sample and number of samples of the kept cycles.
+    cycles : int
+        Whole cycles kept.
+
+    Raises
+    ------
+    InputError
+        Fewer than `min_cycles` whole cycles left, or the frequency at or above
+        Nyquist (message names the dwell, its length, the settling and the need).
+    """
+    if frequency >= fs / 2:
+        raise InputError(f"{where}: dwell at {frequency:g} Hz is at or above Nyquist ({fs / 2:g} Hz)")
+    settle = settle_cycles / frequency if settle_cycles is not None else settle_fraction * duration
+    cycles = int(np.floor((duration - settle) * frequency + 1e-9))
+    if cycles < min_cycles:
+        need = (min_cycles / frequency + (settle_cycles or 0) / frequency) if settle_cycles is not None \
+            else min_cycles / frequency / (1 - settle_fraction)
+        how = f"{settle_cycles:g} settling cycles" if settle_cycles is not None else \
+            f"the first {settle_fraction:.0%} discarded as transient"
+        raise InputError(
+            f"{where}: dwell at {frequency:g} Hz of {duration:g} s leaves {max(cycles, 0)} whole cycles after "
+            f"{how}; the sine-dwell FRF needs {min_cycles} (a dwell of at least {need:.3g} s)"
+        )
+    first = int(np.ceil((start + settle) * fs - 1e-6))
+    count = int(round(cycles / frequency * fs))
+    return first, count, cycles
+
+
+def check_schedule(sched, fs, n_samples=None, settle_fraction=SETTLE_FRACTION, settle_cycles=None,
+                   min_cycles=MIN_CYCLES, where="dwell schedule"):
+    """Check every dwell can be estimated (before any signal exists, e.g. before a simulation).
+
+    Raises
+    ------
+    InputError
+        The first dwell too short (:func:`fit_window`) or, with `n_samples`, ending
+        after the recording.
+    """
+    for f, s, d in zip(sched["frequency_hz"], sched["start_s"], sched["duration_s"]):
+        first, count, _ = fit_window(fs, f, s, d, settle_fraction, settle_cycles, min_cycles, where)
+        if n_samples is not None and first + count > n_samples:
+            raise InputError(f"{where}: dwell at {f:g} Hz ends at {s + d:g} s, after the recording's "
+                             f"{n_samples / fs:g} s")
+
+
+def harmonic_fit(x, fs, frequency, first, harmonics=HARMONICS):
+    """Least-squares fit of a constant and `harmonics` harmonics of `frequency`.
+
+    Parameters
+    ----------
+    x : ndarray, shape (channel, sample)
+        Samples (float64), starting at sample `first` of the recording.
+    fs, frequency : float
+        Hz.
+    first : int
+        Index of ``x[:, 0]`` in the recording (sets the common time origin).
+    harmonics : int
+        Harmonics fitted (limited to those below Nyquist).
+
+    Returns
+    -------
+    phasors : complex ndarray, shape (channel, harmonic)
+        Complex amplitudes X_k (peak), ``x ≈ c + Σ Re(X_k exp(i k ω t))``, t from the
+        recording's first sample.
+    residual_rms : ndarray, shape (channel,)
+        RMS of what the fit leaves (noise and higher harmonics).
+    ac_rms : ndarray, shape (channel,)
+        RMS of x about its mean.
+    """
+    n_h = max(1, min(int(harmonics), int(np.ceil(fs / (2 * frequency))) - 1))
+    t = (first + np.arange(x.shape[1])) / fs
+    arg = 2 * np.pi * frequency * np.outer(t, np.arange(1, n_h + 1))
+    design = np.hstack([np.ones((t.size, 1)), np.cos(arg), np.sin(arg)])
+    coef, *_ = np.linalg.lstsq(design, x.T, rcond=None)
+    residual = x.T - design @ coef
+    phasors = (coef[1:n_h + 1] - 1j * coef[n_h + 1:]).T
+    return phasors, np.sqrt(np.mean(residual**2, axis=0)), np.std(x, axis=1)
+
+
+def schedule_of(rec, dwells=None, source="recording"):
+    """The dwell schedule to use: `dwells` (a schedule dict) or the recording's attrs."""
+    if dwells is not None:
+        return schedule(dwells["frequency_hz"], dwells["start_s"], dwells["duration_s"], "dwell schedule")
+    if not has_schedule(rec):
+        raise InputError(
+            f"{source}: no dwell schedule for the sine-dwell FRF; give --dwells FILE.csv "
+            f"(columns {','.join(CSV_COLUMNS)}) or the recording attrs {', '.join(ATTRS)}"
+        )
+    return schedule(*(rec.attrs[k] for k in ATTRS), source=f"{source} (dwell attrs)")
+
+
+def estimate_dwell_frf(rec, reference=None, *, dwells=None, settle_fraction=None, settle_cycles=None,
+                       min_cycles=MIN_CYCLES, harmonics=HARMONICS, band=None, frf_type=None):
+    """Sine-dwell FRF: one line per dwell, first harmonic of each response over the reference.
+
+    Parameters
+    ----------
+    rec : xarray.Dataset
+        A recording (:mod:`ema.recording`).
+    reference : str or int, optional
+        One reference channel (rule of :func:`ema.recording.select_reference`).
+    dwells : dict, optional
+        Schedule (:func:`schedule`); default the recording's dwell attrs.
+    settle_fraction : float, optional
+        Share of each dwell discarded as transient (default :data:`SETTLE_FRACTION`).
+    settle_cycles : float, optional
+        Cycles discarded instead of a fraction.
+    min_cycles : int
+        Whole cycles that must remain per dwell.
+    harmonics : int
+        Harmonics fitted (distortion measure).
+    band : (float, float), optional
+        Keep the dwells in this band (Hz).
+    frf_type : str, optional
+        As :func:`ema.frf.estimate_frf` (:mod:`ema.frftype`).
+
+    Returns
+    -------
+    xarray.Dataset
+        FRF schema: ``frf(frequency, response, reference)`` complex128 and
+        ``coherence(frequency, response)`` (here: share of the response's AC power in
+        the first harmonic, 1 for a linear noise-free system), plus per-line quality
+        ``harmonic_distortion(frequency, channel)`` (√Σ_{k≥2}|X_k|² / |X_1|),
+        ``residual(frequency, channel)`` (RMS left by the fit over the first
+        harmonic's RMS), ``phasor(frequency, channel)`` (X_1 in the coord ``unit``),
+        ``n_cycles``, ``fit_start_s``, ``fit_duration_s`` (frequency); attrs
+        ``estimator="sine-dwell"``, ``window="none"``, ``n_averages`` (fewest
+        cycles), ``fs``, the units attrs of :func:`ema.frftype.plan` and the settling.
+        Lines whose reference is not a sine at the dwell frequency are NaN (warning).
+
+    Raises
+    ------
+    InputError
+        Several references, no schedule, a dwell too short or past the recording's
+        end, repeated dwell frequencies, no dwell in the band.
+    """
+    _rec.check_recording(rec)
+    fs = float(rec.attrs["fs"])
+    names = [str(c) for c in rec["channel"].values]
+    refs = _rec.select_reference(rec, reference)
+    if len(refs) != 1:
+        raise InputError(f"the sine-dwell FRF needs one reference, got {', '.join(refs)}")
+    resp = [c for c in names if c not in refs]
+    units = frftype.plan(rec, refs, resp, frf_type)
+    sched = schedule_of(rec, dwells, "recording")
+    if settle_cycles is None and settle_fraction is None:
+        settle_fraction = SETTLE_FRACTION
+    if settle_fraction is not None and not (0 <= settle_fraction < 1):
+        raise InputError(f"settle fraction must be in [0, 1), got {settle_fraction}")
+    if settle_cycles is not None and settle_cycles < 0:
+        raise InputError(f"settle cycles must be non-negative, got {settle_cycles}")
+    order = np.argsort(sched["frequency_hz"], kind="stable")
+    f_all = sched["frequency_hz"][order]
+    keep = np.ones(f_all.size, dtype=bool) if band is None else \
+        (f_all >= float(band[0]) - 1e-9) & (f_all <= float(band[1]) + 1e-9)
+    if not keep.any():
+        raise InputError(f"no dwell frequency inside the band {band[0]:g}-{band[1]:g} Hz "
+                         f"(dwells {f_all.min():g}-{f_all.max():g} Hz)")
+    order = order[keep]
+    freqs = sched["frequency_hz"][order]
+    if np.any(np.diff(freqs) <= 0):
+        dup = freqs[1:][np.diff(freqs) <= 0][0]
+        raise InputError(f"dwell frequency {dup:g} Hz repeats; estimate each pass (up, down) separately "
+                         f"with its own --dwells file")
+    n_t = rec.sizes["time"]
+    check_schedule({k: v[order] for k, v in sched.items()}, fs, n_t, settle_fraction, settle_cycles, min_cycles,
+                   "recording dwell schedule" if dwells is None else "dwell schedule")
+    ref_i, resp_i = names.index(refs[0]), [names.index(c) for c in resp]
+    scale = units["scale"][:, None]
+    n_f, n_c = freqs.size, len(names)
+    phasor = np.empty((n_f, n_c), dtype=complex)
+    distortion, residual, coherence_all = (np.empty((n_f, n_c)) for _ in range(3))
+    cycles, t0, dur = np.empty(n_f, dtype=np.int64), np.empty(n_f), np.empty(n_f)
+    for line, k in enumerate(order):
+        f = sched["frequency_hz"][k]
+        first, count, cycles[line] = fit_window(fs, f, sched["start_s"][k], sched["duration_s"][k],
+                                                settle_fraction, settle_cycles, min_cycles)
+        x = rec["accel"].isel(time=slice(first, first + count)).values.astype(np.float64) * scale
+        _rec.check_finite(x, names, f"dwell at {f:g} Hz")
+        ph, res_rms, ac_rms = harmonic_fit(x, fs, f, first, harmonics)
+        amp = np.abs(ph[:, 0])
+        with np.errstate(divide="ignore", invalid="ignore"):
+            distortion[line] = np.sqrt(np.sum(np.abs(ph[:, 1:]) ** 2, axis=1)) / amp
+            residual[line] = res_rms / (amp / np.sqrt(2))
+            coherence_all[line] = np.minimum(1.0, (amp**2 / 2) / ac_rms**2)
+        phasor[line] = ph[:, 0]
+        t0[line], dur[line] = first / fs, count / fs
+    bad = ~(residual[:, ref_i] <= REFERENCE_RESIDUAL)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        h = phasor[:, resp_i] / phasor[:, [ref_i]]
+    h = h * frftype.type_factor(freqs, units["frf_type"])[:, None]
+    if bad.any():
+        h[bad] = np.nan
+        warnings.warn(f"reference {refs[0]} is not a sine at the dwell frequency at "
+                      f"{', '.join(f'{v:g}' for v in freqs[bad])} Hz (fit residual > {REFERENCE_RESIDUAL:g} of "
+                      f"its first harmonic): FRF is NaN there; check the dwell schedule", RuntimeWarning, stacklevel=2)
+    ds = xr.Dataset(
+        {
+            "frf": (("frequency", "response", "reference"), h[:, :, None],
+                    {"units": units["attrs"]["units"], "estimator": "sine-dwell",
+                     "long_name": units["attrs"]["function"]}),
+            "coherence": (("frequency", "response"), coherence_all[:, resp_i],
+                          {"units": "1", "long_name": "share of the response's AC power in the first harmonic"}),
+            "harmonic_distortion": (("frequency", "channel"), distortion,
+                                    {"units": "1", "long_name": f"harmonics 2..{harmonics} over the first"}),
+            "residual": (("frequency", "channel"), residual,
+                         {"units": "1", "long_name": "RMS left by the harmonic fit over the first harmonic's RMS"}),
+            "phasor": (("frequency", "channel"), phasor,
+                       {"units": "see coord unit", "long_name": "first-harmonic complex amplitude (peak)"}),
+            "n_cycles": ("frequency", cycles, {"long_name": "whole cycles fitted"}),
+            "fit_start_s": ("frequency", t0, {"units": "s"}),
+            "fit_duration_s": ("frequency", dur, {"units": "s"}),
+        },
+        coords={
+            "frequency": ("frequency", freqs, {"units": "Hz"}),
+            "channel": ("channel", np.asarray(names, dtype=object)),
+            "response": ("response", np.asarray(resp, dtype=object)),
+            "reference": ("reference", np.asarray(refs, dtype=object)),
+            **frftype.unit_coords(units),
+        },
+    )
+    meta = {k: ("response", rec[k].values[resp_i]) for k in ("x", "y", "direction", "node") if k in rec.coords}
+    ref_meta = {f"reference_{k}": ("reference", rec[k].values[[ref_i]]) for k in ("direction", "node")
+                if k in rec.coords}
+    ds = ds.assign_coords(**meta, **ref_meta)
+    ds.attrs = {
+        "schema": frftype.SCHEMA,
+        "schema_version": frftype.SCHEMA_VERSION,
+        "estimator": "sine-dwell",
+        "window": "none",
+        "n_averages": int(cycles.min()),
+        "fs": fs,
+        "settle_fraction": float(settle_fraction) if settle_cycles is None else float("nan"),
+        "settle_cycles": float(settle_cycles) if settle_cycles is not None else float("nan"),
+        "harmonics": int(harmonics),
+        **units["attrs"],
+        "excitation": str(rec.attrs.get("excitation", "")),
+    }
+    return ds
