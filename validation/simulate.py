@@ -4,13 +4,16 @@
 L0 and L1 return model modes directly (L0: the loaded plate's eigenproblem; L1: the
 harmonic-balance surrogate of :mod:`dem.coupling.harmonic`).  L2 writes a virtual
 recording and, like a real test, identifies its modes through the EMA pipeline
-(:func:`ema.frf.estimate_frf`, then :func:`ema.modal.identify`).
+(:func:`ema.frf.estimate_frf` — per dwell for a stepped sine — then
+:func:`ema.modal.identify`); what that needs of the scene is checked before the transient
+is computed (:func:`l2_identification_problem`).
 
 Output files by suffix (:func:`write_output`): ``.uff`` / ``.unv`` as Universal File
 dataset 58b (L2: the recording's time histories, float32; L0/L1: the FRFs, complex
 double), anything else as NetCDF.
 """
 
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -19,6 +22,10 @@ from data.atomic import write_netcdf
 from data.errors import InputError
 
 FIDELITIES = ("L0", "L1", "L2")
+#: Lines the modal identification needs in its band (the minimum of ``ema.modal.identify``).
+IDENTIFY_MIN_LINES = 20
+#: Welch overlap of the L2 identification (``ema.frf.estimate_frf``'s default).
+L2_OVERLAP = 2 / 3
 #: Output suffixes written as Universal File dataset 58b (the rest: NetCDF).
 UFF_SUFFIXES = (".uff", ".unv")
 
@@ -90,8 +97,63 @@ def representation(scene, fidelity, data=None):
     return out
 
 
+def _band(exc):
+    """The identification band of an excitation, Hz."""
+    if exc.kind == "stepped-sine":
+        return min(exc.frequencies_hz), max(exc.frequencies_hz)
+    return tuple(sorted((exc.f0_hz, exc.f1_hz)))
+
+
+def _dwells(exc):
+    """The dwell schedule of a stepped-sine excitation in ema's form (times from the recording's start)."""
+    from dem.coupling.excitation import dwell_schedule
+
+    d = dwell_schedule(exc)
+    return {"frequency_hz": d["dwell_frequencies_hz"], "start_s": d["dwell_starts_s"],
+            "duration_s": d["dwell_durations_s"]}
+
+
+def l2_identification_problem(scene, resolution_hz):
+    """Why the virtual recording of an L2 run of `scene` could not be identified, before simulating it.
+
+    Checks what the FRF estimate and the identification of :func:`_identify_l2` need and the
+    scene fixes: for a stepped sine, whole cycles left in every dwell after its transient
+    (:func:`ema.dwell.check_schedule`) and :data:`IDENTIFY_MIN_LINES` dwell frequencies; for
+    sweeps and random excitation, one Welch segment of ``1/resolution_hz`` s in the excitation
+    and :data:`IDENTIFY_MIN_LINES` lines in the band.
+
+    Returns
+    -------
+    str or None
+        The reason (one sentence with the numbers), or None if the run can be identified.
+    """
+    from ema import dwell, spectra
+
+    exc = scene.excitation
+    lo, hi = _band(exc)
+    if exc.kind == "stepped-sine":
+        try:
+            dwell.check_schedule(_dwells(exc), scene.fs, where="stepped-sine excitation")
+        except InputError as error:
+            return str(error)
+        n_lines = len(set(exc.frequencies_hz))
+        if n_lines < IDENTIFY_MIN_LINES:
+            return (f"stepped-sine excitation has {n_lines} dwell frequencies; the sine-dwell FRF has one line "
+                    f"per frequency and the modal identification needs at least {IDENTIFY_MIN_LINES}")
+        return None
+    try:
+        spectra.segment_layout(int(round(exc.duration_s * scene.fs)), scene.fs, resolution_hz, L2_OVERLAP)
+    except InputError as error:
+        return f"{exc.kind} excitation: {error}"
+    n_lines = int(np.floor(hi / resolution_hz + 1e-9) - np.ceil(lo / resolution_hz - 1e-9)) + 1
+    if n_lines < IDENTIFY_MIN_LINES:
+        return (f"{exc.kind} excitation: band {lo:g}-{hi:g} Hz at {resolution_hz:g} Hz resolution holds {n_lines} "
+                f"lines; the modal identification needs at least {IDENTIFY_MIN_LINES}")
+    return None
+
+
 def run_fidelity(scene, fidelity, *, resolution_hz=0.5, method="lscf", output=None, checkpoint=None,
-                 resume=False, progress=True, harmonics=1):
+                 resume=False, progress=True, harmonics=1, source="scene"):
     """Simulate `scene` at `fidelity` and return its excited modes.
 
     Parameters
@@ -113,6 +175,15 @@ def run_fidelity(scene, fidelity, *, resolution_hz=0.5, method="lscf", output=No
         L2: tqdm progress bar on stderr.
     harmonics : {1, 2}
         L1 only: 2 adds the cells' second harmonic (two-harmonic maps needed).
+    source : str
+        The scene file, named in messages.
+
+    Raises
+    ------
+    InputError
+        Bad arguments; for L2 without `output`, a scene whose recording could not be
+        identified (:func:`l2_identification_problem`), before anything is simulated.  With
+        `output` the recording is the product and is computed anyway, with a warning.
 
     Returns
     -------
@@ -143,6 +214,12 @@ def run_fidelity(scene, fidelity, *, resolution_hz=0.5, method="lscf", output=No
         data, model = solve_scene(scene, resolution_hz=resolution_hz, harmonics=harmonics)
         modes = excited_modes(model, labels)
     else:
+        problem = l2_identification_problem(scene, resolution_hz)
+        if problem and output is None:
+            raise InputError(f"{source}: {problem}; nothing simulated")
+        if problem:
+            warnings.warn(f"{source}: {problem}; the recording is written to {output} but its identification "
+                          f"will fail", RuntimeWarning, stacklevel=2)
         data = _simulate_l2(scene, output, checkpoint, resume, progress)
         modes = _identify_l2(scene, data, resolution_hz, method)
     if output is not None and fidelity != "L2":
@@ -179,9 +256,9 @@ def _identify_l2(scene, rec, resolution_hz, method):
     from ema.modal import identify
 
     exc = scene.excitation
-    lo, hi = (min(exc.frequencies_hz), max(exc.frequencies_hz)) if exc.kind == "stepped-sine" else \
-        sorted((exc.f0_hz, exc.f1_hz))
-    frf = estimate_frf(rec, reference="base", resolution=resolution_hz, band=(lo, hi))
+    # a stepped sine is estimated per dwell (the scene's schedule: the recording starts with the excitation)
+    dwells = _dwells(exc) if exc.kind == "stepped-sine" else None
+    frf = estimate_frf(rec, reference="base", resolution=resolution_hz, band=_band(exc), dwells=dwells)
     found = identify(frf, method=method)
     plate, l0 = loaded_modes(scene)
     sensors = scene.sensor_table()

@@ -92,6 +92,24 @@ def base_acceleration(exc, t, grid=None, fs_grid=None):
     return np.where(on, a, 0.0)
 
 
+def dwell_schedule(exc):
+    """The dwell schedule of a stepped sine, as recording attrs (times from the excitation start).
+
+    Returns
+    -------
+    dict
+        ``dwell_frequencies_hz`` (Hz), ``dwell_starts_s`` and ``dwell_durations_s`` (s), 1-D
+        float arrays, one entry per dwell (the attrs the sine-dwell FRF estimator reads); empty
+        for the other kinds.
+    """
+    if exc.kind != "stepped-sine":
+        return {}
+    n = len(exc.frequencies_hz)
+    return {"dwell_frequencies_hz": np.asarray(exc.frequencies_hz, dtype=float),
+            "dwell_starts_s": np.arange(n) * float(exc.dwell_s),
+            "dwell_durations_s": np.full(n, float(exc.dwell_s))}
+
+
 def instantaneous_frequency(exc, t):
     """Excitation frequency at times `t`, Hz (NaN for random excitation)."""
     t = np.clip(np.asarray(t, dtype=float), 0.0, exc.duration_s)

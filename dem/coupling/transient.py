@@ -414,7 +414,7 @@ def simulate_l2(scene, checkpoint=None, resume=False, checkpoint_every_s=180.0, 
     }
     if checkpoint is not None:
         Path(checkpoint).unlink(missing_ok=True)
-    return virtual_recording(acc_s[:, :n_out], acc_b[:n_out], sensors, fs, scene.excitation.describe(), attrs)
+    return virtual_recording(acc_s[:, :n_out], acc_b[:n_out], sensors, fs, scene.excitation, attrs)
 
 
 def _empty_dem():

@@ -4,12 +4,15 @@
 reads: ``accel(channel, time)`` float32 in g, per-channel coords ``x``, ``y`` (m),
 ``direction``, ``unit``, ``is_reference``, ``node`` (-1), ``sensitivity`` (NaN), attrs
 ``schema="recording"``, ``schema_version=1``, ``fs``, ``excitation``,
-``start_timestamp``.  The base channel (the shaker table, the reference) is last.
+``start_timestamp``, and for a stepped sine the dwell schedule (``dwell_frequencies_hz``,
+``dwell_starts_s``, ``dwell_durations_s``) that the sine-dwell FRF estimator reads.  The base
+channel (the shaker table, the reference) is last.
 """
 
 import numpy as np
 import xarray as xr
 
+from dem.coupling.excitation import dwell_schedule
 from dem.coupling.scene import G
 
 SCHEMA_VERSION = 1
@@ -28,8 +31,9 @@ def virtual_recording(accel_sensors, accel_base, sensors, fs, excitation, attrs=
         Over ``channel`` with coords ``x``, ``y`` (m) and ``direction``.
     fs : float
         Sampling rate, Hz.
-    excitation : str
-        Description of the excitation.
+    excitation : dem.coupling.scene.Excitation or str
+        The excitation (described in the ``excitation`` attr; a stepped sine adds its dwell
+        schedule, times from the first sample), or just its description.
     attrs : dict, optional
         Extra attributes (simulation settings: fidelity, cells per representative, ...).
 
@@ -52,14 +56,17 @@ def virtual_recording(accel_sensors, accel_base, sensors, fs, excitation, attrs=
         "node": ("channel", np.full(n, -1, dtype=np.int64)),
         "sensitivity": ("channel", np.full(n, np.nan), {"units": "mV/unit"}),
     }
+    described = excitation.describe() if hasattr(excitation, "describe") else str(excitation)
     base_attrs = {
         "schema": "recording",
         "schema_version": SCHEMA_VERSION,
         "fs": float(fs),
-        "excitation": str(excitation),
+        "excitation": described,
         "start_timestamp": "",
         "source": "hcdamp simulate (virtual shaker test)",
     }
+    if hasattr(excitation, "kind"):
+        base_attrs.update(dwell_schedule(excitation))
     base_attrs.update(attrs or {})
     da = xr.DataArray(accel.astype(np.float32), dims=("channel", "time"),
                       attrs={"long_name": "absolute acceleration", "units": "see coord unit"})

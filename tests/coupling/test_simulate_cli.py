@@ -73,7 +73,7 @@ def test_resume_from_a_foreign_checkpoint_exits_2(tmp_path, capsys):
 
     np.savez(ckpt, x=np.zeros(3))
     argv = ["simulate", "--fidelity", "L2", "--fill", "0", "--excitation",
-            "kind=stepped-sine,frequencies_hz=100,dwell_s=0.01", "--checkpoint", str(ckpt), "--resume", "--json"]
+            "kind=linear-sweep,f0_hz=100,f1_hz=200,duration_s=2", "--checkpoint", str(ckpt), "--resume", "--json"]
     assert main(argv) == 2
     assert "not an hcdamp checkpoint" in capsys.readouterr().err
 

@@ -123,7 +123,8 @@ def run(args):
     scene = scene_from_dict(d)
     modes, _, info = run_fidelity(scene, args.fidelity, resolution_hz=args.resolution, method=args.method,
                                   output=args.output, checkpoint=args.checkpoint, resume=args.resume,
-                                  progress=not args.no_progress, harmonics=args.harmonics)
+                                  progress=not args.no_progress, harmonics=args.harmonics,
+                                  source=args.scene or "default scene")
     out = {"fidelity": args.fidelity, "modes": modes, "cpu_s": time.process_time() - t0, **info}
     if args.json:
         print(json.dumps(out))
