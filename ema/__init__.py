@@ -10,6 +10,7 @@ import importlib
 # --- recordings and FRF estimation: name -> module -------------------------------------------
 _HOME = {
     "read_recording_csv": "csvio", "write_recording_csv": "csvio",
+    "estimate_dwell_frf": "dwell", "read_schedule_csv": "dwell",
     "check_frf": "frf", "estimate_frf": "frf", "frf_from_segments": "frf", "frf_from_spectra": "frf",
     "read_recording": "io",
     "open_recording": "netcdf", "read_frf": "netcdf", "write_frf": "netcdf", "write_recording": "netcdf",

@@ -285,11 +285,12 @@ def convert_units(rec, unit="m/s2"):
     ----------
     rec : xarray.Dataset
         A recording.
-    unit : {"g", "m/s2"}
-        Target unit (g = 9.80665 m/s²).
+    unit : str
+        Target unit ("g", "m/s2", "mm/s2", ... ; g = 9.80665 m/s²); every channel must
+        measure its quantity (InputError otherwise: a force channel cannot become g).
     """
     unit = canonical_unit(unit)
-    factors = np.array([unit_factor(u, unit) for u in rec["unit"].values])
+    factors = np.array([unit_factor(canonical_unit(u, c), unit) for c, u in zip(rec["channel"].values, rec["unit"].values)])
     out = rec.copy()
     out["accel"] = (rec["accel"] * xr.DataArray(factors, dims="channel")).astype(np.float32)
     out["accel"].attrs = rec["accel"].attrs

@@ -199,3 +199,25 @@ def test_cli_refuses_transmissibility_of_a_force_reference_in_one_line(force_tes
     err = capsys.readouterr().err.strip()
     assert err.startswith("hcdamp: error: a transmissibility needs an acceleration reference") and "\n" not in err
     assert not out.exists()
+
+
+def test_netcdf_units_as_other_tools_spell_them(force_test, tmp_path):
+    """A NetCDF recording whose unit coords read 'G', 'mm/s^2', 'LBF': converted by the same table."""
+    import xarray as xr
+
+    force, resp = force_test
+    n = int(8 * FS)
+    rec = _rec(resp[:, :n], force[:n])
+    other = rec.copy()
+    other["accel"] = rec["accel"] * xr.DataArray([1 / units.G, 1e3, 1 / units.LBF], dims="channel")
+    other = other.assign_coords(unit=("channel", np.array(["G", "mm/s^2", "LBF"], dtype=object)))
+    path = tmp_path / "other.nc"
+    other.to_netcdf(path, engine="h5netcdf")
+    lazy = ema.open_recording(path)
+    got = ema.estimate_frf(lazy, band=(20, 600))
+    lazy.close()
+    ref = ema.estimate_frf(rec, band=(20, 600))
+    np.testing.assert_allclose(got["frf"].values, ref["frf"].values, rtol=2e-5)
+    assert list(got["unit_original"].values) == ["g", "mm/s2", "lbf"]
+    g = ema.convert_units(ema.open_recording(path).isel(channel=[0, 1]), "g")
+    np.testing.assert_allclose(g["accel"].values, rec["accel"].values[:2] / units.G, rtol=1e-6)
