@@ -17,7 +17,10 @@ Estimation per dwell (:func:`estimate_dwell_frf`):
    harmonics (those below Nyquist) to every channel over those cycles — over whole
    cycles the columns are orthogonal and the fit equals a synchronous DFT, so it is
    exact for a periodic signal whatever the sampling rate;
-4. FRF = X₁(response) / X₁(reference), converted like Welch FRFs (:mod:`ema.frftype`).
+4. FRF = X₁(response) / X₁(reference), converted like Welch FRFs (:mod:`ema.frftype`);
+5. steadiness check: the same ratio over the first and the second half of those cycles;
+   a relative change of |FRF| above :data:`STEADY_TOLERANCE` warns (dwell too short for
+   the damping, or a drifting response).
 
 The schedule (frequency, start and duration of each dwell, s from the recording's
 first sample) comes from the recording attrs ``dwell_frequencies_hz``,
@@ -53,6 +56,10 @@ SETTLE_FRACTION = 0.5
 
 #: Harmonics fitted (the first is the FRF; the others measure the distortion).
 HARMONICS = 5
+
+#: Relative change of |FRF| between the two halves of a dwell's fitted cycles above which
+#: the dwell is not steady (the transient has not died out, or the response drifts).
+STEADY_TOLERANCE = 0.05
 
 #: Residual of the reference's fit (relative to its first harmonic's RMS) above which
 #: the reference is not a sine at the dwell frequency and the line is NaN.
@@ -283,11 +290,13 @@ def estimate_dwell_frf(rec, reference=None, *, dwells=None, settle_fraction=None
         the first harmonic, 1 for a linear noise-free system), plus per-line quality
         ``harmonic_distortion(frequency, channel)`` (√Σ_{k≥2}|X_k|² / |X_1|),
         ``residual(frequency, channel)`` (RMS left by the fit over the first
-        harmonic's RMS), ``phasor(frequency, channel)`` (X_1 in the coord ``unit``),
+        harmonic's RMS), ``unsteady(frequency, response)`` (step 5 of the module
+        docstring), ``phasor(frequency, channel)`` (X_1 in the coord ``unit``),
         ``n_cycles``, ``fit_start_s``, ``fit_duration_s`` (frequency); attrs
         ``estimator="sine-dwell"``, ``window="none"``, ``n_averages`` (fewest
         cycles), ``fs``, the units attrs of :func:`ema.frftype.plan` and the settling.
-        Lines whose reference is not a sine at the dwell frequency are NaN (warning).
+        Lines whose reference is not a sine at the dwell frequency are NaN (warning);
+        dwells not steady within :data:`STEADY_TOLERANCE` warn.
 
     Raises
     ------
@@ -332,6 +341,7 @@ def estimate_dwell_frf(rec, reference=None, *, dwells=None, settle_fraction=None
     phasor = np.empty((n_f, n_c), dtype=complex)
     distortion, residual, coherence_all = (np.empty((n_f, n_c)) for _ in range(3))
     cycles, t0, dur = np.empty(n_f, dtype=np.int64), np.empty(n_f), np.empty(n_f)
+    unsteady = np.empty((n_f, len(resp)))
     for line, k in enumerate(order):
         f = sched["frequency_hz"][k]
         first, count, cycles[line] = fit_window(fs, f, sched["start_s"][k], sched["duration_s"][k],
@@ -339,6 +349,11 @@ def estimate_dwell_frf(rec, reference=None, *, dwells=None, settle_fraction=None
         x = rec["accel"].isel(time=slice(first, first + count)).values.astype(np.float64) * scale
         _rec.check_finite(x, names, f"dwell at {f:g} Hz")
         ph, res_rms, ac_rms = harmonic_fit(x, fs, f, first, harmonics)
+        half = int(round(cycles[line] // 2 / f * fs))
+        early, late = harmonic_fit(x[:, :half], fs, f, first, 1)[0][:, 0], \
+            harmonic_fit(x[:, half:], fs, f, first + half, 1)[0][:, 0]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            unsteady[line] = np.abs(late[resp_i] / late[ref_i]) / np.abs(early[resp_i] / early[ref_i]) - 1
         amp = np.abs(ph[:, 0])
         with np.errstate(divide="ignore", invalid="ignore"):
             distortion[line] = np.sqrt(np.sum(np.abs(ph[:, 1:]) ** 2, axis=1)) / amp
@@ -355,6 +370,13 @@ def estimate_dwell_frf(rec, reference=None, *, dwells=None, settle_fraction=None
         warnings.warn(f"reference {refs[0]} is not a sine at the dwell frequency at "
                       f"{', '.join(f'{v:g}' for v in freqs[bad])} Hz (fit residual > {REFERENCE_RESIDUAL:g} of "
                       f"its first harmonic): FRF is NaN there; check the dwell schedule", RuntimeWarning, stacklevel=2)
+    shaky = np.abs(np.where(bad[:, None], 0.0, unsteady)) > STEADY_TOLERANCE
+    if shaky.any():
+        k, i = np.unravel_index(int(np.argmax(np.where(shaky, np.abs(unsteady), -1))), shaky.shape)
+        warnings.warn(f"sine dwell not steady at {int(shaky.any(axis=1).sum())} of {n_f} dwells: |FRF| of {resp[i]} "
+                      f"changes {100 * unsteady[k, i]:+.1f}% between the halves of the fitted cycles at {freqs[k]:g} Hz "
+                      f"(> {100 * STEADY_TOLERANCE:g}%); lengthen the dwells or discard more of each "
+                      f"(--settle-fraction)", RuntimeWarning, stacklevel=2)
     ds = xr.Dataset(
         {
             "frf": (("frequency", "response", "reference"), h[:, :, None],
@@ -368,6 +390,8 @@ def estimate_dwell_frf(rec, reference=None, *, dwells=None, settle_fraction=None
                          {"units": "1", "long_name": "RMS left by the harmonic fit over the first harmonic's RMS"}),
             "phasor": (("frequency", "channel"), phasor,
                        {"units": "see coord unit", "long_name": "first-harmonic complex amplitude (peak)"}),
+            "unsteady": (("frequency", "response"), unsteady,
+                         {"units": "1", "long_name": "|FRF| of the second half of the fitted cycles over the first, - 1"}),
             "n_cycles": ("frequency", cycles, {"long_name": "whole cycles fitted"}),
             "fit_start_s": ("frequency", t0, {"units": "s"}),
             "fit_duration_s": ("frequency", dur, {"units": "s"}),

@@ -63,6 +63,7 @@ def _slowest_decay():
     return np.min(-np.linalg.eigvals(_state_space()[0]).real)  # 1/s
 
 
+@pytest.mark.filterwarnings("error::RuntimeWarning")
 def test_dwell_frf_is_the_exact_steady_state(stepped):
     """Recording with dwell attrs: estimate_frf dispatches to the dwell estimator; error < transient left."""
     resp, force = stepped
@@ -77,6 +78,7 @@ def test_dwell_frf_is_the_exact_steady_state(stepped):
     assert np.all(err < bound), (err.max(), bound)
     assert err.max() < 1e-3
     assert np.all(ds["coherence"].values > 0.999) and np.all(ds["harmonic_distortion"].values < 1e-3)
+    assert np.abs(ds["unsteady"].values).max() < 1e-3
     assert np.all(ds["n_cycles"].values == np.floor(FREQS * DWELL_S / 2))
     # mobility and receptance from the same phasors
     mob = ema.estimate_frf(_rec(resp, force), frf_type="receptance")
@@ -88,7 +90,9 @@ def test_without_settling_the_transient_shows(stepped):
     """Keeping the step's transient (settle 0) costs accuracy near the lightly damped mode."""
     resp, force = stepped
     exact = _continuous_accelerance(FREQS)
-    raw = ema.estimate_frf(_rec(resp, force), settle_fraction=0.0)
+    with pytest.warns(RuntimeWarning, match=r"sine dwell not steady at \d+ of 8 dwells"):
+        raw = ema.estimate_frf(_rec(resp, force), settle_fraction=0.0)
+    assert np.abs(raw["unsteady"].values).max() > dwell.STEADY_TOLERANCE
     err = np.abs(raw["frf"].values[:, :, 0] / exact - 1)
     assert err.max() > 10 * np.abs(ema.estimate_frf(_rec(resp, force))["frf"].values[:, :, 0] / exact - 1).max()
 

@@ -144,11 +144,14 @@ STEADY_TOLERANCE = 0.1
 
 
 def first_harmonic(x, t, f):
-    """Complex amplitude of the component of `x` at `f` Hz (least squares on cos, sin and a constant)."""
-    w = 2 * np.pi * f
-    A = np.stack([np.cos(w * t), np.sin(w * t), np.ones_like(t)], axis=1)
-    c = np.linalg.lstsq(A, x, rcond=None)[0]
-    return c[0] - 1j * c[1]
+    """Complex amplitude of the component of `x` at `f` Hz (least squares on cos, sin and a constant).
+
+    The sine-dwell estimator's fit (:func:`ema.dwell.harmonic_fit`) on uniformly sampled times `t`.
+    """
+    from ema.dwell import harmonic_fit
+
+    fs = (t.size - 1) / (t[-1] - t[0])
+    return harmonic_fit(np.asarray(x, dtype=float)[None, :], fs, f, t[0] * fs, harmonics=1)[0][0, 0]
 
 
 def stepped_transmissibility(rec, lines_hz, response="1Z", reference="base"):
