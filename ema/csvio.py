@@ -9,7 +9,9 @@ Format::
     ...
 
 - Lines starting with ``#`` before the header are comments; ``# key: value``
-  comments set the recording attrs ``excitation`` and ``start_timestamp``.
+  comments set the recording attrs ``excitation`` and ``start_timestamp``, and the
+  sine-dwell schedule ``dwell_frequencies_hz``, ``dwell_starts_s``,
+  ``dwell_durations_s`` (space-separated numbers, :mod:`ema.dwell`).
 - The first column is the time (s), named ``time`` or ``t`` (optionally ``[s]``).
 - Every other header is ``NAME [UNIT]`` with UNIT "g" or "m/s2" (also "m/s^2");
   a header without brackets is in g.  A channel named "base" or "ref*" is the default
@@ -27,6 +29,7 @@ import numpy as np
 
 from data.atomic import atomic_path
 from data.errors import InputError
+from ema import dwell as _dwell
 from ema import recording as _rec
 
 _NUMBER = re.compile(r"^\s*[+-]?(?:\d*)(?:\.(?P<frac>\d*))?(?:[eE](?P<exp>[+-]?\d+))?\s*$")
@@ -103,6 +106,11 @@ def read_recording_csv(path):
         key, sep, value = lines[i].lstrip("#").partition(":")
         if sep and key.strip() in ("excitation", "start_timestamp"):
             attrs[key.strip()] = value.strip()
+        elif sep and key.strip() in _dwell.ATTRS:
+            try:
+                attrs[key.strip()] = np.array([float(v) for v in value.split()], dtype=float)
+            except ValueError:
+                raise InputError(f"{source}: comment {key.strip()} must be space-separated numbers") from None
         i += 1
     if i >= len(lines):
         raise InputError(f"{source}: no header line")
@@ -120,10 +128,17 @@ def read_recording_csv(path):
     rounding = time_rounding([line.partition(",")[0] for line in lines[i + 1:] if line.strip()])
     if np.size(rounding) not in (1, table.shape[0]):
         rounding = 0.0
-    return _rec.make_recording(
+    rec = _rec.make_recording(
         table[:, 1:].T, names[1:], time=table[:, 0], time_rounding=rounding, unit=[u or "g" for u in units[1:]],
         excitation=attrs.get("excitation", ""), start_timestamp=attrs.get("start_timestamp", ""), source=source,
     )
+    found = [k for k in _dwell.ATTRS if k in attrs]
+    if found:
+        if len(found) != len(_dwell.ATTRS):
+            raise InputError(f"{source}: dwell schedule comments need all of {', '.join(_dwell.ATTRS)}")
+        sched = _dwell.schedule(*(attrs[k] for k in _dwell.ATTRS), source=source)
+        rec.attrs.update(_dwell.schedule_attrs(sched))
+    return rec
 
 
 def write_recording_csv(rec, path):
@@ -133,6 +148,8 @@ def write_recording_csv(rec, path):
     table = np.column_stack([rec["time"].values, rec["accel"].values.T.astype(np.float64)])
     comments = [f"# excitation: {rec.attrs.get('excitation', '')}",
                 f"# start_timestamp: {rec.attrs.get('start_timestamp', '')}"]
+    if _dwell.has_schedule(rec):
+        comments += [f"# {k}: " + " ".join(f"{v:.12g}" for v in np.atleast_1d(rec.attrs[k])) for k in _dwell.ATTRS]
     with atomic_path(path) as tmp:
         np.savetxt(tmp, table, delimiter=",", header="\n".join(comments + [header]), comments="",
                    fmt=["%.12g"] + ["%.9g"] * rec.sizes["channel"])

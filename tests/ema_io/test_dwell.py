@@ -154,3 +154,37 @@ def test_cli_dwells_file(stepped, tmp_path, capsys):
     assert main(["frf", str(nc), "-o", str(tmp_path / "x.nc"), "--dwells", str(bad)]) == 2
     err = capsys.readouterr().err.strip()
     assert "bad.csv: dwell schedule needs columns frequency_hz,start_s,duration_s" in err and "\n" not in err
+
+
+def test_netcdf_recording_keeps_its_schedule_and_frf_dispatches(stepped, tmp_path, capsys):
+    """A recording written with dwell attrs is estimated per dwell by plain 'hcdamp frf'."""
+    from validation.cli import main
+
+    resp, force = stepped
+    nc, out = tmp_path / "rec.nc", tmp_path / "frf.nc"
+    ema.write_recording(_rec(resp, force), nc)
+    back = ema.open_recording(nc)
+    assert dwell.has_schedule(back) and list(back.attrs["dwell_frequencies_hz"]) == list(FREQS)
+    back.close()
+    assert main(["frf", str(nc), "-o", str(out), "--json"]) == 0
+    summary = json.loads(capsys.readouterr().out)
+    assert summary["estimator"] == "sine-dwell" and summary["function"] == "accelerance"
+    assert summary["resolution_hz"] is None and summary["n_averages"] == 15
+    np.testing.assert_allclose(ema.read_frf(out)["frf"].values[:, :, 0], _continuous_accelerance(FREQS), rtol=1e-3)
+    # forcing Welch on it: the 8 s record at 0.5 Hz is fine, and says so
+    assert main(["frf", str(nc), "-o", str(tmp_path / "w.nc"), "--method", "welch", "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["estimator"] == "H1"
+
+
+def test_csv_round_trip_keeps_the_schedule(stepped, tmp_path):
+    resp, force = stepped
+    path = tmp_path / "rec.csv"
+    ema.write_recording_csv(_rec(resp, force), path)
+    assert "# dwell_starts_s: 0 1 2 3 4 5 6 7" in path.read_text()[:2000]
+    back = ema.read_recording_csv(path)
+    np.testing.assert_array_equal(back.attrs["dwell_frequencies_hz"], FREQS)
+    assert ema.estimate_frf(back).attrs["estimator"] == "sine-dwell"
+    text = path.read_text().replace("# dwell_durations_s:", "# other:")
+    (tmp_path / "part.csv").write_text(text)
+    with pytest.raises(InputError, match="part.csv: dwell schedule comments need all of"):
+        ema.read_recording_csv(tmp_path / "part.csv")
