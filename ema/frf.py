@@ -136,6 +136,8 @@ def estimate_frf(rec, reference=None, *, resolution=0.5, window="hann", overlap=
     _rec.check_recording(rec)
     if method not in (None, "welch", "sine-dwell"):
         raise InputError(f"unknown FRF method {method!r}; expected welch or sine-dwell")
+    if method == "welch" and dwells is not None:
+        raise InputError("a dwell schedule (--dwells) applies to the sine-dwell method, not to welch")
     if method == "sine-dwell" or (method is None and (dwells is not None or _dwell.has_schedule(rec))):
         return _dwell.estimate_dwell_frf(rec, reference, dwells=dwells, settle_fraction=settle_fraction,
                                          settle_cycles=settle_cycles, band=band,

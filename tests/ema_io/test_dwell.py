@@ -119,6 +119,8 @@ def test_short_dwells_are_refused_with_the_numbers(stepped):
         ema.estimate_frf(_rec(resp, force, attrs=False), dwells=sched)
     with pytest.raises(InputError, match="no dwell schedule for the sine-dwell FRF; give --dwells FILE.csv"):
         ema.estimate_frf(_rec(resp, force, attrs=False), method="sine-dwell")
+    with pytest.raises(InputError, match="applies to the sine-dwell method, not to welch"):
+        ema.estimate_frf(_rec(resp, force, attrs=False), dwells=sched, method="welch")
     late = dwell.schedule([30.0], [7.5], [1.0])
     with pytest.raises(InputError, match="ends at 8.5 s, after the recording's 8 s"):
         ema.estimate_frf(_rec(resp, force, attrs=False), dwells=late)
