@@ -25,7 +25,10 @@ Estimation per dwell (:func:`estimate_dwell_frf`):
 The schedule (frequency, start and duration of each dwell, s from the recording's
 first sample) comes from the recording attrs ``dwell_frequencies_hz``,
 ``dwell_starts_s``, ``dwell_durations_s`` (written by the simulator's virtual
-recording of a stepped-sine scene), or from a CSV file (:func:`read_schedule_csv`).
+recording of a stepped-sine scene), from a CSV file (:func:`read_schedule_csv`), or,
+when neither is given, is detected from the reference's zero crossings
+(:func:`detect_schedule`; refused in one line unless each detected dwell is a clean
+sine).
 
 Why not scipy or a package: scipy has no sine-dwell estimator, and a least-squares fit
 of a few columns is a dozen lines of numpy (normal equations, see :func:`harmonic_fit`).
@@ -35,6 +38,7 @@ import csv
 import warnings
 
 import numpy as np
+import scipy.signal
 import xarray as xr
 from threadpoolctl import threadpool_limits
 
@@ -245,16 +249,125 @@ def harmonic_fit(x, fs, frequency, first, harmonics=HARMONICS):
     return phasors, np.sqrt(np.mean(residual**2, axis=0)), np.std(x, axis=1)
 
 
-def schedule_of(rec, dwells=None, source="recording"):
-    """The dwell schedule to use: `dwells` (a schedule dict) or the recording's attrs."""
+#: Relative change of the per-cycle frequency that separates two dwells when detecting a schedule.
+DETECT_STEP = 2e-3
+
+#: Reference fit residual (over its first harmonic's RMS) every detected dwell must stay under.
+DETECT_RESIDUAL = 0.05
+
+
+def _cycles(x, fs):
+    """Upward zero-crossing times (s) of `x` with hysteresis (a tenth of its RMS), linearly interpolated."""
+    h = 0.1 * np.sqrt(np.mean(x**2))
+    state = np.where(x > h, 1, np.where(x < -h, -1, 0))
+    idx = np.flatnonzero(state)
+    if idx.size < 2:
+        return np.empty(0)
+    s = state[idx]
+    ups = idx[1:][(s[1:] == 1) & (s[:-1] == -1)]  # first sample above +h after one below -h
+    out = []
+    for k in ups:
+        j = k - 1
+        while j > 0 and x[j] > 0:  # back to the last non-positive sample
+            j -= 1
+        if x[j + 1] != x[j]:
+            out.append((j - x[j] / (x[j + 1] - x[j])) / fs)
+    return np.asarray(out)
+
+
+def detect_schedule(x, fs, min_cycles=MIN_CYCLES, source="recording"):
+    """Dwell schedule of a stepped sine from its reference signal, or a one-line refusal.
+
+    The per-cycle frequency (from upward zero crossings with hysteresis, median of 5
+    cycles) is grouped into runs that stay within :data:`DETECT_STEP` (or four times the
+    noise's cycle-to-cycle jitter, if larger) of their mean; runs
+    of at least `min_cycles` cycles are dwells, their frequency the cycle count over the
+    run's length.  The result is only
+    returned if every dwell's reference is a sine at that frequency (fit residual under
+    :data:`DETECT_RESIDUAL`); anything else (random or swept excitation, steps finer than
+    the noise allows) raises, asking for the schedule.
+
+    Parameters
+    ----------
+    x : ndarray
+        Reference samples (any unit).
+    fs : float
+        Sampling rate (Hz).
+
+    Returns
+    -------
+    dict
+        A :func:`schedule` (starts at the first crossing of each run, times from sample 0).
+
+    Raises
+    ------
+    InputError
+        No sound schedule found.
+    """
+    ask = (f"give the dwell schedule: --dwells FILE.csv (columns {','.join(CSV_COLUMNS)}) or the recording "
+           f"attrs {', '.join(ATTRS)}")
+    x = np.asarray(x, dtype=np.float64) - np.mean(x)
+    tau = _cycles(x, fs)
+    if tau.size < min_cycles + 1:
+        raise InputError(f"{source}: no dwell schedule, and the reference holds no sine to detect one from; {ask}")
+    # per-cycle frequency, median of 5 cycles (keeps the steps sharp, removes most of the noise's jitter);
+    # a run grows while a cycle stays within DETECT_STEP of the run's mean; runs of one frequency split by
+    # an outlying cycle or two are merged again
+    raw = np.log(1.0 / np.diff(tau))
+    log_f = scipy.signal.medfilt(raw, 5)
+    # the noise's cycle-to-cycle jitter of the raw frequencies (robust: median absolute step;
+    # steps between dwells are rare); the median of 5 keeps about half of it
+    jitter = 1.4826 * np.median(np.abs(np.diff(raw))) / np.sqrt(2)
+    tol = max(DETECT_STEP, 4 * jitter)
+    runs, a, total = [], 0, log_f[0]
+    for k in range(1, log_f.size + 1):
+        if k < log_f.size and abs(log_f[k] - total / (k - a)) < tol:
+            total += log_f[k]
+            continue
+        if k - a >= 3:  # cycles a..k-1 span tau[a]..tau[k]
+            f = (k - a) / (tau[k] - tau[a])
+            if runs and abs(np.log(f / runs[-1][2])) < tol and a - runs[-1][1] <= max(3, (k - runs[-1][0]) // 10):
+                a = runs.pop()[0]
+                f = (k - a) / (tau[k] - tau[a])
+            runs.append([a, k, f])
+        if k < log_f.size:
+            a, total = k, log_f[k]
+    freqs, starts, durations = [], [], []
+    for a, b, f in runs:
+        if b - a >= min_cycles:
+            freqs.append(f)
+            starts.append(tau[a])
+            durations.append(tau[b] - tau[a])
+    if not freqs:
+        raise InputError(f"{source}: no dwell schedule, and no run of {min_cycles} cycles at one frequency in the "
+                         f"reference; {ask}")
+    sched = schedule(freqs, starts, durations, source=f"{source} (detected dwells)")
+    for f, t0, d in zip(freqs, starts, durations):
+        first, count = int(np.ceil(t0 * fs)), int(np.floor(d * fs))
+        ph, res, _ = harmonic_fit(x[None, first:first + count], fs, f, first, 1)
+        if not res[0] <= DETECT_RESIDUAL * np.abs(ph[0, 0]) / np.sqrt(2):
+            raise InputError(f"{source}: no dwell schedule, and the reference near {t0:.3g} s is not one steady sine "
+                             f"(detected {f:g} Hz fits it to {res[0] / (np.abs(ph[0, 0]) / np.sqrt(2)):.0%}); {ask}")
+    return sched
+
+
+def schedule_of(rec, dwells=None, source="recording", reference=None):
+    """The dwell schedule to use: `dwells` (a schedule dict), the recording's attrs, or detected.
+
+    Detection (:func:`detect_schedule`) runs on the `reference` channel's samples when
+    neither a schedule nor the attrs are given.
+    """
     if dwells is not None:
         return schedule(dwells["frequency_hz"], dwells["start_s"], dwells["duration_s"], "dwell schedule")
-    if not has_schedule(rec):
+    if has_schedule(rec):
+        return schedule(*(rec.attrs[k] for k in ATTRS), source=f"{source} (dwell attrs)")
+    if reference is None:
         raise InputError(
             f"{source}: no dwell schedule for the sine-dwell FRF; give --dwells FILE.csv "
             f"(columns {','.join(CSV_COLUMNS)}) or the recording attrs {', '.join(ATTRS)}"
         )
-    return schedule(*(rec.attrs[k] for k in ATTRS), source=f"{source} (dwell attrs)")
+    x = rec["accel"].sel(channel=reference).values
+    return detect_schedule(x, float(rec.attrs["fs"]), source=source)
 
 
 def estimate_dwell_frf(rec, reference=None, *, dwells=None, settle_fraction=None, settle_cycles=None,
@@ -268,7 +381,9 @@ def estimate_dwell_frf(rec, reference=None, *, dwells=None, settle_fraction=None
     reference : str or int, optional
         One reference channel (rule of :func:`ema.recording.select_reference`).
     dwells : dict, optional
-        Schedule (:func:`schedule`); default the recording's dwell attrs.
+        Schedule (:func:`schedule`); default the recording's dwell attrs, else detected
+        from the reference (:func:`detect_schedule`, refused unless every detected dwell
+        is a clean sine).
     settle_fraction : float, optional
         Share of each dwell discarded as transient (default :data:`SETTLE_FRACTION`).
     settle_cycles : float, optional
@@ -312,7 +427,8 @@ def estimate_dwell_frf(rec, reference=None, *, dwells=None, settle_fraction=None
         raise InputError(f"the sine-dwell FRF needs one reference, got {', '.join(refs)}")
     resp = [c for c in names if c not in refs]
     units = frftype.plan(rec, refs, resp, frf_type)
-    sched = schedule_of(rec, dwells, "recording")
+    sched = schedule_of(rec, dwells, "recording", reference=refs[0])
+    detected = dwells is None and not has_schedule(rec)
     if settle_cycles is None and settle_fraction is None:
         settle_fraction = SETTLE_FRACTION
     if settle_fraction is not None and not (0 <= settle_fraction < 1):
@@ -418,6 +534,8 @@ def estimate_dwell_frf(rec, reference=None, *, dwells=None, settle_fraction=None
         "settle_fraction": float(settle_fraction) if settle_cycles is None else float("nan"),
         "settle_cycles": float(settle_cycles) if settle_cycles is not None else float("nan"),
         "harmonics": int(harmonics),
+        "dwell_schedule": "detected from the reference's zero crossings" if detected else
+        ("given" if dwells is not None else "recording attrs"),
         **units["attrs"],
         "excitation": str(rec.attrs.get("excitation", "")),
     }

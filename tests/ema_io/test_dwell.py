@@ -117,8 +117,9 @@ def test_short_dwells_are_refused_with_the_numbers(stepped):
                                          r"discarded as transient; the sine-dwell FRF needs 10 \(a dwell of at "
                                          r"least 0.667 s\)"):
         ema.estimate_frf(_rec(resp, force, attrs=False), dwells=sched)
-    with pytest.raises(InputError, match="no dwell schedule for the sine-dwell FRF; give --dwells FILE.csv"):
-        ema.estimate_frf(_rec(resp, force, attrs=False), method="sine-dwell")
+    noise = np.random.default_rng(1).standard_normal(force.size)
+    with pytest.raises(InputError, match=r"no dwell schedule, and .*; give the dwell schedule: --dwells FILE.csv"):
+        ema.estimate_frf(_rec(resp, noise, attrs=False), method="sine-dwell")
     with pytest.raises(InputError, match="applies to the sine-dwell method, not to welch"):
         ema.estimate_frf(_rec(resp, force, attrs=False), dwells=sched, method="welch")
     late = dwell.schedule([30.0], [7.5], [1.0])
@@ -190,3 +191,25 @@ def test_csv_round_trip_keeps_the_schedule(stepped, tmp_path):
     (tmp_path / "part.csv").write_text(text)
     with pytest.raises(InputError, match="part.csv: dwell schedule comments need all of"):
         ema.read_recording_csv(tmp_path / "part.csv")
+
+
+@pytest.mark.parametrize("noise", [0.0, 0.01, 0.03])
+def test_schedule_detected_from_the_reference(stepped, noise):
+    """No schedule given: detected from the force's zero crossings, same FRF as with the schedule."""
+    resp, force = stepped
+    rng = np.random.default_rng(8)
+    noisy = force + noise * np.std(force) * rng.standard_normal(force.size)
+    ds = ema.estimate_frf(_rec(resp, noisy, attrs=False), method="sine-dwell")
+    assert ds.attrs["dwell_schedule"].startswith("detected")
+    np.testing.assert_allclose(ds["frequency"].values, FREQS, rtol=1e-5 + 5e-3 * noise)
+    exact = _continuous_accelerance(FREQS)
+    assert np.abs(ds["frf"].values[:, :, 0] / exact - 1).max() < 1e-3 + 0.5 * noise
+
+
+def test_detection_refuses_a_sweep():
+    fs = 2048.0
+    t = np.arange(int(4 * fs)) / fs
+    sweep = np.sin(2 * np.pi * (50 * t + 25 * t**2))  # 50 -> 250 Hz: slowly changing: refused by the fit residual
+    rec = ema.make_recording(np.vstack([sweep, sweep]), ["1Z", "base"], fs)
+    with pytest.raises(InputError, match="no dwell schedule, and .*give the dwell schedule"):
+        ema.estimate_frf(rec, method="sine-dwell")

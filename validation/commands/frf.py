@@ -44,7 +44,8 @@ def register(subparsers):
                         "recording carries a dwell schedule or --dwells is given, else welch)")
     p.add_argument("--dwells", default=None, metavar="FILE.csv",
                    help="sine-dwell schedule: CSV with columns frequency_hz,start_s,duration_s "
-                        "(s from the recording's first sample)")
+                        "(s from the recording's first sample); without it and without the recording's dwell "
+                        "attrs, --method sine-dwell detects the dwells from the reference's zero crossings")
     p.add_argument("--settle-fraction", type=float, default=None,
                    help="sine dwell: share of each dwell discarded as transient (default 0.5)")
     p.add_argument("--settle-cycles", type=float, default=None,
