@@ -108,8 +108,10 @@ def estimate_frf(rec, reference=None, *, resolution=0.5, window="hann", overlap=
     frf_type : {"transmissibility", "accelerance", "mobility", "receptance"}, optional
         Default transmissibility (g/g) for an acceleration reference, accelerance
         ((m/s²)/N) for a force reference (:mod:`ema.frftype`).
-    dwells : xarray.Dataset or mapping, optional
-        Sine-dwell schedule (:func:`ema.dwell.schedule`); selects the dwell estimator.
+    dwells : mapping, optional
+        Sine-dwell schedule (``frequency_hz``, ``start_s``, ``duration_s``, as
+        :func:`ema.dwell.schedule` or :func:`ema.dwell.read_schedule_csv` return);
+        selects the dwell estimator.
     settle_fraction, settle_cycles : float, optional
         Sine dwell: transient discarded at the start of each dwell, as a share of the
         dwell (default 0.5) or in cycles (:func:`ema.dwell.estimate_dwell_frf`).
