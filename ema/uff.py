@@ -686,7 +686,11 @@ def _match_coherence(cohs, freqs, hcdamp, responses, references):
 
 def _header58(*, ids, func_type, rsp_node, rsp_dir, ref_node, ref_dir, ord_data_type, num_pts, x_min, dx,
               abscissa, ordinate, denominator, binary_bytes=None):
-    """The ASCII header of dataset 58 (13 lines, pyuff's layout), as bytes."""
+    """The ASCII header of dataset 58 (13 lines, pyuff's layout), as bytes.
+
+    Axes are ``(spec data type, length exponent, label, unit)`` or
+    ``(spec data type, length exponent, force exponent, label, unit)``.
+    """
     if binary_bytes is None:
         first = "%6i\n%6i%74s\n" % (-1, 58, " ")
     else:
@@ -696,8 +700,9 @@ def _header58(*, ids, func_type, rsp_node, rsp_dir, ref_node, ref_dir, ord_data_
     lines.append("%5i%10i%5i%10i %10s%10i%4i %10s%10i%4i\n" % (
         func_type, 0, 0, 0, "NONE", rsp_node, rsp_dir, "NONE", ref_node, ref_dir))
     lines.append("%10i%10i%10i%13.5e%13.5e%13.5e\n" % (ord_data_type, num_pts, 1, x_min, dx, 0.0))
-    for spec, len_exp, label, unit in (abscissa, ordinate, denominator, (0, 0, "NONE", "NONE")):
-        lines.append("%10i%5i%5i%5i %-20.20s %-20.20s\n" % (spec, len_exp, 0, 0, label, unit))
+    for axis in (abscissa, ordinate, denominator, (0, 0, "NONE", "NONE")):
+        spec, len_exp, force_exp, label, unit = axis if len(axis) == 5 else (axis[0], axis[1], 0) + tuple(axis[2:])
+        lines.append("%10i%5i%5i%5i %-20.20s %-20.20s\n" % (spec, len_exp, force_exp, 0, label, unit))
     return "".join(lines).encode("ascii", errors="replace")
 
 
@@ -735,26 +740,45 @@ def write_recording_uff(rec, path):
                 ids=ids, func_type=FUNC_TIME, rsp_node=node if node >= 0 else i + 1,
                 rsp_dir=_direction_code(rec["direction"].values[i]), ref_node=0, ref_dir=0,
                 ord_data_type=2, num_pts=n, x_min=0.0, dx=1.0 / fs,
-                abscissa=(17, 0, "Time", "s"), ordinate=(12, 1, "Acceleration", str(rec["unit"].values[i])),
+                abscissa=(17, 0, "Time", "s"), ordinate=_channel_axis(rec["unit"].values[i]),
                 denominator=(0, 0, "NONE", "NONE"), binary_bytes=data.nbytes))
             fh.write(data.tobytes())
             fh.write(b"    -1\n")
 
 
-_SPEC_OF = {"acceleration": (12, "Acceleration"), "velocity": (11, "Velocity"),
-            "displacement": (8, "Displacement"), "force": (13, "Excitation Force")}
+#: Dataset 58 axis (spec data type, length exponent, force exponent, label) of each FRF
+#: numerator/denominator quantity (UFF record 9/10 codes: 8 displacement, 11 velocity,
+#: 12 acceleration, 13 excitation force; 9 reaction force as a numerator).
+_AXES58 = {"acceleration": (12, 1, 0, "Acceleration"), "velocity": (11, 1, 0, "Velocity"),
+           "displacement": (8, 1, 0, "Displacement"), "force": (13, 0, 1, "Excitation Force")}
 
 
 def _record(unit, numerator):
-    """Record 9/10 fields (spec data type, length exponent, label, unit) of one FRF unit."""
+    """Record 9/10 fields (spec data type, length and force exponents, label, unit) of one FRF unit."""
     try:
         q = _units.quantity(_units.canonical_unit(unit))
     except (InputError, KeyError):
-        return 0, 0, "NONE", unit or "NONE"
-    code, label = _SPEC_OF[q]
+        return 0, 0, 0, "NONE", unit or "NONE"
+    code, len_exp, force_exp, label = _AXES58[q]
     if q == "force" and numerator:
         code, label = 9, "Reaction Force"
-    return code, 0 if q == "force" else 1, label, unit
+    return code, len_exp, force_exp, label, unit
+
+
+def _channel_axis(unit):
+    """Dataset 58 ordinate axis of a recording channel (acceleration or force) in `unit`."""
+    return _record(str(unit), numerator=False)
+
+
+def _numerator_denominator(ds):
+    """Numerator and denominator units of an FRF dataset ("m/s2", "N"), as recorded or split from ``units``."""
+    if "numerator_units" in ds.attrs and "denominator_units" in ds.attrs:
+        return str(ds.attrs["numerator_units"]), str(ds.attrs["denominator_units"])
+    units = str(ds.attrs.get("units", ""))
+    try:  # "m/s2/N": split where both sides are units (not at the first "/")
+        return _units.ratio_units(units, "FRF") if units else ("", "")
+    except InputError:
+        return units, ""
 
 
 def _settings_line(attrs):
@@ -765,14 +789,19 @@ def _settings_line(attrs):
     if "nperseg" in attrs:
         words.append(f"nperseg={int(attrs['nperseg'])}")
     if "fs" in attrs:
-        words.append(f"fs={float(attrs['fs']):.10g}")
+        words.append(f"fs={float(attrs['fs'])!r}")
     if "overlap" in attrs:
-        words.append(f"overlap={float(attrs['overlap']):.6g}")
+        words.append(f"overlap={float(attrs['overlap'])!r}")
     return " ".join(w.replace(" ", "_") for w in words)
 
 
 def write_frf_uff(ds, path, binary=False, coherence=False):
-    """Write FRFs as UFF dataset 58 (function type 5 for transmissibility, else 4), atomically.
+    """Write FRFs as UFF dataset 58, atomically.
+
+    Function type 5 for a transmissibility (acceleration/acceleration), 4 for an
+    accelerance, mobility or receptance (ordinate acceleration, velocity or
+    displacement over excitation force, in the dataset's ``numerator_units`` /
+    ``denominator_units``).
 
     With ``coherence``, the dataset's coherence follows as function type 6 (real), one
     dataset per response and reference; ID line 1 names the pair ``"resp/ref"``, ID line 2
@@ -789,18 +818,23 @@ def write_frf_uff(ds, path, binary=False, coherence=False):
         58b (complex double) instead of ASCII 58.
     coherence : bool
         Also write the coherence (``hcdamp frf -o X.uff`` does).
+
+    Raises
+    ------
+    InputError
+        Fewer than two lines, or unevenly spaced lines (a sine-dwell FRF on an uneven
+        schedule: write NetCDF instead).
     """
     frf = ds["frf"]
     freqs = ds["frequency"].values
     if freqs.size < 2:
         raise InputError("an FRF needs at least two frequency lines to be written as UFF 58")
     df = float(np.median(np.diff(freqs)))
+    if np.max(np.abs(np.diff(freqs) - df)) > 1e-6 * max(df, 1e-12) * max(1.0, freqs[-1] / df):
+        raise InputError("the FRF's lines are unevenly spaced (a sine-dwell schedule?); UFF 58 is written for "
+                         "even lines only here: write .nc instead")
     function = FUNC_TRANSMISSIBILITY if ds.attrs.get("function") == "transmissibility" else FUNC_FRF
-    units = str(ds.attrs.get("units", ""))
-    try:  # "m/s2/N": split where both sides are units (not at the first "/")
-        num, den = _units.ratio_units(units, "FRF") if units else ("", "")
-    except InputError:
-        num, den = units, ""
+    num, den = _numerator_denominator(ds)
     ref_nodes = ds["reference_node"].values if "reference_node" in ds.coords else [-1] * ds.sizes["reference"]
     ref_dirs = ds["reference_direction"].values if "reference_direction" in ds.coords else ["+Z"] * ds.sizes["reference"]
     settings = _settings_line(ds.attrs)

@@ -49,8 +49,10 @@ def test_force_channel_is_the_reference_and_chain_runs(tmp_path, capsys):
     assert main(["modal", str(out), "--json", "--band", "20", "200"]) == 0
     modes = json.loads(capsys.readouterr().out)["modes"]
     f = np.array([m["frequency_hz"] for m in modes])
-    k = int(np.argmin(np.abs(f - 80.0)))
-    assert abs(f[k] - 80.0) < 0.4 and modes[k]["damping_ratio"] == pytest.approx(0.02, rel=0.25)
+    # the bilinear transform of _impact_like warps 80 Hz to (fs/pi) atan(pi 80/fs) = 78.43 Hz
+    f_digital = fs / np.pi * np.arctan(np.pi * 80.0 / fs)
+    k = int(np.argmin(np.abs(f - f_digital)))
+    assert abs(f[k] - f_digital) < 0.4 and modes[k]["damping_ratio"] == pytest.approx(0.02, rel=0.25)
 
 
 def test_time_units_from_164(tmp_path):
