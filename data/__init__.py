@@ -13,9 +13,6 @@ import io
 import math
 import tomllib
 
-import numpy as np
-import xarray as xr
-
 from data.errors import InputError
 
 __all__ = [
@@ -157,6 +154,8 @@ def load_bare_modes():
 
     attrs ``other_modes_damping_ratio`` is the paper's 0.015 for every other mode.
     """
+    import xarray as xr  # here, not at import: ``import data.errors`` stays light (CLI start)
+
     t = _toml("table3_bare_modes.toml")
     rows = t["mode"]
     return xr.Dataset(
@@ -174,6 +173,9 @@ def load_ansys_modes():
 
     ``test_frequency`` is NaN for FE modes the test did not excite.
     """
+    import numpy as np
+    import xarray as xr
+
     rows = _toml("table4_ansys_modes.toml")["mode"]
     return xr.Dataset(
         {
@@ -187,6 +189,9 @@ def load_ansys_modes():
 
 def load_damping_table():
     """Return Table 5: ``exp`` and ``comp`` damping ratios over (fill_fraction, mode); NaN = absent."""
+    import numpy as np
+    import xarray as xr
+
     t = _toml("table5_damping.toml")
     modes = t["modes"]
     rows = t["row"]
@@ -220,6 +225,8 @@ def read_sensors_csv(text, source="sensors"):
     xarray.Dataset
         Over ``channel``: coords ``x``, ``y`` (m) and ``direction``.
     """
+    import xarray as xr  # here, not at import: ``import data.errors`` stays light (CLI start)
+
     lines = [ln for ln in text.splitlines() if ln.strip() and not ln.lstrip().startswith("#")]
     reader = csv.DictReader(io.StringIO("\n".join(lines)))
     if reader.fieldnames is None or not {"name", "x", "y"} <= set(reader.fieldnames):

@@ -1,7 +1,8 @@
 """Atomic file output: write to a temporary file beside the target, then rename.
 
 A reader never sees a half-written file, and a failed or interrupted writer leaves
-nothing behind.
+nothing behind.  An error of the writer names the destination, never the temporary
+file (the user never asked for that name).
 """
 
 import contextlib
@@ -36,15 +37,32 @@ def atomic_path(path, suffix=None):
     os.close(fd)
     tmp = Path(tmp)
     try:
-        yield tmp
-        # mkstemp creates the file private (0600); give it the mode an ordinary open() would.
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)
-        os.replace(tmp, path)
+        try:
+            yield tmp
+            # mkstemp creates the file private (0600); give it the mode an ordinary open() would.
+            umask = os.umask(0)
+            os.umask(umask)
+            os.chmod(tmp, 0o666 & ~umask)
+            os.replace(tmp, path)
+        except OSError as exc:
+            raise _named(exc, tmp, path) from None
     finally:
         if tmp.exists():
             tmp.unlink()
+
+
+def _named(exc, tmp, path):
+    """`exc` (an OSError about the temporary file `tmp`) about `path` instead."""
+    def user(text):
+        return str(text).replace(str(tmp), str(path)).replace(tmp.name, path.name)
+
+    if exc.errno is not None and exc.strerror is not None:
+        return type(exc)(exc.errno, user(exc.strerror), str(path))
+    text = user(exc.args[0] if exc.args else exc)
+    try:
+        return type(exc)(text)
+    except TypeError:  # a subclass with another constructor
+        return OSError(text)
 
 
 def write_netcdf(dataset, path):

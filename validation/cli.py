@@ -6,7 +6,8 @@ function it sets takes the parsed arguments and returns an exit status.  Bad inp
 becomes one line on stderr and exit status 2 (:mod:`validation.errors`).  A module is
 named after its subcommand, so ``hcdamp NAME ...`` imports only that module (the
 scientific stack behind the other commands stays unloaded); ``hcdamp --help`` imports
-them all.
+them all, and their ``register`` needs no numpy, xarray or scipy (heavy modules are
+imported where a command runs; the choices come from :mod:`validation.choices`).
 """
 
 import argparse
@@ -33,6 +34,8 @@ def command_names():
 def build_parser(names=None):
     """Return the argument parser with the subcommands `names` (default: all)."""
     parser = _Parser(prog="hcdamp", description=__doc__.splitlines()[0])
+    parser.add_argument("--progress", action=argparse.BooleanOptionalAction, default=None,
+                        help="progress bars on stderr (default: only when stderr is a terminal)")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
     for name in command_names() if names is None else names:
         importlib.import_module(f"{commands.__name__}.{name}").register(sub)

@@ -2,10 +2,10 @@
 
 import json
 import math
-import sys
 
 from data.errors import InputError
-from dem.particles.contact import CONTACT_MODELS
+from validation.choices import CONTACT_MODELS
+from validation.progress import add_progress_options, wanted
 
 
 def register(subparsers):
@@ -22,6 +22,7 @@ def register(subparsers):
     p.add_argument("--warmup", type=int, default=5, help="warm-up cycles before measuring (default 5)")
     p.add_argument("--seed", type=int, default=0, help="packing seed")
     p.add_argument("--json", action="store_true", help="print one JSON document")
+    add_progress_options(p)
     p.set_defaults(func=run)
 
 
@@ -37,7 +38,7 @@ def run(args):
         raise InputError(f"warm-up cycles must be >= 0, got {args.warmup}")
     ds = cell_response(args.fill, args.frequency, args.accel, duration_s=args.duration, cells=args.cells,
                        contact=args.contact, dt=args.dt, warmup_cycles=args.warmup, seed=args.seed,
-                       progress=sys.stderr.isatty() or args.duration * args.cells > 2)
+                       progress=wanted(args))
     out = {k: _finite(float(ds[k])) for k in (
         "power_w", "power_dissipated_w", "power_normal_damping_w", "power_friction_w", "power_particle_particle_w",
         "power_particle_wall_w", "equivalent_mass_kg", "equivalent_damping_n_s_per_m", "energy_balance_error",

@@ -3,7 +3,9 @@
 import json
 import sys
 
-from validation.demo import NOISE, run_demo
+from validation.choices import DEMO_NOISE as NOISE
+from validation.outputs import check_output_folder
+from validation.progress import add_progress_options, wanted
 
 
 def register(subparsers):
@@ -16,15 +18,17 @@ def register(subparsers):
     p.add_argument("--noise", type=float, default=NOISE,
                    help=f"measurement noise as a fraction of channel RMS (default {NOISE})")
     p.add_argument("--seed", type=int, default=0, help="noise seed (default 0)")
-    p.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
     p.add_argument("--json", action="store_true", help="print one JSON summary on stdout")
+    add_progress_options(p)
     p.set_defaults(func=run)
 
 
 def run(args):
     """Run the demo; print the report path (or a JSON summary)."""
-    res = run_demo(args.out, duration_s=args.duration, noise=args.noise, seed=args.seed,
-                   progress=not args.no_progress)
+    check_output_folder(args.out, names=("report.html", "report.pdf", "report.json"), what="demo folder")
+    from validation.demo import run_demo
+
+    res = run_demo(args.out, duration_s=args.duration, noise=args.noise, seed=args.seed, progress=wanted(args))
     table = res["table"]
     primary = table.attrs["primary_method"]
     if args.json:

@@ -4,14 +4,12 @@ import json
 import sys
 from pathlib import Path
 
-import numpy as np
-import xarray as xr
-
-from data.atomic import write_netcdf
 from data.errors import InputError
-from ema.modes import read_csv, read_uff55
-from expansion.expand import METHODS, expand
-from expansion.sensors import map_sensors, read_sensor_table
+from validation.choices import EXPANSION_METHODS as METHODS
+from validation.outputs import check_output
+
+#: Suffixes of the expanded-modes output (NetCDF).
+_OUTPUTS = (".nc", ".nc4", ".h5", ".hdf5")
 
 
 def register(subparsers):
@@ -31,6 +29,10 @@ def register(subparsers):
 
 def read_modes(path):
     """Read measured modes from NetCDF, UFF 55 or CSV (by extension)."""
+    import xarray as xr
+
+    from ema.modes import read_csv, read_uff55
+
     path = Path(path)
     if not path.is_file():
         raise InputError(f"modes file {path} not found")
@@ -68,6 +70,8 @@ def read_model(spec, mesh=None):
 
 def to_json(result):
     """The CLI's JSON document of an expansion result (keys of DESIGN.md's contract)."""
+    import numpy as np
+
     def num(v):
         return float(v) if np.isfinite(v) else None
 
@@ -86,6 +90,12 @@ def to_json(result):
 
 def run(args):
     """Run ``hcdamp expand``."""
+    if args.output:
+        check_output(args.output, [args.modes, args.sensors, args.model], _OUTPUTS, "expanded modes output")
+    from data.atomic import write_netcdf
+    from expansion.expand import expand
+    from expansion.sensors import map_sensors, read_sensor_table
+
     modes = read_modes(args.modes)
     sensors_path = Path(args.sensors)
     if not sensors_path.is_file():

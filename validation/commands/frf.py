@@ -3,16 +3,12 @@
 import json
 import sys
 import warnings
-from pathlib import Path
 
-from data.errors import InputError
-from ema.frf import ESTIMATORS, estimate_frf
-from ema.io import read_recording
-from ema.netcdf import write_frf
-from ema.uff import write_frf_uff
+from validation.choices import FRF_ESTIMATORS as ESTIMATORS
+from validation.outputs import check_output
 
-_OUTPUTS = {".nc": write_frf, ".nc4": write_frf, ".h5": write_frf, ".hdf5": write_frf,
-            ".uff": write_frf_uff, ".unv": write_frf_uff}
+#: Output suffix -> format (the writer is imported in :func:`run`: ``hcdamp --help`` stays light).
+_OUTPUTS = {".nc": "netcdf", ".nc4": "netcdf", ".h5": "netcdf", ".hdf5": "netcdf", ".uff": "uff", ".unv": "uff"}
 
 
 def register(subparsers):
@@ -38,10 +34,13 @@ def register(subparsers):
 
 def run(args):
     """Estimate FRFs of ``args.recording`` and write them to ``args.output``."""
-    out = Path(args.output)
-    writer = _OUTPUTS.get(out.suffix.lower())
-    if writer is None:
-        raise InputError(f"{out}: unknown output format {out.suffix!r}; expected one of {', '.join(_OUTPUTS)}")
+    out = check_output(args.output, [args.recording], _OUTPUTS, "FRF output")
+    from ema.frf import estimate_frf
+    from ema.io import read_recording
+    if _OUTPUTS[out.suffix.lower()] == "uff":
+        from ema.uff import write_frf_uff as writer
+    else:
+        from ema.netcdf import write_frf as writer
     reference = None if args.reference is None else [r for r in args.reference.split(",") if r.strip()]
     rec = read_recording(args.recording)
     try:

@@ -5,13 +5,11 @@ import sys
 from pathlib import Path
 
 from data.errors import InputError
-from ema.modal import METHODS, identify
-from ema.modes import to_json, write
-from ema.netcdf import read_frf
-from ema.uff import read_frf_uff
+from validation.choices import EMA_METHODS as METHODS
+from validation.outputs import check_output
 
-_READERS = {".nc": read_frf, ".nc4": read_frf, ".h5": read_frf, ".hdf5": read_frf,
-            ".uff": read_frf_uff, ".unv": read_frf_uff}
+#: FRF suffix -> format (readers are imported in :func:`run`: ``hcdamp --help`` stays light).
+_READERS = {".nc": "netcdf", ".nc4": "netcdf", ".h5": "netcdf", ".hdf5": "netcdf", ".uff": "uff", ".unv": "uff"}
 _OUTPUTS = (".nc", ".h5", ".uff", ".unv", ".csv")
 
 
@@ -30,13 +28,16 @@ def register(subparsers):
 
 def run(args):
     """Identify modes of ``args.frf`` and report (and optionally write) them."""
-    out = None if args.output is None else Path(args.output)
-    if out is not None and out.suffix.lower() not in _OUTPUTS:
-        raise InputError(f"{out}: unknown output format {out.suffix!r}; expected one of {', '.join(_OUTPUTS)}")
+    out = None if args.output is None else check_output(args.output, [args.frf], _OUTPUTS, "modes output")
     path = Path(args.frf)
-    reader = _READERS.get(path.suffix.lower())
-    if reader is None:
+    if path.suffix.lower() not in _READERS:
         raise InputError(f"{path}: unknown FRF format {path.suffix!r}; expected one of {', '.join(_READERS)}")
+    from ema.modal import identify
+    from ema.modes import to_json, write
+    if _READERS[path.suffix.lower()] == "uff":
+        from ema.uff import read_frf_uff as reader
+    else:
+        from ema.netcdf import read_frf as reader
     modes = identify(reader(path), args.method, args.band)
     if out is not None:
         write(modes, out)

@@ -10,6 +10,7 @@ import sys
 import warnings
 
 from data.errors import InputError
+from validation.outputs import check_output_folder
 
 _LABEL = re.compile(r"\(\s*(\d+)\s*,\s*(\d+)\s*\)")
 
@@ -195,6 +196,7 @@ def run_update(args):
 
 def run_export(args):
     """Write the plate's free-DOF M, K and DOF table as MatrixMarket files."""
+    check_output_folder(args.folder, what="export folder")
     from dem.plate import write_matrix_market
 
     plate = _plate(args)

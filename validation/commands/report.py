@@ -3,11 +3,9 @@
 import shlex
 import sys
 
-from tqdm import tqdm
-
-from data import read_sensors_csv
-from ema.modal import METHODS
-from validation.pipeline import Settings, report_from_files
+from validation.choices import EMA_METHODS as METHODS
+from validation.outputs import check_output_folder
+from validation.progress import add_progress_options, wanted
 
 
 def register(subparsers):
@@ -29,11 +27,18 @@ def register(subparsers):
                    help="expansion method (default auto)")
     p.add_argument("--sensors", default=None, metavar="CSV", help="sensor table name,x,y (default: the scene's)")
     p.add_argument("-o", "--output", default="report", metavar="DIR", help="report folder (default ./report)")
+    add_progress_options(p)
     p.set_defaults(func=run)
 
 
 def run(args):
     """Write the report; print the HTML path."""
+    check_output_folder(args.output, names=("report.html", "report.pdf", "report.json"),
+                        inputs=[args.test, args.model, args.sensors, *args.modes], what="report folder")
+    from data import read_sensors_csv
+    from validation.pipeline import Settings, report_from_files
+
+    show = wanted(args)
     settings = Settings(resolution_hz=args.resolution, band_hz=tuple(args.band),
                         methods=tuple(m.strip() for m in args.methods.split(",") if m.strip()),
                         expansion=args.expansion)
@@ -44,7 +49,11 @@ def run(args):
     bars = []  # created at the first stage, so bad input prints only its one error line
 
     def step(label):
+        if not show:
+            return
         if not bars:
+            from tqdm import tqdm
+
             bars.append(tqdm(desc="report", file=sys.stderr, bar_format="{desc}: {n_fmt} [{elapsed}] {postfix}"))
         bars[0].set_postfix_str(label)
         bars[0].update(1)

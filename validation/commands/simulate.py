@@ -1,7 +1,7 @@
 """``hcdamp simulate``: the virtual shaker test at fidelity L0, L1 or L2 (:mod:`validation.simulate`).
 
-``-o`` writes the recording (L2) or the FRFs (L0, L1): ``.uff`` / ``.unv`` as UFF 58b, any
-other suffix as NetCDF.
+``-o`` writes the recording (L2) or the FRFs (L0, L1): ``.uff`` / ``.unv`` as UFF 58b,
+``.nc`` / ``.nc4`` / ``.h5`` / ``.hdf5`` as NetCDF (another suffix is refused before the run).
 
 Scene overrides on the command line edit the scene's TOML tables before validation:
 ``--fill`` (every patch), ``--patch=X,Y`` (repeatable; replaces the patches, each like
@@ -16,7 +16,12 @@ import sys
 import time
 
 from data.errors import InputError
-from validation.simulate import FIDELITIES
+from validation.choices import SIMULATE_FIDELITIES as FIDELITIES
+from validation.outputs import check_output
+from validation.progress import add_progress_options, wanted
+
+#: Suffixes of ``-o``: UFF 58b (validation.simulate.UFF_SUFFIXES) or NetCDF.
+_OUTPUTS = (".uff", ".unv", ".nc", ".nc4", ".h5", ".hdf5")
 _TIMING_KEYS = ("rate_hz_per_s", "rate_oct_per_min", "duration_s")
 
 
@@ -39,8 +44,8 @@ def register(subparsers):
     p.add_argument("--resume", action="store_true", help="continue a killed L2 run from its checkpoint")
     p.add_argument("-o", "--output", help="write the recording (L2) or FRFs (L0, L1): .uff/.unv as UFF 58b, "
                                           "else NetCDF (.nc)")
-    p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.add_argument("--json", action="store_true", help="print one JSON document on stdout")
+    add_progress_options(p)
     p.set_defaults(func=run)
 
 
@@ -114,6 +119,10 @@ def apply_overrides(d, fill=None, patches=None, n_rep=None, excitation=None, dur
 
 
 def run(args):
+    if args.output:
+        check_output(args.output, [args.scene, args.checkpoint], _OUTPUTS, "simulate output")
+    if args.checkpoint:
+        check_output(args.checkpoint, [args.scene], what="checkpoint")
     from dem.coupling.scene import read_scene_dict, scene_from_dict
     from validation.simulate import run_fidelity
 
@@ -123,7 +132,7 @@ def run(args):
     scene = scene_from_dict(d)
     modes, _, info = run_fidelity(scene, args.fidelity, resolution_hz=args.resolution, method=args.method,
                                   output=args.output, checkpoint=args.checkpoint, resume=args.resume,
-                                  progress=not args.no_progress, harmonics=args.harmonics)
+                                  progress=wanted(args), harmonics=args.harmonics)
     out = {"fidelity": args.fidelity, "modes": modes, "cpu_s": time.process_time() - t0, **info}
     if args.json:
         print(json.dumps(out))

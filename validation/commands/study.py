@@ -23,12 +23,15 @@ from pathlib import Path
 
 from data.atomic import atomic_path
 from data.errors import InputError
+from validation.choices import EMA_METHODS as _EMA_METHODS
+from validation.outputs import check_output_folder
+from validation.progress import add_progress_options, wanted
 
 #: Parts of each study (all by default).
 PARTS = {"tradeoff": ("ema", "expansion", "simulator"), "stability": ("ema", "ema-maps", "expansion", "dem"),
          "representation": ("l1",)}
-#: EMA method names (ema.modal.METHODS; repeated here so that argparse needs no ema import).
-EMA_METHODS = ("lscf", "half-power", "circle")
+#: EMA method names (ema.modal.METHODS, repeated in validation.choices so that argparse needs no ema import).
+EMA_METHODS = _EMA_METHODS
 
 
 def register(subparsers):
@@ -50,6 +53,7 @@ def register(subparsers):
     p.add_argument("--noise", type=float, default=0.02, help="noise, fraction of channel RMS (default 0.02)")
     p.add_argument("-o", "--output", default="study", metavar="DIR", help="output folder (default ./study)")
     p.add_argument("--json", action="store_true", help="print one JSON document on stdout")
+    add_progress_options(p)
     p.set_defaults(func=run)
 
 
@@ -63,6 +67,8 @@ def run(args):
     bad = [m for m in methods if m not in EMA_METHODS]
     if bad or not methods:
         raise InputError(f"unknown method(s) {bad}; choose from {', '.join(EMA_METHODS)}")
+    check_output_folder(args.output, names=[f"{args.study}_{p.replace('-', '_')}.{ext}" for p in parts
+                                            for ext in ("json", "png")], what="study folder")
     if args.study == "tradeoff" and "ema" in parts:
         _check_ema_tradeoff(args)
     if args.study == "stability" and "ema" in parts:
@@ -84,10 +90,10 @@ def _write(out, name, doc, fig):
     return out / f"{name}.json", out / f"{name}.png"
 
 
-def _bar(total, desc):
+def _bar(total, desc, args):
     from tqdm import tqdm
 
-    bar = tqdm(total=total, desc=desc, file=sys.stderr)
+    bar = tqdm(total=total, desc=desc, file=sys.stderr, disable=not wanted(args))
 
     def step(label):
         bar.set_postfix_str(label)
@@ -126,7 +132,7 @@ def _ema_tradeoff(args, methods):
 
     overlaps = args.overlap[:1] if args.quick else args.overlap
     duration = min(args.duration, 20.0) if args.quick else args.duration
-    bar, step = _bar(len(args.resolution) * len(overlaps) * (1 + len(methods)), "tradeoff ema")
+    bar, step = _bar(len(args.resolution) * len(overlaps) * (1 + len(methods)), "tradeoff ema", args)
     try:
         ds = ema_tradeoff(args.resolution, overlaps, methods, duration_s=duration, noise=args.noise,
                           progress=step)
@@ -150,7 +156,7 @@ def _ema_stability(args, methods):
 
     resolution = (args.resolution or [0.5])[0]
     ratios = args.ratio[::2] if args.quick and len(args.ratio) > 2 else args.ratio
-    bar, step = _bar(len(ratios), "stability ema")
+    bar, step = _bar(len(ratios), "stability ema", args)
     try:
         ds = resolution_map(ratios, methods, resolution_hz=resolution, noise=args.noise, progress=step)
     finally:
@@ -172,7 +178,7 @@ def _ema_maps(args, methods):
 
     noise = (0.005, 0.05, 0.2) if args.quick else (0.005, 0.02, 0.05, 0.1, 0.2)
     separation = (1.5, 3.0, 6.0) if args.quick else (1.0, 1.5, 2.0, 2.5, 3.0, 4.0, 6.0, 10.0)
-    bar, step = _bar(len(noise) + len(separation), "stability ema-maps")
+    bar, step = _bar(len(noise) + len(separation), "stability ema-maps", args)
     try:
         nm = noise_map(noise, methods, seeds=(0, 1) if args.quick else (0, 1, 2), progress=step)
         sm = separation_map(separation, methods, progress=step)
@@ -202,7 +208,7 @@ def _expansion_stability(args, methods):
     from validation.studies.expansion_stability import pinned_gap_figure, pinned_gap_map
 
     modes = (1, 2) if args.quick else (1, 2, 3, 4)
-    bar, step = _bar(len(modes), "stability expansion")
+    bar, step = _bar(len(modes), "stability expansion", args)
     try:
         ds = pinned_gap_map(modes, n_gaps=6 if args.quick else 10, progress=step)
     finally:
@@ -226,7 +232,7 @@ def _dem_stability(args, methods):
     from validation.studies.dem_stability import restitution_figure, restitution_map
 
     factors = (0.3, 1.0, 2.0, 5.0) if args.quick else (0.1, 0.3, 0.5, 0.7, 1.0, 1.5, 2.0, 3.0, 5.0)
-    bar, step = _bar(2, "stability dem")
+    bar, step = _bar(2, "stability dem", args)
     try:
         ds = restitution_map(factors, progress=step)
     finally:

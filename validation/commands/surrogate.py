@@ -14,8 +14,12 @@ import time
 from pathlib import Path
 
 from data.errors import InputError
-from dem.coupling import second_harmonic, surrogate
-from dem.coupling.scene import CONTACT_MODELS
+from validation.choices import CONTACT_MODELS, PAPER_FILLS
+from validation.outputs import check_output
+from validation.progress import add_progress_options, wanted
+
+#: Suffixes of the map (``build -o``) and of the comparison (``table5 -o``): HDF5 / NetCDF.
+_OUTPUTS = (".h5", ".hdf5", ".nc", ".nc4")
 
 
 def register(subparsers):
@@ -24,7 +28,7 @@ def register(subparsers):
     sub = top.add_subparsers(dest="surrogate_command", required=True)
 
     p = sub.add_parser("build", help="compute describing-function maps with the cell engine")
-    p.add_argument("--fill", type=float, nargs="+", default=list(surrogate.PAPER_FILLS),
+    p.add_argument("--fill", type=float, nargs="+", default=list(PAPER_FILLS),
                    help="fill fractions in (0, 1] (default: the paper's six)")
     p.add_argument("--material", default="acrylic", help="particle material of Table 2 (default acrylic)")
     p.add_argument("--contact", default="coulomb", choices=CONTACT_MODELS, help="tangential contact model")
@@ -37,10 +41,11 @@ def register(subparsers):
     p.add_argument("--harmonics", type=int, choices=(1, 2), default=1,
                    help="2: the two-harmonic maps of L1 --harmonics 2 (9-17 min per fill on 2 cores)")
     p.add_argument("--json", action="store_true", help="print one JSON document")
+    add_progress_options(p)
     p.set_defaults(func=run_build)
 
     p = sub.add_parser("table5", help="L1 damping and frequencies beside the paper's Tables 3 and 5")
-    p.add_argument("--fill", type=float, nargs="+", default=list(surrogate.PAPER_FILLS))
+    p.add_argument("--fill", type=float, nargs="+", default=list(PAPER_FILLS))
     p.add_argument("--mesh", default=None, help="plate mesh NXxNY (default: the scene's)")
     p.add_argument("--points", type=int, default=None, help="representative points per patch side")
     p.add_argument("--two-patch", action="store_true", help="also the centre + (L/3, 0) case at 75%% and 86.1%%")
@@ -54,13 +59,22 @@ def register(subparsers):
     p.set_defaults(func=run_table5)
 
 
-QUICK_GRID = surrogate.MapGrid(accel_g=(0.5, 1.5, 3.0, 6.0, 12.0), frequency_hz=(125.0, 500.0), cells=2,
-                               cycles=6, blocks=2, rest_cycles=2, discard_cycles=2)
-QUICK_GRID_2H = second_harmonic.SecondHarmonicGrid(accel_g=(1.0, 2.0), frequency_hz=(400.0, 800.0), ratio=(0.0, 1.0),
-                                                   phases=3, cells=3, cycles=4, discard_cycles=2, run_in_cycles=8)
+def quick_grids():
+    """The ``--quick`` grids (one- and two-harmonic maps), built when used: dem.coupling is heavy."""
+    from dem.coupling import second_harmonic, surrogate
+
+    return (surrogate.MapGrid(accel_g=(0.5, 1.5, 3.0, 6.0, 12.0), frequency_hz=(125.0, 500.0), cells=2,
+                              cycles=6, blocks=2, rest_cycles=2, discard_cycles=2),
+            second_harmonic.SecondHarmonicGrid(accel_g=(1.0, 2.0), frequency_hz=(400.0, 800.0), ratio=(0.0, 1.0),
+                                               phases=3, cells=3, cycles=4, discard_cycles=2, run_in_cycles=8))
 
 
 def run_build(args):
+    if args.output:
+        check_output(args.output, suffixes=_OUTPUTS, what="map")
+    from dem.coupling import second_harmonic, surrogate
+
+    QUICK_GRID, QUICK_GRID_2H = quick_grids()
     if args.output and len(args.fill) != 1:
         raise InputError("-o writes one map: give exactly one --fill (or omit -o to write the user cache)")
     if args.workers < 1:
@@ -85,7 +99,8 @@ def run_build(args):
         n = surrogate.particles_per_cell(f)
         path = Path(args.output) if args.output else folder / filename(n, args.material, args.contact)
         print(f"hcdamp: building map F = {f:g} ({n} particles per cell) -> {path}", file=sys.stderr)
-        ds = builder(f, args.material, args.contact, grid=grid, workers=args.workers, progress=not args.json)
+        ds = builder(f, args.material, args.contact, grid=grid, workers=args.workers,
+                     progress=wanted(args) and not args.json)
         writer(ds, path)
         done.append({"fill_fraction": f, "particles_per_cell": n, "path": str(path), "harmonics": args.harmonics,
                      "wall_time_s": ds.attrs["wall_time_s"], "cpu_s": ds.attrs["cpu_s"],
@@ -100,6 +115,8 @@ def run_build(args):
 
 
 def run_table5(args):
+    if args.output:
+        check_output(args.output, suffixes=_OUTPUTS, what="comparison output")
     from validation.sweep import table5_study  # heavy imports only when used
 
     ds = table5_study(fills=args.fill, mesh=args.mesh, n_side=args.points, two_patch=args.two_patch, ci=args.ci,

@@ -4,7 +4,9 @@ import json
 import sys
 
 from data.errors import InputError
-from validation.sweep import FIDELITIES, run_sweep
+from validation.choices import SWEEP_FIDELITIES as FIDELITIES
+from validation.outputs import check_output_folder
+from validation.progress import add_progress_options, wanted
 
 
 def _layout(text):
@@ -43,11 +45,14 @@ def register(subparsers):
     p.add_argument("--workers", type=int, default=2, help="LocalCluster worker processes (default 2)")
     p.add_argument("-o", "--output", default="sweep", help="folder of the case files and sweep.nc")
     p.add_argument("--json", action="store_true", help="print one JSON document")
+    add_progress_options(p)
     p.set_defaults(func=run)
 
 
 def run(args):
+    check_output_folder(args.output, names=("sweep.nc",), inputs=[args.scene], what="sweep folder")
     from dem.coupling.scene import load_scene, particles_per_cell
+    from validation.sweep import run_sweep
 
     for f in args.fill:
         particles_per_cell(f)
@@ -58,7 +63,8 @@ def run(args):
     if not scene.patches and any(layouts):
         raise InputError("the scene has no [[patch]] to use as the template of --patch layouts")
     ds = run_sweep(scene, args.fill, layouts, args.output, fidelities=args.fidelity, scheduler=args.scheduler,
-                   n_workers=args.workers, progress=not args.json)
+                   n_workers=args.workers,
+                   progress=wanted(args) and not args.json)
     if args.json:
         cases = []
         for c in range(ds.sizes["case"]):
