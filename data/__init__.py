@@ -28,6 +28,7 @@ __all__ = [
     "load_damping_table",
     "load_sensors",
     "read_sensors_csv",
+    "to_sensors_csv",
 ]
 
 
@@ -257,6 +258,26 @@ def read_sensors_csv(text, source="sensors"):
         },
         attrs={"source": source},
     )
+
+
+def to_sensors_csv(sensors):
+    """The text of a sensor table ``name,x,y,direction`` that :func:`read_sensors_csv` reads back exactly.
+
+    Parameters
+    ----------
+    sensors : xarray.Dataset
+        Over ``channel`` with coords ``x``, ``y`` (m) and optionally ``direction``.
+
+    Returns
+    -------
+    str
+        CSV text; coordinates as Python floats' shortest round-trip repr (never
+        numpy's ``np.float64(...)``).
+    """
+    dirs = sensors["direction"].values if "direction" in sensors.coords else ["+Z"] * sensors.sizes["channel"]
+    rows = [f"{c},{float(x)!r},{float(y)!r},{d}\n"
+            for c, x, y, d in zip(sensors["channel"].values, sensors["x"].values, sensors["y"].values, dirs)]
+    return "name,x,y,direction\n" + "".join(rows)
 
 
 def load_sensors():

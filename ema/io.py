@@ -2,7 +2,7 @@
 
 from pathlib import Path
 
-from data.errors import InputError
+from data.errors import InputError, about
 from ema import csvio, netcdf, uff
 
 _READERS = {
@@ -32,4 +32,5 @@ def read_recording(path):
         raise InputError(f"{path}: unknown recording format {path.suffix!r}; expected one of {', '.join(_READERS)}")
     if not path.is_file():
         raise FileNotFoundError(2, "No such file", str(path))
-    return reader(path)
+    with about(path):  # unit and content errors name the file
+        return reader(path)

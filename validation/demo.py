@@ -18,6 +18,7 @@ hash of the scene, the settings and the noise, so a second run only redoes the m
 the expansion and the report.
 """
 
+import shlex
 import sys
 import time
 from importlib import metadata
@@ -27,7 +28,7 @@ import numpy as np
 import xarray as xr
 from tqdm import tqdm
 
-from data import load_damping_table
+from data import load_damping_table, to_sensors_csv
 from data.atomic import atomic_path, write_netcdf
 from data.errors import InputError
 from dem.coupling.modal import sensor_rows
@@ -209,16 +210,16 @@ def run_demo(out="hcdamp-out", scene=None, settings=None, duration_s=None, noise
                       if n]
         sensors_csv = cache / "sensors.csv"
         with atomic_path(sensors_csv) as tmp:
-            tmp.write_text("name,x,y,direction\n" + "".join(
-                f"{c},{x!r},{y!r},{d}\n" for c, x, y, d in zip(sensors["channel"].values, sensors["x"].values,
-                                                               sensors["y"].values, sensors["direction"].values)))
+            tmp.write_text(to_sensors_csv(sensors))
         fill = scene.patches[0].fill if scene.patches else 0.0
-        commands = [f"hcdamp demo --out {out}   # this report, end to end (cache {cache})",
+        q = shlex.quote  # the commands are shell lines: a folder with a space stays one argument
+        commands = [f"hcdamp demo --out {q(str(out))}   # this report, end to end (cache {cache})",
                     f"hcdamp simulate --fidelity {fidelity} --fill {fill:g} --json   # the virtual test's modes"]
-        commands += settings.commands(recording=str(rec_nc), frf=str(cache / "frf.nc"))
+        commands += settings.commands(recording=q(str(rec_nc)), frf=q(str(cache / "frf.nc")))
         commands += [f"hcdamp simulate --fidelity L0 --fill {fill:g} --json   # the model",
-                     f"hcdamp expand {cache / ('modes_' + table.attrs['primary_method'] + '.nc')} --model builtin "
-                     f"--mesh {scene.mesh} --sensors {sensors_csv} --method {settings.expansion} --json",
+                     f"hcdamp expand {q(str(cache / ('modes_' + table.attrs['primary_method'] + '.nc')))} "
+                     f"--model builtin --mesh {scene.mesh} --sensors {q(str(sensors_csv))} "
+                     f"--method {settings.expansion} --json",
                      "hcdamp reproduce table5   # Table 5 at every fill fraction (L1)"]
         inputs = pipeline.report_inputs(
             test, model, sensors, settings, expanded=expanded, correlation=corr, timings=timings,

@@ -21,6 +21,7 @@ import xarray as xr
 from data import load_damping_table, load_plate
 from data.atomic import write_netcdf
 from data.errors import InputError
+from validation.errors import one_line
 from ema.frf import estimate_frf
 from ema.modal import METHODS, identify, stabilization_diagram as modal_stabilization_diagram
 from ema.netcdf import read_frf, write_frf
@@ -89,8 +90,13 @@ def _cached(path, compute, read, write):
 
 
 def _read_modes(path):
-    with xr.open_dataset(path, engine="h5netcdf") as ds:
-        return ds.load()
+    try:
+        with xr.open_dataset(path, engine="h5netcdf") as ds:
+            return ds.load()
+    except FileNotFoundError:
+        raise
+    except (OSError, ValueError) as exc:
+        raise InputError(f"{path}: not a readable NetCDF/HDF5 file ({one_line(exc)})") from None
 
 
 def stabilization_diagram(frf, band_hz, max_order):
@@ -449,7 +455,7 @@ def load_test(path):
             with xr.open_dataset(path, engine="h5netcdf") as ds:
                 is_frf = "frf" in ds
         except (OSError, ValueError) as exc:
-            raise InputError(f"{path}: not a readable NetCDF/HDF5 file ({exc})") from None
+            raise InputError(f"{path}: not a readable NetCDF/HDF5 file ({one_line(exc)})") from None
         if is_frf:
             return "frf", read_frf(path)
     return "recording", read_recording(path)

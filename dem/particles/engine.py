@@ -73,6 +73,27 @@ def check_time_step(dt, contact, impact_speed, allow_unstable=False):
                       RuntimeWarning, stacklevel=3)
 
 
+def ensemble_bytes(n_particles, cells):
+    """Bytes of the state arrays of a :class:`CellEnsemble` (the allocations of its constructor).
+
+    Parameters
+    ----------
+    n_particles : int
+        Spheres per cell (the largest, if they differ).
+    cells : int
+        Cells of the ensemble.
+
+    Returns
+    -------
+    float
+        Bytes (float: a user's cell count may exceed any integer array's size).
+    """
+    n, c = float(n_particles), float(cells)
+    npair = max(n * (n - 1) / 2, 1.0)
+    per_cell = 8 * (K.NF * n + 4 * npair + 4 * K.NWALL * n + K.NIP + K.NCP + K.NE + 6 + 3) + 4 * 3 * npair
+    return c * per_cell
+
+
 class CellEnsemble:
     """Independent honeycomb cells of spheres, advanced together by the numba kernels.
 

@@ -19,7 +19,8 @@ from scipy import stats
 from tqdm import tqdm
 
 from data.errors import InputError
-from dem.particles.engine import CellEnsemble, check_time_step, default_contact
+from data.memory import check_memory
+from dem.particles.engine import CellEnsemble, check_time_step, default_contact, ensemble_bytes
 from dem.particles.packing import particles_for_fill
 
 __all__ = ["cell_response", "settled_ensemble"]
@@ -44,6 +45,31 @@ def settled_ensemble(n_particles, cells, contact, geometry=None, dt=1e-6, impact
     else:  # re-check the time step against this run's impact speed
         check_time_step(dt, contact, impact_speed, allow_unstable_dt)
     return _SETTLED[key].copy()
+
+
+def response_bytes(n_particles, cells, frequency_hz, duration_s, warmup_cycles):
+    """Peak bytes of :func:`cell_response`: two ensembles (settled cache + copy) and the per-cycle records.
+
+    Each recorded cycle keeps seven per-cell energies (lists of small arrays, then stacked,
+    then differenced: about 20 doubles per cell and cycle with the array overheads).
+
+    Returns
+    -------
+    float
+        Bytes.
+    """
+    records = max(1.0, round(duration_s * frequency_hz)) + 1
+    per_record = 7 * (8 * float(cells) + 120) + 12 * 8 * float(cells)
+    bounds = 16 * (records + max(warmup_cycles, 0))
+    return 2 * ensemble_bytes(n_particles, cells) + records * per_record + bounds
+
+
+def _check_size(n, cells, frequency_hz, duration_s, warmup_cycles, dt):
+    """Refuse, before allocating, a run larger than the machine's memory (the message says its size)."""
+    steps = (max(warmup_cycles, 0) / frequency_hz + duration_s) / dt if dt > 0 else math.nan  # dt checked later
+    check_memory(response_bytes(n, cells, frequency_hz, duration_s, warmup_cycles),
+                 f"cell DEM of {cells:.3g} cells x {n} particles over {steps:.3g} time steps "
+                 f"({steps * cells * n:.2g} particle-steps)")
 
 
 def _positive(name, value):
@@ -112,6 +138,7 @@ def cell_response(fill, frequency_hz, accel_g, duration_s=1.0, cells=8, contact=
         _positive(name, value)
     if not (isinstance(cells, (int, np.integer)) and cells >= 1):
         raise InputError(f"number of cells must be a positive integer, got {cells!r}")
+    _check_size(n, cells, frequency_hz, duration_s, warmup_cycles, dt)
     model = default_contact(contact) if model is None else model
     omega = 2 * math.pi * frequency_hz
     accel = accel_g * G0

@@ -40,6 +40,29 @@ def parse_mesh_spec(spec):
     return int(nx), int(ny)
 
 
+def model_bytes(nx, ny):
+    """Estimated peak bytes of building the plate on an ``nx`` x ``ny`` mesh and solving its lowest modes.
+
+    Measured peak resident memory above the imports (build_plate + solve_modes(count=12)):
+    71 + 29 MB at 56x52 (9 063 DOFs), 245 + 186 MB at 112x104 (35 595), 519 + 505 MB at
+    168x156 (79 599): assembly ~7 kB per DOF, the shift-invert factorisation growing
+    like DOFs^1.25-1.35 (fill of a 2-D grid).  The estimate, 15 kB per DOF times
+    (DOFs / 80 000)^0.35 above 80 000 DOFs, is above all three (by 17-36%).
+
+    Parameters
+    ----------
+    nx, ny : int
+        Elements along X and Y.
+
+    Returns
+    -------
+    float
+        Bytes.
+    """
+    dofs = 3.0 * (nx + 1) * (ny + 1)
+    return 1.5e4 * dofs * max(1.0, dofs / 8e4) ** 0.35
+
+
 @dataclass(frozen=True)
 class Mesh:
     """A structured mesh of ``nx`` by ``ny`` bilinear quadrilaterals.

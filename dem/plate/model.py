@@ -37,7 +37,8 @@ import scipy.sparse as sp
 from data import PlateProperties, load_plate
 from data.errors import InputError
 from data.femodel import COMPONENTS, FEModel, dof_table
-from dem.plate.mesh import Mesh, parse_mesh_spec, rectangular_mesh
+from data.memory import check_memory
+from dem.plate.mesh import Mesh, model_bytes, parse_mesh_spec, rectangular_mesh
 from dem.plate.mitc4 import DOFS_PER_NODE, ROTX, ROTY, UZ, Assembler, element_matrices
 from dem.plate.section import Section, sandwich_section
 
@@ -231,6 +232,8 @@ def build_plate(props=None, mesh=DEFAULT_MESH, edge_rotational_stiffness=None, e
     props = load_plate() if props is None else props
     section = sandwich_section(props)
     nx, ny = parse_mesh_spec(mesh)
+    check_memory(model_bytes(nx, ny), f"the plate model on a {nx}x{ny} mesh ({3 * (nx + 1) * (ny + 1):.3g} DOFs) "
+                 "and its modes")
     k_r = edge_rotational_stiffness
     if k_r is not None:
         try:
