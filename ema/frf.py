@@ -25,6 +25,7 @@ import scipy.fft
 import xarray as xr
 
 from data.errors import InputError
+from data.memory import check_memory
 from ema import recording as _rec
 from ema import spectra
 
@@ -119,6 +120,10 @@ def estimate_frf(rec, reference=None, *, resolution=0.5, window="hann", overlap=
         raise InputError("H2 needs exactly one reference; use H1 or Hv with several references")
     n_samples = rec.sizes["time"]
     nperseg, step, n_seg = spectra.segment_layout(n_samples, fs, resolution, overlap)
+    n_line = nperseg // 2 + 1  # spectra and FRF (x3 for the temporaries), segment buffers (x4)
+    check_memory(16.0 * n_line * len(names) * (len(refs) + 1) ** 2 * 3 * (n_seg if keep_segments else 1)
+                 + 32.0 * nperseg * len(names),
+                 f"FRF of {len(names)} channels at {fs / nperseg:.3g} Hz resolution ({n_line} lines)")
     win = spectra.get_window(window, nperseg)
     window = window.lower() if isinstance(window, str) else "custom"
     spectra.check_overlap(win, step, window, overlap)

@@ -213,7 +213,9 @@ def run_demo(out="hcdamp-out", scene=None, settings=None, duration_s=None, noise
             tmp.write_text(to_sensors_csv(sensors))
         fill = scene.patches[0].fill if scene.patches else 0.0
         q = shlex.quote  # the commands are shell lines: a folder with a space stays one argument
-        commands = [f"hcdamp demo --out {q(str(out))}   # this report, end to end (cache {cache})",
+        again = "".join([f" --duration {float(duration_s):g}" if duration_s is not None else "",
+                         f" --noise {noise:g}" if noise != NOISE else "", f" --seed {seed}" if seed else ""])
+        commands = [f"hcdamp demo --out {q(str(out))}{again}   # this report, end to end (cache {cache})",
                     f"hcdamp simulate --fidelity {fidelity} --fill {fill:g} --json   # the virtual test's modes"]
         commands += settings.commands(recording=q(str(rec_nc)), frf=q(str(cache / "frf.nc")))
         commands += [f"hcdamp simulate --fidelity L0 --fill {fill:g} --json   # the model",

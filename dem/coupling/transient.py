@@ -34,6 +34,7 @@ import numpy as np
 from tqdm import tqdm
 
 from data.errors import InputError
+from data.memory import check_memory
 from dem.coupling._coupled_kernel import coupled_chunk
 from dem.coupling.checkpoint import fingerprint, load_checkpoint, save_checkpoint
 from dem.coupling.excitation import base_acceleration, random_grid
@@ -319,6 +320,11 @@ def simulate_l2(scene, checkpoint=None, resume=False, checkpoint_every_s=180.0, 
     chunk = sps * CHUNK_SAMPLES
     block = max(b for b in range(1, MAX_BLOCK + 1) if sps % b == 0)
     n_chunks = int(math.ceil(n_total / chunk))
+    samples = float(n_chunks) * CHUNK_SAMPLES
+    # modal + base velocities per sample, then sensor velocities, accelerations and the recording (float64, x3)
+    check_memory(samples * (nm + 1) * 8 + samples * (sensors.sizes["channel"] + 1) * 8 * 3,
+                 f"L2 run of {scene.excitation.duration_s:g} s ({float(n_total):.3g} time steps of "
+                 f"{int(layout['x'].size)} simulated cells)")
     A, B = propagator(modes.omega.values, modes.damping_ratio.values, dt)
     gamma = np.ascontiguousarray(modes.participation.values)
     rows = np.ascontiguousarray(point_rows(plate, modes, layout["x"], layout["y"]) if layout["x"].size

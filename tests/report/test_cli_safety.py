@@ -254,3 +254,19 @@ def test_sensor_csv_round_trips_numpy_coordinates_as_plain_floats():
     np.testing.assert_array_equal(back["x"].values, sensors["x"].values)
     np.testing.assert_array_equal(back["y"].values, sensors["y"].values)
     assert list(back["channel"].values) == list(sensors["channel"].values)
+
+
+def test_frf_memory_is_checked_before_the_spectra(files, tmp_path, monkeypatch, capsys):
+    """The FRF arrays grow with the line count (fs / resolution); refused with the figure if they do not fit."""
+    import data.memory
+
+    monkeypatch.setattr(data.memory, "available_bytes", lambda: 100_000)  # a 100 kB machine
+    rec = files / "rec.uff"
+    out = tmp_path / "frf.nc"
+    # 1024 Hz / 0.5 Hz = 2048 points per segment: 1025 lines x 2 channels x 2 x 2 x 16 B x 3 + buffers = 0.52 MB
+    _refused(capsys, ["frf", rec, "-o", out, "--resolution", "0.5"], [rec], "FRF of 2 channels", "1025 lines",
+             "100 kB available")
+    assert not out.exists()
+    monkeypatch.setattr(data.memory, "available_bytes", lambda: 10_000_000)
+    status, _, err = _cli(capsys, ["frf", rec, "-o", out, "--resolution", "0.5"])
+    assert status == 0, err

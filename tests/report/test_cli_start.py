@@ -1,0 +1,50 @@
+"""``hcdamp --help`` starts without the scientific stack; the parsers' choices match their owners.
+
+Timing is measured by ``tests/bench/bench_cli_start.py`` (not here: a timed test fails on a
+busy machine).  This guard checks the cause instead: building every subcommand's parser
+imports none of numpy, scipy, xarray, h5py, tqdm, matplotlib.
+"""
+
+import subprocess
+import sys
+
+HEAVY = ("numpy", "scipy", "xarray", "h5py", "h5netcdf", "tqdm", "matplotlib", "numba", "pyuff")
+
+
+def test_help_imports_nothing_heavy():
+    code = ("import sys, validation.cli as c\nc.build_parser()\n"
+            f"print(sorted(m for m in {HEAVY!r} if m in sys.modules))")
+    run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert run.returncode == 0, run.stderr
+    assert run.stdout.strip() == "[]", run.stdout
+
+
+def test_help_renders_through_main():
+    code = ("import sys\nfrom validation.cli import main\ntry:\n    main(['--help'])\nexcept SystemExit:\n    pass\n"
+            f"print(sorted(m for m in {HEAVY!r} if m in sys.modules))")
+    run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert run.returncode == 0, run.stderr
+    assert "--no-progress" in run.stdout and "demo" in run.stdout
+    assert run.stdout.strip().splitlines()[-1] == "[]"
+
+
+def test_choices_are_their_owners():
+    from dem.coupling import surrogate
+    from dem.coupling.scene import CONTACT_MODELS as SCENE_CONTACTS
+    from dem.particles.contact import CONTACT_MODELS
+    from ema.frf import ESTIMATORS
+    from ema.modal import METHODS
+    from expansion.expand import METHODS as EXPANSION
+    from validation import choices
+    from validation.demo import NOISE
+    from validation.simulate import FIDELITIES
+    from validation.sweep import FIDELITIES as SWEEP
+
+    assert choices.FRF_ESTIMATORS == tuple(ESTIMATORS)
+    assert choices.EMA_METHODS == tuple(METHODS)
+    assert choices.EXPANSION_METHODS == tuple(EXPANSION)
+    assert choices.CONTACT_MODELS == tuple(CONTACT_MODELS) == tuple(SCENE_CONTACTS)
+    assert choices.SIMULATE_FIDELITIES == tuple(FIDELITIES)
+    assert choices.SWEEP_FIDELITIES == tuple(SWEEP)
+    assert choices.PAPER_FILLS == tuple(surrogate.PAPER_FILLS)
+    assert choices.DEMO_NOISE == NOISE
