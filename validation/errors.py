@@ -6,9 +6,11 @@ file", "is a directory", "permission denied", "not a NetCDF/HDF5 file", and the
 temporary file of an atomic write is never named (:mod:`data.atomic` renames it back).
 
 Warnings raised while a command runs are collected and printed after it, one folded
-``hcdamp: warning:`` line each; numpy's floating-point ``RuntimeWarning`` s (divide by
-zero, invalid value: the estimates that meet them report NaN with a reason) reach
-stderr only when it is a terminal.  On error only the error line is printed.
+``hcdamp: warning:`` line each.  numpy's own floating-point and reduction warnings
+("divide by zero encountered in log", "Mean of empty slice": the estimates that meet
+them report NaN with a reason) reach stderr only when it is a terminal; the project's
+``RuntimeWarning`` s (an estimate at risk) always do.  On error only the error line is
+printed.
 """
 
 import os
@@ -22,6 +24,8 @@ EXIT_BAD_INPUT = 2
 
 _H5_NAME = re.compile(r"name = '([^']*)'")
 _H5_ERRNO = re.compile(r"errno = (\d+)")
+#: The messages of numpy's floating-point errors and empty/NaN reductions.
+_NUMPY_NOISE = re.compile(r"encountered in |Mean of empty slice|Degrees of freedom <= 0|All-NaN (slice|axis)")
 
 
 def one_line(text):
@@ -72,7 +76,7 @@ def _show(caught):
     seen = set()
     terminal = sys.stderr.isatty()
     for w in caught:
-        if issubclass(w.category, RuntimeWarning) and not terminal:
+        if issubclass(w.category, RuntimeWarning) and _NUMPY_NOISE.search(str(w.message)) and not terminal:
             continue
         text = one_line(w.message)
         if text in seen:

@@ -188,13 +188,16 @@ def test_atomic_write_errors_name_the_destination_not_the_temporary_file(tmp_pat
 
 def test_numpy_runtime_warnings_stay_off_a_non_terminal_stderr(capsys):
     def noisy(args):
-        np.log(np.zeros(3))  # RuntimeWarning: divide by zero
-        warnings.warn("mode 3: estimate at risk")  # a warning of the project's: shown, one line
+        np.log(np.zeros(3))  # RuntimeWarning: divide by zero encountered in log
+        np.mean(np.zeros(0))  # RuntimeWarning: Mean of empty slice
+        warnings.warn("mode 3: estimate at risk")  # warnings of the project's: shown, one line each
+        warnings.warn("stepped sine not steady at 130 Hz;\nlengthen the dwell", RuntimeWarning)
         return 0
 
     assert not sys.stderr.isatty()
     assert run_guarded(noisy, Namespace()) == 0
-    assert capsys.readouterr().err == "hcdamp: warning: mode 3: estimate at risk\n"
+    assert capsys.readouterr().err == ("hcdamp: warning: mode 3: estimate at risk\n"
+                                       "hcdamp: warning: stepped sine not steady at 130 Hz; lengthen the dwell\n")
 
 
 def test_cell_progress_only_on_a_terminal(monkeypatch, capsys):
