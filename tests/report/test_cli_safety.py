@@ -273,3 +273,31 @@ def test_frf_memory_is_checked_before_the_spectra(files, tmp_path, monkeypatch, 
     monkeypatch.setattr(data.memory, "available_bytes", lambda: 10_000_000)
     status, _, err = _cli(capsys, ["frf", rec, "-o", out, "--resolution", "0.5"])
     assert status == 0, err
+
+
+@pytest.mark.parametrize("exc, line", [
+    (FileNotFoundError(2, "No such file or directory", "rec.nc"), "rec.nc: No such file"),
+    (PermissionError(13, "Permission denied", "out/frf.nc"), "out/frf.nc: permission denied"),
+    (IsADirectoryError(21, "Is a directory", "frf.nc"), "frf.nc: is a directory"),
+    (NotADirectoryError(20, "Not a directory", "file/frf.nc"), "file/frf.nc: a component of the path is not a directory"),
+    (FileNotFoundError(2, "Unable to synchronously open file (unable to open file: name = 'x/rec.nc', errno = 2,\n"
+                          " error message = 'No such file or directory')"), "x/rec.nc: No such file"),
+    (OSError(28, "No space left on device", "frf.nc"), "frf.nc: No space left on device"),
+])
+def test_os_errors_become_one_line_naming_the_file(exc, line, capsys):
+    def fail(args):
+        raise exc
+
+    assert run_guarded(fail, Namespace()) == 2
+    assert capsys.readouterr().err == f"hcdamp: error: {line}\n"
+
+
+def test_a_directory_given_as_a_file_is_named_so(tmp_path, capsys):
+    """ema.io and the pipeline raise FileNotFoundError for anything that is not a file: a directory says so."""
+    (tmp_path / "rec.nc").mkdir()
+
+    def fail(args):
+        raise FileNotFoundError(2, "No such file", str(tmp_path / "rec.nc"))
+
+    assert run_guarded(fail, Namespace()) == 2
+    assert capsys.readouterr().err == f"hcdamp: error: {tmp_path / 'rec.nc'}: is a directory\n"
