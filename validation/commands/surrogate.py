@@ -74,16 +74,15 @@ def run_build(args):
         check_output(args.output, suffixes=_OUTPUTS, what="map")
     from dem.coupling import second_harmonic, surrogate
 
-    QUICK_GRID, QUICK_GRID_2H = quick_grids()
     if args.output and len(args.fill) != 1:
         raise InputError("-o writes one map: give exactly one --fill (or omit -o to write the user cache)")
     if args.workers < 1:
         raise InputError(f"--workers must be a positive integer, got {args.workers}")
     if args.harmonics == 2:
-        grid = QUICK_GRID_2H if args.quick else second_harmonic.DEFAULT_GRID
+        grid = quick_grids()[1] if args.quick else second_harmonic.DEFAULT_GRID
         builder, writer, filename = second_harmonic.build_map, second_harmonic.write_map, second_harmonic.map_filename_2h
     else:
-        grid = QUICK_GRID if args.quick else surrogate.DEFAULT_GRID
+        grid = quick_grids()[0] if args.quick else surrogate.DEFAULT_GRID
         builder, writer, filename = surrogate.build_map, surrogate.write_map, surrogate.map_filename
     for f in args.fill:
         if surrogate.particles_per_cell(f) == 0:
