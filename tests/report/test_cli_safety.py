@@ -301,3 +301,20 @@ def test_a_directory_given_as_a_file_is_named_so(tmp_path, capsys):
 
     assert run_guarded(fail, Namespace()) == 2
     assert capsys.readouterr().err == f"hcdamp: error: {tmp_path / 'rec.nc'}: is a directory\n"
+
+
+def test_report_progress_only_on_a_terminal(files, tmp_path, monkeypatch, capsys):
+    """``hcdamp report`` drew its stage bar on any stderr."""
+    import validation.pipeline as pipeline
+
+    def fake(test, model, out, settings, progress=None, **kwargs):
+        for stage in ("FRF", "modes", "report"):
+            progress(stage)
+        return {"html": "r.html", "pdf": "r.pdf"}
+
+    monkeypatch.setattr(pipeline, "report_from_files", fake)
+    argv = ["report", "--test", str(files / "frf.nc"), "-o", str(tmp_path / "rep")]
+    assert main(argv) == 0
+    assert capsys.readouterr().err == ""
+    assert main(argv + ["--progress"]) == 0
+    assert "report" in capsys.readouterr().err
