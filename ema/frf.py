@@ -29,6 +29,7 @@ import scipy.fft
 import xarray as xr
 
 from data.errors import InputError
+from data.memory import check_memory
 from ema import dwell as _dwell
 from ema import frftype
 from ema import recording as _rec
@@ -155,6 +156,10 @@ def estimate_frf(rec, reference=None, *, resolution=0.5, window="hann", overlap=
     units = frftype.plan(rec, refs, [names[i] for i in resp_idx], frf_type)
     n_samples = rec.sizes["time"]
     nperseg, step, n_seg = spectra.segment_layout(n_samples, fs, resolution, overlap)
+    n_line = nperseg // 2 + 1  # spectra and FRF (x3 for the temporaries), segment buffers (x4)
+    check_memory(16.0 * n_line * len(names) * (len(refs) + 1) ** 2 * 3 * (n_seg if keep_segments else 1)
+                 + 32.0 * nperseg * len(names),
+                 f"FRF of {len(names)} channels at {fs / nperseg:.3g} Hz resolution ({n_line} lines)")
     win = spectra.get_window(window, nperseg)
     window = window.lower() if isinstance(window, str) else "custom"
     spectra.check_overlap(win, step, window, overlap)
