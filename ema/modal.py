@@ -62,6 +62,8 @@ METHODS = ("lscf", "half-power", "circle")
 RESOLUTION = {"half-power": 1 / 2, "circle": 1 / 3, "lscf": 1 / 3}
 #: Channels whose modal constant is at least this fraction of the largest take part in SDOF estimates.
 STRONG = 0.3
+#: Coherence some channel must reach for a line at the ends of the default band to count as excited.
+EXCITED_COHERENCE = 0.5
 #: Relative model misfit near a resonance above which a mode is flagged.
 MISFIT = 0.03
 #: Coherence at the resonance below which a mode is flagged.
@@ -92,8 +94,51 @@ RESOLUTION_RESIDUAL = {"lscf": 0.25, "circle": 0.66, "half-power": 1.09}
 _Z95 = 1.959964
 
 
+def _band_lines(f, band, coh):
+    """Lines of the band a method can use, and a note of what was left out.
+
+    The 0 Hz line (and any below) is never usable: the SDOF methods and the residual terms
+    divide by f, and an FRF has no resonance there.  Without a band given, the leading and
+    trailing lines where no channel reaches :data:`EXCITED_COHERENCE` (unexcited by a sweep
+    that starts above the first line, or stops below the last) are left out as well: their
+    H1 is noise, and its spurious peaks and poles are no modes.
+
+    Returns
+    -------
+    sel : ndarray of bool, shape (F,)
+    notes : list of str
+    """
+    lo, hi = (f[0], f[-1]) if band is None else (float(band[0]), float(band[1]))
+    if not (np.isfinite(lo) and np.isfinite(hi) and lo < hi):
+        raise InputError(f"band must be FMIN < FMAX, got {lo} {hi}")
+    if lo < f[0] - 1e-9 or hi > f[-1] + 1e-9:
+        raise InputError(f"band {lo:g}-{hi:g} Hz is outside the FRF's {f[0]:g}-{f[-1]:g} Hz")
+    sel = (f >= lo) & (f <= hi)
+    notes = []
+    if np.any(sel & (f <= 0)):
+        sel &= f > 0
+        notes.append("the 0 Hz line is left out (no mode there; the estimators divide by f)")
+    if band is None and coh is not None and sel.any():
+        excited = np.nan_to_num(coh.reshape(coh.shape[0], -1)).max(axis=1) >= EXCITED_COHERENCE
+        inside = np.flatnonzero(sel & excited)
+        if inside.size:
+            trim = sel & ((np.arange(f.size) < inside[0]) | (np.arange(f.size) > inside[-1]))
+            if trim.any():
+                spans = []
+                for side in (f < f[inside[0]], f > f[inside[-1]]):
+                    if (trim & side).any():
+                        a, b = f[trim & side][[0, -1]]
+                        spans.append(f"{a:g}-{b:g} Hz")
+                notes.append(f"lines {' and '.join(spans)} are left out: no channel's coherence reaches "
+                             f"{EXCITED_COHERENCE:g} there (not excited)")
+                sel &= ~trim
+    if sel.sum() < 20:
+        raise InputError(f"band {lo:g}-{hi:g} Hz holds only {int(sel.sum())} usable lines; need at least 20")
+    return sel, notes
+
+
 def _prepare(frf, band):
-    """Validated FRF values in the band: (values (F, O, I), frequency, dofs, coherence, σ²)."""
+    """Validated FRF values in the band: (values (F, O, I), frequency, dofs, coherence, σ², background, notes)."""
     if "frf" not in frf:
         raise InputError("the FRF dataset has no 'frf' variable (FRF schema of DESIGN.md)")
     da = frf["frf"]
@@ -101,33 +146,29 @@ def _prepare(frf, band):
         raise InputError(f"frf must have dims (frequency, response, reference), got {da.dims}")
     da = da.transpose("frequency", "response", "reference")
     f = np.asarray(da["frequency"].values, dtype=float)
-    if f.size < 3 or np.any(np.diff(f) <= 0):
-        raise InputError("FRF frequencies must be increasing, with at least three lines")
-    lo, hi = (f[0], f[-1]) if band is None else (float(band[0]), float(band[1]))
-    if not (np.isfinite(lo) and np.isfinite(hi) and lo < hi):
-        raise InputError(f"band must be FMIN < FMAX, got {lo} {hi}")
-    if lo < f[0] - 1e-9 or hi > f[-1] + 1e-9:
-        raise InputError(f"band {lo:g}-{hi:g} Hz is outside the FRF's {f[0]:g}-{f[-1]:g} Hz")
-    sel = (f >= lo) & (f <= hi)
-    if sel.sum() < 20:
-        raise InputError(f"band {lo:g}-{hi:g} Hz holds only {int(sel.sum())} lines; need at least 20")
+    if f.size < 3 or np.any(np.diff(f) <= 0) or not np.all(np.isfinite(f)):
+        raise InputError("FRF frequencies must be finite and increasing, with at least three lines")
+    coh = None
+    if "coherence" in frf:
+        c = frf["coherence"]
+        c = c if "reference" in c.dims else c.expand_dims("reference", axis=-1)
+        coh = np.asarray(c.transpose("frequency", "response", "reference").values, dtype=float)
+    sel, notes = _band_lines(f, band, coh)
+    coh = None if coh is None else coh[sel]
     values = np.asarray(da.values[sel], dtype=complex)
     if not np.all(np.isfinite(values)):
         bad = da["response"].values[~np.isfinite(values).all(axis=(0, 2))]
         raise InputError(f"FRF has NaN or infinite values for response(s) {', '.join(map(str, bad))}")
+    if not np.any(np.abs(values) > 0):
+        raise InputError("the FRF is zero at every line of the band")
     names = [str(c) for c in da["response"].values]
     dofs = {"channel": names}
     for key in ("x", "y", "direction"):
         if key in da.coords and da.coords[key].dims == ("response",):
             dofs[key] = da.coords[key].values
-    coh = None
-    if "coherence" in frf:
-        c = frf["coherence"]
-        c = c if "reference" in c.dims else c.expand_dims("reference", axis=-1)
-        coh = np.asarray(c.transpose("frequency", "response", "reference").values[sel], dtype=float)
     variance = resolution.frf_kernel_variance(frf)
     background = 1.0 if str(frf.attrs.get("units", "")) == "g/g" else None
-    return values, f[sel], dofs, coh, variance, background
+    return values, f[sel], dofs, coh, variance, background, notes
 
 
 @threadpool_limits.wrap(limits=1, user_api="blas")  # small dense problems: threads only cost here
@@ -162,11 +203,21 @@ def identify(frf, method="lscf", band=None, *, max_order=60, n_bootstrap=40, see
         raise InputError(f"unknown method {method!r}; use one of {', '.join(METHODS)}")
     if ci not in CI_KINDS:
         raise InputError(f"unknown interval kind {ci!r}; use one of {', '.join(CI_KINDS)}")
-    values, f, dofs, coh, variance, background = _prepare(frf, band)
+    values, f, dofs, coh, variance, background, band_notes = _prepare(frf, band)
+    try:
+        return _identify(values, f, dofs, coh, variance, background, band_notes, method, max_order, n_bootstrap,
+                         seed, ci)
+    except np.linalg.LinAlgError as exc:  # a degenerate least-squares problem: one line, not a traceback
+        raise InputError(f"{method}: the identification problem in {f[0]:g}-{f[-1]:g} Hz is degenerate "
+                         f"({exc}); choose a band holding the resonances (--band FMIN FMAX)") from None
+
+
+def _identify(values, f, dofs, coh, variance, background, band_notes, method, max_order, n_bootstrap, seed, ci):
+    """:func:`identify` on validated band lines (see there)."""
     notes = []
     if variance is None:
         notes.append("the window's resolution bias is not corrected (window, nperseg or fs unknown, or a window "
-                     "with end jumps)")
+                     "with end jumps); the whole bias bound is in the damping interval")
     corrected = values if variance is None else resolution.sharpen(values, f, variance)
     if method == "lscf":
         res = _lscf(corrected, f, max_order)
@@ -176,8 +227,9 @@ def identify(frf, method="lscf", band=None, *, max_order=60, n_bootstrap=40, see
             data = values
         else:
             est, data = circlefit.estimate, corrected
-        res = _sdof(data, corrected, f, est, background, n_bootstrap, seed)
+        res = _sdof(data, corrected, f, est, background, n_bootstrap, seed, max_order)
     fn, zeta = res["frequency"], res["damping_ratio"]
+    failed = np.array([bool(r) for r in res.get("failed", [""] * fn.size)], dtype=bool)
     half_f, half_z = _Z95 * res["frequency_sd"], _Z95 * res["damping_ratio_sd"]
     text = f"95%: estimate +- (1.96 sd of the noise ({res['noise']})"
     if ci == "total":
@@ -188,15 +240,24 @@ def identify(frf, method="lscf", band=None, *, max_order=60, n_bootstrap=40, see
                  "ema.lsfd) + the resolution-bias residual bound of ema.modal.RESOLUTION_RESIDUAL)")
     else:
         text += "); noise only"
+    # failed modes keep their working damping ratio for the fit of the others (compensation), never as a result
     const, _, model = lsfd.fit(corrected, f, fn, zeta, res["powers"])
     zeta_ci = np.stack([zeta - half_z, zeta + half_z], axis=1)
-    warn = _checks(method, corrected, model, const, f, fn, zeta, zeta_ci, coh, dofs, res["reasons"])
-    warn = ["; ".join(notes + w) for w in warn]
+    freq_ci = np.stack([fn - half_f, fn + half_f], axis=1)
+    warn = _checks(method, corrected, model, const, f, fn, zeta, zeta_ci, coh, dofs, res["reasons"], failed)
+    reasons = list(res.get("failed", [""] * fn.size))
+    for r in np.flatnonzero(failed):
+        warn[r] = [f"failed: {reasons[r]}"]
+        zeta_ci[r] = freq_ci[r] = np.nan
+    zeta = np.where(failed, np.nan, zeta)
+    warn = ["; ".join(notes + w) if w else "" for w in warn]
     shape = const[:, :, np.argmax(np.sum(np.abs(const) ** 2, axis=(0, 1)))]
-    return make_modes(fn, zeta, np.stack([fn - half_f, fn + half_f], axis=1), zeta_ci, shape, dofs, warn, method,
-                      band=[float(f[0]), float(f[-1])], max_order=max_order if method == "lscf" else None,
+    return make_modes(fn, zeta, freq_ci, zeta_ci, shape, dofs, warn, method, reason=reasons,
+                      band=[float(f[0]), float(f[-1])], band_note="; ".join(band_notes) or None,
+                      max_order=max_order if method == "lscf" else None,
                       n_bootstrap=n_bootstrap if method != "lscf" else None,
-                      resolution_correction=variance is not None, ci=text)
+                      resolution_correction=variance is not None, ci=text,
+                      resolution_note=notes[0] if notes else None)
 
 
 def _resolution_residual(method, f, fn, zeta, variance):
@@ -227,7 +288,7 @@ def stabilization_diagram(frf, band=None, max_order=60):
     xarray.Dataset
         :func:`ema.stabilization.diagram` output, over ``pole``.
     """
-    values, f, _, _, variance, _ = _prepare(frf, band)
+    values, f, _, _, variance, _, _ = _prepare(frf, band)
     corrected = values if variance is None else resolution.sharpen(values, f, variance)
     return stabilization.diagram(_poles(corrected, f, max_order), (f[0], f[-1]))
 
@@ -307,15 +368,25 @@ def _sdof_pass(values, f, fn, zeta, estimator, powers=lsfd.RESIDUAL_POWERS):
     return new_f, new_z, reasons
 
 
-def _sdof(values, corrected, f, estimator, background, n_bootstrap, seed, iterations=8):
-    """Peak picking, then SDOF estimates with neighbour compensation iterated, then bootstrap.
+def _candidates(values, corrected, f, background, max_order):
+    """Modes for the SDOF methods: peaks of the mode indicator, plus stable LSCF poles no peak stands for.
 
-    The bootstrap noise e is the residual of the LSFD fit to the resolution-corrected FRF
-    (noise, not window bias); replicas are ``values − e + e·v`` with random unit phases v.
+    A mode weak in the sum over channels beside a strong neighbour is only a shoulder of the
+    indicator (no 3 dB prominence) although it is well separated and strong in some channels:
+    peak picking alone dropped such modes (two modes 33 Hz apart with bandwidths 13-20 Hz at 5%
+    noise).  The LSCF automatic selection on the band finds them; a pole is added when it lies
+    outside the half-power bands of every picked peak (two poles under one peak stay one peak,
+    for the merged-peak check to name).  A peak with exactly one pole under it starts from that
+    pole: the naive half-power start on the uncompensated FRF took a neighbour's flank for the
+    mode's (ζ = 0.096 for a ζ = 0.023 mode 26 Hz from a stronger one), and the circle fit's
+    lines, chosen from the start, then held both modes and the fit failed.
+
+    Returns
+    -------
+    fn, zeta : ndarray
+        Starting frequencies (Hz) and damping ratios, increasing in frequency.
     """
     idx = peaks.pick(values, f, background=background)
-    if idx.size == 0:
-        raise InputError(f"no resonance peak in {f[0]:g}-{f[-1]:g} Hz")
     fn = f[idx].astype(float)
     zeta = np.full(fn.size, 0.01)
     cols = values.reshape(values.shape[0], -1)
@@ -323,20 +394,60 @@ def _sdof(values, corrected, f, estimator, background, n_bootstrap, seed, iterat
         c = np.argmax(np.abs(cols[k]))
         z = halfpower.estimate(cols[:, c] - (background or 0.0), f, fn[r], 0.01)[1][0]
         zeta[r] = z if np.isfinite(z) and 0 < z < 0.3 else 0.01
+    try:
+        sel = stabilization.select(stabilization.diagram(_poles(corrected, f, max_order), (f[0], f[-1])))
+    except (InputError, np.linalg.LinAlgError):
+        sel = None
+    if sel is not None and sel.sizes["mode"]:
+        pf, pz = sel["frequency"].values, sel["damping_ratio"].values
+        reach = np.maximum(np.maximum(zeta[None, :] * fn[None, :], pz[:, None] * pf[:, None]), 1.5 * (f[1] - f[0]))
+        covered = np.abs(pf[:, None] - fn[None, :]) <= reach  # a peak line is only within a line of the mode
+        new = ~covered.any(axis=1) if fn.size else np.ones(pf.size, bool)
+        one = covered.sum(axis=0) == 1  # a peak with exactly one pole under it: the pole is the better start
+        for r in np.flatnonzero(one):
+            p = int(np.flatnonzero(covered[:, r])[0])
+            if covered[p].sum() == 1:
+                fn[r], zeta[r] = pf[p], pz[p]
+        fn, zeta = np.concatenate([fn, pf[new]]), np.concatenate([zeta, pz[new]])
+    order = np.argsort(fn)
+    return fn[order], zeta[order]
+
+
+def _sdof(values, corrected, f, estimator, background, n_bootstrap, seed, max_order=60, iterations=8):
+    """Peak picking (and LSCF poles, :func:`_candidates`), SDOF estimates with neighbour compensation iterated,
+    then bootstrap.
+
+    The bootstrap noise e is the residual of the LSFD fit to the resolution-corrected FRF
+    (noise, not window bias); replicas are ``values − e + e·v`` with random unit phases v.
+    A mode whose estimate fails in every iteration is reported failed (``failed``: the reason),
+    its damping ratio only a working value for the compensation of the others.
+    """
+    fn, zeta = _candidates(values, corrected, f, background, max_order)
+    if fn.size == 0:
+        raise InputError(f"no resonance peak in {f[0]:g}-{f[-1]:g} Hz")
+    cols = values.reshape(values.shape[0], -1)
     ever = np.zeros(fn.size, bool)
+    why_failed = [set() for _ in fn]
     for _ in range(iterations):
         new_f, new_z, reasons = _sdof_pass(values, f, fn, zeta, estimator)
         failed = ~np.isfinite(new_z)
         ever |= ~failed
+        for r in np.flatnonzero(failed):
+            why_failed[r].update(reasons[r])
         new_f[failed], new_z[failed] = fn[failed], zeta[failed]
         done = np.all(np.abs(new_f / fn - 1) < 1e-7) and np.all(np.abs(new_z / zeta - 1) < 1e-5)
         fn, zeta = new_f, new_z
         if done:
             break
+    fail_text = [""] * fn.size
     for r in np.flatnonzero(failed):
-        reasons[r].append("the estimate did not converge; the last iterate is reported" if ever[r] else
-                          "the estimate failed in every iteration; the damping ratio reported is only the "
-                          f"starting guess {zeta[r]:.3g} (use LSCF or a wider band)")
+        if ever[r]:
+            reasons[r].append("the estimate did not converge; the last iterate is reported")
+        else:
+            fail_text[r] = (("; ".join(sorted(why_failed[r])) or "the estimate failed")
+                            + " (no damping ratio; the frequency is the unrefined start: the peak line or LSCF pole; "
+                            "use LSCF or a wider band)")
+            reasons[r] = []
     corr = corrected.reshape(cols.shape)
     resid = _level_smoothed(corr - lsfd.fit(corr, f, fn, zeta)[2])
     rng = np.random.default_rng(seed)
@@ -352,14 +463,27 @@ def _sdof(values, corrected, f, estimator, background, n_bootstrap, seed, iterat
     with np.errstate(invalid="ignore"):
         sd = np.nanstd(boot, axis=0, ddof=1) if n_bootstrap > 1 else np.full((2, fn.size), np.nan)
     alt_f, alt_z, _ = _sdof_pass(cols, f, fn, zeta, estimator, lsfd.EXTENDED_POWERS)  # the other residual model
+    extra_f, extra_z, extra_why = [], [], []
     for r in range(fn.size):
-        reasons[r] += _merged(corrected, f, fn[r], zeta[r])
-    return {
-        "frequency": fn, "damping_ratio": zeta, "reasons": reasons, "frequency_sd": sd[0], "damping_ratio_sd": sd[1],
-        "alternative": (alt_f, alt_z), "powers": lsfd.RESIDUAL_POWERS,
-        "noise": f"wild residual bootstrap, {n_bootstrap} replicas, one random phase per block of "
-                 f"{BOOTSTRAP_BLOCK} lines shared by all channels, level pooled over ±{BOOTSTRAP_LEVEL_LINES} lines",
-    }
+        text, pf, pz = _merged(corrected, f, fn[r], zeta[r])
+        reasons[r] += text
+        # the other poles under a merged peak are modes the method cannot estimate: listed, not dropped
+        for k in np.argsort(np.abs(pf - fn[r]))[1:]:
+            if np.all(np.abs(np.r_[fn, extra_f] - pf[k]) > 1.5 * (f[1] - f[0])):
+                extra_f.append(pf[k]), extra_z.append(pz[k])
+                extra_why.append(f"merged with the mode at {fn[r]:.1f} Hz under one peak of the mode indicator; "
+                                 "the -3 dB methods cannot separate them (the estimate there covers both; use LSCF)")
+    nan = np.full(len(extra_f), np.nan)
+    out = {"failed": fail_text + extra_why, "frequency": np.r_[fn, extra_f], "damping_ratio": np.r_[zeta, extra_z],
+           "reasons": reasons + [[] for _ in extra_f], "frequency_sd": np.r_[sd[0], nan],
+           "damping_ratio_sd": np.r_[sd[1], nan], "alternative": (np.r_[alt_f, nan], np.r_[alt_z, nan])}
+    order = np.argsort(out["frequency"], kind="stable")
+    out = {k: ([v[i] for i in order] if isinstance(v, list) else tuple(a[order] for a in v) if isinstance(v, tuple)
+               else v[order]) for k, v in out.items()}
+    out.update(powers=lsfd.RESIDUAL_POWERS,
+               noise=f"wild residual bootstrap, {n_bootstrap} replicas, one random phase per block of "
+                     f"{BOOTSTRAP_BLOCK} lines shared by all channels, level pooled over ±{BOOTSTRAP_LEVEL_LINES} lines")
+    return out
 
 
 def _level_smoothed(resid, half_width=BOOTSTRAP_LEVEL_LINES):
@@ -386,29 +510,41 @@ def _merged(values, f, fn, zeta):
     then fit one wide mode where there are two, and no neighbour is left to be "close" to.
     LSCF separates them down to ~1.5 ζf (validation.studies.ema_maps): two or more stable poles
     inside the peak's half-power band fn ± ζ fn give the warning sentence.
+
+    Returns
+    -------
+    sentences : list of str
+        The warning, or empty.
+    frequency, damping_ratio : ndarray
+        The poles inside the half-power band when there are two or more (else empty).
     """
+    none = ([], np.empty(0), np.empty(0))
     if not (np.isfinite(fn) and np.isfinite(zeta)):
-        return []
+        return none
     df = f[1] - f[0]
     half = max(MERGED_BAND * zeta * fn, 10 * df)
     sel = np.abs(f - fn) <= half
     if sel.sum() < 20:
-        return []
+        return none
     try:
         orders = _poles(values[sel], f[sel], MERGED_ORDER)
-        poles = stabilization.select(stabilization.diagram(orders, (f[sel][0], f[sel][-1])))["frequency"].values
+        found = stabilization.select(stabilization.diagram(orders, (f[sel][0], f[sel][-1])))
     except (InputError, np.linalg.LinAlgError):
-        return []
-    inside = np.sort(poles[np.abs(poles - fn) <= zeta * fn])
+        return none
+    poles, damping = found["frequency"].values, found["damping_ratio"].values
+    keep = np.abs(poles - fn) <= zeta * fn
+    order = np.argsort(poles[keep])
+    inside, inside_z = poles[keep][order], damping[keep][order]
     if inside.size < 2:
-        return []
-    return [f"merged peak: LSCF finds {inside.size} modes ({', '.join(f'{p:.1f}' for p in inside)} Hz) inside this "
-            f"peak's half-power band {fn - zeta * fn:.1f}-{fn + zeta * fn:.1f} Hz; the single-mode estimate covers "
-            "them all (use LSCF)"]
+        return none
+    return ([f"merged peak: LSCF finds {inside.size} modes ({', '.join(f'{p:.1f}' for p in inside)} Hz) inside this "
+             f"peak's half-power band {fn - zeta * fn:.1f}-{fn + zeta * fn:.1f} Hz; the single-mode estimate covers "
+             "them all (use LSCF)"], inside, inside_z)
 
 
-def _checks(method, values, model, const, f, fn, zeta, zeta_ci, coh, dofs, reasons):
-    """Per-mode warning sentences (see module docstring)."""
+def _checks(method, values, model, const, f, fn, zeta, zeta_ci, coh, dofs, reasons, failed=None):
+    """Per-mode warning sentences (see module docstring); `failed` modes' working damping is no bandwidth."""
+    failed = np.zeros(fn.size, bool) if failed is None else failed
     df = f[1] - f[0]
     names = np.asarray(dofs["channel"])
     out = []
@@ -419,7 +555,8 @@ def _checks(method, values, model, const, f, fn, zeta, zeta_ci, coh, dofs, reaso
             w.append(f"frequency resolution {df:.3g} Hz is too coarse for this mode (more than "
                      f"{RESOLUTION[method]:.2g} of zeta*f = {bw:.3g} Hz); damping is unreliable")
         factor = 1.0 if method == "lscf" else 1.5
-        close = [j for j in range(fn.size) if j != r and abs(fn[j] - fn[r]) < factor * (bw + zeta[j] * fn[j])]
+        close = [j for j in range(fn.size)
+                 if j != r and not failed[j] and abs(fn[j] - fn[r]) < factor * (bw + zeta[j] * fn[j])]
         if close:
             w.append(f"mode at {fn[close[0]]:.1f} Hz is closer than the modes' bandwidths; "
                      "the -3 dB points are not isolated" if method != "lscf" else

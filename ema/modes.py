@@ -2,7 +2,8 @@
 
 A modes Dataset holds, over ``mode``: ``frequency`` (Hz, undamped natural frequency),
 ``damping_ratio``, ``frequency_ci(mode, bound)`` and ``damping_ratio_ci(mode, bound)``
-(bound = "lo", "hi"; 95 %), ``warning`` (str, "" when none) and ``shape(mode, dof)``
+(bound = "lo", "hi"; 95 %), ``warning`` (str, "" when none), ``reason`` (str: why the damping
+ratio could not be estimated, then NaN with NaN intervals; "" when it was) and ``shape(mode, dof)``
 complex with dof coords ``channel``, ``x``, ``y`` (m), ``direction``; attrs ``schema``,
 ``schema_version``, ``method`` and the settings used.
 """
@@ -21,7 +22,8 @@ SCHEMA = "modes"
 SCHEMA_VERSION = 1
 
 
-def make_modes(frequency, damping_ratio, frequency_ci, damping_ratio_ci, shape, dofs, warning, method, **settings):
+def make_modes(frequency, damping_ratio, frequency_ci, damping_ratio_ci, shape, dofs, warning, method, reason=None,
+               **settings):
     """Build a modes Dataset.
 
     Parameters
@@ -36,6 +38,9 @@ def make_modes(frequency, damping_ratio, frequency_ci, damping_ratio_ci, shape, 
         Per mode, "" when none.
     method : str
         Identification method.
+    reason : sequence of str, optional
+        Per mode, why its damping ratio could not be estimated ("" when it was; then the
+        damping ratio and both intervals are NaN).  Default: "" for every mode.
     **settings
         Stored as attrs (numbers, strings or lists of them).
     """
@@ -58,6 +63,8 @@ def make_modes(frequency, damping_ratio, frequency_ci, damping_ratio_ci, shape, 
             "damping_ratio_ci": (("mode", "bound"), np.asarray(damping_ratio_ci, dtype=float).reshape(-1, 2),
                                  {"units": "1", "level": 0.95}),
             "warning": ("mode", np.asarray([str(w) for w in warning], dtype=object)),
+            "reason": ("mode", np.asarray([str(w) for w in (reason if reason is not None else [""] * len(frequency))],
+                                          dtype=object)),
             "shape": (("mode", "dof"), np.asarray(shape, dtype=complex).reshape(len(frequency), n)),
         },
         coords=coords,
@@ -67,19 +74,42 @@ def make_modes(frequency, damping_ratio, frequency_ci, damping_ratio_ci, shape, 
     return ds
 
 
+def _number(value):
+    """A float, or None for NaN (JSON has no NaN)."""
+    value = float(value)
+    return value if np.isfinite(value) else None
+
+
+def _interval(values):
+    """[lo, hi], or None when either bound is unknown."""
+    lo, hi = (_number(v) for v in values)
+    return None if lo is None or hi is None else [lo, hi]
+
+
 def to_json(modes):
-    """The CLI's JSON document of a modes Dataset (keys of DESIGN.md's contract)."""
+    """The CLI's JSON document of a modes Dataset (keys of DESIGN.md's contract).
+
+    A mode whose damping ratio could not be estimated has ``damping_ratio``,
+    ``damping_ratio_ci`` and ``frequency_ci`` null and says why in ``reason`` (null otherwise).
+    The document carries the band used (``band_hz``) and what was left out of it (``band_note``).
+    """
     out = []
+    reason = modes["reason"].values if "reason" in modes else [""] * modes.sizes["mode"]
     for i in range(modes.sizes["mode"]):
         w = str(modes["warning"].values[i])
         out.append({
             "frequency_hz": float(modes["frequency"].values[i]),
-            "damping_ratio": float(modes["damping_ratio"].values[i]),
-            "damping_ratio_ci": [float(v) for v in modes["damping_ratio_ci"].values[i]],
-            "frequency_ci": [float(v) for v in modes["frequency_ci"].values[i]],
+            "damping_ratio": _number(modes["damping_ratio"].values[i]),
+            "damping_ratio_ci": _interval(modes["damping_ratio_ci"].values[i]),
+            "frequency_ci": _interval(modes["frequency_ci"].values[i]),
             "warning": w or None,
+            "reason": str(reason[i]) or None,
         })
-    return {"method": modes.attrs["method"], "modes": out}
+    doc = {"method": modes.attrs["method"], "modes": out}
+    if "band" in modes.attrs:
+        doc["band_hz"] = [float(v) for v in np.atleast_1d(modes.attrs["band"])]
+        doc["band_note"] = str(modes.attrs.get("band_note", "")) or None
+    return doc
 
 
 def write(modes, path):
@@ -88,6 +118,8 @@ def write(modes, path):
     if suffix in ("nc", "h5"):
         ds = modes.copy()
         ds["warning"] = ds["warning"].astype(str)
+        if "reason" in ds:
+            ds["reason"] = ds["reason"].astype(str)
         write_netcdf(ds, path)
     elif suffix in ("uff", "unv"):
         write_uff55(modes, path)

@@ -22,6 +22,8 @@ from scipy.signal import get_window
 
 from data.errors import InputError
 
+#: Window names that say the window is not known (FRFs from Universal Files, other tools).
+UNKNOWN_WINDOWS = ("", "unknown", "none given", "n/a")
 #: Largest end value (relative to the window's peak) of a window counted as continuous.
 EDGE_TOLERANCE = 1e-2
 
@@ -52,13 +54,22 @@ def frf_kernel_variance(frf):
     """σ² (Hz²) from an FRF dataset's attrs ``window``, ``nperseg``, ``fs``; None if unknown.
 
     ``window = "none"`` marks an exact (model or harmonic-balance) FRF: no smoothing, σ² = 0.
+    A window named "unknown" (or empty), or a segment length or sampling rate that is not
+    positive, as an FRF read from a Universal File carries, is unknown: None.
     """
     attrs = frf.attrs
-    if str(attrs.get("window", "")) == "none":
+    window = str(attrs.get("window", "")).strip().lower()
+    if window == "none":
         return 0.0
-    if not all(k in attrs for k in ("window", "nperseg", "fs")):
+    if window in UNKNOWN_WINDOWS or not all(k in attrs for k in ("nperseg", "fs")):
         return None
-    return kernel_variance(str(attrs["window"]), int(attrs["nperseg"]), float(attrs["fs"]))
+    try:
+        nperseg, fs = int(attrs["nperseg"]), float(attrs["fs"])
+    except (TypeError, ValueError):
+        return None
+    if nperseg <= 0 or not (np.isfinite(fs) and fs > 0):
+        return None
+    return kernel_variance(str(attrs["window"]), nperseg, fs)
 
 
 def sharpen(values, frequency, variance):

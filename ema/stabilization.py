@@ -3,7 +3,8 @@
 A pole of order p is *stable* when the previous order has a pole within ``tol_frequency``
 (relative) in frequency, ``tol_damping`` (relative) in damping ratio and with a shape
 MAC above ``tol_mac``.  Automatic selection clusters the stable physical poles in
-frequency (single linkage, relative gap ``tol_cluster``), keeps clusters that appear
+frequency (single linkage, relative gap ``tol_cluster``; a cluster holding two poles of one
+order in enough orders is two modes and is split), keeps clusters that appear
 in at least ``min_fraction`` of the orders, and represents each by the member nearest
 to the cluster's median frequency and damping.  The user gives only the band.
 """
@@ -13,6 +14,9 @@ import xarray as xr
 
 from ema.lscf import pole_frequency_damping
 from ema.mac import mac_columns
+
+#: Gap between the two halves of a split cluster, in the sum of their frequency standard deviations.
+SPLIT_CONTRAST = 2.0
 
 
 def diagram(orders, band, tol_frequency=0.005, tol_damping=0.05, tol_mac=0.95, max_damping=0.2):
@@ -101,6 +105,7 @@ def select(diag, min_fraction=0.3, tol_cluster=0.005, edge=0.01):
     idx, fn = idx[order], fn[order]
     clusters = np.split(idx, np.flatnonzero(np.diff(fn) > tol_cluster * fn[1:]) + 1) if idx.size else []
     need = max(3, min_fraction * diag.attrs["n_orders"])
+    clusters = [part for members in clusters for part in _split_pairs(diag, members, need, tol_cluster)]
     picked = []
     for members in clusters:
         members = _one_per_order(diag, members)
@@ -123,6 +128,44 @@ def select(diag, min_fraction=0.3, tol_cluster=0.005, edge=0.01):
         },
         attrs={"min_fraction": min_fraction, "tol_cluster": tol_cluster, "outputs": diag.attrs["outputs"]},
     )
+
+
+def _split_pairs(diag, members, need, tol_cluster):
+    """Split a cluster that holds two modes: two stable poles of one order, in at least `need` orders.
+
+    Single linkage chains two close modes (402.0/406.5 Hz, ζ = 0.010 each) into one cluster
+    through the single merged pole that low orders place between them; one representative
+    per cluster then drops one of two modes the diagram holds at every higher order.  The
+    split is at the median, over those orders, of the midpoint of their widest gap between
+    consecutive poles, if the two sides' median frequencies are at least `tol_cluster` apart
+    (relative: the gap single linkage would have needed) and :data:`SPLIT_CONTRAST` times the
+    sum of the sides' standard deviations (two modes, not the scattered poles of one heavily
+    damped mode under loosened criteria); each side is split again if it still holds pairs.
+
+    Returns
+    -------
+    list of ndarray
+        The member indices of each cluster.
+    """
+    f = diag["frequency"].values[members]
+    o = diag["order"].values[members]
+    cuts = []
+    for order in np.unique(o):
+        fo = np.sort(f[o == order])
+        if fo.size >= 2:
+            k = int(np.argmax(np.diff(fo)))
+            cuts.append(0.5 * (fo[k] + fo[k + 1]))
+    if len(cuts) < need:
+        return [members]
+    cut = np.median(cuts)
+    low, high = members[f < cut], members[f >= cut]
+    if not (low.size and high.size):
+        return [members]
+    fl, fh = diag["frequency"].values[low], diag["frequency"].values[high]
+    gap = np.median(fh) - np.median(fl)
+    if gap < tol_cluster * np.median(fh) or gap < SPLIT_CONTRAST * (fl.std() + fh.std()):
+        return [members]
+    return _split_pairs(diag, low, need, tol_cluster) + _split_pairs(diag, high, need, tol_cluster)
 
 
 def _one_per_order(diag, members):

@@ -102,6 +102,48 @@ def default_modes(sensors=None, weak=True):
     )
 
 
+def random_modes(frequency, damping_ratio, n_channels=8, seed=0, scale=0.3):
+    """A modal model with the given poles and random (Gaussian) modal constants on a line of sensors.
+
+    For tests and benchmarks that must not hinge on one shape: the constants A_ic ~ N(0, scale²)
+    make some modes weak in the sum over channels and strong in a few, as on a real structure.
+
+    Parameters
+    ----------
+    frequency, damping_ratio : array_like, shape (n_modes,)
+        Undamped natural frequencies (Hz) and damping ratios.
+    n_channels : int
+        Response channels "1Z" ... on a line x = -0.1 ... 0.1 m, y = 0.
+    seed : int
+        Seed of the modal constants.
+    scale : float
+        Standard deviation of the modal constants (the transmissibility's 1 is the background).
+
+    Returns
+    -------
+    xarray.Dataset
+        As :func:`default_modes` (labels "m1", "m2", ...).
+    """
+    f = np.asarray(frequency, dtype=float)
+    a = scale * np.random.default_rng(seed).standard_normal((f.size, int(n_channels)))
+    return xr.Dataset(
+        {
+            "frequency": ("mode", f, {"units": "Hz"}),
+            "damping_ratio": ("mode", np.asarray(damping_ratio, dtype=float), {"units": "1"}),
+            "modal_constant": (("mode", "channel"), a, {"units": "1"}),
+        },
+        coords={
+            "mode": np.arange(1, f.size + 1),
+            "label": ("mode", [f"m{i + 1}" for i in range(f.size)]),
+            "channel": [f"{i + 1}Z" for i in range(int(n_channels))],
+            "x": ("channel", np.linspace(-0.1, 0.1, int(n_channels)), {"units": "m"}),
+            "y": ("channel", np.zeros(int(n_channels)), {"units": "m"}),
+            "direction": ("channel", ["+Z"] * int(n_channels)),
+        },
+        attrs={"shapes": f"random Gaussian modal constants, seed {seed}"},
+    )
+
+
 def _check_modes(modes):
     f = np.asarray(modes["frequency"].values, dtype=float)
     z = np.asarray(modes["damping_ratio"].values, dtype=float)

@@ -64,9 +64,12 @@ def test_cli_json_contract(frf, tmp_path, capsys):
     f = [m["frequency_hz"] for m in doc["modes"]]
     assert np.allclose(sorted(f)[:1], [162.7], rtol=5e-4) and len(f) >= 4
     for m in doc["modes"]:
-        assert set(m) == {"frequency_hz", "damping_ratio", "damping_ratio_ci", "frequency_ci", "warning"}
+        # the contract's keys, plus "reason" (null unless the damping ratio could not be estimated)
+        assert set(m) == {"frequency_hz", "damping_ratio", "damping_ratio_ci", "frequency_ci", "warning", "reason"}
+        assert m["reason"] is None
         assert m["damping_ratio_ci"][0] <= m["damping_ratio"] <= m["damping_ratio_ci"][1]
         assert m["warning"] is None or isinstance(m["warning"], str)
+    assert doc["band_hz"] == [130.0, 950.0] and doc["band_note"] is None
     assert out.exists()
 
 

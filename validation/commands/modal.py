@@ -21,7 +21,8 @@ def register(subparsers):
     p.add_argument("frf", metavar="FRF", help="FRF file: .nc/.h5 (FRF schema) or .uff/.unv (dataset 58)")
     p.add_argument("--method", default="lscf", choices=METHODS, help="identification method (default lscf)")
     p.add_argument("--band", type=float, nargs=2, default=None, metavar=("FMIN", "FMAX"),
-                   help="frequency band in Hz (default: the whole FRF)")
+                   help="frequency band in Hz (default: the whole FRF without the 0 Hz line and the unexcited "
+                        "lines at its ends; what was left out is reported)")
     p.add_argument("-o", "--output", default=None,
                    help="write the modes: .nc/.h5 (modes schema), .uff/.unv (dataset 55) or .csv")
     p.add_argument("--json", action="store_true", help="print one JSON document on stdout")
@@ -45,9 +46,14 @@ def run(args):
         print(json.dumps(doc))
     else:
         for m in doc["modes"]:
-            lo, hi = m["damping_ratio_ci"]
+            if m["damping_ratio"] is None:  # a failed estimate is no number
+                print(f"{m['frequency_hz']:10.3f} Hz  zeta failed: {m['reason'] or m['warning']}")
+                continue
+            lo, hi = m["damping_ratio_ci"] or (float("nan"), float("nan"))
             print(f"{m['frequency_hz']:10.3f} Hz  zeta {m['damping_ratio']:.5f} [{lo:.5f}, {hi:.5f}]"
                   + (f"  WARNING: {m['warning']}" if m["warning"] else ""))
+    if doc.get("band_note"):
+        print(f"hcdamp modal: band {doc['band_hz'][0]:g}-{doc['band_hz'][1]:g} Hz: {doc['band_note']}", file=sys.stderr)
     for m in doc["modes"]:
         if m["warning"]:
             print(f"hcdamp modal: {m['frequency_hz']:.1f} Hz: {m['warning']}", file=sys.stderr)
