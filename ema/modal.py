@@ -64,6 +64,10 @@ RESOLUTION = {"half-power": 1 / 2, "circle": 1 / 3, "lscf": 1 / 3}
 STRONG = 0.3
 #: Coherence some channel must reach for a line at the ends of the default band to count as excited.
 EXCITED_COHERENCE = 0.5
+#: Largest relative damping bias (2/3)(Δf/(ζf))² of an uncorrected Hann window a mode may carry without a warning:
+#: half the tightest damping target (2%); on clean cases with the window unknown the errors followed the
+#: bound (LSCF about half of it, half-power and circle 0.9-1.1 times it).
+UNCORRECTED_BIAS = 0.01
 #: Relative model misfit near a resonance above which a mode is flagged.
 MISFIT = 0.03
 #: Coherence at the resonance below which a mode is flagged.
@@ -244,13 +248,14 @@ def _identify(values, f, dofs, coh, variance, background, band_notes, method, ma
     const, _, model = lsfd.fit(corrected, f, fn, zeta, res["powers"])
     zeta_ci = np.stack([zeta - half_z, zeta + half_z], axis=1)
     freq_ci = np.stack([fn - half_f, fn + half_f], axis=1)
-    warn = _checks(method, corrected, model, const, f, fn, zeta, zeta_ci, coh, dofs, res["reasons"], failed)
+    warn = _checks(method, corrected, model, const, f, fn, zeta, zeta_ci, coh, dofs, res["reasons"], failed,
+                   corrected_bias=variance is not None)
     reasons = list(res.get("failed", [""] * fn.size))
     for r in np.flatnonzero(failed):
         warn[r] = [f"failed: {reasons[r]}"]
         zeta_ci[r] = freq_ci[r] = np.nan
     zeta = np.where(failed, np.nan, zeta)
-    warn = ["; ".join(notes + w) if w else "" for w in warn]
+    warn = ["; ".join(w) for w in warn]
     shape = const[:, :, np.argmax(np.sum(np.abs(const) ** 2, axis=(0, 1)))]
     return make_modes(fn, zeta, freq_ci, zeta_ci, shape, dofs, warn, method, reason=reasons,
                       band=[float(f[0]), float(f[-1])], band_note="; ".join(band_notes) or None,
@@ -542,8 +547,12 @@ def _merged(values, f, fn, zeta):
              "them all (use LSCF)"], inside, inside_z)
 
 
-def _checks(method, values, model, const, f, fn, zeta, zeta_ci, coh, dofs, reasons, failed=None):
-    """Per-mode warning sentences (see module docstring); `failed` modes' working damping is no bandwidth."""
+def _checks(method, values, model, const, f, fn, zeta, zeta_ci, coh, dofs, reasons, failed=None, corrected_bias=True):
+    """Per-mode warning sentences (see module docstring); `failed` modes' working damping is no bandwidth.
+
+    Without the resolution correction (``corrected_bias`` False: window unknown) a mode warns when a Hann
+    window's bias (2/3)(Δf/(ζf))² ζ would exceed :data:`UNCORRECTED_BIAS` of ζ.
+    """
     failed = np.zeros(fn.size, bool) if failed is None else failed
     df = f[1] - f[0]
     names = np.asarray(dofs["channel"])
@@ -554,6 +563,10 @@ def _checks(method, values, model, const, f, fn, zeta, zeta_ci, coh, dofs, reaso
         if df > RESOLUTION[method] * bw:
             w.append(f"frequency resolution {df:.3g} Hz is too coarse for this mode (more than "
                      f"{RESOLUTION[method]:.2g} of zeta*f = {bw:.3g} Hz); damping is unreliable")
+        hann = (2 / 3) * (df / bw) ** 2
+        if not corrected_bias and hann > UNCORRECTED_BIAS:
+            w.append(f"the window is unknown, so its resolution bias is not corrected: up to +{hann:.1%} on the "
+                     "damping ratio for a Hann window")
         factor = 1.0 if method == "lscf" else 1.5
         close = [j for j in range(fn.size)
                  if j != r and not failed[j] and abs(fn[j] - fn[r]) < factor * (bw + zeta[j] * fn[j])]

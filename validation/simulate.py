@@ -190,10 +190,14 @@ def _identify_l2(scene, rec, resolution_hz, method):
     match = mac(found.shape.values.T, rows) if found.sizes["mode"] else np.zeros((0, rows.shape[1]))
     modes = []
     for k in range(found.sizes["mode"]):
+        z = float(found.damping_ratio.values[k])
         entry = {"frequency_hz": float(found.frequency.values[k]),
-                 "damping_ratio": float(found.damping_ratio.values[k])}
+                 "damping_ratio": z if np.isfinite(z) else None}  # a failed estimate is null (JSON has no NaN)
         if "damping_ratio_ci" in found:
-            entry["damping_ratio_ci"] = [float(v) for v in np.ravel(found.damping_ratio_ci.values[k])]
+            ci = [float(v) for v in np.ravel(found.damping_ratio_ci.values[k])]
+            entry["damping_ratio_ci"] = ci if np.all(np.isfinite(ci)) else None
+        if "reason" in found and str(found.reason.values[k]):
+            entry["reason"] = str(found.reason.values[k])
         best = int(np.argmax(match[k]))
         entry["label"] = str(l0.label.values[best])
         entry["mac"] = float(match[k, best])

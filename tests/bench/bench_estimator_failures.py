@@ -51,17 +51,20 @@ def main():
     ap.add_argument("--eight", type=int, default=12)
     args = ap.parse_args()
 
-    rows = []
-    for seed in range(args.clean):
-        rows += ew.score(*ew.clean_case(seed))
-    print(f"## False alarms on {args.clean} clean cases (5 well-separated modes each)\n")
-    print("| method | accurate | warned | false-alarm rate [95% CI] | not accurate |")
-    print("|---|---|---|---|---|")
-    for m in METHODS:
-        r = ew.rates(rows, m)
-        lo, hi = _wilson(r["false_alarms"], r["accurate"])
-        print(f"| {m} | {r['accurate']} | {r['false_alarms']} | {r['false_alarm_rate']:.1%} [{lo:.1%}, {hi:.1%}] "
-              f"| {r['failures']} ({r['misses']} silent) |")
+    for known in (True, False):
+        rows = []
+        for seed in range(args.clean):
+            rows += ew.score(*ew.clean_case(seed, window_known=known))
+        print(f"## False alarms on {args.clean} clean cases (5 well-separated modes each), window "
+              f"{'known (Hann)' if known else 'unknown (nperseg 0, as from UFF)'}\n")
+        print("| method | accurate | warned | false-alarm rate [95% CI] | not accurate |")
+        print("|---|---|---|---|---|")
+        for m in METHODS:
+            r = ew.rates(rows, m)
+            lo, hi = _wilson(r["false_alarms"], r["accurate"])
+            print(f"| {m} | {r['accurate']} | {r['false_alarms']} | {r['false_alarm_rate']:.1%} "
+                  f"[{lo:.1%}, {hi:.1%}] | {r['failures']} ({r['misses']} silent) |")
+        print()
 
     fail = []
     per_case = {}
@@ -71,7 +74,7 @@ def main():
             fail += got
             for g in got:
                 per_case.setdefault((name, g["method"]), []).append(g)
-    print(f"\n## Misses on the stability maps' failure cases ({args.failure_seeds} seeds)\n")
+    print(f"## Misses on the stability maps' failure cases ({args.failure_seeds} seeds)\n")
     print("| method | failures (wrong, lost, null, error) | silent | miss rate |")
     print("|---|---|---|---|")
     for m in METHODS:

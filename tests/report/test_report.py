@@ -180,3 +180,22 @@ def test_mac_columns_keep_paired_and_correlated_modes_in_band():
     test_f = np.array([162.0, 600.0])
     # paired 1 and 2; model 3 correlates (0.30) in band; model 4 correlates but lies above 1.15 x 600 Hz
     assert mac_columns(mac, model_f, test_f, np.array([1, 2])).tolist() == [0, 1, 2]
+
+
+def test_mode_table_shows_a_failed_estimate_as_failed_with_its_reason(report_inputs):
+    """A method's mode whose damping ratio could not be estimated (NaN, reason) is no number in the table."""
+    from validation.report import table_json
+    from validation.report.tables import format_table
+
+    modes = dict(report_inputs.modes)
+    hp = modes["half-power"].copy(deep=True)
+    hp["damping_ratio"].values[0] = np.nan
+    hp["damping_ratio_ci"].values[0] = np.nan
+    hp["warning"].values[0] = "failed: a -3 dB point lies outside the band"
+    modes["half-power"] = hp
+    table = mode_table(modes, report_inputs.model_modes)
+    headers, rows = format_table(table)
+    col = headers.index("ζ half-power (%)")
+    assert rows[0][col][0] == "failed (see warnings)" and "-3 dB point" in rows[0][-1][0]
+    assert rows[1][col][0][0].isdigit()
+    assert table_json(table)[0]["methods"]["half-power"]["damping_ratio"] is None

@@ -198,7 +198,9 @@ def format_table(table):
         for m in methods:
             f, z = float(r["frequency"].sel({"method": m})), float(r["damping_ratio"].sel({"method": m}))
             cells.append((_fmt(f, r["frequency_ci"].sel({"method": m}).values, 1, 1), f))
-            cells.append((_fmt(z, r["damping_ratio_ci"].sel({"method": m}).values, 100, 2), z))
+            failed = np.isfinite(f) and not np.isfinite(z)  # matched mode, no damping: the reason is in warnings
+            cells.append(("failed (see warnings)" if failed else
+                          _fmt(z, r["damping_ratio_ci"].sel({"method": m}).values, 100, 2), z))
         mm = int(r["model_mode"])
         label = str(r["model_label"].item())
         cells.append(((f"{mm} {label}".strip() if mm else "–"), float(mm) if mm else np.nan))

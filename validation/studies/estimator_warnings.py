@@ -44,8 +44,11 @@ def _frf(model, fs, f0, f1, duration, noise, seed, resolution=None, band=None):
         return estimate_frf(rec, **kwargs)
 
 
-def clean_case(seed, n_modes=5, n_channels=8):
+def clean_case(seed, n_modes=5, n_channels=8, window_known=True):
     """A clean case: `n_modes` random, well-separated modes in 150-900 Hz, 8 channels, 0.5-1% noise.
+
+    With ``window_known=False`` the FRF's window is "unknown" and ``nperseg`` 0, as an FRF read
+    from a Universal File: no resolution correction is possible.
 
     Returns
     -------
@@ -63,6 +66,8 @@ def clean_case(seed, n_modes=5, n_channels=8):
     order = np.argsort(fn)
     truth = random_modes(np.array(fn)[order], np.array(zeta)[order], n_channels=n_channels, seed=seed)
     frf = _frf(truth, 2560.0, 100.0, 1000.0, 60.0, rng.uniform(0.005, 0.01), seed, band=(120.0, 980.0))
+    if not window_known:
+        frf.attrs.update(window="unknown", nperseg=0)
     return truth, frf
 
 
