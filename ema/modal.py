@@ -43,6 +43,11 @@ and the circle fit, and by the bandwidth formula for half-power.  Every mode car
 than their bandwidths, two modes merged under one peak (half-power/circle: LSCF on the
 peak's sub-band finds two poles inside its half-power band), a poor model fit or low
 coherence at the resonance (clipping, nonlinearity), or a wide confidence interval.
+
+A failed estimate is no number: a mode the half-power or circle fit cannot estimate (−3 dB
+points outside the band, an unresolved peak, a second mode under a merged peak) is listed
+with NaN damping and intervals and its ``reason``.  Warning rates (false alarms on clean
+modes, misses on the stability maps' failure cases): docs/notes/2026-12-19-estimator-failures.md.
 """
 
 import functools
@@ -186,7 +191,8 @@ def identify(frf, method="lscf", band=None, *, max_order=60, n_bootstrap=40, see
         attrs ``window``, ``nperseg``, ``fs`` (for the resolution correction), ``units``.
     method : {"lscf", "half-power", "circle"}
     band : (float, float), optional
-        Frequency band (Hz); default the whole FRF.
+        Frequency band (Hz); default the whole FRF without its unexcited ends (:func:`_band_lines`).
+        The 0 Hz line is always left out; attrs ``band`` and ``band_note`` say what was used.
     max_order : int
         Highest LSCF denominator order of the stabilization diagram.
     n_bootstrap : int
@@ -201,7 +207,13 @@ def identify(frf, method="lscf", band=None, *, max_order=60, n_bootstrap=40, see
     -------
     xarray.Dataset
         The modes schema (:mod:`ema.modes`), shapes = modal constants A (φΓ for a
-        transmissibility) of the first reference, sorted by frequency.
+        transmissibility) of the first reference, sorted by frequency.  A mode the method
+        found but could not estimate has NaN damping and intervals and a ``reason``.
+
+    Raises
+    ------
+    InputError
+        Bad input, no resonance, or a degenerate problem in the band (one line, no traceback).
     """
     if method not in METHODS:
         raise InputError(f"unknown method {method!r}; use one of {', '.join(METHODS)}")
@@ -487,7 +499,8 @@ def _sdof(values, corrected, f, estimator, background, n_bootstrap, seed, max_or
                else v[order]) for k, v in out.items()}
     out.update(powers=lsfd.RESIDUAL_POWERS,
                noise=f"wild residual bootstrap, {n_bootstrap} replicas, one random phase per block of "
-                     f"{BOOTSTRAP_BLOCK} lines shared by all channels, level pooled over ±{BOOTSTRAP_LEVEL_LINES} lines")
+                     f"{BOOTSTRAP_BLOCK} lines shared by all channels, level pooled over "
+                     f"±{BOOTSTRAP_LEVEL_LINES} lines")
     return out
 
 
@@ -565,8 +578,8 @@ def _checks(method, values, model, const, f, fn, zeta, zeta_ci, coh, dofs, reaso
                      f"{RESOLUTION[method]:.2g} of zeta*f = {bw:.3g} Hz); damping is unreliable")
         hann = (2 / 3) * (df / bw) ** 2
         if not corrected_bias and hann > UNCORRECTED_BIAS:
-            w.append(f"the window is unknown, so its resolution bias is not corrected: up to +{hann:.1%} on the "
-                     "damping ratio for a Hann window")
+            w.append(f"the window's resolution bias is not corrected (window unknown or with end jumps): up to "
+                     f"+{hann:.1%} on the damping ratio for a Hann window")
         factor = 1.0 if method == "lscf" else 1.5
         close = [j for j in range(fn.size)
                  if j != r and not failed[j] and abs(fn[j] - fn[r]) < factor * (bw + zeta[j] * fn[j])]

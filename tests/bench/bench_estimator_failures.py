@@ -85,8 +85,9 @@ def main():
         cells = []
         for m in METHODS:
             g = per_case[(name, m)]
-            cells.append(", ".join(sorted({x["status"] + ((" (warned)" if x["flagged"] else "") if x["status"] == "accurate"
-                                           else ("" if x["flagged"] else " SILENT")) for x in g})))
+            labels = {x["status"] + ((" (warned)" if x["flagged"] else "") if x["status"] == "accurate"
+                                     else ("" if x["flagged"] else " SILENT")) for x in g}
+            cells.append(", ".join(sorted(labels)))
         print(f"| {name} | " + " | ".join(cells) + " |")
 
     eight = _eight_modes()
