@@ -87,8 +87,9 @@ def test_resolution_warning_thresholds_against_the_map(tmp_path, capsys):
         # Below its threshold a method is accurate to 1.5% and silent...
         assert np.all(np.abs(err[below]) < 0.015), (m, err)
         assert not warned[below].any(), m
-        # ... and at Δf = ζf (2x to 3x the thresholds) it is off by > 5% and says so.
-        assert abs(err[-1]) > 0.05 and warned[-1], (m, err[-1])
+        # ... and at Δf = ζf (2x to 3x the thresholds) it is off by > 5% and says so, or gives no number (null
+        # with a reason: half-power finds no -3 dB points there; it used to return its starting guess)
+        assert warned[-1] and (np.isnan(err[-1]) or abs(err[-1]) > 0.05), (m, err[-1])
     assert main(["study", "stability", "--part", "ema", "--ratio", "0.2", "--methods", "half-power", "--noise", "0.005",
                  "-o", str(tmp_path)]) == 0
     doc = json.loads((tmp_path / "stability_ema.json").read_text())

@@ -75,7 +75,8 @@ def resolution_map(ratios=(0.1, 0.2, 0.33, 0.5, 1.0, 2.0), methods=METHODS, freq
     Returns
     -------
     xarray.Dataset
-        Over (ratio, method): ``damping_error`` (relative, signed), ``warned`` (bool),
+        Over (ratio, method): ``damping_error`` (relative, signed; NaN for a null estimate), ``warned``
+        (bool: the resolution warning, or a null estimate),
         ``threshold`` (the method's :data:`ema.modal.RESOLUTION`) and over ratio
         ``damping_ratio``, ``sweep_s``; attrs the settings and ``cpu_s``.
     """
@@ -106,7 +107,9 @@ def resolution_map(ratios=(0.1, 0.2, 0.33, 0.5, 1.0, 2.0), methods=METHODS, freq
                 continue
             k = int(np.argmin(np.abs(modes["frequency"].values - frequency_hz)))
             err[i, j] = modes["damping_ratio"].values[k] / zeta - 1
-            warned[i, j] = RESOLUTION_WARNING in str(modes["warning"].values[k])
+            # a null estimate (the method failed and said why) is as loud as the resolution warning
+            warned[i, j] = (RESOLUTION_WARNING in str(modes["warning"].values[k])
+                            or not np.isfinite(modes["damping_ratio"].values[k]))
     return xr.Dataset(
         {"damping_error": (("ratio", "method"), err, {"units": "1", "long_name": "zeta_identified / zeta - 1"}),
          "warned": (("ratio", "method"), warned),
