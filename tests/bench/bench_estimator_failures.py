@@ -12,7 +12,7 @@ Run by hand (from the repository root):
   13-20 Hz, 5% noise; ``tests/ema_modal/test_defaults.py``): modes dropped (no reported mode within 0.5%,
   or 1.5% for the close pair under one peak of the SDOF methods) per method, and CPU time per identification.
 
-Prints Markdown tables to stdout.
+Prints Markdown tables to stdout; ``--figure out.png`` also charts accuracy against CPU time.
 """
 
 import argparse
@@ -49,6 +49,7 @@ def main():
     ap.add_argument("--clean", type=int, default=20)
     ap.add_argument("--failure-seeds", type=int, default=3)
     ap.add_argument("--eight", type=int, default=12)
+    ap.add_argument("--figure", default=None, help="write the accuracy-vs-CPU chart of the eight-mode cases (.png)")
     args = ap.parse_args()
 
     for known in (True, False):
@@ -115,6 +116,27 @@ def main():
         e = np.array(err[m])
         print(f"| {m} | {dropped[m]} | {np.median(e):.2%} / {np.percentile(e, 90):.2%} | "
               f"{np.median(cpu[m]):.2f} |")
+    if args.figure:
+        _chart(err, cpu, dropped, args.eight, args.figure)
+
+
+def _chart(err, cpu, dropped, n_cases, path):
+    """Median (marker) and 90th percentile (bar top) damping error against median CPU time, per method."""
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(5.5, 4.0), layout="constrained")
+    ax = fig.subplots()
+    for j, m in enumerate(METHODS):
+        e, t = 100 * np.array(err[m]), np.median(cpu[m])
+        ax.plot([t, t], [np.median(e), np.percentile(e, 90)], color=f"C{j}")
+        ax.plot(t, np.median(e), "o", color=f"C{j}", label=f"{m} ({dropped[m]} dropped)")
+    ax.set_xlabel("CPU s per identify (median)")
+    ax.set_ylabel("|damping error| (%): median, bar to 90th pct.")
+    ax.set_yscale("log")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=8)
+    ax.set_title(f"Eight modes, 5% noise, {n_cases} random cases", fontsize=9)
+    fig.savefig(path, dpi=120)
 
 
 if __name__ == "__main__":
