@@ -102,9 +102,6 @@ def test_cli_frf_to_uff_then_modal(resonant_csv, tmp_path, capsys):
                                    rtol=0 if binary else 1e-10)
 
 
-@pytest.mark.xfail(strict=True, raises=np.linalg.LinAlgError,
-                   reason="ema.lsfd's residual columns (f_lo/f)^p divide by the 0 Hz line of a default-band Welch "
-                          "FRF (any format, .nc too); the modal estimators' fix makes this pass: drop the marker")
 def test_cli_frf_to_uff_then_modal_all_defaults(resonant_csv, tmp_path, capsys):
     uff = tmp_path / "f.uff"
     assert main(["frf", str(resonant_csv), "-o", str(uff)]) == 0
