@@ -134,7 +134,7 @@ def paper_literal_cells(node_spacing_m, patch_side_m=0.25, cells_per_node=CELLS_
     return cells_per_node * (patch_side_m / s) ** 2
 
 
-def l1_modes(setup, map_ds, acting_cells=None, base_accel_g=0.5, fill=None):
+def l1_modes(setup, map_ds, acting_cells=None, base_accel_g=0.5, fill=None, return_solution=False):
     """L1 damping and frequency of the four excited modes with `acting_cells` cells acting.
 
     The patch's representative points keep their locations; their particle mass is
@@ -152,11 +152,14 @@ def l1_modes(setup, map_ds, acting_cells=None, base_accel_g=0.5, fill=None):
         Base acceleration amplitude, g.
     fill : float, optional
         Label only (default: the map's ``fill_fraction``).
+    return_solution : bool
+        Also return the :func:`dem.coupling.harmonic.harmonic_balance` solution (the
+        virtual test's FRFs at the sensors, named as the scene's channels).
 
     Returns
     -------
     xarray.Dataset
-        Over ``mode``: ``frequency`` and ``rigid_frequency`` (Hz), ``damping_ratio``
+        (with the solution as a second item if `return_solution`) Over ``mode``: ``frequency`` and ``rigid_frequency`` (Hz), ``damping_ratio``
         (linearised at resonance), ``cell_accel`` (g, largest at resonance),
         ``modal_mass_ratio`` (acting particle mass over the bare mode's modal mass,
         ``sum m_p phi_p^2``; for the near-degenerate (1,3) the loaded mode rearranges and
@@ -178,7 +181,8 @@ def l1_modes(setup, map_ds, acting_cells=None, base_accel_g=0.5, fill=None):
     per_point = np.full(pts.sizes["point"], cells / pts.sizes["point"])
     pts = pts.assign_coords(cells=("point", per_point), particle_mass_kg=("point", per_point * m_cell))
     sol = harmonic_balance(setup.modes, setup.phi_points, setup.phi_sensors, pts, [map_ds],
-                           setup.frequency_hz, base_accel_g=base_accel_g)
+                           setup.frequency_hz, base_accel_g=base_accel_g,
+                           sensor_names=list(setup.scene.sensor_table()["channel"].values))
     em = equivalent_modes(setup.modes, setup.phi_points, sol, setup.targets)
     f = sol["frequency"].values
     phi = setup.phi_points[:, setup.targets] ** 2  # (P, 4)
@@ -194,7 +198,7 @@ def l1_modes(setup, map_ds, acting_cells=None, base_accel_g=0.5, fill=None):
         mu.append(float((D.real * u**2).sum() / tot) if tot > 0 else np.nan)
         rigid.append(float(wm[u < 1.0].sum() / tot) if tot > 0 else np.nan)
     conv = bool(sol["converged"].values.all())
-    return xr.Dataset(
+    out = xr.Dataset(
         {
             "frequency": ("mode", em["frequency"].values, {"units": "Hz"}),
             "rigid_frequency": ("mode", em["rigid_frequency"].values, {"units": "Hz"}),
@@ -213,6 +217,7 @@ def l1_modes(setup, map_ds, acting_cells=None, base_accel_g=0.5, fill=None):
                "cells_per_patch": int(patch.cells), "base_accel_g": float(base_accel_g),
                "contact": str(map_ds.attrs.get("contact", "")), "cpu_s": time.process_time() - t0},
     )
+    return (out, sol) if return_solution else out
 
 
 def _paper_values(fills, labels):

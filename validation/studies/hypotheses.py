@@ -1,0 +1,503 @@
+"""Why the L1 simulator damps 2-5x more than Table 5's test: pre-registered hypotheses, scored.
+
+Each hypothesis is a discrete, physically stated reading of the paper's inputs
+(:class:`Hypothesis`), declared here BEFORE it is scored and never tuned to Table 5:
+it changes the L1 inputs in one stated way (base level, acting particle mass, contact
+model of the maps).  :func:`score_hypotheses` runs the L1 virtual test of each one
+(:func:`validation.studies.representation.l1_modes`) and reads the damping of the four
+excited modes with several estimators, because for a strongly nonlinear mode "the
+damping ratio" is an estimator's answer:
+
+* ``linearised`` - the L1 damped eigenvalue of the plate with the cells linearised at
+  the resonance amplitude (today's L1 value);
+* ``half-power`` - the source paper's method, run through the project's EMA path
+  (:func:`ema.modal.identify`) on the L1 transmissibilities at the scene's sensors;
+* ``circle`` and ``lscf`` - the same EMA path with the circle fit and LSCF;
+* ``peak-equivalent`` - estimator-free: ``zeta_eq = zeta_bare * T_bare / T`` with ``T``
+  the peak transmissibility of the mode at the sensor where it is largest (``T_bare``
+  at the same sensor on the bare plate); exact for a linear SDOF, and for a nonlinear
+  mode the damping of the linear mode with the same resonant amplification.
+
+The band and pole-selection protocol (one for every hypothesis, estimator and fill) is
+:func:`mode_bands` and :func:`pick_mode`.  Errors are relative, against the 12
+experimental values (fills 0.5, 0.75, 0.861) and the paper's 24 computed values (fills
+0.5-1.0) of Table 5; a failed estimate is no number (NaN with its reason) and is counted.
+
+The default simulator stays H0, the physics with the stated inputs; a hypothesis that
+wins is an option named for what it is, not a fit.
+"""
+
+from dataclasses import dataclass
+
+#: Table 5's drive level as printed, g ("0.5 g" base sine sweep).
+PAPER_DRIVE_G = 0.5
+#: Cells per patch in the paper's scene (20 x 20 cells of ... per 250 x 250 mm patch: 2400).
+PATCH_CELLS = 2400
+#: Cells per representative node in the paper's representation (its cell and six neighbours).
+CELLS_PER_NODE = 7
+
+
+@dataclass(frozen=True)
+class Hypothesis:
+    """One pre-registered reading of the paper's inputs.
+
+    Attributes
+    ----------
+    name : str
+        Short id (``H0``, ``H1``, ...).
+    title : str
+        What it is, in a few words.
+    statement : str
+        The physical statement.
+    change : str
+        How it changes the L1 inputs.
+    base_accel_g : float
+        Peak base acceleration fed to L1, g.
+    acting_fraction : float
+        Fraction of the patch's particle mass (cells) acting on the plate, in (0, 1].
+    contact : str
+        Map variant: ``"shipped"`` (today's maps) or the name of a contact variant
+        (:data:`CONTACT_VARIANTS`).
+    fills : tuple of float or None
+        Fills it is scored at (None: all of Table 5's).
+    """
+
+    name: str
+    title: str
+    statement: str
+    change: str
+    base_accel_g: float = PAPER_DRIVE_G
+    acting_fraction: float = 1.0
+    contact: str = "shipped"
+    fills: tuple = None
+
+
+H0 = Hypothesis(
+    "H0", "today's model",
+    "Table 2's particle and contact parameters, all 2400 cells of the patch acting on the plate, "
+    "0.5 g peak base acceleration.",
+    "none (the default simulator)")
+H1 = Hypothesis(
+    "H1", "0.5 g read as RMS",
+    "The paper's '0.5 g' drive is an RMS level (a common controller setting for sine sweeps), so the "
+    "peak base acceleration is 0.5 sqrt(2) = 0.707 g; the cells see 41% more amplitude at every line.",
+    "base_accel_g = 0.707", base_accel_g=PAPER_DRIVE_G * 2**0.5)
+H2 = Hypothesis(
+    "H2", "one cell per representative node (1/7 of the mass)",
+    "The paper's representation read literally: each representative node carries ONE cell's force "
+    "while standing for seven cells (its own and six neighbours), i.e. 343 nodes x 1 cell per "
+    "2400-cell patch; only 1/7 of the particle mass loads the plate.",
+    "acting cells = 2400/7 = 342.9 (particle mass x 1/7), same locations and amplitudes",
+    acting_fraction=1.0 / CELLS_PER_NODE)
+H12 = Hypothesis(
+    "H12", "H1 and H2 together",
+    "Both readings at once (they are independent: one is the drive's unit, the other the "
+    "representation); scored because two partial explanations may combine.",
+    "base_accel_g = 0.707 and acting cells = 2400/7",
+    base_accel_g=PAPER_DRIVE_G * 2**0.5, acting_fraction=1.0 / CELLS_PER_NODE)
+H3 = Hypothesis(
+    "H3", "rough resting contacts (asperity stiffness floor)",
+    "The resting bed's ~1 kHz dissipation comes from smooth-Hertz contacts compressed 20-50 nm by "
+    "self-weight, below the surface roughness of moulded acrylic spheres (R_q ~ 0.1-1 um).  Real "
+    "contacts at that load are carried by an asperity layer; H3 models it as a contact-stiffness "
+    "floor: the normal stiffness never falls below Hertz's at an approach of sigma = 0.5 um "
+    "(k_n,min = 1.5 k_n sqrt(sigma)), which moves the bed's contact resonances above the band, so a "
+    "bed at rest acts as rigid mass.  Caveat stated before scoring: Greenwood-Williamson theory "
+    "says light-load rough contacts are MORE compliant, not stiffer, so the sign of the effect is "
+    "itself part of the hypothesis.",
+    "maps rebuilt with the stiffness-floor contact law (75% fill only, coarse grid)",
+    contact="stiffness-floor", fills=(0.75,))
+
+#: The hypotheses in scoring order.
+HYPOTHESES = {h.name: h for h in (H0, H1, H2, H12, H3)}
+#: Contact variants a hypothesis may name (besides "shipped"), with what each needs.
+CONTACT_VARIANTS = {"stiffness-floor": "a normal-contact stiffness floor in the cell DEM kernels and a map build"}
+#: Estimators of the damping of each mode.
+ESTIMATORS = ("linearised", "half-power", "circle", "lscf", "peak-equivalent")
+
+
+def check_hypothesis(h):
+    """Raise :class:`data.errors.InputError` unless `h` is a well-formed :class:`Hypothesis`."""
+    from data.errors import InputError
+
+    if not (h.base_accel_g > 0 and 0 < h.acting_fraction <= 1):
+        raise InputError(f"hypothesis {h.name}: base acceleration must be > 0 g and the acting fraction in (0, 1]")
+    if h.contact != "shipped" and h.contact not in CONTACT_VARIANTS:
+        raise InputError(f"hypothesis {h.name}: unknown contact variant {h.contact!r}; "
+                         f"known: shipped, {', '.join(CONTACT_VARIANTS)}")
+    return h
+
+
+# ---------------------------------------------------------------------------------------------
+# Band and pole-selection protocol, estimators
+# ---------------------------------------------------------------------------------------------
+
+def mode_bands(frequency_hz, f_lo_hz, f_hi_hz):
+    """One analysis band per excited mode (the protocol every estimator uses).
+
+    The edges between neighbouring excited modes are the geometric means of their
+    frequencies; the outer edges mirror the nearest inner edge in log frequency
+    (``f_1^2 / b_12``), and every edge is clipped to the solved band.  The excited modes
+    of the centre patch are the odd-odd ones (the others have no base participation), so
+    each band holds one excited mode.
+
+    Parameters
+    ----------
+    frequency_hz : array_like
+        Frequencies of the excited modes, Hz (the L1 linearised resonances; ascending
+        after sorting, any order in).
+    f_lo_hz, f_hi_hz : float
+        Solved band, Hz.
+
+    Returns
+    -------
+    numpy.ndarray
+        ``(M, 2)`` band edges, Hz, in the order of `frequency_hz`.
+    """
+    import numpy as np
+
+    f = np.asarray(frequency_hz, float)
+    order = np.argsort(f)
+    fs = f[order]
+    inner = np.sqrt(fs[:-1] * fs[1:])
+    lo = np.concatenate([[fs[0] ** 2 / inner[0]] if inner.size else [fs[0] / 1.5], inner])
+    hi = np.concatenate([inner, [fs[-1] ** 2 / inner[-1]] if inner.size else [fs[-1] * 1.5]])
+    edges = np.stack([np.clip(lo, f_lo_hz, f_hi_hz), np.clip(hi, f_lo_hz, f_hi_hz)], axis=1)
+    out = np.empty_like(edges)
+    out[order] = edges
+    return out
+
+
+def pick_mode(modes, target_hz, band):
+    """The identified mode nearest `target_hz` inside `band`: (frequency, damping, reason).
+
+    Parameters
+    ----------
+    modes : xarray.Dataset
+        Modes schema (:func:`ema.modal.identify`).
+    target_hz : float
+        The L1 linearised resonance of the mode, Hz.
+    band : (float, float)
+        The mode's band, Hz.
+
+    Returns
+    -------
+    tuple
+        ``(frequency Hz, damping ratio, reason)``; NaN and a reason when no finite
+        estimate lies in the band.
+    """
+    import numpy as np
+
+    f = np.asarray(modes["frequency"].values, float)
+    z = np.asarray(modes["damping_ratio"].values, float)
+    ok = np.isfinite(f) & np.isfinite(z) & (f >= band[0]) & (f <= band[1])
+    if not ok.any():
+        return np.nan, np.nan, f"no estimate in {band[0]:.0f}-{band[1]:.0f} Hz ({f.size} found)"
+    i = np.flatnonzero(ok)[np.argmin(np.abs(f[ok] - target_hz))]
+    return float(f[i]), float(z[i]), ""
+
+
+def ema_damping(solution, method, bands, targets_hz):
+    """Damping of each excited mode from the virtual test's FRFs by one EMA method.
+
+    Runs :func:`ema.modal.identify` on the transmissibilities at all sensors in each
+    mode's band (:func:`mode_bands`), then :func:`pick_mode`.
+
+    Parameters
+    ----------
+    solution : xarray.Dataset
+        FRF schema (:func:`dem.coupling.harmonic.harmonic_balance`).
+    method : {"half-power", "circle", "lscf"}
+    bands : numpy.ndarray
+        ``(M, 2)`` bands, Hz.
+    targets_hz : array_like
+        ``(M,)`` L1 linearised resonances, Hz.
+
+    Returns
+    -------
+    zeta : numpy.ndarray
+        ``(M,)`` damping ratios, NaN where no estimate.
+    reasons : list of str
+        Per mode, "" or why there is no number.
+    """
+    import warnings
+
+    import numpy as np
+
+    from data.errors import InputError
+    from ema.modal import identify
+
+    frf = solution[["frf", "coherence"]]
+    zeta, reasons = np.full(len(targets_hz), np.nan), []
+    for k, (band, fr) in enumerate(zip(bands, targets_hz)):
+        try:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                found = identify(frf, method, band=(float(band[0]), float(band[1])), n_bootstrap=8)
+        except (InputError, np.linalg.LinAlgError, ValueError) as exc:
+            reasons.append(f"{method} failed: {exc}")
+            continue
+        if found is None:
+            reasons.append(f"{method} found nothing")
+            continue
+        _, zeta[k], why = pick_mode(found, fr, band)
+        reasons.append(why)
+    return zeta, reasons
+
+
+def peak_transmissibility(solution, bands):
+    """Largest |T| of each band over the sensors, and the sensor where it is.
+
+    Returns
+    -------
+    peak : numpy.ndarray
+        ``(M, S)`` peak |transmissibility| per band and sensor (g/g).
+    """
+    import numpy as np
+
+    f = solution["frequency"].values
+    T = np.abs(solution["frf"].isel(reference=0).transpose("frequency", "response").values)
+    out = np.full((len(bands), T.shape[1]), np.nan)
+    for k, (lo, hi) in enumerate(bands):
+        sel = (f >= lo) & (f <= hi)
+        if sel.any():
+            out[k] = T[sel].max(axis=0)
+    return out
+
+
+def peak_equivalent(peak, peak_bare, zeta_bare):
+    """Estimator-free damping ``zeta_eq = zeta_bare * T_bare / T`` at the mode's strongest sensor.
+
+    For a linear SDOF under base excitation the peak transmissibility is
+    ``1/(2 zeta)`` to O(zeta^2), so this returns the mode's own damping; for a nonlinear
+    mode it is the damping of the linear mode with the same resonant amplification.
+
+    Parameters
+    ----------
+    peak, peak_bare : numpy.ndarray
+        ``(M, S)`` peak |T| per mode band and sensor, loaded and bare (:func:`peak_transmissibility`).
+    zeta_bare : array_like
+        ``(M,)`` bare-plate damping ratios.
+
+    Returns
+    -------
+    zeta_eq : numpy.ndarray
+        ``(M,)``.
+    sensor : numpy.ndarray
+        ``(M,)`` index of the sensor used (largest loaded peak).
+    """
+    import numpy as np
+
+    peak, peak_bare = np.asarray(peak, float), np.asarray(peak_bare, float)
+    s = np.nanargmax(peak, axis=1)
+    rows = np.arange(peak.shape[0])
+    return np.asarray(zeta_bare, float) * peak_bare[rows, s] / peak[rows, s], s
+
+
+# ---------------------------------------------------------------------------------------------
+# Scoring
+# ---------------------------------------------------------------------------------------------
+
+def l1_virtual_test(setup, hypothesis, map_ds, fill, estimators=ESTIMATORS, bare=None):
+    """One hypothesis at one fill: the L1 run and the damping of each mode per estimator.
+
+    Parameters
+    ----------
+    setup : validation.studies.representation.Setup
+    hypothesis : Hypothesis
+    map_ds : xarray.Dataset
+        The map the hypothesis asks for at `fill`.
+    fill : float
+    estimators : sequence of str
+        Of :data:`ESTIMATORS`.
+    bare : xarray.Dataset, optional
+        The bare plate's solution (:func:`bare_solution`; computed if not given).
+
+    Returns
+    -------
+    xarray.Dataset
+        Over ``mode`` x ``estimator``: ``damping_ratio`` and ``reason`` (str, "" when a
+        number); over ``mode``: ``frequency`` (L1 linearised, Hz), ``band`` (mode, edge),
+        ``peak_T``, ``peak_T_bare`` (g/g) and ``sensor`` of the peak-equivalent estimate;
+        attrs ``acting_cells``, ``acting_mass_kg``, ``base_accel_g``.
+    """
+    import numpy as np
+    import xarray as xr
+
+    from validation.studies.representation import l1_modes
+
+    check_hypothesis(hypothesis)
+    cells = setup.scene.patches[0].cells * hypothesis.acting_fraction
+    modes, sol = l1_modes(setup, map_ds, cells, hypothesis.base_accel_g, fill, return_solution=True)
+    bare = bare_solution(setup, map_ds) if bare is None else bare
+    f_lo, f_hi = float(setup.frequency_hz[0]), float(setup.frequency_hz[-1])
+    targets = modes["frequency"].values
+    bands = mode_bands(targets, f_lo, f_hi)
+    bare_f = setup.modes["frequency"].values[setup.targets]
+    zeta_bare = setup.modes["damping_ratio"].values[setup.targets]
+    peak = peak_transmissibility(sol, bands)
+    peak_bare = peak_transmissibility(bare, mode_bands(bare_f, f_lo, f_hi))
+    z_eq, sensor = peak_equivalent(peak, peak_bare, zeta_bare)
+    M = targets.size
+    zeta = np.full((M, len(estimators)), np.nan)
+    reason = np.full((M, len(estimators)), "", dtype=object)
+    for j, est in enumerate(estimators):
+        if est == "linearised":
+            zeta[:, j] = modes["damping_ratio"].values
+            reason[:, j] = ["" if r else "the linearised resonance did not settle" for r in modes["resolved"].values]
+        elif est == "peak-equivalent":
+            zeta[:, j] = z_eq
+        elif est in ("half-power", "circle", "lscf"):
+            zeta[:, j], reason[:, j] = ema_damping(sol, est, bands, targets)
+        else:
+            from data.errors import InputError
+
+            raise InputError(f"unknown estimator {est!r}; choose from {', '.join(ESTIMATORS)}")
+    bad = ~np.isfinite(zeta) & (reason == "")
+    reason[bad] = "no finite estimate"
+    zeta[reason != ""] = np.nan
+    names = sol["response"].values
+    return xr.Dataset(
+        {"damping_ratio": (("mode", "estimator"), zeta, {"units": "1"}),
+         "reason": (("mode", "estimator"), reason),
+         "frequency": ("mode", targets, {"units": "Hz", "long_name": "L1 linearised resonance"}),
+         "band": (("mode", "edge"), bands, {"units": "Hz"}),
+         "peak_T": ("mode", peak[np.arange(M), sensor], {"units": "g/g"}),
+         "peak_T_bare": ("mode", peak_bare[np.arange(M), sensor], {"units": "g/g"}),
+         "sensor": ("mode", np.asarray(names[sensor], dtype=object))},
+        coords={"mode": modes["mode"].values, "label": ("mode", modes["label"].values),
+                "estimator": list(estimators), "edge": ["lo", "hi"]},
+        attrs={"acting_cells": float(cells), "acting_mass_kg": modes.attrs["acting_mass_kg"],
+               "base_accel_g": float(hypothesis.base_accel_g)},
+    )
+
+
+def bare_solution(setup, map_ds, base_accel_g=PAPER_DRIVE_G):
+    """The bare plate's L1 solution (no cell acting; linear, so any base level and map)."""
+    from validation.studies.representation import l1_modes
+
+    return l1_modes(setup, map_ds, 0, base_accel_g, return_solution=True)[1]
+
+
+def _hypothesis_maps(h, fills, maps):
+    """Per fill, the map `h` asks for, or (None, reason) when it is not available."""
+    from dem.coupling.surrogate import load_map
+
+    out = {}
+    for fill in fills:
+        if h.fills is not None and not any(abs(fill - f) < 1e-6 for f in h.fills):
+            out[fill] = (None, f"{h.name} is scored only at fills {', '.join(f'{f:g}' for f in h.fills)}")
+        elif h.contact == "shipped":
+            out[fill] = (load_map(fill), "")
+        else:
+            m = (maps or {}).get(h.contact, {}).get(round(fill, 6))
+            out[fill] = (m, "" if m is not None else
+                         f"no {h.contact} map at fill {fill:g} (needs {CONTACT_VARIANTS[h.contact]})")
+    return out
+
+
+def score_hypotheses(setup, hypotheses=None, fills=None, estimators=ESTIMATORS, maps=None, progress=None):
+    """Every hypothesis at every fill with every estimator, and its errors against Table 5.
+
+    Parameters
+    ----------
+    setup : validation.studies.representation.Setup
+    hypotheses : sequence of Hypothesis, optional
+        Default all of :data:`HYPOTHESES`.
+    fills : sequence of float, optional
+        Default the paper's six fills 0.5-1.0 (:data:`dem.coupling.surrogate.PAPER_FILLS`).
+    estimators : sequence of str
+    maps : dict, optional
+        ``{contact variant: {round(fill, 6): map}}`` for hypotheses with a non-shipped contact.
+    progress : callable, optional
+        Called with a label after each (hypothesis, fill).
+
+    Returns
+    -------
+    xarray.Dataset
+        Over ``hypothesis`` x ``fill`` x ``mode`` x ``estimator``: ``damping_ratio``,
+        ``reason``, ``error_exp`` and ``error_comp`` (relative; NaN where no paper value
+        or no estimate); over ``hypothesis`` x ``fill`` x ``mode``: ``frequency``,
+        ``peak_T``, ``peak_T_bare``; ``exp``, ``comp`` (fill, mode); ``acting_cells``,
+        ``base_accel_g`` (hypothesis); attrs the protocol.
+    """
+    import numpy as np
+    import xarray as xr
+
+    from dem.coupling.surrogate import PAPER_FILLS
+    from validation.studies.representation import _paper_values
+
+    hyps = [check_hypothesis(h) for h in (hypotheses or HYPOTHESES.values())]
+    fills = [float(f) for f in (fills or PAPER_FILLS)]
+    bare = None
+    rows = []
+    for h in hyps:
+        per_fill = []
+        for fill, (m, why) in _hypothesis_maps(h, fills, maps).items():
+            if m is None:
+                per_fill.append(why)
+                continue
+            bare = bare_solution(setup, m) if bare is None else bare
+            per_fill.append(l1_virtual_test(setup, h, m, fill, estimators, bare))
+            if progress is not None:
+                progress(f"{h.name} {fill:g}")
+        rows.append(per_fill)
+    template = next(r for row in rows for r in row if not isinstance(r, str))
+    blank = template.copy(deep=True)
+    for name in ("damping_ratio", "frequency", "peak_T", "peak_T_bare"):
+        blank[name][:] = np.nan
+    filled = []
+    for row in rows:
+        cols = []
+        for r in row:
+            if isinstance(r, str):
+                b = blank.copy(deep=True)
+                b["reason"][:] = r
+                b["sensor"][:] = ""
+                b.attrs = {}
+                cols.append(b)
+            else:
+                cols.append(r)
+        filled.append(xr.concat(cols, dim="fill", combine_attrs="drop"))
+    ds = xr.concat(filled, dim="hypothesis", combine_attrs="drop")
+    ds = ds.assign_coords(hypothesis=[h.name for h in hyps], fill=fills)
+    exp, comp = _paper_values(fills, list(template["label"].values))
+    ds["exp"] = (("fill", "mode"), exp, {"long_name": "Table 5 experiment"})
+    ds["comp"] = (("fill", "mode"), comp, {"long_name": "Table 5 paper's DEM"})
+    ds["error_exp"] = ds["damping_ratio"] / ds["exp"] - 1.0
+    ds["error_comp"] = ds["damping_ratio"] / ds["comp"] - 1.0
+    ds["acting_cells"] = ("hypothesis", [setup.scene.patches[0].cells * h.acting_fraction for h in hyps])
+    ds["base_accel_g"] = ("hypothesis", [h.base_accel_g for h in hyps], {"units": "g"})
+    ds["title"] = ("hypothesis", [h.title for h in hyps])
+    ds.attrs.update(
+        bands="per mode: edges at the geometric means of neighbouring excited modes' L1 linearised "
+              "resonances, outer edges mirrored in log f, clipped to the solved band",
+        pole_selection="the identified mode nearest the L1 linearised resonance inside the band",
+        peak_equivalent="zeta_bare * T_bare / T at the sensor with the largest loaded peak in the band",
+        frequency_step_hz=float(np.median(np.diff(setup.frequency_hz))))
+    return ds
+
+
+def hypothesis_table(ds):
+    """Mean and worst |error| per hypothesis and estimator, against exp and comp.
+
+    Returns
+    -------
+    xarray.Dataset
+        Over ``hypothesis`` x ``estimator`` x ``target`` (exp, comp): ``mean_abs_error``,
+        ``max_abs_error``, ``count`` (paper values with an estimate) and ``missing``
+        (paper values without one: failed or not computed).
+    """
+    import xarray as xr
+
+    out = []
+    for target in ("exp", "comp"):
+        err = abs(ds[f"error_{target}"])
+        has = ds[target].notnull()
+        out.append(xr.Dataset({
+            "mean_abs_error": err.where(has).mean(("fill", "mode"), skipna=True),
+            "max_abs_error": err.where(has).max(("fill", "mode"), skipna=True),
+            "count": (err.notnull() & has).sum(("fill", "mode")),
+            "missing": (err.isnull() & has).sum(("fill", "mode")),
+        }))
+    return xr.concat(out, dim="target").assign_coords(target=["exp", "comp"])
