@@ -177,13 +177,18 @@ def _check_contact(contact):
         raise InputError(f"contact model must be one of {', '.join(CONTACT_MODELS)}, got {contact!r}")
 
 
-def _settled_cells(n, material, contact, grid, impact_speed):
+def _settled_cells(n, material, contact, grid, impact_speed, modulus_scale=1.0):
     """The map's initial state: ``grid.cells`` cells of `n` spheres poured, settled, run in
-    (``grid.run_in_*``) and settled again."""
+    (``grid.run_in_*``) and settled again (the spheres' Young's modulus times `modulus_scale`)."""
+    from dataclasses import replace
+
     from dem.particles.engine import CellEnsemble, default_contact
 
     mats = load_materials()
-    model = default_contact(contact, particle=mats[material])
+    particle = mats[material]
+    if modulus_scale != 1.0:
+        particle = replace(particle, youngs_modulus_pa=particle.youngs_modulus_pa * modulus_scale)
+    model = default_contact(contact, particle=particle)
     ens = CellEnsemble(n, cells=grid.cells, contact=model, dt=grid.dt_s, impact_speed=impact_speed,
                        gravity=G, seed=grid.seed)
     ens.settle()
@@ -237,7 +242,8 @@ def _mean_ci(samples, confidence=0.95):
     return m, (m - half, m + half)
 
 
-def build_map(fill, material="acrylic", contact="coulomb", grid=DEFAULT_GRID, workers=1, progress=False):
+def build_map(fill, material="acrylic", contact="coulomb", grid=DEFAULT_GRID, workers=1, progress=False,
+              modulus_scale=1.0):
     """Compute a describing-function map with the cell engine.
 
     The cells are poured, settled under gravity, run in and settled again, once; every
@@ -259,6 +265,9 @@ def build_map(fill, material="acrylic", contact="coulomb", grid=DEFAULT_GRID, wo
         Processes running grid points in parallel.
     progress : bool
         Show a tqdm progress bar on stderr.
+    modulus_scale : float
+        Factor on the spheres' Young's modulus (1: Table 2).  Studies only (a stiffer
+        contact at the same load, e.g. a roughness stiffness floor); the map records it.
 
     Returns
     -------
@@ -275,6 +284,8 @@ def build_map(fill, material="acrylic", contact="coulomb", grid=DEFAULT_GRID, wo
     _check_contact(contact)
     if not (isinstance(workers, int) and workers >= 1):
         raise InputError(f"workers must be a positive integer, got {workers!r}")
+    if not (np.isfinite(modulus_scale) and modulus_scale > 0):
+        raise InputError(f"modulus scale must be positive, got {modulus_scale!r}")
     m_cell = n * particle_mass_kg(material)
     accel = np.asarray(grid.accel_g, float)
     freq = np.asarray(grid.frequency_hz, float)
@@ -282,7 +293,7 @@ def build_map(fill, material="acrylic", contact="coulomb", grid=DEFAULT_GRID, wo
     cpu0 = time.process_time()
     # impact speeds reach about twice the wall's peak velocity (bed and wall approaching)
     v_max = 2.0 * float(np.max(accel[:, None] * G / (2 * np.pi * freq[None, :])))
-    ens = _settled_cells(n, material, contact, grid, impact_speed=v_max)
+    ens = _settled_cells(n, material, contact, grid, impact_speed=v_max, modulus_scale=float(modulus_scale))
     tasks = [(ens, float(f), float(a), grid) for a in accel for f in freq]
     results = run_points(_point, tasks, workers, progress, f"map N={n}")
     shape = (accel.size, freq.size)
@@ -316,7 +327,8 @@ def build_map(fill, material="acrylic", contact="coulomb", grid=DEFAULT_GRID, wo
             "particles_per_cell": n,
             "particle_mass_per_cell_kg": m_cell,
             "material": material,
-            "contact": contact,
+            "contact": contact if modulus_scale == 1.0 else f"{contact}, Young's modulus x {modulus_scale:g}",
+            "modulus_scale": float(modulus_scale),
             "confidence": 0.95,
             "assumptions": ASSUMPTIONS,
             "wall_time_s": time.perf_counter() - wall0,

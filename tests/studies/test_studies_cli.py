@@ -41,5 +41,5 @@ def test_cli_method_list_is_ema_modal_methods():
     from ema.modal import METHODS
 
     assert EMA_METHODS == METHODS
-    assert set(PARTS) == {"tradeoff", "stability", "representation"}
+    assert set(PARTS) == {"tradeoff", "stability", "representation", "hypotheses"}
     assert np.all([len(p) >= 1 for p in PARTS.values()])

@@ -10,6 +10,8 @@
   error vs dt with the engine's step limit marked (``dem``).
 * ``representation``: L1 damping vs acting cells at Table 5's fills, the acting cells
   matching each mode, and the error against the experiment.
+* ``hypotheses``: pre-registered readings of the paper's inputs (H0 today, H1 0.5 g RMS, H2 1/7
+  of the mass acting, ...), each scored against Table 5 with several damping estimators.
 
 Every part writes ``<study>_<part>.json`` and ``.png`` into the output folder (``-`` in a
 part's name becomes ``_``); ``--json`` prints one document: the part's, or ``{part: document}``
@@ -26,7 +28,7 @@ from data.errors import InputError
 
 #: Parts of each study (all by default).
 PARTS = {"tradeoff": ("ema", "expansion", "simulator"), "stability": ("ema", "ema-maps", "expansion", "dem"),
-         "representation": ("l1",)}
+         "representation": ("l1",), "hypotheses": ("l1",)}
 #: EMA method names (ema.modal.METHODS; repeated here so that argparse needs no ema import).
 EMA_METHODS = ("lscf", "half-power", "circle")
 
@@ -48,6 +50,9 @@ def register(subparsers):
     p.add_argument("--methods", default=",".join(EMA_METHODS), help="methods, comma-separated")
     p.add_argument("--duration", type=float, default=60.0, metavar="S", help="sweep length, s (default 60)")
     p.add_argument("--noise", type=float, default=0.02, help="noise, fraction of channel RMS (default 0.02)")
+    p.add_argument("--maps", default=None, metavar="DIR",
+                   help="hypotheses: folder with H3's maps control.h5 and stiffness-floor.h5 "
+                        "(tests/bench/bench_hypotheses_h3.py builds them; without it H3 is not scored)")
     p.add_argument("-o", "--output", default="study", metavar="DIR", help="output folder (default ./study)")
     p.add_argument("--json", action="store_true", help="print one JSON document on stdout")
     p.set_defaults(func=run)
@@ -316,8 +321,38 @@ def _representation(args, methods):
     return doc
 
 
+def _hypotheses(args, methods):
+    from validation.studies.hypotheses import HYPOTHESES, H3_FILL, hypothesis_table, score_hypotheses
+    from validation.studies.hypotheses_report import hypotheses_doc, hypotheses_figure, hypotheses_lines
+    from validation.studies.representation import EXPERIMENT_FILLS, paper_setup
+
+    maps = None
+    if args.maps is not None:
+        from dem.coupling.surrogate import read_map
+
+        folder = Path(args.maps)
+        maps = {}
+        for name in ("control", "stiffness-floor"):
+            path = folder / f"{name}.h5"
+            if not path.is_file():
+                raise InputError(f"{path}: no such map (tests/bench/bench_hypotheses_h3.py builds it)")
+            maps[name] = {round(H3_FILL, 6): read_map(path)}
+    setup = paper_setup(resolution_hz=1.0 if args.quick else 0.5)
+    hyps = list(HYPOTHESES.values())
+    bar, step = _bar(len(hyps) * (3 if args.quick else 6), "hypotheses")
+    try:
+        ds = score_hypotheses(setup, hyps, fills=EXPERIMENT_FILLS if args.quick else None, maps=maps, progress=step)
+    finally:
+        bar.close()
+    table = hypothesis_table(ds)
+    doc = hypotheses_doc(ds, table, hyps)
+    _publish(args, "hypotheses_l1", doc, hypotheses_figure(table), hypotheses_lines(doc))
+    return doc
+
+
 _RUNNERS = {("tradeoff", "ema"): _ema_tradeoff, ("tradeoff", "expansion"): _expansion_tradeoff,
             ("tradeoff", "simulator"): _simulator_tradeoff,
             ("stability", "ema"): _ema_stability, ("stability", "ema-maps"): _ema_maps,
             ("stability", "expansion"): _expansion_stability,
-            ("stability", "dem"): _dem_stability, ("representation", "l1"): _representation}
+            ("stability", "dem"): _dem_stability, ("representation", "l1"): _representation,
+            ("hypotheses", "l1"): _hypotheses}

@@ -10,7 +10,10 @@ damping ratio" is an estimator's answer:
 
 * ``linearised`` - the L1 damped eigenvalue of the plate with the cells linearised at
   the resonance amplitude (today's L1 value);
-* ``half-power`` - the source paper's method, run through the project's EMA path
+* ``half-power-peak`` - the source paper's method as a test engineer reads it off one
+  FRF: the -3 dB points of the raw transmissibility peak in the mode's band at the sensor
+  where that peak is largest (:func:`ema.halfpower.estimate`, no other mode subtracted);
+* ``half-power`` - the same bandwidth formula run through the project's EMA path
   (:func:`ema.modal.identify`) on the L1 transmissibilities at the scene's sensors;
 * ``circle`` and ``lscf`` - the same EMA path with the circle fit and LSCF;
 * ``peak-equivalent`` - estimator-free: ``zeta_eq = zeta_bare * T_bare / T`` with ``T``
@@ -105,15 +108,69 @@ H3 = Hypothesis(
     "bed at rest acts as rigid mass.  Caveat stated before scoring: Greenwood-Williamson theory "
     "says light-load rough contacts are MORE compliant, not stiffer, so the sign of the effect is "
     "itself part of the hypothesis.",
-    "maps rebuilt with the stiffness-floor contact law (75% fill only, coarse grid)",
+    "maps rebuilt with the stiffness-floor contact law (75% fill only, coarse grid); as built: the "
+    "spheres' Young's modulus x 7.9 (H3_MODULUS_SCALE), which gives the floor stiffness at the resting load",
     contact="stiffness-floor", fills=(0.75,))
 
-#: The hypotheses in scoring order.
-HYPOTHESES = {h.name: h for h in (H0, H1, H2, H12, H3)}
+#: H3's asperity (roughness) scale, m: the approach below which the stiffness does not fall.
+ROUGHNESS_M = 0.5e-6
+#: Typical self-weight compression of the resting bed's contacts (smooth Hertz), m: the middle
+#: (geometric) of the 20-50 nm range of the bottom contacts.
+REST_COMPRESSION_M = (20e-9 * 50e-9) ** 0.5
+#: H3 as built: the spheres' modulus scale that gives a contact at the resting load the floor's
+#: stiffness.  Hertz at a fixed load F has k = 1.5 k_n^(2/3) F^(1/3), k_n ~ E, so
+#: k(E s)/k(E) = s^(2/3) = sqrt(sigma/delta_rest), s = (sigma/delta_rest)^(3/4) = 7.9.  Impacts keep
+#: their restitution (Tsuji's law is self-similar); only the contact times shorten (x s^(-2/5)).
+H3_MODULUS_SCALE = (ROUGHNESS_M / REST_COMPRESSION_M) ** 0.75
+#: H3's fill (one map build).
+H3_FILL = 0.75
+
+
+def h3_grid():
+    """The coarse map grid of H3's build (and of its same-grid control).
+
+    10 accelerations over 0.3-30 g, the default 5 frequencies, 4 cells x 2 blocks, 8
+    measured cycles (2 at rest), dt 0.5 us (the stiffer contacts' limit is 0.69 us).
+    """
+    from dem.coupling.surrogate import MapGrid
+
+    return MapGrid(accel_g=(0.3, 0.7, 1.0, 1.3, 1.7, 2.2, 3.0, 5.5, 11.0, 30.0), cells=4, blocks=2, cycles=8,
+                   rest_cycles=2, discard_cycles=4, dt_s=0.5e-6)
+
+
+def build_h3_maps(fill=H3_FILL, grid=None, workers=1, progress=False):
+    """H3's map and its control: the same coarse grid with Table 2's modulus and with H3's.
+
+    Returns
+    -------
+    dict
+        ``{"control": map, "stiffness-floor": map}`` (:func:`dem.coupling.surrogate.build_map`).
+    """
+    from dem.coupling.surrogate import build_map
+
+    grid = h3_grid() if grid is None else grid
+    return {name: build_map(fill, grid=grid, workers=workers, progress=progress, modulus_scale=scale)
+            for name, scale in (("control", 1.0), ("stiffness-floor", H3_MODULUS_SCALE))}
+
+
+H3_CONTROL = Hypothesis(
+    "H3-control", "H0 on H3's coarse map grid (control, not a hypothesis)",
+    "Today's contact law on the same coarse grid, time step and cells as H3's map, so that H3's "
+    "effect is read against the same grid's error, not against the shipped maps.",
+    "map rebuilt on H3's coarse grid with Table 2's modulus (75% fill)",
+    contact="control", fills=(0.75,))
+
+#: The hypotheses in scoring order (H3-control is H3's same-grid reference).
+HYPOTHESES = {h.name: h for h in (H0, H1, H2, H12, H3, H3_CONTROL)}
 #: Contact variants a hypothesis may name (besides "shipped"), with what each needs.
-CONTACT_VARIANTS = {"stiffness-floor": "a normal-contact stiffness floor in the cell DEM kernels and a map build"}
+CONTACT_VARIANTS = {"stiffness-floor": "a map built by build_h3_maps (tests/bench/bench_hypotheses_h3.py)",
+                    "control": "a map built by build_h3_maps (tests/bench/bench_hypotheses_h3.py)"}
+#: Parts of an ema.modal warning saying that the reported damping is not an estimate.
+FAILED_WARNINGS = ("failed in every iteration", "did not converge")
+#: Bootstrap replicas asked of ema.modal.identify (the virtual test is noise-free: intervals unused).
+N_BOOTSTRAP = 1
 #: Estimators of the damping of each mode.
-ESTIMATORS = ("linearised", "half-power", "circle", "lscf", "peak-equivalent")
+ESTIMATORS = ("linearised", "half-power-peak", "half-power", "circle", "lscf", "peak-equivalent")
 
 
 def check_hypothesis(h):
@@ -184,16 +241,22 @@ def pick_mode(modes, target_hz, band):
     -------
     tuple
         ``(frequency Hz, damping ratio, reason)``; NaN and a reason when no finite
-        estimate lies in the band.
+        estimate lies in the band, or when the nearest one's warning says that its
+        damping is not an estimate (:data:`FAILED_WARNINGS`: e.g. the SDOF methods'
+        starting guess reported after every iteration failed).
     """
     import numpy as np
 
     f = np.asarray(modes["frequency"].values, float)
     z = np.asarray(modes["damping_ratio"].values, float)
-    ok = np.isfinite(f) & np.isfinite(z) & (f >= band[0]) & (f <= band[1])
-    if not ok.any():
+    warn = [str(w) for w in modes["warning"].values] if "warning" in modes else [""] * f.size
+    inside = np.isfinite(f) & (f >= band[0]) & (f <= band[1])
+    if not inside.any():
         return np.nan, np.nan, f"no estimate in {band[0]:.0f}-{band[1]:.0f} Hz ({f.size} found)"
-    i = np.flatnonzero(ok)[np.argmin(np.abs(f[ok] - target_hz))]
+    i = np.flatnonzero(inside)[np.argmin(np.abs(f[inside] - target_hz))]
+    failed = next((w for w in warn[i].split("; ") if any(k in w for k in FAILED_WARNINGS)), "")
+    if failed or not np.isfinite(z[i]):
+        return np.nan, np.nan, failed or "no finite damping ratio"
     return float(f[i]), float(z[i]), ""
 
 
@@ -233,7 +296,7 @@ def ema_damping(solution, method, bands, targets_hz):
         try:
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore")
-                found = identify(frf, method, band=(float(band[0]), float(band[1])), n_bootstrap=8)
+                found = identify(frf, method, band=(float(band[0]), float(band[1])), n_bootstrap=N_BOOTSTRAP)
         except (InputError, np.linalg.LinAlgError, ValueError) as exc:
             reasons.append(f"{method} failed: {exc}")
             continue
@@ -265,12 +328,62 @@ def peak_transmissibility(solution, bands):
     return out
 
 
+def half_power_peak(solution, bands, sensor):
+    """Half-power damping of the raw transmissibility peak of each band at one sensor.
+
+    The paper's reading: the -3 dB bandwidth of the |transmissibility| peak, nothing
+    subtracted (:func:`ema.halfpower.estimate` with its exact SDOF bandwidth relation,
+    fed ``T w^2`` so that it reads |T|; the peak is searched over the whole band and
+    both -3 dB points must lie inside it).
+
+    Parameters
+    ----------
+    solution : xarray.Dataset
+        FRF schema.
+    bands : numpy.ndarray
+        ``(M, 2)`` bands, Hz.
+    sensor : array_like of int
+        ``(M,)`` sensor index per mode.
+
+    Returns
+    -------
+    zeta : numpy.ndarray
+        ``(M,)``, NaN where no estimate.
+    reasons : list of str
+    """
+    import numpy as np
+
+    from ema.halfpower import estimate
+
+    f = solution["frequency"].values
+    T = solution["frf"].isel(reference=0).transpose("frequency", "response").values
+    zeta, reasons = np.full(len(bands), np.nan), []
+    for k, ((lo, hi), s) in enumerate(zip(bands, sensor)):
+        sel = (f >= lo) & (f <= hi)
+        if sel.sum() < 3:
+            reasons.append("fewer than three lines in the band")
+            continue
+        # an absolute transmissibility is Omega^2 times a receptance near the resonance (its numerator
+        # Omega^2 + 2i zeta Omega w is constant to O(zeta)), while estimate() takes an accelerance and
+        # divides by w^2: multiply by w^2 so that the bandwidth is read on |T| itself, as a test
+        # engineer reads it (on |T|/w^2 the flat-topped peak of a strongly damped mode has no -3 dB points)
+        fb = f[sel]
+        h = T[sel, s] * (2 * np.pi * fb) ** 2
+        f0 = float(fb[np.argmax(np.abs(T[sel, s]))])
+        # zeta0 sets the peak search to +-3 zeta0 f0: the whole band
+        _, z, why = estimate(h[:, None], fb, f0, max(hi - f0, f0 - lo) / (3 * f0))
+        zeta[k] = z[0]
+        reasons.append("; ".join(why))
+    return zeta, reasons
+
+
 def peak_equivalent(peak, peak_bare, zeta_bare):
     """Estimator-free damping ``zeta_eq = zeta_bare * T_bare / T`` at the mode's strongest sensor.
 
     For a linear SDOF under base excitation the peak transmissibility is
-    ``1/(2 zeta)`` to O(zeta^2), so this returns the mode's own damping; for a nonlinear
-    mode it is the damping of the linear mode with the same resonant amplification.
+    ``1/(2 zeta)`` to O(zeta^2), so this returns the mode's own damping (within 1% up to
+    zeta = 0.05; 5% low at 0.15); for a nonlinear mode it is the damping of the linear
+    mode with the same resonant amplification.
 
     Parameters
     ----------
@@ -347,6 +460,8 @@ def l1_virtual_test(setup, hypothesis, map_ds, fill, estimators=ESTIMATORS, bare
             reason[:, j] = ["" if r else "the linearised resonance did not settle" for r in modes["resolved"].values]
         elif est == "peak-equivalent":
             zeta[:, j] = z_eq
+        elif est == "half-power-peak":
+            zeta[:, j], reason[:, j] = half_power_peak(sol, bands, sensor)
         elif est in ("half-power", "circle", "lscf"):
             zeta[:, j], reason[:, j] = ema_damping(sol, est, bands, targets)
         else:
