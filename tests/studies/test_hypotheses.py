@@ -99,3 +99,11 @@ def test_a_hypothesis_without_its_map_is_counted_missing_not_scored(scored):
     table = H.hypothesis_table(ds).sel(hypothesis="H3", target="exp")
     assert (table["count"] == 0).all() and (table["missing"] == 4).all()
     assert "no stiffness-floor map" in str(ds["reason"].sel(hypothesis="H3", fill=0.75).values[0, 0])
+
+
+def test_build_map_refuses_a_non_positive_modulus_scale():
+    from data.errors import InputError
+    from dem.coupling.surrogate import build_map
+
+    with pytest.raises(InputError, match="modulus scale"):
+        build_map(0.75, modulus_scale=0.0)

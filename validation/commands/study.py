@@ -322,6 +322,7 @@ def _representation(args, methods):
 
 
 def _hypotheses(args, methods):
+    from dem.coupling.surrogate import PAPER_FILLS
     from validation.studies.hypotheses import HYPOTHESES, H3_FILL, hypothesis_table, score_hypotheses
     from validation.studies.hypotheses_report import hypotheses_doc, hypotheses_figure, hypotheses_lines
     from validation.studies.representation import EXPERIMENT_FILLS, paper_setup
@@ -339,9 +340,12 @@ def _hypotheses(args, methods):
             maps[name] = {round(H3_FILL, 6): read_map(path)}
     setup = paper_setup(resolution_hz=1.0 if args.quick else 0.5)
     hyps = list(HYPOTHESES.values())
-    bar, step = _bar(len(hyps) * (3 if args.quick else 6), "hypotheses")
+    fills = EXPERIMENT_FILLS if args.quick else PAPER_FILLS
+    runs = sum(len([f for f in fills if h.fills is None or any(abs(f - g) < 1e-6 for g in h.fills)])
+               for h in hyps if h.contact == "shipped" or maps is not None)
+    bar, step = _bar(runs, "hypotheses")
     try:
-        ds = score_hypotheses(setup, hyps, fills=EXPERIMENT_FILLS if args.quick else None, maps=maps, progress=step)
+        ds = score_hypotheses(setup, hyps, fills=fills, maps=maps, progress=step)
     finally:
         bar.close()
     table = hypothesis_table(ds)
