@@ -101,6 +101,20 @@ def test_a_hypothesis_without_its_map_is_counted_missing_not_scored(scored):
     assert "no stiffness-floor map" in str(ds["reason"].sel(hypothesis="H3", fill=0.75).values[0, 0])
 
 
+def test_a_hypothesis_is_counted_only_at_the_fills_it_is_defined_at(scored):
+    from data.errors import InputError
+    from validation.studies.representation import paper_setup
+
+    _, ds, _ = scored
+    wider = H.score_hypotheses(paper_setup(resolution_hz=2.0), [H.H0, H.H3], fills=(0.5, 0.75),
+                               estimators=("linearised",))
+    table = H.hypothesis_table(wider).sel(hypothesis="H3", target="exp")
+    assert (table["missing"] == 4).all()  # 0.75 only (no map); 0.5 is outside H3's definition
+    assert "scored only at fills 0.75" in str(wider["reason"].sel(hypothesis="H3", fill=0.5).values[0, 0])
+    with pytest.raises(InputError, match="no hypothesis could be computed"):
+        H.score_hypotheses(paper_setup(resolution_hz=2.0), [H.H3], fills=(0.5,))
+
+
 def test_build_map_refuses_a_non_positive_modulus_scale():
     from data.errors import InputError
     from dem.coupling.surrogate import build_map

@@ -534,7 +534,8 @@ def score_hypotheses(setup, hypotheses=None, fills=None, estimators=ESTIMATORS, 
         ``reason``, ``error_exp`` and ``error_comp`` (relative; NaN where no paper value
         or no estimate); over ``hypothesis`` x ``fill`` x ``mode``: ``frequency``,
         ``peak_T``, ``peak_T_bare``; ``exp``, ``comp`` (fill, mode); ``acting_cells``,
-        ``base_accel_g`` (hypothesis); attrs the protocol.
+        ``base_accel_g`` (hypothesis); ``applies`` (hypothesis, fill: the fills it is
+        defined at); attrs the protocol.
     """
     import numpy as np
     import xarray as xr
@@ -557,7 +558,11 @@ def score_hypotheses(setup, hypotheses=None, fills=None, estimators=ESTIMATORS, 
             if progress is not None:
                 progress(f"{h.name} {fill:g}")
         rows.append(per_fill)
-    template = next(r for row in rows for r in row if not isinstance(r, str))
+    template = next((r for row in rows for r in row if not isinstance(r, str)), None)
+    if template is None:
+        from data.errors import InputError
+
+        raise InputError("no hypothesis could be computed: " + "; ".join(sorted({r for row in rows for r in row})))
     blank = template.copy(deep=True)
     for name in ("damping_ratio", "frequency", "peak_T", "peak_T_bare"):
         blank[name][:] = np.nan
@@ -584,6 +589,8 @@ def score_hypotheses(setup, hypotheses=None, fills=None, estimators=ESTIMATORS, 
     ds["acting_cells"] = ("hypothesis", [setup.scene.patches[0].cells * h.acting_fraction for h in hyps])
     ds["base_accel_g"] = ("hypothesis", [h.base_accel_g for h in hyps], {"units": "g"})
     ds["title"] = ("hypothesis", [h.title for h in hyps])
+    ds["applies"] = (("hypothesis", "fill"), [[h.fills is None or any(abs(f - g) < 1e-6 for g in h.fills)
+                                               for f in fills] for h in hyps])
     ds.attrs.update(
         bands="per mode: edges at the geometric means of neighbouring excited modes' L1 linearised "
               "resonances, outer edges mirrored in log f, clipped to the solved band",
@@ -601,14 +608,15 @@ def hypothesis_table(ds):
     xarray.Dataset
         Over ``hypothesis`` x ``estimator`` x ``target`` (exp, comp): ``mean_abs_error``,
         ``max_abs_error``, ``count`` (paper values with an estimate) and ``missing``
-        (paper values without one: failed or not computed).
+        (paper values without one: failed, or its map not available), both over the fills
+        the hypothesis applies to (``applies``).
     """
     import xarray as xr
 
     out = []
     for target in ("exp", "comp"):
         err = abs(ds[f"error_{target}"])
-        has = ds[target].notnull()
+        has = ds[target].notnull() & ds["applies"] if "applies" in ds else ds[target].notnull()
         out.append(xr.Dataset({
             "mean_abs_error": err.where(has).mean(("fill", "mode"), skipna=True),
             "max_abs_error": err.where(has).max(("fill", "mode"), skipna=True),
