@@ -24,18 +24,50 @@ velocity are stored; the recording is their difference quotient (a boxcar averag
 the acceleration over each sample interval, identical on every channel, so it cancels
 in the transmissibility and keeps impact spikes from aliasing).
 
+The cells' step is compiled INTO this kernel (:data:`_step_cell`, numba IR inlining of
+:func:`dem.particles.kernels.step_cell` and the kernels it calls), never called as a
+shared symbol: numba links each cached kernel's callees as separate definitions of the
+same symbol, and a call to one resolves to whichever definition the process loaded
+first (``step_cells`` of the settling, ``init_cells``, or this kernel's own copy),
+each optimised in its own module and differing in the last bits.  A run resumed in a
+fresh process (no settling before the loop) then departed from the uninterrupted run
+after a few thousand steps of the chaotic bed (docs/notes/2026-12-19-checkpoint-resume.md).
+Self-contained, the kernel computes the same bits whatever ran before it.
+
 The loop is serial: every block couples all cells through the plate, and a parallel
 region per block costs more in thread wake-ups than it gains on a shared 2-core
 machine.  Run independent scenes in parallel instead (``hcdamp sweep``).
 """
 
+import types
+
 import numpy as np
 from numba import njit
 
-from dem.particles.kernels import step_cell
+from dem.particles import kernels as _K
 
 
-@njit(cache=True, nogil=True)
+def _inlined(fn, env):
+    """An ``inline="always"`` copy of the njit kernel `fn` whose globals are `env`.
+
+    Numba's IR inlining (lowered with the caller's flags) is the only way to keep a
+    callee out of the shared symbol table; the body is the kernel's own, not a copy of
+    its source.
+    """
+    f = fn.py_func
+    g = types.FunctionType(f.__code__, env, f.__name__, f.__defaults__, f.__closure__)
+    g.__qualname__ = f"{f.__qualname__}_inlined"
+    return njit(inline="always", nogil=True, fastmath=_K._FM)(g)
+
+
+_ENV = dict(vars(_K))
+_ENV["build_pair_list"] = _inlined(_K.build_pair_list, _ENV)
+_ENV["forces_cell"] = _inlined(_K.forces_cell, _ENV)
+#: :func:`dem.particles.kernels.step_cell`, inlined with its callees into :func:`coupled_chunk`.
+_step_cell = _inlined(_K.step_cell, _ENV)
+
+
+@njit(cache=True, nogil=True, inline="always")
 def _advance(A, B, gamma, a, g_dem, q, qd, base, dt):
     """One exact modal step and one base step under base acceleration `a` and modal force `g_dem`."""
     for k in range(q.shape[0]):
@@ -48,7 +80,7 @@ def _advance(A, B, gamma, a, g_dem, q, qd, base, dt):
     base[1] = base[1] + a * dt
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, fastmath=_K._FM)
 def coupled_chunk(n_steps, step0, sps, block, A, B, gamma, rows, scale, accel_mid, q, qd, base, g_dem,
                   ps, hist_pp, hist_pw, nl, ip, cp, en, kin, dt, reaction, out_qd, out_vb):
     """Advance plate and cells `n_steps` steps (a multiple of `block`) from global step `step0`.
@@ -136,7 +168,7 @@ def coupled_chunk(n_steps, step0, sps, block, A, B, gamma, rows, scale, accel_mi
             for j in range(block):
                 for i in range(6):
                     kin[c, i] = kin_block[j, c, i]
-                step_cell(c, ps, hist_pp, hist_pw, nl, ip, cp, en, kin, dt, reaction)
+                _step_cell(c, ps, hist_pp, hist_pw, nl, ip, cp, en, kin, dt, reaction)
                 f0 += reaction[c, 0]
                 f1 += reaction[c, 1]
                 f2 += reaction[c, 2]

@@ -25,7 +25,6 @@ patch and in total).
 """
 
 import math
-from pathlib import Path
 import sys
 import time
 import warnings
@@ -35,7 +34,7 @@ from tqdm import tqdm
 
 from data.errors import InputError
 from dem.coupling._coupled_kernel import coupled_chunk
-from dem.coupling.checkpoint import fingerprint, load_checkpoint, save_checkpoint
+from dem.coupling.checkpoint import fingerprint, load_checkpoint, remove_checkpoint, save_checkpoint
 from dem.coupling.excitation import base_acceleration, random_grid
 from dem.coupling.modal import modal_plate, point_rows, propagator, sensor_rows
 from dem.coupling.scene import G, contact_model, impact_speed_estimate
@@ -229,8 +228,22 @@ def _ensemble(scene, layout):
     return ens
 
 
-def _run_settings(scene, n_total, n_settle):
-    return f"{scene.identity()}|chunk={CHUNK_SAMPLES}|block={MAX_BLOCK}|steps={n_total}|settle={n_settle}|v2"
+def run_steps(scene):
+    """Steps of settling and in all of an L2 run of `scene`: ``(n_settle, n_total)``, multiples of the steps per sample."""
+    sps = scene.steps_per_sample
+    n_settle = sps * int(math.ceil(scene.settle_s / (sps * scene.dt)))
+    n_exc = sps * int(math.ceil(scene.excitation.duration_s * scene.fs)) + sps
+    return n_settle, n_settle + n_exc
+
+
+def run_fingerprint(scene):
+    """Fingerprint of an L2 run of `scene` (:func:`dem.coupling.checkpoint.fingerprint`): its checkpoints carry it.
+
+    The scene identity and the settings that fix the chunking; ``v3``: the coupled kernel
+    with the cells' step inlined (checkpoints of earlier kernels are refused).
+    """
+    n_settle, n_total = run_steps(scene)
+    return fingerprint(f"{scene.identity()}|chunk={CHUNK_SAMPLES}|block={MAX_BLOCK}|steps={n_total}|settle={n_settle}|v3")
 
 
 def predeflect(ens, rows, scale, omega):
@@ -275,20 +288,36 @@ def predeflect(ens, rows, scale, omega):
     return q, g_dem
 
 
-def simulate_l2(scene, checkpoint=None, resume=False, checkpoint_every_s=180.0, progress=True,
-                stop_after_chunks=None):
+#: Default wall-clock seconds between checkpoints (``hcdamp simulate --checkpoint-every``).
+CHECKPOINT_EVERY_S = 180.0
+
+
+def simulate_l2(scene, checkpoint=None, resume=False, checkpoint_every_s=CHECKPOINT_EVERY_S, progress=True,
+                stop_after_chunks=None, checkpoint_every_chunks=None, keep_checkpoint=False):
     """Run the coupled transient of `scene` and return its virtual recording.
 
     Parameters
     ----------
     scene : dem.coupling.scene.Scene
     checkpoint : str or os.PathLike, optional
-        Checkpoint file (``.npz``), written every `checkpoint_every_s` of wall time and
-        removed at the end of a completed run.
+        Checkpoint file (``.npz``), written atomically (:func:`dem.coupling.checkpoint.save_checkpoint`)
+        after the first chunk that ends `checkpoint_every_s` of wall time after the last
+        write, and removed at the end of a completed run.  A run killed at any moment
+        (during a write too) and resumed gives the recording of the uninterrupted run, bit
+        for bit.
     resume : bool
-        Continue from `checkpoint` (refused if it belongs to another scene).
+        Continue from `checkpoint` (refused if it is unreadable or belongs to another
+        scene or other run settings).
     checkpoint_every_s : float
-        Wall-clock seconds between checkpoints.
+        Wall-clock seconds between checkpoints (positive; the resolution is one chunk,
+        :data:`CHUNK_SAMPLES` output samples).
+    checkpoint_every_chunks : int, optional
+        Also checkpoint after every this many chunks (a trigger independent of the
+        machine's speed, for tests).
+    keep_checkpoint : bool
+        Leave the last checkpoint in place at the end, for a caller that removes it
+        (:func:`dem.coupling.checkpoint.remove_checkpoint`) once it has stored the recording:
+        a kill in between then still resumes.
     progress : bool
         tqdm progress bar with ETA on stderr.
     stop_after_chunks : int, optional
@@ -307,15 +336,19 @@ def simulate_l2(scene, checkpoint=None, resume=False, checkpoint_every_s=180.0, 
     wall_start = time.perf_counter()
     if resume and checkpoint is None:
         raise InputError("--resume needs a checkpoint file")
+    if not (isinstance(checkpoint_every_s, (int, float)) and math.isfinite(checkpoint_every_s)
+            and checkpoint_every_s > 0):
+        raise InputError(f"the checkpoint interval must be a positive number of seconds, got {checkpoint_every_s!r}")
+    if checkpoint_every_chunks is not None and not (isinstance(checkpoint_every_chunks, (int, np.integer))
+                                                    and checkpoint_every_chunks >= 1):
+        raise InputError(f"checkpoint_every_chunks must be a positive integer, got {checkpoint_every_chunks!r}")
     plate, modes = modal_plate(scene)
     sensors = scene.sensor_table()
     layout = cell_layout(scene)
     nm = modes.sizes["mode"]
     sps = scene.steps_per_sample
     dt = scene.dt
-    n_settle = sps * int(math.ceil(scene.settle_s / (sps * dt)))
-    n_exc = sps * int(math.ceil(scene.excitation.duration_s * scene.fs)) + sps
-    n_total = n_settle + n_exc
+    n_settle, n_total = run_steps(scene)
     chunk = sps * CHUNK_SAMPLES
     block = max(b for b in range(1, MAX_BLOCK + 1) if sps % b == 0)
     n_chunks = int(math.ceil(n_total / chunk))
@@ -325,7 +358,7 @@ def simulate_l2(scene, checkpoint=None, resume=False, checkpoint_every_s=180.0, 
                                 else np.zeros((0, 3, nm)))
     scale = layout["scale"]
     srows = sensor_rows(plate, modes, sensors)
-    fp = fingerprint(_run_settings(scene, n_total, n_settle))
+    fp = run_fingerprint(scene)
     grid = random_grid(scene.excitation, scene.fs) if scene.excitation.kind == "random" else None
 
     # modal and base velocities at steps 0, sps, 2 sps, ... (CHUNK_SAMPLES per chunk)
@@ -372,8 +405,9 @@ def simulate_l2(scene, checkpoint=None, resume=False, checkpoint_every_s=180.0, 
         done_chunks += 1
         last_chunk = ch == n_chunks - 1
         stop = stop_after_chunks is not None and done_chunks >= stop_after_chunks and not last_chunk
+        by_chunks = checkpoint_every_chunks is not None and done_chunks % checkpoint_every_chunks == 0
         if checkpoint is not None and not last_chunk and (
-                stop or time.perf_counter() - last_save >= checkpoint_every_s):
+                stop or by_chunks or time.perf_counter() - last_save >= checkpoint_every_s):
             state = {f"dem_{i}": a for i, a in enumerate(arrays)}
             state.update(A=A, B=B, gamma=gamma, rows=rows, srows=srows, q=q, qd=qd, base=base, g_dem=g_dem,
                          out_qd=out_qd[:s0 + CHUNK_SAMPLES], out_vb=out_vb[:s0 + CHUNK_SAMPLES],
@@ -412,8 +446,8 @@ def simulate_l2(scene, checkpoint=None, resume=False, checkpoint_every_s=180.0, 
         "wall_s": wall,
         "particle_steps_per_s": particles * (n_total - first_chunk * chunk) / wall if particles else 0.0,
     }
-    if checkpoint is not None:
-        Path(checkpoint).unlink(missing_ok=True)
+    if checkpoint is not None and not keep_checkpoint:
+        remove_checkpoint(checkpoint)
     return virtual_recording(acc_s[:, :n_out], acc_b[:n_out], sensors, fs, scene.excitation.describe(), attrs)
 
 
@@ -425,4 +459,5 @@ def _empty_dem():
 
 
 __all__ = ["simulate_l2", "cell_layout", "representative_points", "patch_cells", "excited_mode_rows", "sampling_error",
-           "auto_n_rep", "predeflect", "CHUNK_SAMPLES", "MAX_BLOCK"]
+           "auto_n_rep", "predeflect", "CHUNK_SAMPLES", "MAX_BLOCK", "CHECKPOINT_EVERY_S",
+           "run_steps", "run_fingerprint"]
