@@ -91,7 +91,7 @@ def representation(scene, fidelity, data=None):
 
 
 def run_fidelity(scene, fidelity, *, resolution_hz=0.5, method="lscf", output=None, checkpoint=None,
-                 resume=False, progress=True, harmonics=1):
+                 resume=False, progress=True, harmonics=1, checkpoint_every_s=None):
     """Simulate `scene` at `fidelity` and return its excited modes.
 
     Parameters
@@ -109,6 +109,9 @@ def run_fidelity(scene, fidelity, *, resolution_hz=0.5, method="lscf", output=No
         L2 checkpoint file (default ``OUTPUT.ckpt.npz`` when `output` is given).
     resume : bool
         L2: continue a killed run from its checkpoint.
+    checkpoint_every_s : float, optional
+        L2: wall-clock seconds between checkpoints (default
+        :data:`dem.coupling.transient.CHECKPOINT_EVERY_S`).
     progress : bool
         L2: tqdm progress bar on stderr.
     harmonics : {1, 2}
@@ -129,6 +132,8 @@ def run_fidelity(scene, fidelity, *, resolution_hz=0.5, method="lscf", output=No
         raise InputError(f"the FRF resolution must be positive, got {resolution_hz} Hz")
     if resume and fidelity != "L2":
         raise InputError("resume applies to fidelity L2 only")
+    if checkpoint_every_s is not None and fidelity != "L2":
+        raise InputError("the checkpoint interval applies to fidelity L2 only")
     if harmonics != 1 and fidelity != "L1":
         raise InputError("harmonics applies to fidelity L1 only")
     labels = list(scene.excited_damping)
@@ -143,15 +148,15 @@ def run_fidelity(scene, fidelity, *, resolution_hz=0.5, method="lscf", output=No
         data, model = solve_scene(scene, resolution_hz=resolution_hz, harmonics=harmonics)
         modes = excited_modes(model, labels)
     else:
-        data = _simulate_l2(scene, output, checkpoint, resume, progress)
+        data = _simulate_l2(scene, output, checkpoint, resume, progress, checkpoint_every_s)
         modes = _identify_l2(scene, data, resolution_hz, method)
     if output is not None and fidelity != "L2":
         write_output(data, output)
     return modes, data, representation(scene, fidelity, data)
 
 
-def _simulate_l2(scene, output, checkpoint, resume, progress):
-    from dem.coupling.transient import simulate_l2
+def _simulate_l2(scene, output, checkpoint, resume, progress, checkpoint_every_s=None):
+    from dem.coupling.transient import CHECKPOINT_EVERY_S, simulate_l2
 
     if checkpoint is None and output is not None:
         checkpoint = str(output) + ".ckpt.npz"
@@ -159,9 +164,15 @@ def _simulate_l2(scene, output, checkpoint, resume, progress):
         raise InputError("resuming needs a checkpoint path or an output path (checkpoint OUT.ckpt.npz)")
     if resume and not Path(checkpoint).exists():
         raise InputError(f"no checkpoint to resume at {checkpoint}")
-    rec = simulate_l2(scene, checkpoint=checkpoint, resume=resume, progress=progress)
+    every = CHECKPOINT_EVERY_S if checkpoint_every_s is None else checkpoint_every_s
+    rec = simulate_l2(scene, checkpoint=checkpoint, resume=resume, progress=progress, checkpoint_every_s=every,
+                      keep_checkpoint=True)
     if output is not None:  # the recording first: it is the test's raw data, whatever the identification says
         write_output(rec, output)
+    if checkpoint is not None:  # only now: a kill before the recording is stored still resumes
+        from dem.coupling.checkpoint import remove_checkpoint
+
+        remove_checkpoint(checkpoint)
     return rec
 
 

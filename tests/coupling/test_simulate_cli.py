@@ -44,6 +44,9 @@ def test_l0_particles_lower_the_frequencies(capsys):
         (["--excitation", "f1_hz"], "KEY=VALUE"),
         (["--resume"], "L2"),
         (["--harmonics", "2"], "L1 only"),
+        (["--checkpoint-every", "5"], "L2 only"),
+        (["--fidelity", "L2", "--fill", "0", "--checkpoint-every", "0"], "checkpoint interval"),
+        (["--fidelity", "L2", "--fill", "0", "--checkpoint-every", "-3"], "checkpoint interval"),
     ],
 )
 def test_bad_input_exits_2_with_one_line_and_no_file(argv, message, capsys, tmp_path):
@@ -124,3 +127,49 @@ def test_l0_frfs_as_uff58b(tmp_path, capsys):
     a, b = read_frf_uff(uff), xr.load_dataset(nc, engine="h5netcdf")
     np.testing.assert_allclose(a.frequency.values, b.frequency.values, rtol=1e-9)
     np.testing.assert_array_equal(a.frf.values, b.frf.values)
+
+
+@pytest.mark.parametrize("argv, every", [(["--checkpoint-every", "2.5"], 2.5), ([], 180.0)])
+def test_checkpoint_every_reaches_the_l2_run(argv, every, tmp_path, monkeypatch, capsys):
+    import dem.coupling.transient as transient
+    from data.errors import InputError
+
+    seen = {}
+
+    def fake(scene, **kw):  # stands in for the coupled run: records what the CLI asked for
+        seen.update(kw)
+        raise InputError("stopped by the test")
+
+    monkeypatch.setattr(transient, "simulate_l2", fake)
+    out = tmp_path / "rec.nc"
+    assert main(["simulate", _small_scene(tmp_path), "--fidelity", "L2", "-o", str(out), *argv]) == 2
+    assert "stopped by the test" in capsys.readouterr().err
+    assert seen["checkpoint_every_s"] == every
+    assert seen["checkpoint"] == str(out) + ".ckpt.npz"
+
+
+def test_the_checkpoint_outlives_a_failed_output_write(tmp_path, monkeypatch):
+    # the run removes its checkpoint only once the recording is stored: a kill (here a failed
+    # write) in between still resumes, to the same recording
+    import numpy as np
+
+    import validation.simulate as vs
+    from dem.coupling.scene import scene_from_dict
+    from dem.coupling.transient import simulate_l2
+
+    scene = scene_from_dict({"plate": {"mesh": "14x13"}, "patch": [], "modes": {"max_frequency_hz": 600.0},
+                             "excitation": {"kind": "stepped-sine", "frequencies_hz": [150.0], "dwell_s": 0.03}})
+    out = tmp_path / "rec.nc"
+    ckpt = tmp_path / "rec.nc.ckpt.npz"
+
+    def boom(data, output):
+        raise OSError("disk full")
+
+    monkeypatch.setattr(vs, "write_output", boom)
+    with pytest.raises(OSError, match="disk full"):
+        vs._simulate_l2(scene, out, None, False, False, 1e-9)  # a checkpoint after every chunk
+    assert ckpt.exists() and not out.exists()
+    monkeypatch.undo()
+    resumed = vs._simulate_l2(scene, out, None, True, False)
+    assert np.array_equal(resumed.accel.values, simulate_l2(scene, progress=False).accel.values)
+    assert out.exists() and not ckpt.exists()

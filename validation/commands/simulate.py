@@ -37,6 +37,8 @@ def register(subparsers):
                    help="L2 modal identification method (default lscf)")
     p.add_argument("--checkpoint", help="L2 checkpoint file (default: OUT.ckpt.npz next to -o)")
     p.add_argument("--resume", action="store_true", help="continue a killed L2 run from its checkpoint")
+    p.add_argument("--checkpoint-every", type=float, metavar="SECONDS",
+                   help="L2: wall-clock seconds between checkpoints (default 180)")
     p.add_argument("-o", "--output", help="write the recording (L2) or FRFs (L0, L1): .uff/.unv as UFF 58b, "
                                           "else NetCDF (.nc)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
@@ -123,7 +125,8 @@ def run(args):
     scene = scene_from_dict(d)
     modes, _, info = run_fidelity(scene, args.fidelity, resolution_hz=args.resolution, method=args.method,
                                   output=args.output, checkpoint=args.checkpoint, resume=args.resume,
-                                  progress=not args.no_progress, harmonics=args.harmonics)
+                                  progress=not args.no_progress, harmonics=args.harmonics,
+                                  checkpoint_every_s=args.checkpoint_every)
     out = {"fidelity": args.fidelity, "modes": modes, "cpu_s": time.process_time() - t0, **info}
     if args.json:
         print(json.dumps(out))
