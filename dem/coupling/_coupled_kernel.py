@@ -26,12 +26,13 @@ in the transmissibility and keeps impact spikes from aliasing).
 
 The cells' step is compiled INTO this kernel (:data:`_step_cell`, numba IR inlining of
 :func:`dem.particles.kernels.step_cell` and the kernels it calls), never called as a
-shared symbol: numba links each cached kernel's callees as separate definitions of the
-same symbol, and a call to one resolves to whichever definition the process loaded
-first (``step_cells`` of the settling, ``init_cells``, or this kernel's own copy),
-each optimised in its own module and differing in the last bits.  A run resumed in a
-fresh process (no settling before the loop) then departed from the uninterrupted run
-after a few thousand steps of the chaotic bed (docs/notes/2026-12-19-checkpoint-resume.md).
+shared symbol.  Numba names the callees in its cached object files with a counter of the
+compiling session, so the copies of ``forces_cell`` linked into ``init_cells``,
+``step_cells`` and a kernel calling them can carry the same symbol name, and a call
+resolves to the copy the process loaded first; each copy is optimised in its own module
+(fastmath) and differs in the last bits.  A run resumed in a fresh process (no settling
+before the loop) ran another copy than the uninterrupted run and departed from it after
+a few thousand steps of the chaotic bed (docs/notes/2026-12-19-checkpoint-resume.md).
 Self-contained, the kernel computes the same bits whatever ran before it.
 
 The loop is serial: every block couples all cells through the plate, and a parallel
