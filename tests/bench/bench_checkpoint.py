@@ -10,10 +10,15 @@ Two measurements (hand-run, not collected by the default test command):
    run without checkpoints and with a checkpoint after every chunk, side by side, wall and
    CPU time.
 
+3. ``kernel``: CPU time of one chunk of :func:`dem.coupling._coupled_kernel.coupled_chunk`
+   from the test scene's state after 3 chunks (median of 5), to compare kernel versions
+   (run it in each tree).
+
 Usage::
 
     python tests/bench/bench_checkpoint.py write [--repeat 5] [--folder DIR]
     python tests/bench/bench_checkpoint.py run
+    python tests/bench/bench_checkpoint.py kernel
 """
 
 import argparse
@@ -90,17 +95,56 @@ def bench_run():
             print(f"{label:12s} wall {time.perf_counter() - w0:7.2f} s  cpu {time.process_time() - c0:7.2f} s")
 
 
+def bench_kernel():
+    from dem.coupling import _coupled_kernel
+    from dem.coupling.excitation import base_acceleration
+    from dem.coupling.transient import run_steps
+
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "coupling"))
+    from test_checkpoint_resume import SCENE
+
+    scene = scene_from_dict(SCENE)
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / "c.npz"
+        simulate_l2(scene, checkpoint=path, progress=False, stop_after_chunks=3)
+        state = dict(np.load(path))
+    sps, dt = scene.steps_per_sample, scene.dt
+    n_settle, _ = run_steps(scene)
+    chunk = sps * CHUNK_SAMPLES
+    block = max(b for b in range(1, 9) if sps % b == 0)
+    step0 = 3 * chunk
+    a_mid = base_acceleration(scene.excitation, (np.arange(step0, step0 + chunk) + 0.5 - n_settle) * dt)
+    scale = cell_layout(scene)["scale"]
+
+    def once():
+        s = {k: v.copy() for k, v in state.items()}
+        dem = [s[f"dem_{i}"] for i in range(9)]
+        out_qd, out_vb = np.zeros((CHUNK_SAMPLES, s["q"].size)), np.zeros(CHUNK_SAMPLES)
+        t0 = time.process_time()
+        _coupled_kernel.coupled_chunk(chunk, step0, sps, block, s["A"], s["B"], s["gamma"], s["rows"], scale, a_mid,
+                                      s["q"], s["qd"], s["base"], s["g_dem"], *dem[:7], dem[7], dt, dem[8],
+                                      out_qd, out_vb)
+        return time.process_time() - t0
+
+    once()
+    times = [once() for _ in range(5)]
+    print(f"{_coupled_kernel.__file__}: one chunk ({chunk} steps, {scale.size} cells) median CPU "
+          f"{np.median(times):.4f} s over 5")
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("what", choices=("write", "run"))
+    ap.add_argument("what", choices=("write", "run", "kernel"))
     ap.add_argument("--repeat", type=int, default=5)
     ap.add_argument("--folder", default=None, help="folder for the checkpoint (default: the system's temp)")
     args = ap.parse_args(argv)
     warnings.simplefilter("ignore")
     if args.what == "write":
         bench_write(args.repeat, args.folder)
-    else:
+    elif args.what == "run":
         bench_run()
+    else:
+        bench_kernel()
 
 
 if __name__ == "__main__":
