@@ -153,7 +153,7 @@ def l2_identification_problem(scene, resolution_hz):
 
 
 def run_fidelity(scene, fidelity, *, resolution_hz=0.5, method="lscf", output=None, checkpoint=None,
-                 resume=False, progress=True, harmonics=1, source="scene"):
+                 resume=False, progress=True, harmonics=1, source="scene", checkpoint_every_s=None):
     """Simulate `scene` at `fidelity` and return its excited modes.
 
     Parameters
@@ -171,6 +171,9 @@ def run_fidelity(scene, fidelity, *, resolution_hz=0.5, method="lscf", output=No
         L2 checkpoint file (default ``OUTPUT.ckpt.npz`` when `output` is given).
     resume : bool
         L2: continue a killed run from its checkpoint.
+    checkpoint_every_s : float, optional
+        L2: wall-clock seconds between checkpoints (default
+        :data:`dem.coupling.transient.CHECKPOINT_EVERY_S`).
     progress : bool
         L2: tqdm progress bar on stderr.
     harmonics : {1, 2}
@@ -200,6 +203,8 @@ def run_fidelity(scene, fidelity, *, resolution_hz=0.5, method="lscf", output=No
         raise InputError(f"the FRF resolution must be positive, got {resolution_hz} Hz")
     if resume and fidelity != "L2":
         raise InputError("resume applies to fidelity L2 only")
+    if checkpoint_every_s is not None and fidelity != "L2":
+        raise InputError("the checkpoint interval applies to fidelity L2 only")
     if harmonics != 1 and fidelity != "L1":
         raise InputError("harmonics applies to fidelity L1 only")
     labels = list(scene.excited_damping)
@@ -220,15 +225,15 @@ def run_fidelity(scene, fidelity, *, resolution_hz=0.5, method="lscf", output=No
         if problem:
             warnings.warn(f"{source}: {problem}; the recording is written to {output} but its identification "
                           f"will fail", RuntimeWarning, stacklevel=2)
-        data = _simulate_l2(scene, output, checkpoint, resume, progress)
+        data = _simulate_l2(scene, output, checkpoint, resume, progress, checkpoint_every_s)
         modes = _identify_l2(scene, data, resolution_hz, method)
     if output is not None and fidelity != "L2":
         write_output(data, output)
     return modes, data, representation(scene, fidelity, data)
 
 
-def _simulate_l2(scene, output, checkpoint, resume, progress):
-    from dem.coupling.transient import simulate_l2
+def _simulate_l2(scene, output, checkpoint, resume, progress, checkpoint_every_s=None):
+    from dem.coupling.transient import CHECKPOINT_EVERY_S, simulate_l2
 
     if checkpoint is None and output is not None:
         checkpoint = str(output) + ".ckpt.npz"
@@ -236,9 +241,15 @@ def _simulate_l2(scene, output, checkpoint, resume, progress):
         raise InputError("resuming needs a checkpoint path or an output path (checkpoint OUT.ckpt.npz)")
     if resume and not Path(checkpoint).exists():
         raise InputError(f"no checkpoint to resume at {checkpoint}")
-    rec = simulate_l2(scene, checkpoint=checkpoint, resume=resume, progress=progress)
+    every = CHECKPOINT_EVERY_S if checkpoint_every_s is None else checkpoint_every_s
+    rec = simulate_l2(scene, checkpoint=checkpoint, resume=resume, progress=progress, checkpoint_every_s=every,
+                      keep_checkpoint=True)
     if output is not None:  # the recording first: it is the test's raw data, whatever the identification says
         write_output(rec, output)
+    if checkpoint is not None:  # only now: a kill before the recording is stored still resumes
+        from dem.coupling.checkpoint import remove_checkpoint
+
+        remove_checkpoint(checkpoint)
     return rec
 
 
