@@ -39,6 +39,9 @@ MIN_PINNED_GAP = 0.10  # every EMS MAC < 0.97 of the study had |gap| <= 8.7%; |g
 MAX_STATIC_RATIO = 0.5  # study: f / f_pinned,1 <= 0.41 gave MAC >= 0.99, the first MAC < 0.97 at 0.95
 MAX_SEREP_CONDITION = 10.0  # study: cond_2(C Phi) < 10 gave MAC >= 0.974, the first MAC < 0.97 at 12.8
 COUPLING_FLOOR = 1e-6  # relative reaction below this: the pinned mode is also a free mode
+# Spatial aliasing (the aliasing study, docs/notes/2026-12-19-expansion-aliasing.md; tests/expansion/test_aliasing.py)
+MAX_SENSOR_AUTOMAC = 0.9  # two FE modes with a sensor auto-MAC above this cannot be told apart at the sensors
+MIN_PAIRED_MAC = 0.8  # an expanded shape must resemble its paired FE mode at least this much (full field, M-weighted)
 
 
 def total_mass(model):
@@ -139,3 +142,42 @@ def serep_warning(condition, n_basis, n_sensors):
     if not condition <= MAX_SEREP_CONDITION:
         issues.append(f"the basis condition number is {condition:.3g} (> {MAX_SEREP_CONDITION:g})")
     return ("SEREP cannot be trusted: " + " and ".join(issues) + ".") if issues else ""
+
+
+def aliasing_warning(frequency_hz, alias_mac, partner_hz, ambiguous):
+    """Sentence for a mode whose paired FE mode has an aliased partner inside the pairing window, or ""."""
+    if not ambiguous:
+        return ""
+    return (f"the FE mode paired with {frequency_hz:.1f} Hz and the FE mode at {partner_hz:.1f} Hz are "
+            f"indistinguishable at the sensors (auto-MAC {alias_mac:.3f} > {MAX_SENSOR_AUTOMAC:g}) and both lie "
+            f"near the measured frequency: SEREP cannot tell which mode was measured")
+
+
+def basis_aliasing_warning(alias_mac, hz_a, hz_b):
+    """Sentence for a SEREP basis holding two modes alike at the sensors, or ""."""
+    if not alias_mac > MAX_SENSOR_AUTOMAC:
+        return ""
+    return (f"the basis holds FE modes {hz_a:.1f} and {hz_b:.1f} Hz that are indistinguishable at the sensors "
+            f"(auto-MAC {alias_mac:.3f} > {MAX_SENSOR_AUTOMAC:g})")
+
+
+def shape_warning(paired_mac, paired_hz, best_hz, best_mac):
+    """Sentence for an expanded shape that is not its paired FE mode, or "".
+
+    Parameters
+    ----------
+    paired_mac : float
+        Full-field MAC with the paired FE mode (NaN: no FE mode in the pairing window).
+    paired_hz, best_hz : float
+        Frequencies of the paired FE mode and of the FE mode most like the result, Hz.
+    best_mac : float
+    """
+    if not np.isfinite(paired_mac):
+        return "no FE mode lies within the pairing window of the measured frequency"
+    if best_hz != paired_hz and best_mac > paired_mac:
+        return (f"the expanded shape looks like the FE mode at {best_hz:.1f} Hz (MAC {best_mac:.2f}), not the "
+                f"paired FE mode at {paired_hz:.1f} Hz (MAC {paired_mac:.2f})")
+    if paired_mac < MIN_PAIRED_MAC:
+        return (f"the expanded shape resembles the paired FE mode at {paired_hz:.1f} Hz only by MAC "
+                f"{paired_mac:.2f} (< {MIN_PAIRED_MAC:g})")
+    return ""

@@ -1,11 +1,17 @@
 """Expand measured modes onto every DOF of a model: EMS, SEREP, static, or ``auto``.
 
 ``auto`` uses EMS wherever its diagnostics are healthy (noise gain and pinned-structure
-gap within the thresholds of :mod:`expansion.diagnostics`); otherwise SEREP on an
-automatically chosen, well-conditioned FE basis with redundancy (at least
+gap within the thresholds of :mod:`expansion.diagnostics`); otherwise SEREP on a basis of
+its own: the FE mode the measured mode pairs with (:func:`expansion.aliasing.identify`)
+first, then the FE modes nearest in frequency that keep the basis well-conditioned, free of
+modes alike at the sensors (spatial aliasing), with redundancy (at least
 ``SEREP_REDUNDANCY`` sensors per basis mode); if that basis cannot be found, the
-regularised minimum-dynamic-residual expansion (:func:`expansion.serep.mdre`).  Each
-mode says which method it got and why.
+regularised minimum-dynamic-residual expansion (:func:`expansion.serep.mdre`).  SEREP is
+refused where an aliased partner of the paired FE mode lies near the measured frequency
+(the sensors and the frequency cannot tell which was measured), and a SEREP or regularised
+result that resembles another FE mode more than the paired one is rejected: the mode then
+keeps its EMS shape with EMS's warning and the reason.  Each mode says which method it got
+and why.
 """
 
 import numpy as np
@@ -18,6 +24,7 @@ from expansion.constraint import eliminate
 from expansion.ems import ems
 from expansion.femodes import fe_modes
 from expansion.measured import align_measured
+from expansion.aliasing import basis_aliasing, identify, shape_check
 from expansion.serep import auto_basis, mdre, serep
 from expansion.static import static
 
@@ -37,17 +44,83 @@ def check_mass(M):
         raise InputError("M is not positive definite (it has a non-positive eigenvalue)")
 
 
-def _serep_block(fe, Phi_s, f, phi_m, C, M, m_total, n_sensors, basis):
+def _serep_mode(fe, Phi_s, f, pm, C, M, m_total, basis, ident, i):
+    """SEREP of one measured mode on its own basis: the paired FE mode first, aliased partners excluded.
+
+    Returns (shape, condition, basis indices, noise gain, warning sentences).
+    """
+    m = C.shape[0]
+    fe_f = fe["frequency"].values
+    j = int(ident["paired"][i])
     if basis is None:
-        idx = auto_basis(fe["frequency"].values, Phi_s, f, dg.MAX_SEREP_CONDITION, max(1, n_sensors // SEREP_REDUNDANCY))
+        idx = auto_basis(fe_f, Phi_s, [f], dg.MAX_SEREP_CONDITION, max(1, m // SEREP_REDUNDANCY),
+                         first=j if j >= 0 else None, exclude=ident["aliased"][i], max_auto_mac=dg.MAX_SENSOR_AUTOMAC)
     else:
-        idx = [int(j) for j in basis]
+        idx = [int(k) for k in basis]
         if not idx or min(idx) < 0 or max(idx) >= Phi_s.shape[1]:
             raise InputError(f"SEREP basis indices must be in 0..{Phi_s.shape[1] - 1}, got {idx}")
     Phi = fe["shape"].values[idx]
-    shapes, cond, rank = serep(Phi, C, phi_m)
+    shapes, cond, _ = serep(Phi, C, pm[None])
     T = Phi.T @ np.linalg.pinv(Phi_s[:, idx], rcond=1e-3)
-    return shapes, cond, len(idx), dg.noise_gain(T, M, m_total), idx
+    a_mac, (ka, kb) = basis_aliasing(Phi_s[:, idx])
+    issues = [dg.aliasing_warning(f, ident["alias_mac"][i], fe_f[max(ident["partner"][i], 0)], ident["ambiguous"][i]),
+              dg.basis_aliasing_warning(a_mac, fe_f[idx[ka]], fe_f[idx[kb]])]
+    return shapes[0], cond, idx, dg.noise_gain(T, M, m_total), issues
+
+
+def _shape_issue(shape, fe, M, j):
+    """dg.shape_warning of an expanded shape against the paired FE mode `j`; also returns the paired MAC."""
+    fe_f = fe["frequency"].values
+    paired_mac, best, best_mac = shape_check(shape, fe["shape"].values, M, j)
+    return dg.shape_warning(paired_mac, fe_f[j] if j >= 0 else np.nan, fe_f[best], best_mac), paired_mac
+
+
+def _sentence(kind, issues):
+    issues = [w for w in issues if w]
+    return f"{kind} cannot be trusted: " + "; ".join(issues) + "." if issues else ""
+
+
+def _serep_or_fallback(out, alias, i, method, model, C, fe, Phi_s, f, phi_m, noise, m_total, ident, basis):
+    """Expand mode `i` by SEREP (forced, or auto where EMS is unhealthy) and check the result.
+
+    auto: an ambiguous pairing refuses SEREP; an ill-conditioned basis gives the regularised
+    expansion; a result that is not its paired FE mode is rejected.  A refused or rejected
+    mode keeps its (warned) EMS shape and the warning says why SEREP was not used.
+    """
+    m, M, fe_f = C.shape[0], model.M, fe["frequency"].values
+    j = int(ident["paired"][i])
+    shape, cond, idx, g, issues = _serep_mode(fe, Phi_s, f[i], phi_m[i], C, M, m_total, basis, ident, i)
+    sw = dg.serep_warning(cond, len(idx), m)
+    labels = ", ".join(f"{fe_f[k]:.1f}" for k in idx)
+    ems_warning = out["warning"][i]
+    if method == "serep":
+        shape_issue, alias["paired_mac"][i] = _shape_issue(shape, fe, M, j)
+        out["shape"][i], out["noise_gain"][i], out["serep_condition"][i] = shape, g, cond
+        out["warning"][i] = _sentence("SEREP", [sw.removeprefix("SEREP cannot be trusted: ").rstrip(".")] + issues
+                                      + [shape_issue])
+        return
+    refused = _sentence("SEREP", issues[:1])
+    if not refused and not sw:
+        shape_issue, pmac = _shape_issue(shape, fe, M, j)
+        if not shape_issue:
+            out["shape"][i], out["noise_gain"][i], out["serep_condition"][i] = shape, g, cond
+            out["method_used"][i], alias["paired_mac"][i], out["warning"][i] = "serep", pmac, ""
+            out["reason"][i] = f"EMS unhealthy ({ems_warning}); SEREP on {len(idx)} FE modes ({labels} Hz), cond {cond:.3g}"
+            return
+        refused = f"the SEREP result on {len(idx)} FE modes ({labels} Hz) was rejected: {shape_issue}."
+    elif not refused:
+        shapes, misfit, maps = mdre(fe_f, fe["shape"].values, C, f[i:i + 1], phi_m[i:i + 1], noise)
+        shape_issue, pmac = _shape_issue(shapes[0], fe, M, j)
+        if not shape_issue:
+            out["shape"][i], out["method_used"][i], out["warning"][i] = shapes[0], "regularised", ""
+            out["noise_gain"][i] = dg.noise_gain(fe["shape"].values.T @ maps[0], M, m_total)
+            out["serep_condition"][i], alias["paired_mac"][i] = cond, pmac
+            out["reason"][i] = (f"EMS unhealthy ({ems_warning}) and no well-conditioned SEREP basis ({sw}); "
+                                f"minimum dynamic residual expansion, sensor misfit {100 * misfit[0]:.1f}%")
+            return
+        refused = f"no well-conditioned SEREP basis ({sw}) and the regularised result was rejected: {shape_issue}."
+    out["reason"][i] = f"EMS unhealthy and SEREP not usable ({refused}); the EMS shape is kept, with its warning"
+    out["warning"][i] = f"{ems_warning} {refused}"
 
 
 def expand(model, smap, modes, method="auto", noise=0.02, fe=None, serep_basis=None):
@@ -114,38 +187,21 @@ def expand(model, smap, modes, method="auto", noise=0.02, fe=None, serep_basis=N
         out["noise_gain"][:] = g
         out["warning"][:] = [dg.static_warning(fi, pinned, g) for fi in f]
     bad = np.array([bool(w) for w in out["warning"]]) if method == "auto" else np.zeros(nm, bool)
+    alias = dict(alias_mac=np.full(nm, np.nan), alias_partner=np.full(nm, np.nan), paired_fe=np.full(nm, np.nan),
+                 paired_mac=np.full(nm, np.nan))
     if method == "serep" or bad.any():
         if fe is None:
             fe = fe_modes(model, fmax_hz=FE_BAND * f.max())
+        fe_f = fe["frequency"].values
         Phi_s = np.asarray(C @ fe["shape"].values.T)
-        sel = np.arange(nm) if method == "serep" else np.flatnonzero(bad)
-        shapes, cond, k, g, idx = _serep_block(fe, Phi_s, f, phi_m[sel], C, model.M, m_total, m,
-                                             serep_basis if method == "serep" else None)
-        sw = dg.serep_warning(cond, k, m)
-        labels = ", ".join(f"{fe['frequency'].values[j]:.1f}" for j in idx)
-        if method == "serep" or not sw:
-            out["shape"][sel] = shapes
-            out["method_used"][sel] = "serep"
-            out["noise_gain"][sel] = g
-            out["serep_condition"][sel] = cond
-            for i in sel:
-                out["reason"][i] = (
-                    "requested" if method == "serep"
-                    else f"EMS unhealthy ({out['warning'][i]}); SEREP on {k} FE modes ({labels} Hz), cond {cond:.3g}"
-                )
-                out["warning"][i] = sw
-        else:
-            shapes, misfit, maps = mdre(fe["frequency"].values, fe["shape"].values, C, f[sel], phi_m[sel], noise)
-            for j, i in enumerate(sel):
-                out["shape"][i] = shapes[j]
-                out["method_used"][i] = "regularised"
-                out["noise_gain"][i] = dg.noise_gain(fe["shape"].values.T @ maps[j], model.M, m_total)
-                out["serep_condition"][i] = cond
-                out["reason"][i] = (
-                    f"EMS unhealthy ({out['warning'][i]}) and no well-conditioned SEREP basis ({sw}); "
-                    f"minimum dynamic residual expansion, sensor misfit {100 * misfit[j]:.1f}%"
-                )
-                out["warning"][i] = ""
+        ident = identify(fe_f, Phi_s, f, phi_m, dg.MAX_SENSOR_AUTOMAC)
+        ok = ident["paired"] >= 0
+        alias["paired_fe"][ok] = fe_f[ident["paired"][ok]]
+        alias["alias_mac"] = ident["alias_mac"]
+        alias["alias_partner"][ok] = fe_f[ident["partner"][ok]]
+        for i in (np.arange(nm) if method == "serep" else np.flatnonzero(bad)):
+            _serep_or_fallback(out, alias, i, method, model, C, fe, Phi_s, f, phi_m, noise, m_total, ident,
+                               serep_basis if method == "serep" else None)
     if method == "auto":
         for i in np.flatnonzero(~bad):
             out["reason"][i] = "EMS diagnostics healthy"
@@ -160,6 +216,13 @@ def expand(model, smap, modes, method="auto", noise=0.02, fe=None, serep_basis=N
             "serep_condition": ("mode", out["serep_condition"], {"units": "1"}),
             "warning": ("mode", out["warning"].astype(str)),
             "mpc": ("mode", mpc, {"units": "1"}),
+            "paired_fe_frequency": ("mode", alias["paired_fe"], {"units": "Hz", "long_name": "FE mode paired with the "
+                                    "measured mode (sensor MAC within the pairing window); NaN when not computed"}),
+            "alias_mac": ("mode", alias["alias_mac"], {"units": "1", "long_name": "largest sensor auto-MAC of the paired "
+                          "FE mode with another FE mode"}),
+            "alias_partner_frequency": ("mode", alias["alias_partner"], {"units": "Hz"}),
+            "paired_mac": ("mode", alias["paired_mac"], {"units": "1", "long_name": "full-field MAC of the SEREP or "
+                           "regularised result with the paired FE mode"}),
             "pinned_frequency": ("pinned", pinned["frequency"].values, {"units": "Hz"}),
             "pinned_coupled": ("pinned", pinned["coupled"].values),
         },

@@ -17,6 +17,7 @@ principle, sensor misfit = the stated relative noise level.
 import numpy as np
 
 from data.errors import InputError
+from expansion.aliasing import sensor_auto_mac
 
 RCOND = 1e-3  # truncation of the SEREP pseudo-inverse, relative to the largest singular value
 
@@ -58,11 +59,13 @@ def basis_condition(Phi_s):
     return float(s[0] / s[-1]) if s[-1] > 0 else np.inf
 
 
-def auto_basis(fe_frequency, Phi_s, frequency_hz, max_condition, max_modes):
+def auto_basis(fe_frequency, Phi_s, frequency_hz, max_condition, max_modes, first=None, exclude=(), max_auto_mac=None):
     """Choose a well-conditioned SEREP basis for the measured band.
 
-    Modes are taken in order of |log(f_fe / f_nearest measured)| and kept while the
-    basis stays below `max_condition` and within `max_modes`.
+    Modes are taken in order of |log(f_fe / f_nearest measured)| (`first` before all) and kept
+    while the basis stays below `max_condition`, within `max_modes` and, with `max_auto_mac`,
+    free of two modes that look alike at the sensors (sensor auto-MAC above it,
+    :mod:`expansion.aliasing`).
 
     Parameters
     ----------
@@ -74,6 +77,11 @@ def auto_basis(fe_frequency, Phi_s, frequency_hz, max_condition, max_modes):
         Measured frequencies, Hz.
     max_condition : float
     max_modes : int
+    first : int, optional
+        FE mode that must be in the basis (the one the measured mode is paired with).
+    exclude : sequence of int
+        FE modes never taken (e.g. the paired mode's aliased partners).
+    max_auto_mac : float, optional
 
     Returns
     -------
@@ -81,11 +89,17 @@ def auto_basis(fe_frequency, Phi_s, frequency_hz, max_condition, max_modes):
         Indices into the FE modes, ascending.
     """
     dist = np.min(np.abs(np.log(fe_frequency[:, None] / np.asarray(frequency_hz)[None, :])), axis=1)
+    order = [int(j) for j in np.argsort(dist) if int(j) not in set(exclude) and j != first]
+    if first is not None:
+        order = [int(first)] + order
+    auto = None if max_auto_mac is None else sensor_auto_mac(Phi_s)
     chosen = []
-    for j in np.argsort(dist):
+    for j in order:
         if len(chosen) >= max_modes:
             break
-        trial = chosen + [int(j)]
+        if auto is not None and chosen and auto[j, chosen].max() > max_auto_mac:
+            continue
+        trial = chosen + [j]
         if basis_condition(Phi_s[:, trial]) <= max_condition:
             chosen = trial
     return sorted(chosen)

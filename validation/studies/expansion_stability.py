@@ -193,8 +193,8 @@ def study_layouts(n_random=8, seed=2026):
     return out
 
 
-def perturbed_truth(mesh="56x52", patch=None):
-    """Nominal built-in plate and the 'test structure': G_xz -15%, G_yz +10%, densities +5%.
+def perturbed_truth(mesh="56x52", patch=None, gxz=0.85, gyz=1.10, density=1.05, targets=TARGETS, count=12):
+    """Nominal built-in plate and the 'test structure': G_xz -15%, G_yz +10%, densities +5% by default.
 
     Parameters
     ----------
@@ -202,27 +202,37 @@ def perturbed_truth(mesh="56x52", patch=None):
     patch : (x_range_m, y_range_m, factor), optional
         A local soft patch on top: both core shear moduli times `factor` over the box
         (:func:`dem.plate.model.box_scale`).
+    gxz, gyz, density : float
+        Factors on the core shear moduli and on the face and core densities.
+    targets : sequence of str
+        (m,n) labels of the truth modes returned.
+    count : int
+        Truth modes solved (must include every target).
 
     Returns
     -------
     nominal, truth : dem.plate.Plate
     target_frequency : numpy.ndarray
-        (4,) truth frequencies of :data:`TARGETS`, Hz.
+        (n_targets,) truth frequencies of `targets`, Hz.
     target_shape : numpy.ndarray
-        (4, n_dofs) truth shapes (unit modal mass).
+        (n_targets, n_dofs) truth shapes (unit modal mass).
     """
     from dem.plate import build_plate, solve_modes
     from dem.plate.model import box_scale
 
     p0 = load_plate()
-    props = load_plate(gxz_pa=0.85 * p0.gxz_pa, gyz_pa=1.10 * p0.gyz_pa,
-                       face_density_kg_m3=1.05 * p0.face_density_kg_m3,
-                       core_density_kg_m3=1.05 * p0.core_density_kg_m3)
+    props = load_plate(gxz_pa=gxz * p0.gxz_pa, gyz_pa=gyz * p0.gyz_pa,
+                       face_density_kg_m3=density * p0.face_density_kg_m3,
+                       core_density_kg_m3=density * p0.core_density_kg_m3)
     scale = None if patch is None else {k: box_scale(*patch) for k in ("shear_x", "shear_y")}
     nominal = build_plate(mesh=mesh)
     truth = build_plate(props=props, mesh=mesh, element_scale=scale)
-    tm = solve_modes(truth, 12)
-    idx = [list(tm["label"].values).index(t) for t in TARGETS]
+    tm = solve_modes(truth, count)
+    labels = list(tm["label"].values)
+    missing = [t for t in targets if t not in labels]
+    if missing:
+        raise InputError(f"target modes {missing} are not among the truth's lowest {count} modes")
+    idx = [labels.index(t) for t in targets]
     return nominal, truth, tm["frequency"].values[idx], tm["shape"].values[idx]
 
 
