@@ -46,13 +46,29 @@ def test_expand_json_and_file(case, capsys, plate):
     assert code == 0, err
     doc = json.loads(out)
     assert doc["method"] == "ems" and len(doc["modes"]) == 2
-    assert set(doc["modes"][0]) == {"frequency_hz", "method_used", "noise_gain", "gap", "warning"}
+    # the contract's keys, plus the per-mode spatial-aliasing summary (None: no FE modes computed by EMS)
+    assert set(doc["modes"][0]) == {"frequency_hz", "method_used", "noise_gain", "gap", "warning", "aliasing"}
+    assert doc["modes"][0]["aliasing"] is None
     with xr.open_dataset(out_nc, engine="h5netcdf") as ds:
         assert ds.shape.dims == ("mode", "dof") and ds.sizes["dof"] == plate.K.shape[0]
         np.testing.assert_array_equal(ds.component.values, plate.dofs.component.values)
         for i in range(2):  # exact data: the FE modes come back
             s = ds.shape.values[i]
             assert abs(s @ truth[i]) / (np.linalg.norm(s) * np.linalg.norm(truth[i])) > 1 - 1e-9
+
+
+def test_expand_json_reports_aliasing_for_serep(case, capsys, scenario):
+    """SEREP computes the FE modes: the JSON names each mode's paired FE mode and its closest look-alike."""
+    root, model, _ = case
+    code, out, err = _run(capsys, ["expand", str(root / "modes.csv"), "--model", str(model), "--sensors", SENSORS,
+                                   "--method", "serep", "--json"])
+    assert code == 0, err
+    fe_f = scenario["nominal_modes"].frequency.values
+    for m, j in zip(json.loads(out)["modes"], [0, 3]):
+        a = m["aliasing"]
+        assert a["paired_fe_hz"] == pytest.approx(fe_f[j], rel=1e-6)  # exact data pairs with its own mode
+        assert 0 <= a["max_auto_mac"] < 1 and a["partner_hz"] != pytest.approx(fe_f[j], rel=1e-6)
+        assert m["warning"] is None
 
 
 def _bad(capsys, tmp_path, argv):

@@ -66,6 +66,15 @@ def read_model(spec, mesh=None):
     return read_matrix_market(path), None
 
 
+def _aliasing(result, i):
+    """Per-mode spatial-aliasing summary, or None where no FE modes were computed (EMS-only runs)."""
+    if "alias_mac" not in result or not np.isfinite(result["alias_mac"].values[i]):
+        return None
+    return {"paired_fe_hz": float(result["paired_fe_frequency"].values[i]),
+            "max_auto_mac": float(result["alias_mac"].values[i]),
+            "partner_hz": float(result["alias_partner_frequency"].values[i])}
+
+
 def to_json(result):
     """The CLI's JSON document of an expansion result (keys of DESIGN.md's contract)."""
     def num(v):
@@ -78,6 +87,7 @@ def to_json(result):
             "noise_gain": num(result["noise_gain"].values[i]),
             "gap": num(result["gap"].values[i]),
             "warning": str(result["warning"].values[i]) or None,
+            "aliasing": _aliasing(result, i),
         }
         for i in range(result.sizes["mode"])
     ]
