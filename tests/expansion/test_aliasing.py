@@ -124,3 +124,20 @@ def test_sensor_auto_mac_and_identification_known_answer():
     basis = auto_basis(np.array([100.0, 150.0, 400.0, 300.0]), Phi_s, [100.0], 10.0, 3, first=0,
                        exclude=far["aliased"][0], max_auto_mac=dg.MAX_SENSOR_AUTOMAC)
     assert 0 in basis and 2 not in basis
+
+
+def test_regularised_result_of_another_mode_is_rejected(plate, scenario, monkeypatch):
+    """Where the regularised expansion breaks: the measured frequency (489 Hz, the (2,2) FE mode's) is far
+    from the measured shape's FE mode ((3,2), 721 Hz, outside the pairing window).  The minimum
+    dynamic residual result follows the shape to the (3,2) mode; it is rejected, and auto keeps the warned
+    EMS shape instead of returning it as the 489 Hz mode."""
+    monkeypatch.setattr(dg, "ems_warning", lambda gain, gap: "EMS cannot be trusted: test.")
+    monkeypatch.setattr(dg, "serep_warning", lambda cond, k, m: "SEREP cannot be trusted: test.")
+    fe = scenario["nominal_modes"]
+    sm = _smap(plate, scenario["layouts"]["default"])
+    md = measured_modes(fe.frequency.values[[3]], np.asarray(sm.C @ fe.shape.values[6])[None], sm.channels)
+    r = expand(plate, sm, md, method="auto", fe=fe, noise=0.5)
+    assert r.method_used.values[0] == "ems"
+    assert "regularised result was rejected" in r.warning.values[0]
+    assert f"looks like the FE mode at {fe.frequency.values[6]:.1f} Hz" in r.warning.values[0]
+    assert r.paired_fe_frequency.values[0] == pytest.approx(fe.frequency.values[3], rel=1e-12)
