@@ -26,6 +26,20 @@
   came at 0.95.  SEREP: every basis with cond_2(C Phi) < 10 (and fewer modes than sensors)
   gave MAC >= 0.974; the smallest cond_2 with a MAC < 0.97 was 12.8 (0.93 at 10-20,
   0.74 at 20-50).
+* Spatial aliasing (few sensors, more modes than they separate): the study of
+  :func:`validation.studies.expansion_aliasing.aliasing_study` (built-in 57x53 plate; two
+  truths with core shear +30/-15% and -15/+30%, densities +8%, a soft patch; 7, 9 and 11
+  sensors in five layout families, 21 layouts; 8 modes; 5% noise: 336 cases and 3024 SEREP
+  bases; committed in tests/expansion/data/aliasing_*.csv, checked by
+  tests/expansion/test_aliasing.py).  The sensor auto-MAC of a mode with the other FE modes
+  within the pairing window is bimodal there: <= 0.45 on every default-subset, grid, cross and
+  random layout, >= 0.9996 on the diagonal ones, and every failed pairing (14, all diagonal)
+  had >= 0.9996.  Any MAX_SENSOR_AUTOMAC in (0.46, 0.9996) gives the same rates; 0.9 is set
+  from the noise model: two modes at auto-MAC 0.9 differ at the sensors by ~0.3 of their norm
+  (sqrt(1 - 0.9)), against a measured shape perturbed by ~0.05-0.1 of its norm by 5% noise
+  and model error, so the pairing by sensor MAC is still reliable below it.  MIN_PAIRED_MAC:
+  every forced SEREP result with MAC >= 0.97 had >= 0.934 with its paired FE mode; 0.8 leaves
+  room for larger model errors (the check's power is in "looks like another FE mode").
 """
 
 import numpy as np
@@ -39,9 +53,9 @@ MIN_PINNED_GAP = 0.10  # every EMS MAC < 0.97 of the study had |gap| <= 8.7%; |g
 MAX_STATIC_RATIO = 0.5  # study: f / f_pinned,1 <= 0.41 gave MAC >= 0.99, the first MAC < 0.97 at 0.95
 MAX_SEREP_CONDITION = 10.0  # study: cond_2(C Phi) < 10 gave MAC >= 0.974, the first MAC < 0.97 at 12.8
 COUPLING_FLOOR = 1e-6  # relative reaction below this: the pinned mode is also a free mode
-# Spatial aliasing (the aliasing study, docs/notes/2026-12-19-expansion-aliasing.md; tests/expansion/test_aliasing.py)
-MAX_SENSOR_AUTOMAC = 0.9  # two FE modes with a sensor auto-MAC above this cannot be told apart at the sensors
-MIN_PAIRED_MAC = 0.8  # an expanded shape must resemble its paired FE mode at least this much (full field, M-weighted)
+# Spatial aliasing (module doc; docs/notes/2026-12-19-expansion-aliasing.md)
+MAX_SENSOR_AUTOMAC = 0.9  # study: in-window auto-MAC <= 0.45 or >= 0.9996; every failed pairing >= 0.9996
+MIN_PAIRED_MAC = 0.8  # study: every right SEREP result (MAC >= 0.97) had >= 0.934 with its paired FE mode
 
 
 def total_mass(model):

@@ -141,3 +141,72 @@ def test_regularised_result_of_another_mode_is_rejected(plate, scenario, monkeyp
     assert "regularised result was rejected" in r.warning.values[0]
     assert f"looks like the FE mode at {fe.frequency.values[6]:.1f} Hz" in r.warning.values[0]
     assert r.paired_fe_frequency.values[0] == pytest.approx(fe.frequency.values[3], rel=1e-12)
+
+
+# --- The aliasing study (tests/bench/bench_expansion_aliasing.py --write tests/expansion/data) ---
+
+DATA = __import__("pathlib").Path(__file__).parent / "data"
+
+
+@pytest.fixture(scope="module")
+def study():
+    import pandas as pd
+    import xarray as xr
+
+    from validation.studies.expansion_aliasing import derive_aliasing_thresholds
+
+    cases = xr.Dataset.from_dataframe(pd.read_csv(DATA / "aliasing_cases.csv", index_col="case"))
+    bases = xr.Dataset.from_dataframe(pd.read_csv(DATA / "aliasing_bases.csv", index_col="basis"))
+    return cases, bases, derive_aliasing_thresholds(cases, bases)
+
+
+def test_aliasing_study_covers_few_sensors_many_modes(study):
+    from validation.studies.expansion_aliasing import FAMILIES, TARGETS8
+
+    cases, bases, d = study
+    assert set(cases["family"].values) == set(FAMILIES)
+    assert set(cases["n_sensors"].values) == {7, 9, 11}
+    assert set(cases["truth"].values) == {"A", "B"} and set(cases["target"].values) == set(TARGETS8)
+    # the study holds the reported failure: the earlier shared-basis SEREP, chosen wherever EMS warned,
+    # returned another mode (MAC < 0.9) in many cases, silently
+    assert d["naive_wrong"] >= 20
+    # and places where every method breaks (the diagonal layouts), which must all be warned
+    assert d["ems"]["broken"] >= 10 and d["auto"]["broken"] >= 5
+
+
+def test_no_method_is_silently_wrong_on_any_layout_family(study):
+    cases, _, d = study
+    for method in ("auto", "ems", "serep"):
+        assert d[method]["missed"] == 0, (method, d[method])
+    # auto is right wherever it does not warn, and better than forced EMS
+    assert d["auto"]["min_mac_unwarned"] >= MAC_BROKEN
+    assert d["auto"]["broken"] <= d["ems"]["broken"]
+
+
+def test_aliasing_thresholds_from_the_study(study):
+    cases, bases, d = study
+    # every pairing by sensor MAC that failed had an aliased partner above the threshold in the window:
+    # the ambiguity is always flagged
+    assert d["n_misidentified"] >= 1 and d["misid_alias_min"] > dg.MAX_SENSOR_AUTOMAC
+    amb = cases["ambiguous"].values.astype(bool)
+    assert np.all(amb[~cases["paired_ok"].values.astype(bool)])
+    # the shape check fires on no forced SEREP result that was right
+    assert d["serep_good_paired_min"] >= dg.MIN_PAIRED_MAC
+
+
+@pytest.mark.slow
+def test_aliasing_study_reproduces_the_committed_rows(study):
+    """Re-run one layout of the study (truth A, grid-7) and compare with the committed table."""
+    from validation.studies.expansion_aliasing import aliasing_study, study_layouts
+
+    cases, bases, _ = study
+    layouts = study_layouts()
+    k = list(layouts).index("grid-7")
+    # the study seeds the noise by the layout's position: run it at the same position
+    subset = {name: xy for i, (name, xy) in enumerate(layouts.items()) if i <= k}
+    new, _ = aliasing_study(subset, truths=("A",), basis_draws=0)
+    new = new.where(new["layout"] == "grid-7", drop=True)
+    old = cases.where((cases["layout"] == "grid-7") & (cases["truth"] == "A"), drop=True)
+    for v in ("auto_mac", "ems_mac", "serep_mac", "naive_mac", "alias_near"):
+        np.testing.assert_allclose(new[v].values, old[v].values, rtol=1e-4, atol=1e-5, err_msg=v)
+    assert list(new["auto_method"].values) == list(old["auto_method"].values)

@@ -167,7 +167,7 @@ def aliasing_study(layouts=None, truths=("A", "B"), mesh=MESH, noise=NOISE, basi
                  cpu_s=time.process_time() - t0)
     cases = xr.Dataset({k: ("case", np.array([r[k] for r in rows])) for k in rows[0]},
                        coords={"case": np.arange(len(rows))}, attrs=attrs)
-    bases_ds = xr.Dataset({k: ("basis", np.array([b[k] for b in bases])) for k in bases[0]},
+    bases_ds = xr.Dataset({k: ("basis", np.array([b[k] for b in bases])) for k in (bases[0] if bases else {})},
                           coords={"basis": np.arange(len(bases))}, attrs=attrs)
     return cases, bases_ds
 
