@@ -115,7 +115,8 @@ def aliasing_study(layouts=None, truths=("A", "B"), mesh=MESH, noise=NOISE, basi
         ``target``, ``{auto,ems,serep}_mac``, ``{auto,ems,serep}_warned``, ``auto_method``,
         ``naive_mac``, ``alias_mac`` (largest sensor auto-MAC of the true FE mode with another
         FE mode in the band), ``alias_near`` (the same over FE modes within the pairing window),
-        ``paired_ok`` (identify found the true FE mode), ``ambiguous``, ``serep_paired_mac``;
+        ``paired_ok`` (identify found the true FE mode), ``ambiguous``, ``serep_paired_mac``,
+        ``gap`` and ``noise_gain`` (forced EMS), ``serep_condition`` (forced SEREP's own basis);
         over ``basis``: ``truth``, ``layout``, ``n_sensors``, ``target``, ``n_basis``,
         ``condition``, ``basis_alias`` and ``mac``.  attrs: mesh, noise, cpu_s.
     """
@@ -150,7 +151,9 @@ def aliasing_study(layouts=None, truths=("A", "B"), mesh=MESH, noise=NOISE, basi
                     auto_method=str(r["auto"]["method_used"].values[i]), naive_mac=float(naive[i]),
                     alias_mac=float(auto_mac[j].max()), alias_near=float(auto_mac[j][near].max()) if near.any() else 0.0,
                     paired_ok=bool(ident["paired"][i] == j), ambiguous=bool(ident["ambiguous"][i]),
-                    serep_paired_mac=float(r["serep"]["paired_mac"].values[i])))
+                    serep_paired_mac=float(r["serep"]["paired_mac"].values[i]),
+                    gap=float(r["ems"]["gap"].values[i]), noise_gain=float(r["ems"]["noise_gain"].values[i]),
+                    serep_condition=float(r["serep"]["serep_condition"].values[i])))
             rng = np.random.default_rng(seed + 5000 + 100 * ti + k)
             others = np.arange(fe_f.size)
             for i, t in enumerate(TARGETS8):
