@@ -210,3 +210,17 @@ def test_aliasing_study_reproduces_the_committed_rows(study):
     for v in ("auto_mac", "ems_mac", "serep_mac", "naive_mac", "alias_near"):
         np.testing.assert_allclose(new[v].values, old[v].values, rtol=1e-4, atol=1e-5, err_msg=v)
     assert list(new["auto_method"].values) == list(old["auto_method"].values)
+
+
+def test_thirteen_sensor_thresholds_hold_on_the_combined_study(study):
+    """MIN_PINNED_GAP, MAX_NOISE_GAIN and MAX_SEREP_CONDITION (from 13 sensors, 2 % noise) re-checked
+    with 7-11 sensors, 5 % noise and the larger model error."""
+    cases, bases, d = study
+    # every broken EMS (MAC < 0.9) lies within the gap threshold: the gap alone flags it ...
+    assert d["gap_broken_max"] < dg.MIN_PINNED_GAP and np.isinf(d["gain_outside_broken_min"])
+    # ... but degraded ones (0.92 <= MAC < 0.97) now occur outside it: not broken, so not warned
+    assert d["ems_outside_min_mac"] >= MAC_BROKEN
+    # SEREP: the bases auto builds stay within the condition limit; the random bases show the limit
+    # is not sharp with 5 % noise (MAC < 0.97 already at cond_2 ~ 1: the model error, not the conditioning)
+    assert d["serep_cond_max"] <= dg.MAX_SEREP_CONDITION
+    assert d["cond_good_rate_below_5"] > d["cond_good_rate_5_10"]

@@ -202,7 +202,8 @@ def derive_aliasing_thresholds(cases, bases):
         (cond_2 <= MAX_SEREP_CONDITION) with MAC < MAC_GOOD; ``basis_good_alias_max``: largest
         ``basis_alias`` of one with MAC >= MAC_GOOD; ``serep_good_paired_min``: smallest
         ``serep_paired_mac`` of a forced SEREP with MAC >= MAC_GOOD; ``serep_broken_paired_max``:
-        largest of one with MAC < MAC_BROKEN; ``auto``, ``ems``, ``serep``: :func:`rates`.
+        largest of one with MAC < MAC_BROKEN; ``auto``, ``ems``, ``serep``: :func:`rates`; and
+        the 13-sensor thresholds re-checked (:func:`_combined`).
     """
     near, ok = cases["alias_near"].values, cases["paired_ok"].values.astype(bool)
     cond, ba, bm = bases["condition"].values, bases["basis_alias"].values, bases["mac"].values
@@ -221,9 +222,37 @@ def derive_aliasing_thresholds(cases, bases):
         "basis_good_alias_max": ext(np.max, ba, well & (bm >= MAC_GOOD)),
         "serep_good_paired_min": ext(np.min, spm, fin & (sm >= MAC_GOOD)),
         "serep_broken_paired_max": ext(np.max, spm, fin & (sm < MAC_BROKEN)),
+        **({} if "gap" not in cases else _combined(cases, bases)),
         **{k: rates(cases, k) for k in ("auto", "ems", "serep")},
         # the earlier auto: the shared-basis SEREP wherever EMS warned, unwarned while cond_2 was fine
         "naive_wrong": int(((cases["naive_mac"].values < MAC_BROKEN) & cases["ems_warned"].values.astype(bool)).sum()),
         "n_cases": int(cases.sizes["case"]),
         "n_bases": int(bases.sizes["basis"]),
+    }
+
+
+def _combined(cases, bases):
+    """The 13-sensor study's separations on this study's data (EMS gap and gain, SEREP cond_2).
+
+    ``gap_broken_max`` / ``gap_poor_max``: largest |gap| of an EMS MAC < MAC_BROKEN / MAC_GOOD;
+    ``ems_outside_min_mac``: smallest EMS MAC with |gap| >= MIN_PINNED_GAP and gain <= MAX_NOISE_GAIN;
+    ``gain_outside_broken_min``: smallest gain of a broken EMS with |gap| >= MIN_PINNED_GAP (inf: none);
+    ``cond_poor_min``: smallest cond_2 of a random basis with MAC < MAC_GOOD; ``cond_good_rate_below_5``,
+    ``cond_good_rate_5_10``: share of MAC >= MAC_GOOD among bases with cond_2 < 5 and in [5, 10];
+    ``serep_cond_max``: largest cond_2 of the bases forced SEREP chose itself.
+    """
+    mac_e, gap, gain = cases["ems_mac"].values, np.abs(cases["gap"].values), cases["noise_gain"].values
+    outside = gap >= dg.MIN_PINNED_GAP
+    cond, bm = bases["condition"].values, bases["mac"].values
+    b_low, b_mid = cond < 5, (cond >= 5) & (cond <= dg.MAX_SEREP_CONDITION)
+    return {
+        "gap_broken_max": float(gap[mac_e < MAC_BROKEN].max()),
+        "gap_poor_max": float(gap[mac_e < MAC_GOOD].max()),
+        "ems_outside_min_mac": float(mac_e[outside & (gain <= dg.MAX_NOISE_GAIN)].min()),
+        "gain_outside_broken_min": float(gain[outside & (mac_e < MAC_BROKEN)].min())
+        if (outside & (mac_e < MAC_BROKEN)).any() else np.inf,
+        "cond_poor_min": float(cond[bm < MAC_GOOD].min()),
+        "cond_good_rate_below_5": float((bm[b_low] >= MAC_GOOD).mean()),
+        "cond_good_rate_5_10": float((bm[b_mid] >= MAC_GOOD).mean()),
+        "serep_cond_max": float(np.nanmax(cases["serep_condition"].values)),
     }
