@@ -11,7 +11,9 @@ Public API (SI units):
     ``name,x,y[,direction]`` or ``name,node[,direction]``.
 ``expand(model, smap, modes, method="auto", noise=0.02, fe=None, serep_basis=None) -> Dataset``
     (expansion.expand)  EMS / SEREP / static / auto with per-mode ``method_used``,
-    ``reason``, ``noise_gain``, ``gap``, ``serep_condition``, ``warning``.
+    ``reason``, ``noise_gain``, ``gap``, ``serep_condition``, ``warning``, and the spatial-aliasing
+    diagnostics ``paired_fe_frequency``, ``alias_mac``, ``alias_partner_frequency``, ``paired_mac``.
+``sensor_auto_mac``, ``identify``, ``basis_aliasing``, ``shape_check``  (expansion.aliasing)
 ``fe_modes(model, fmax_hz=None, count=None)``  (expansion.femodes)
 ``pinned_modes(model, elim, fmax_hz)``, ``noise_gain(T, M, m_total)``  (expansion.diagnostics)
 ``mac``, ``pair_modes``, ``comac``, ``orthogonality``, ``correlate``  (expansion.correlate)

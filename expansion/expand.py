@@ -149,8 +149,11 @@ def expand(model, smap, modes, method="auto", noise=0.02, fe=None, serep_basis=N
         ``shape(mode, dof)`` real, in the model's DOF order with its DOF table coords;
         per mode ``frequency`` (Hz), ``method_used``, ``reason``, ``noise_gain``, ``gap``
         (signed relative distance to the nearest coupled pinned frequency),
-        ``serep_condition``, ``warning`` ("" when none), ``mpc``; and the pinned spectrum
-        ``pinned_frequency(pinned)``, ``pinned_coupled(pinned)``.
+        ``serep_condition``, ``warning`` ("" when none), ``mpc``; where FE modes were used
+        (SEREP forced or considered), else NaN: ``paired_fe_frequency`` (Hz), ``alias_mac`` and
+        ``alias_partner_frequency`` (Hz) of :func:`expansion.aliasing.identify`, ``paired_mac``
+        (full-field MAC of a SEREP or regularised result with the paired FE mode); and the
+        pinned spectrum ``pinned_frequency(pinned)``, ``pinned_coupled(pinned)``.
     """
     if method not in METHODS:
         raise InputError(f"unknown expansion method {method!r}; choose one of {', '.join(METHODS)}")
