@@ -25,7 +25,9 @@
   ~0.03 of MAC.  Static: every f / f_pinned,1 <= 0.41 gave MAC >= 0.99, the first MAC < 0.97
   came at 0.95.  SEREP: every basis with cond_2(C Phi) < 10 (and fewer modes than sensors)
   gave MAC >= 0.974; the smallest cond_2 with a MAC < 0.97 was 12.8 (0.93 at 10-20,
-  0.74 at 20-50).
+  0.74 at 20-50).  The aliasing study below (5% noise, larger model error) lowers the limit
+  to 5: random bases were good in 93% of the cases with cond_2 <= 5, 66% in (5, 10]; every
+  own-basis SEREP result with MAC < 0.97 off the aliased layouts had cond_2 5.2-8.7.
 * Spatial aliasing (few sensors, more modes than they separate): the study of
   :func:`validation.studies.expansion_aliasing.aliasing_study` (built-in 57x53 plate; two
   truths with core shear +30/-15% and -15/+30%, densities +8%, a soft patch; 7, 9 and 11
@@ -38,7 +40,7 @@
   from the noise model: two modes at auto-MAC 0.9 differ at the sensors by ~0.3 of their norm
   (sqrt(1 - 0.9)), against a measured shape perturbed by ~0.05-0.1 of its norm by 5% noise
   and model error, so the pairing by sensor MAC is still reliable below it.  MIN_PAIRED_MAC:
-  every forced SEREP result with MAC >= 0.97 had >= 0.934 with its paired FE mode; 0.8 leaves
+  every forced SEREP result with MAC >= 0.97 had >= 0.923 with its paired FE mode; 0.8 leaves
   room for larger model errors (the check's power is in "looks like another FE mode").
 """
 
@@ -51,11 +53,11 @@ from expansion.femodes import eigs_below
 MAX_NOISE_GAIN = 3.0  # worst-direction 2% noise then costs ~0.03 of MAC (module doc)
 MIN_PINNED_GAP = 0.10  # every EMS MAC < 0.97 of the study had |gap| <= 8.7%; |gap| >= 10%: MAC >= 0.995
 MAX_STATIC_RATIO = 0.5  # study: f / f_pinned,1 <= 0.41 gave MAC >= 0.99, the first MAC < 0.97 at 0.95
-MAX_SEREP_CONDITION = 10.0  # study: cond_2(C Phi) < 10 gave MAC >= 0.974, the first MAC < 0.97 at 12.8
+MAX_SEREP_CONDITION = 5.0  # 13 sensors: < 10 all good; 7-11 sensors, 5% noise: own bases in (5, 9.5] gave 0.835-0.970
 COUPLING_FLOOR = 1e-6  # relative reaction below this: the pinned mode is also a free mode
 # Spatial aliasing (module doc; docs/notes/2026-12-19-expansion-aliasing.md)
 MAX_SENSOR_AUTOMAC = 0.9  # study: in-window auto-MAC <= 0.45 or >= 0.9996; every failed pairing >= 0.9996
-MIN_PAIRED_MAC = 0.8  # study: every right SEREP result (MAC >= 0.97) had >= 0.934 with its paired FE mode
+MIN_PAIRED_MAC = 0.8  # study: every right SEREP result (MAC >= 0.97) had >= 0.923 with its paired FE mode
 
 
 def total_mass(model):

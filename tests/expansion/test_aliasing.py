@@ -220,7 +220,8 @@ def test_thirteen_sensor_thresholds_hold_on_the_combined_study(study):
     assert d["gap_broken_max"] < dg.MIN_PINNED_GAP and np.isinf(d["gain_outside_broken_min"])
     # ... but degraded ones (0.92 <= MAC < 0.97) now occur outside it: not broken, so not warned
     assert d["ems_outside_min_mac"] >= MAC_BROKEN
-    # SEREP: the bases auto builds stay within the condition limit; the random bases show the limit
-    # is not sharp with 5 % noise (MAC < 0.97 already at cond_2 ~ 1: the model error, not the conditioning)
+    # SEREP: the bases SEREP builds stay within the condition limit, and the limit is where the random
+    # bases degrade: >= 90 % good within it, < 75 % in the next factor of two (a few poor ones occur from
+    # cond_2 ~ 1 on: a basis lacking the modes the model error mixes in, not conditioning)
     assert d["serep_cond_max"] <= dg.MAX_SEREP_CONDITION
-    assert d["cond_good_rate_below_5"] > d["cond_good_rate_5_10"]
+    assert d["cond_good_rate_within"] >= 0.9 and d["cond_good_rate_above"] < 0.75

@@ -71,8 +71,9 @@ def test_serep_condition_threshold_from_measured_bases(study):
     assert ok.sum() >= 100 and bases["min_mac"].values[ok].min() >= MAC_GOOD
     # ... including the larger ones (7-12 modes), where the limit is sharp ...
     assert (ok & (nb > 13 // SEREP_REDUNDANCY)).sum() >= 50
-    # ... and the limit is below the smallest condition number that gave a poor basis
-    assert dg.MAX_SEREP_CONDITION < d["cond_poor_min"] < 2 * dg.MAX_SEREP_CONDITION
+    # ... and the limit is below the smallest condition number that gave a poor basis (how sharp it is
+    # comes from the combined study with 7-11 sensors and 5 % noise: tests/expansion/test_aliasing.py)
+    assert dg.MAX_SEREP_CONDITION < d["cond_poor_min"] < 3 * dg.MAX_SEREP_CONDITION
     # auto (EMS where healthy, else SEREP) reached the acceptance level in every case
     assert d["auto_min_mac"] >= MAC_GOOD
 

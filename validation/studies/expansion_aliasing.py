@@ -237,14 +237,16 @@ def _combined(cases, bases):
     ``gap_broken_max`` / ``gap_poor_max``: largest |gap| of an EMS MAC < MAC_BROKEN / MAC_GOOD;
     ``ems_outside_min_mac``: smallest EMS MAC with |gap| >= MIN_PINNED_GAP and gain <= MAX_NOISE_GAIN;
     ``gain_outside_broken_min``: smallest gain of a broken EMS with |gap| >= MIN_PINNED_GAP (inf: none);
-    ``cond_poor_min``: smallest cond_2 of a random basis with MAC < MAC_GOOD; ``cond_good_rate_below_5``,
-    ``cond_good_rate_5_10``: share of MAC >= MAC_GOOD among bases with cond_2 < 5 and in [5, 10];
+    ``cond_poor_min``: smallest cond_2 of a random basis with MAC < MAC_GOOD; ``cond_good_rate_within``,
+    ``cond_good_rate_above``: share of MAC >= MAC_GOOD among random bases with cond_2 <= MAX_SEREP_CONDITION
+    and in (MAX_SEREP_CONDITION, 2 MAX_SEREP_CONDITION];
     ``serep_cond_max``: largest cond_2 of the bases forced SEREP chose itself.
     """
     mac_e, gap, gain = cases["ems_mac"].values, np.abs(cases["gap"].values), cases["noise_gain"].values
     outside = gap >= dg.MIN_PINNED_GAP
     cond, bm = bases["condition"].values, bases["mac"].values
-    b_low, b_mid = cond < 5, (cond >= 5) & (cond <= dg.MAX_SEREP_CONDITION)
+    b_low = cond <= dg.MAX_SEREP_CONDITION
+    b_mid = (cond > dg.MAX_SEREP_CONDITION) & (cond <= 2 * dg.MAX_SEREP_CONDITION)
     return {
         "gap_broken_max": float(gap[mac_e < MAC_BROKEN].max()),
         "gap_poor_max": float(gap[mac_e < MAC_GOOD].max()),
@@ -252,7 +254,7 @@ def _combined(cases, bases):
         "gain_outside_broken_min": float(gain[outside & (mac_e < MAC_BROKEN)].min())
         if (outside & (mac_e < MAC_BROKEN)).any() else np.inf,
         "cond_poor_min": float(cond[bm < MAC_GOOD].min()),
-        "cond_good_rate_below_5": float((bm[b_low] >= MAC_GOOD).mean()),
-        "cond_good_rate_5_10": float((bm[b_mid] >= MAC_GOOD).mean()),
+        "cond_good_rate_within": float((bm[b_low] >= MAC_GOOD).mean()),
+        "cond_good_rate_above": float((bm[b_mid] >= MAC_GOOD).mean()),
         "serep_cond_max": float(np.nanmax(cases["serep_condition"].values)),
     }
