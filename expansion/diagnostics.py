@@ -25,7 +25,23 @@
   ~0.03 of MAC.  Static: every f / f_pinned,1 <= 0.41 gave MAC >= 0.99, the first MAC < 0.97
   came at 0.95.  SEREP: every basis with cond_2(C Phi) < 10 (and fewer modes than sensors)
   gave MAC >= 0.974; the smallest cond_2 with a MAC < 0.97 was 12.8 (0.93 at 10-20,
-  0.74 at 20-50).
+  0.74 at 20-50).  The aliasing study below (5% noise, larger model error) lowers the limit
+  to 5: random bases were good in 93% of the cases with cond_2 <= 5, 66% in (5, 10]; every
+  own-basis SEREP result with MAC < 0.97 off the aliased layouts had cond_2 5.2-8.7.
+* Spatial aliasing (few sensors, more modes than they separate): the study of
+  :func:`validation.studies.expansion_aliasing.aliasing_study` (built-in 57x53 plate; two
+  truths with core shear +30/-15% and -15/+30%, densities +8%, a soft patch; 7, 9 and 11
+  sensors in five layout families, 21 layouts; 8 modes; 5% noise: 336 cases and 3024 SEREP
+  bases; committed in tests/expansion/data/aliasing_*.csv, checked by
+  tests/expansion/test_aliasing.py).  The sensor auto-MAC of a mode with the other FE modes
+  within the pairing window is bimodal there: <= 0.45 on every default-subset, grid, cross and
+  random layout, >= 0.9996 on the diagonal ones, and every failed pairing (14, all diagonal)
+  had >= 0.9996.  Any MAX_SENSOR_AUTOMAC in (0.46, 0.9996) gives the same rates; 0.9 is set
+  from the noise model: two modes at auto-MAC 0.9 differ at the sensors by ~0.3 of their norm
+  (sqrt(1 - 0.9)), against a measured shape perturbed by ~0.05-0.1 of its norm by 5% noise
+  and model error, so the pairing by sensor MAC is still reliable below it.  MIN_PAIRED_MAC:
+  every forced SEREP result with MAC >= 0.97 had >= 0.923 with its paired FE mode; 0.8 leaves
+  room for larger model errors (the check's power is in "looks like another FE mode").
 """
 
 import numpy as np
@@ -37,8 +53,11 @@ from expansion.femodes import eigs_below
 MAX_NOISE_GAIN = 3.0  # worst-direction 2% noise then costs ~0.03 of MAC (module doc)
 MIN_PINNED_GAP = 0.10  # every EMS MAC < 0.97 of the study had |gap| <= 8.7%; |gap| >= 10%: MAC >= 0.995
 MAX_STATIC_RATIO = 0.5  # study: f / f_pinned,1 <= 0.41 gave MAC >= 0.99, the first MAC < 0.97 at 0.95
-MAX_SEREP_CONDITION = 10.0  # study: cond_2(C Phi) < 10 gave MAC >= 0.974, the first MAC < 0.97 at 12.8
+MAX_SEREP_CONDITION = 5.0  # 13 sensors: < 10 all good; 7-11 sensors, 5% noise: own bases in (5, 9.5] gave 0.835-0.970
 COUPLING_FLOOR = 1e-6  # relative reaction below this: the pinned mode is also a free mode
+# Spatial aliasing (module doc; docs/notes/2026-12-19-expansion-aliasing.md)
+MAX_SENSOR_AUTOMAC = 0.9  # study: in-window auto-MAC <= 0.45 or >= 0.9996; every failed pairing >= 0.9996
+MIN_PAIRED_MAC = 0.8  # study: every right SEREP result (MAC >= 0.97) had >= 0.923 with its paired FE mode
 
 
 def total_mass(model):
@@ -139,3 +158,42 @@ def serep_warning(condition, n_basis, n_sensors):
     if not condition <= MAX_SEREP_CONDITION:
         issues.append(f"the basis condition number is {condition:.3g} (> {MAX_SEREP_CONDITION:g})")
     return ("SEREP cannot be trusted: " + " and ".join(issues) + ".") if issues else ""
+
+
+def aliasing_warning(frequency_hz, alias_mac, partner_hz, ambiguous):
+    """Sentence for a mode whose paired FE mode has an aliased partner inside the pairing window, or ""."""
+    if not ambiguous:
+        return ""
+    return (f"the FE mode paired with {frequency_hz:.1f} Hz and the FE mode at {partner_hz:.1f} Hz are "
+            f"indistinguishable at the sensors (auto-MAC {alias_mac:.3f} > {MAX_SENSOR_AUTOMAC:g}) and both lie "
+            f"near the measured frequency: SEREP cannot tell which mode was measured")
+
+
+def basis_aliasing_warning(alias_mac, hz_a, hz_b):
+    """Sentence for a SEREP basis holding two modes alike at the sensors, or ""."""
+    if not alias_mac > MAX_SENSOR_AUTOMAC:
+        return ""
+    return (f"the basis holds FE modes {hz_a:.1f} and {hz_b:.1f} Hz that are indistinguishable at the sensors "
+            f"(auto-MAC {alias_mac:.3f} > {MAX_SENSOR_AUTOMAC:g})")
+
+
+def shape_warning(paired_mac, paired_hz, best_hz, best_mac):
+    """Sentence for an expanded shape that is not its paired FE mode, or "".
+
+    Parameters
+    ----------
+    paired_mac : float
+        Full-field MAC with the paired FE mode (NaN: no FE mode in the pairing window).
+    paired_hz, best_hz : float
+        Frequencies of the paired FE mode and of the FE mode most like the result, Hz.
+    best_mac : float
+    """
+    if not np.isfinite(paired_mac):
+        return "no FE mode lies within the pairing window of the measured frequency"
+    if best_hz != paired_hz and best_mac > paired_mac:
+        return (f"the expanded shape looks like the FE mode at {best_hz:.1f} Hz (MAC {best_mac:.2f}), not the "
+                f"paired FE mode at {paired_hz:.1f} Hz (MAC {paired_mac:.2f})")
+    if paired_mac < MIN_PAIRED_MAC:
+        return (f"the expanded shape resembles the paired FE mode at {paired_hz:.1f} Hz only by MAC "
+                f"{paired_mac:.2f} (< {MIN_PAIRED_MAC:g})")
+    return ""
