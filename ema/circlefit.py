@@ -26,14 +26,22 @@ GAUSS_NEWTON_STEPS = 20
 def fit_circle(z):
     """Algebraic (Kåsa) circles through complex points `z` (..., K); returns (centre, radius) per row."""
     z = np.asarray(z)
-    x, y = z.real, z.imag
+    # Centred and scaled to unit RMS first: the same circle, but the normal equations of
+    # points of size s next to the column of ones have condition ~1/s^4 otherwise (1e11 for
+    # a mobility circle of 1e-7 m/s/N: a 1e-8 bias of the natural frequency at zeta = 0.1)
+    mid = z.mean(axis=-1, keepdims=True)
+    scale = np.sqrt(np.mean(np.abs(z - mid) ** 2, axis=-1, keepdims=True))
+    scale = np.where(scale > 0, scale, 1.0)
+    u = (z - mid) / scale
+    x, y = u.real, u.imag
     a = np.stack([x, y, np.ones_like(x)], axis=-1)  # (..., K, 3)
     rhs = (x**2 + y**2)[..., None]
     at = np.swapaxes(a, -1, -2)
     sol = (np.linalg.pinv(at @ a) @ (at @ rhs))[..., 0]  # pinv: one degenerate column must not stop the rest
     centre = 0.5 * (sol[..., 0] + 1j * sol[..., 1])
     with np.errstate(invalid="ignore"):
-        return centre, np.sqrt(sol[..., 2] + np.abs(centre) ** 2)
+        radius = np.sqrt(sol[..., 2] + np.abs(centre) ** 2)
+    return mid[..., 0] + scale[..., 0] * centre, scale[..., 0] * radius
 
 
 def estimate(h, frequency, fn0, zeta0):

@@ -72,11 +72,18 @@ def test_halfpower_reports_a_missing_crossing():
 
 @pytest.mark.parametrize("zeta", [0.005, 0.02, 0.1])
 def test_circle_fit_exact_on_sdof(zeta):
+    """Exact data: the answer to round-off.  Tolerance derived from the conditioning: the
+    Gauss-Newton angle fit solves normal equations of a Jacobian (in relative Omega, zeta)
+    with condition <= 623 over these cases (23-469 lines), so round-off moves the estimates
+    by <= cond^2 eps ~ 1e-10 on any IEEE-754 CPU or BLAS; the circle itself is fitted to
+    centred, unit-RMS points (condition < 2).  rtol 1e-9 is ten times that bound and still
+    catches the 1.1e-8 bias an unscaled Kasa fit of a 100x smaller circle had at zeta 0.1
+    (bench_portable.py circle: 4-ulp input noise moves the estimates by <= 2e-14)."""
     h = lsfd.modal_basis(F, [601.3], [zeta]) * np.array([-0.2 + 0.05j, 1.0, 0.01j])
     fn, z, why = circlefit.estimate(h, F, 600.0, zeta * 1.3)
     assert why == []
-    assert np.allclose(fn, 601.3, rtol=1e-8)
-    assert np.allclose(z, zeta, rtol=1e-6)
+    np.testing.assert_allclose(fn, 601.3, rtol=1e-9, atol=0)
+    np.testing.assert_allclose(z, zeta, rtol=1e-9, atol=0)
 
 
 def test_lsfd_recovers_modal_constants(modes, exact):
