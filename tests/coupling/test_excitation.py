@@ -33,8 +33,8 @@ def test_stepped_sine_is_phase_continuous_and_onset_is_smooth():
     assert np.abs(a[t < 0.003]).max() < 0.03 * G  # raised-cosine start
 
 
-def test_random_is_band_limited_with_rms():
-    exc = Excitation(kind="random", amplitude_g=0.3, f0_hz=100.0, f1_hz=500.0, duration_s=4.0, seed=3)
+def test_random_is_band_limited_with_rms(rng_seed):
+    exc = Excitation(kind="random", amplitude_g=0.3, f0_hz=100.0, f1_hz=500.0, duration_s=4.0, seed=rng_seed(3))
     grid = random_grid(exc, 12800.0)
     assert np.sqrt(np.mean(grid**2)) == pytest.approx(0.3 * G, rel=1e-9)
     spec = np.abs(np.fft.rfft(grid)) ** 2

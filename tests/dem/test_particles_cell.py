@@ -21,8 +21,8 @@ G = 9.81
 
 
 @pytest.fixture(scope="module")
-def settled():
-    ens = CellEnsemble(36, 2, seed=1)
+def settled(rng_seed):
+    ens = CellEnsemble(36, 2, seed=rng_seed(1))
     ens.settle()
     return ens
 
@@ -93,12 +93,12 @@ def _stored(ens):
 
 
 @pytest.mark.parametrize("column", [0, 1, 2], ids=["translate", "rotate-x-slope", "rotate-y-slope"])
-def test_moving_elastic_cell_balances_wall_work(column):
+def test_moving_elastic_cell_balances_wall_work(column, rng_seed):
     """e = 1, mu = 0: the work of the moving walls is the bed's energy change (2e-3 at 1 us:
     the per-collision onset error of Verlet, and for 0.02 rad rotations the O(theta^2) of
     the small-rotation wall kinematics), for translation and for both rotations."""
     contact = default_contact(pp=ContactPair(0.0, 1.0), pw=ContactPair(0.0, 1.0))
-    ens = CellEnsemble(20, 1, contact=contact, seed=4)
+    ens = CellEnsemble(20, 1, contact=contact, seed=rng_seed(4))
     ens.settle()
     n, omega, amp = 30000, 2 * np.pi * 200, (1e-4, 0.02, 0.02)[column]
     t = np.arange(1, n + 1) * ens.dt
@@ -113,12 +113,12 @@ def test_moving_elastic_cell_balances_wall_work(column):
     np.testing.assert_allclose(e1 - e0, work, rtol=2e-3)
 
 
-def test_translating_cell_wall_work_is_what_the_kicks_receive():
+def test_translating_cell_wall_work_is_what_the_kicks_receive(rng_seed):
     """The wall work is accumulated with the loads of both ends of a step (trapezoid), as
     Verlet's two half kicks receive them: the balance of an elastic bed in a translating
     cell then converges to 1e-6 (125 ns, 10 ms); the end-of-step loads alone leave 4e-5."""
     contact = default_contact(pp=ContactPair(0.0, 1.0), pw=ContactPair(0.0, 1.0))
-    base = CellEnsemble(20, 4, contact=contact, seed=4)
+    base = CellEnsemble(20, 4, contact=contact, seed=rng_seed(4))
     base.settle()
     dt = 1.25e-7
     ens = CellEnsemble(20, 4, contact=contact, positions=base.positions(), dt=dt)
@@ -135,16 +135,16 @@ def test_translating_cell_wall_work_is_what_the_kicks_receive():
     np.testing.assert_allclose(e1 - e0, work, rtol=1e-5)
 
 
-def test_dissipative_cell_energy_balance():
+def test_dissipative_cell_energy_balance(rng_seed):
     """5 g, 160 Hz, Table 2 contacts: wall work = dissipation + energy change within 3 %."""
-    ds = cell_response(0.5, 160, 5.0, duration_s=0.05, cells=2, warmup_cycles=2)
+    ds = cell_response(0.5, 160, 5.0, duration_s=0.05, cells=2, warmup_cycles=2, seed=rng_seed(0))
     assert ds.energy_balance_error < 0.03
     assert float(ds.power_normal_damping_w) > 0 and float(ds.power_friction_w) > 0
 
 
-def test_no_particle_leaves_its_cell_at_50g():
+def test_no_particle_leaves_its_cell_at_50g(rng_seed):
     contact = default_contact()
-    ens = CellEnsemble(36, 2, contact=contact, impact_speed=1.0, seed=2)
+    ens = CellEnsemble(36, 2, contact=contact, impact_speed=1.0, seed=rng_seed(2))
     ens.settle()
     omega = 2 * np.pi * 160
     amp = 50 * G / omega**2
@@ -160,9 +160,9 @@ def test_no_particle_leaves_its_cell_at_50g():
     assert ens.accumulated().max_overlap_ratio.max() < 0.02
 
 
-def test_low_acceleration_bed_moves_as_a_rigid_mass():
+def test_low_acceleration_bed_moves_as_a_rigid_mass(rng_seed):
     """Below 1 g the bed never lifts off: m_eq = particle mass, little dissipation (micro-slip)."""
-    ds = cell_response(1.0, 160, 0.5, duration_s=0.05, cells=2, warmup_cycles=2)
+    ds = cell_response(1.0, 160, 0.5, duration_s=0.05, cells=2, warmup_cycles=2, seed=rng_seed(0))
     # within 3 %: the Hertzian bed is itself a spring (its own resonance near 1.5 kHz adds ~1 %)
     assert float(ds.equivalent_mass_kg) == pytest.approx(ds.attrs["particle_mass_kg"], rel=0.03)
     # dissipation below 5 % of the peak kinetic power m a v / 2 (a 5 g bed dissipates ~25 %)
@@ -170,14 +170,14 @@ def test_low_acceleration_bed_moves_as_a_rigid_mass():
     assert float(ds.power_w) < 0.05 * ds.attrs["particle_mass_kg"] * (0.5 * G) ** 2 / (2 * omega)
 
 
-def test_deposition_has_no_overlap_and_refuses_what_cannot_fit():
+def test_deposition_has_no_overlap_and_refuses_what_cannot_fit(rng_seed):
     geom = CellGeometry()
-    pos = deposit(36, geom, 1e-3, np.random.default_rng(0))
+    pos = deposit(36, geom, 1e-3, np.random.default_rng(rng_seed(0)))
     d = np.linalg.norm(pos[:, None] - pos[None], axis=-1) + np.eye(36)
     assert d.min() >= 2e-3
     assert pos[:, 2].max() < geom.half_height - 1e-3
     with pytest.raises(InputError, match="do not fit"):
-        deposit(80, geom, 1e-3, np.random.default_rng(0))
+        deposit(80, geom, 1e-3, np.random.default_rng(rng_seed(0)))
     with pytest.raises(InputError, match="does not fit"):
         CellEnsemble(1, 1, geometry=CellGeometry(inscribed_diameter_m=1.5e-3))
 

@@ -143,7 +143,7 @@ def test_elastic_collision_energy_error_is_the_hertz_onset_term_of_order_five_ha
     assert order == pytest.approx(2.5, abs=0.1)  # not 2: the smooth part's dt^2 cancels over a collision
 
 
-def test_elastic_frictionless_cell_conserves_energy():
+def test_elastic_frictionless_cell_conserves_energy(rng_seed):
     """e = 1, mu = 0: ten spheres bouncing in a closed cell under gravity, 2 ms.
 
     dt = 50 ns is where the onset term above (bound 2 k sqrt(v) / m* x 0.0557 dt^(5/2),
@@ -154,8 +154,8 @@ def test_elastic_frictionless_cell_conserves_energy():
     for kind in ("pw", "pp"):
         bound = onset_error(kind, 0.2, dt, 1)[1] * 0.0557 * dt**2.5
         assert 1e-7 < bound < 1e-6
-    ens = CellEnsemble(10, 2, contact=contact, dt=dt, seed=3)
-    ens.set_velocities(np.random.default_rng(1).normal(0, 0.05, (2, 10, 3)))
+    ens = CellEnsemble(10, 2, contact=contact, dt=dt, seed=rng_seed(3))
+    ens.set_velocities(np.random.default_rng(rng_seed(1)).normal(0, 0.05, (2, 10, 3)))
 
     def total():
         e = ens.stored_energy()

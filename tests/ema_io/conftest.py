@@ -70,9 +70,9 @@ def exact_frf():
 
 
 @pytest.fixture
-def small_recording():
+def small_recording(rng_seed):
     """A 3-channel random recording (2 responses + base), 2048 Hz, 8 s, mixed units."""
-    rng = np.random.default_rng(7)
+    rng = np.random.default_rng(rng_seed(7))
     fs = 2048.0
     data = rng.standard_normal((3, int(8 * fs))).astype(np.float32)
     return ema.make_recording(data, ["1Z", "2Z", "base"], fs, unit=["g", "g", "m/s2"], node=[1, 2, 100],

@@ -72,8 +72,8 @@ def _pyuff_time_sets(path, rows, fs, binary, units=("g", "m/s^2")):
 
 
 @pytest.mark.parametrize("binary", [0, 1])
-def test_reads_pyuff_written_files(tmp_path, binary):
-    rng = np.random.default_rng(3)
+def test_reads_pyuff_written_files(tmp_path, binary, rng_seed):
+    rng = np.random.default_rng(rng_seed(3))
     rows = rng.standard_normal((2, 400))
     path = tmp_path / f"peer{binary}.uff"
     _pyuff_time_sets(path, rows, 1024.0, binary)

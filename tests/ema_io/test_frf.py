@@ -68,9 +68,9 @@ def test_window_corrections():
         ema.get_window(np.ones(15), 16)
 
 
-def test_random_base_excitation_gives_exact_transmissibility(simulate, exact_frf):
+def test_random_base_excitation_gives_exact_transmissibility(simulate, exact_frf, rng_seed):
     """Noise-free 2-DOF plate-like system: H1 = H2 = Hv = exact FRF within the Hann leakage bias."""
-    rng = np.random.default_rng(11)
+    rng = np.random.default_rng(rng_seed(11))
     base = rng.standard_normal(int(120 * FS))
     fn, zeta, share = [160.0, 540.0], [0.02, 0.015], [1.3, -0.4]
     resp = simulate(base, FS, fn, zeta, share)
@@ -91,9 +91,9 @@ def test_random_base_excitation_gives_exact_transmissibility(simulate, exact_frf
     assert ds.attrs["units"] == "g/g" and ds.attrs["function"] == "transmissibility"
 
 
-def test_noise_biases_h1_h2_as_predicted(simulate):
+def test_noise_biases_h1_h2_as_predicted(simulate, rng_seed):
     """Input noise biases H1 low by Sxx/(Sxx+Snn), output noise biases H2 high; coherence as predicted."""
-    rng = np.random.default_rng(5)
+    rng = np.random.default_rng(rng_seed(5))
     n = int(200 * FS)
     base = rng.standard_normal(n)
     resp = simulate(base, FS, 300.0, 0.03)
@@ -116,9 +116,9 @@ def test_noise_biases_h1_h2_as_predicted(simulate):
     assert np.all((np.abs(hv) >= np.abs(h1) * (1 - 1e-9)) & (np.abs(hv) <= np.abs(h2) * (1 + 1e-9)))
 
 
-def test_two_references_recover_both_paths():
+def test_two_references_recover_both_paths(rng_seed):
     """y = h_a * x_a + h_b * x_b with independent inputs: multi-reference H1 and Hv give both FRFs."""
-    rng = np.random.default_rng(2)
+    rng = np.random.default_rng(rng_seed(2))
     n = int(60 * FS)
     xa, xb = rng.standard_normal((2, n))
     ba, bb = ss.firwin(31, 0.2), ss.firwin(31, [0.1, 0.4], pass_zero=False)
@@ -138,8 +138,8 @@ def test_two_references_recover_both_paths():
         ema.estimate_frf(rec, ["refA", "refB"], resolution=4.0, estimator="H2")
 
 
-def test_coherent_references_warn():
-    rng = np.random.default_rng(4)
+def test_coherent_references_warn(rng_seed):
+    rng = np.random.default_rng(rng_seed(4))
     x = rng.standard_normal(int(20 * FS))
     rec = ema.make_recording(np.vstack([x, x, 2 * x]), ["1Z", "refA", "refB"], FS)
     with pytest.warns(RuntimeWarning, match="reference channels are coherent"):
@@ -186,13 +186,13 @@ def test_half_overlap_warns(small_recording):
         ema.estimate_frf(small_recording, window="boxcar", overlap=0.0)
 
 
-def test_keep_segments_and_bootstrap(small_recording):
+def test_keep_segments_and_bootstrap(small_recording, rng_seed):
     ds = ema.estimate_frf(small_recording, resolution=2.0, keep_segments=True, block_segments=2)
     assert ds.sizes["segment"] == ds.attrs["n_averages"]
     h, coh = ema.frf_from_segments(ds)
     np.testing.assert_allclose(h.values, ds["frf"].values, rtol=1e-12)
     np.testing.assert_allclose(coh.values, ds["coherence"].values, rtol=1e-10)
-    counts = np.random.default_rng(0).multinomial(ds.sizes["segment"], np.full(ds.sizes["segment"], 1 / ds.sizes["segment"]))
+    counts = np.random.default_rng(rng_seed(0)).multinomial(ds.sizes["segment"], np.full(ds.sizes["segment"], 1 / ds.sizes["segment"]))
     hb, _ = ema.frf_from_segments(ds, counts)
     assert not np.allclose(hb.values, h.values)
     with pytest.raises(InputError, match="non-negative"):
@@ -212,12 +212,12 @@ def _peak_allocation(path):
     return peak
 
 
-def test_streaming_is_exact_and_memory_bounded(small_recording, tmp_path):
+def test_streaming_is_exact_and_memory_bounded(small_recording, tmp_path, rng_seed):
     """Blocks of 1 segment give the same FRF as one block; memory does not grow with the duration."""
     one = ema.estimate_frf(small_recording, block_segments=1)
     many = ema.estimate_frf(small_recording, block_segments=64)
     np.testing.assert_allclose(one["frf"].values, many["frf"].values, rtol=1e-12)
-    rng = np.random.default_rng(0)
+    rng = np.random.default_rng(rng_seed(0))
     fs, n_ch = 4096.0, 8
     peaks, sizes = [], []
     for duration in (20, 60):

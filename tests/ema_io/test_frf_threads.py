@@ -12,7 +12,7 @@ from data.errors import InputError
 FS = 1024.0
 
 
-def _two_reference_recording(seconds=12.0, seed=3):
+def _two_reference_recording(seed, seconds=12.0):
     """Two independent inputs filtered into two responses, float32 as acquisition systems store them."""
     rng = np.random.default_rng(seed)
     n = int(seconds * FS)
@@ -25,10 +25,10 @@ def _two_reference_recording(seconds=12.0, seed=3):
 
 @pytest.mark.parametrize("window", ["hann", "hamming"])  # hamming: a mean leaks into every line
 @pytest.mark.parametrize("threads, block_segments", [(1, None), (2, 1), (2, 5), (3, 7)])
-def test_cross_spectra_equal_scipy_csd_for_every_split(window, threads, block_segments):
+def test_cross_spectra_equal_scipy_csd_for_every_split(window, threads, block_segments, rng_seed):
     """Cross spectra of every channel with both references (references among themselves too)
     and all PSDs equal scipy.signal.csd to 1e-10, whatever the threads and blocks."""
-    rec = _two_reference_recording()
+    rec = _two_reference_recording(rng_seed(3))
     x = rec["accel"].values.astype(np.float64)
     ds = ema.estimate_frf(rec, ["refA", "refB"], resolution=4.0, window=window, band=(40, 400),
                           threads=threads, block_segments=block_segments)
@@ -43,8 +43,8 @@ def test_cross_spectra_equal_scipy_csd_for_every_split(window, threads, block_se
         np.testing.assert_allclose(ds["psd"].values[:, c], pyy[lines], rtol=1e-10)
 
 
-def test_threads_give_the_single_thread_answer_and_segments():
-    rec = _two_reference_recording()
+def test_threads_give_the_single_thread_answer_and_segments(rng_seed):
+    rec = _two_reference_recording(rng_seed(3))
     one = ema.estimate_frf(rec, ["refA", "refB"], resolution=2.0, threads=1, keep_segments=True)
     two = ema.estimate_frf(rec, ["refA", "refB"], resolution=2.0, threads=2, block_segments=3,
                            keep_segments=True)
@@ -52,10 +52,10 @@ def test_threads_give_the_single_thread_answer_and_segments():
         np.testing.assert_allclose(two[name].values, one[name].values, rtol=1e-12, atol=0, err_msg=name)
 
 
-def test_nan_in_the_last_threads_segments_is_found_and_beyond_them_ignored():
+def test_nan_in_the_last_threads_segments_is_found_and_beyond_them_ignored(rng_seed):
     """A NaN met by the second thread of the last block names its channel; a NaN after the last
     segment (never read) does not raise."""
-    rec = _two_reference_recording()
+    rec = _two_reference_recording(rng_seed(3))
     ds = ema.estimate_frf(rec, "refA", resolution=2.0)
     nperseg, step, n_seg = ds.attrs["nperseg"], ds.attrs["nperseg"] - ds.attrs["noverlap"], ds.attrs["n_averages"]
     end = (n_seg - 1) * step + nperseg
@@ -70,10 +70,10 @@ def test_nan_in_the_last_threads_segments_is_found_and_beyond_them_ignored():
         ema.estimate_frf(bad, "refA", resolution=2.0, threads=2, block_segments=4)
 
 
-def test_concurrent_calls_do_not_share_buffers():
+def test_concurrent_calls_do_not_share_buffers(rng_seed):
     """Two caller threads estimating different recordings at once get their own serial answers
     (the cached FFT plans and buffers are used by one call at a time)."""
-    recs = [_two_reference_recording(seed=s) for s in (5, 6)]
+    recs = [_two_reference_recording(rng_seed(s)) for s in (5, 6)]
     serial = [ema.estimate_frf(r, "refA", resolution=2.0)["frf"].values for r in recs]
     with ThreadPoolExecutor(2) as pool:
         for _ in range(3):

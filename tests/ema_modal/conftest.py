@@ -18,9 +18,9 @@ def modes():
 
 
 @pytest.fixture(scope="session")
-def sweep(modes):
+def sweep(modes, rng_seed):
     """100 s exact sweep, 10-1000 Hz, 0.5 g, 13 channels + base, 1% noise."""
-    return synth.simulate_sweep(modes, duration=100.0, noise=0.01, seed=1)
+    return synth.simulate_sweep(modes, duration=100.0, noise=0.01, seed=rng_seed(1))
 
 
 @pytest.fixture(scope="session")

@@ -130,8 +130,8 @@ def test_peaks_find_the_four_excited_modes(exact):
     assert np.allclose(F[cm], [162.7, 541.4, 601.3, 884.5], atol=1.0)
 
 
-def test_mac_comac_pairing():
-    rng = np.random.default_rng(0)
+def test_mac_comac_pairing(rng_seed):
+    rng = np.random.default_rng(rng_seed(0))
     a = rng.standard_normal((13, 4))
     b = a[:, [2, 0, 3, 1]] * np.array([2.0, -1.0, 0.5j, 3.0])
     m = mac.mac(a, b)

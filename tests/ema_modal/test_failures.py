@@ -41,16 +41,16 @@ def _modified(**changes):
 
 
 @pytest.fixture(scope="module")
-def high_damping():
+def high_damping(rng_seed):
     m = _modified(damping_ratio=(1, 0.06))  # 541 Hz mode: half-power bands of 541 and 601 Hz overlap
-    rec = synth.simulate_sweep(m, duration=60.0, noise=0.01, seed=2)
+    rec = synth.simulate_sweep(m, duration=60.0, noise=0.01, seed=rng_seed(2))
     return m, estimate_frf(rec, band=BAND)
 
 
 @pytest.fixture(scope="module")
-def close_modes():
+def close_modes(rng_seed):
     m = _modified(frequency=(2, 553.0))  # 11.6 Hz from 541.4 Hz, bandwidths 7.7 + 8.7 Hz
-    rec = synth.simulate_sweep(m, duration=60.0, noise=0.01, seed=3)
+    rec = synth.simulate_sweep(m, duration=60.0, noise=0.01, seed=rng_seed(3))
     return m, estimate_frf(rec, band=BAND)
 
 
@@ -80,10 +80,10 @@ def test_modes_closer_than_bandwidth(close_modes, method):
 
 
 @pytest.fixture(scope="module")
-def noisy(sweep):
+def noisy(sweep, rng_seed):
     rec = sweep.copy(deep=True)
     x = rec["accel"].values.astype(float)
-    rng = np.random.default_rng(5)
+    rng = np.random.default_rng(rng_seed(5))
     rms = np.sqrt(np.mean(x**2, axis=1, keepdims=True))
     rec["accel"].values[:] = x + 0.0995 * rms * rng.standard_normal(x.shape)  # 1% -> 10% noise
     return estimate_frf(rec, band=BAND)
@@ -140,10 +140,10 @@ def _two_modes(separation, zeta=0.01, fn=200.0):
 
 
 @pytest.fixture(scope="module", params=[1.5, 2.0, 6.0])
-def separated(request):
+def separated(request, rng_seed):
     """Δf = ζf/8 = 0.25 Hz, 0.5% noise, 100-300 Hz sweep over 32 s (as the map)."""
     rec = synth.simulate_sweep(_two_modes(request.param), fs=1024.0, duration=32.0, f0=100.0, f1=300.0,
-                               noise=0.005, seed=0)
+                               noise=0.005, seed=rng_seed(0))
     return request.param, estimate_frf(rec, resolution=0.25)
 
 

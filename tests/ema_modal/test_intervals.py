@@ -42,11 +42,11 @@ def _correlated_noise(rng, shape):
 
 
 @pytest.fixture(scope="module")
-def analytic_realisations():
+def analytic_realisations(rng_seed):
     """6 analytic FRFs with 0.35% common (all channels) + 0.2% per-channel relative noise."""
     f = np.arange(BAND[0], BAND[1] + 1e-9, 0.5)
     clean = synth.transmissibility(synth.default_modes(), f)
-    rng = np.random.default_rng(7)
+    rng = np.random.default_rng(rng_seed(7))
     out = []
     for _ in range(6):
         h = clean.values[:, :, 0]
@@ -69,14 +69,14 @@ def test_coverage_on_swept_sine_at_ten_percent_noise(ten_percent_realisations, m
 
 
 @pytest.fixture(scope="module")
-def ten_percent_realisations(sweep):
+def ten_percent_realisations(sweep, rng_seed):
     """6 realisations: the session's 1% sweep with 9.95% more noise (10% in all, as simulate_sweep adds it), H1."""
     x = sweep["accel"].values.astype(float)
     rms = np.sqrt(np.mean(x**2, axis=1, keepdims=True))
     out = []
     for seed in range(6):
         rec = sweep.copy(deep=True)
-        rec["accel"].values[:] = x + 0.0995 * rms * np.random.default_rng(100 + seed).standard_normal(x.shape)
+        rec["accel"].values[:] = x + 0.0995 * rms * np.random.default_rng(rng_seed(100 + seed)).standard_normal(x.shape)
         out.append(estimate_frf(rec, band=BAND))
     return out
 

@@ -31,11 +31,11 @@ def _lscf_like_sequence(max_degree, seed):
 
 
 @pytest.mark.parametrize("seed", [0, 1, 2])
-def test_sequence_as_accurate_as_companion_eigenvalues(seed):
+def test_sequence_as_accurate_as_companion_eigenvalues(seed, rng_seed):
     """Every order 1..60 (odd degrees with a real root included): the roots the coefficients were made from are
     found to within 1e-11 relative or 10x numpy's companion eigenvalues' error (the coefficients, rounded, are
     ill-conditioned up to ~1e-9 at degree 60)."""
-    polys, exact = _lscf_like_sequence(60, seed)
+    polys, exact = _lscf_like_sequence(60, rng_seed(seed))
     for a, z, true in zip(polys, polyroots.roots_sequence(polys), exact):
         assert z.size == a.size
         assert _paired_error(z, true) <= max(1e-11, 10 * _paired_error(polyroots.companion_roots(a), true))
@@ -65,12 +65,12 @@ def test_no_convergence_falls_back_to_companion():
     assert np.array_equal(z, polyroots.companion_roots(a))
 
 
-def test_lscf_poles_equal_companion_path(modes, monkeypatch):
+def test_lscf_poles_equal_companion_path(modes, monkeypatch, rng_seed):
     """The stabilization diagram of noisy FRFs (13 outputs, orders 2..120): every pole of every order is the
     companion eigenvalue's to 1e-9 relative — the warm start changes the cost, not the diagram."""
     f = np.arange(120.0, 1000.0 + 1e-9, 0.5)
     h = synth.transmissibility(modes, f).values
-    rng = np.random.default_rng(4)
+    rng = np.random.default_rng(rng_seed(4))
     h = h + 0.01 * np.abs(h).mean() * (rng.standard_normal(h.shape) + 1j * rng.standard_normal(h.shape))
     fast = lscf.poles_all_orders(h, f, 120, step=2)
     monkeypatch.setattr(polyroots, "roots_sequence",

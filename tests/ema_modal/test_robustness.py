@@ -40,12 +40,12 @@ def _sdof(f, fn, zeta, a=1.0):
 
 
 @pytest.fixture(scope="module")
-def heavy():
+def heavy(rng_seed):
     """Exact 40 s sweep of the heavily damped modes, 1% noise, Hann 0.5 Hz, 2/3 overlap."""
     m = synth.default_modes(weak=False).copy(deep=True)
     for label, z in HEAVY.items():
         m["damping_ratio"].values[list(m["label"].values).index(label)] = z
-    frf = estimate_frf(synth.simulate_sweep(m, duration=40.0, noise=0.01, seed=3), band=(100.0, 1000.0))
+    frf = estimate_frf(synth.simulate_sweep(m, duration=40.0, noise=0.01, seed=rng_seed(3)), band=(100.0, 1000.0))
     return m, frf
 
 
@@ -105,11 +105,11 @@ def test_circlefit_degenerate_columns_are_reasons_not_linalg_errors():
         circlefit.estimate(h, f, 150.0, 0.0)
 
 
-def test_circle_tradeoff_case_from_issue():
+def test_circle_tradeoff_case_from_issue(rng_seed):
     """Δf = 0.25 Hz, overlap 2/3, 40 s sweep, 2% noise (the reported LinAlgError) runs and finds all modes."""
     from validation.studies.tradeoff import ema_tradeoff
 
-    out = ema_tradeoff([0.25], [2 / 3], ("circle",), duration_s=40, noise=0.02)
+    out = ema_tradeoff([0.25], [2 / 3], ("circle",), duration_s=40, noise=0.02, seed=rng_seed(0))
     assert int(out["found"].values[0]) == 4 and float(out["damping_error"].values[0]) < 0.02
 
 

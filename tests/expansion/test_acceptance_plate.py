@@ -26,7 +26,7 @@ PATCH = ((0.25, 0.35), (0.15, 0.25), 0.6)
 MESH = "57x53"  # no default sensor on a node
 
 
-def test_auto_on_builtin_plate_with_soft_patch(scenario):
+def test_auto_on_builtin_plate_with_soft_patch(scenario, rng_seed):
     nominal, truth, ft, St = perturbed_truth(MESH, patch=PATCH)
     assert "shear_x" in truth.meta["element_scale"]
     half_l, half_w = nominal.props.length_m / 2, nominal.props.width_m / 2
@@ -37,7 +37,7 @@ def test_auto_on_builtin_plate_with_soft_patch(scenario):
         sm = map_sensors(nominal.fe.dofs, sens, outline=(-half_l, half_l, -half_w, half_w))
         assert np.all(np.diff(sm.C.tocsr().indptr) > 1)  # off-node: every reading mixes several DOFs
         phi = (sm.C @ St.T).T
-        phi = phi + 0.02 * np.abs(phi).max(axis=1, keepdims=True) * np.random.default_rng(k).standard_normal(phi.shape)
+        phi = phi + 0.02 * np.abs(phi).max(axis=1, keepdims=True) * np.random.default_rng(rng_seed(k)).standard_normal(phi.shape)
         md = measured_modes(ft, phi, sm.channels)
         auto = expand(nominal.fe, sm, md, method="auto", fe=fe)
         macs = np.diag(mac(auto.shape.values, St, truth.fe.M))

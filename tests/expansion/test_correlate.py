@@ -39,8 +39,8 @@ def test_correlate_fe_against_itself(plate, scenario):
     np.testing.assert_allclose(np.diag(ds.mac_expanded), 1.0, rtol=1e-12)
 
 
-def test_comac_finds_the_bad_channel():
-    rng = np.random.default_rng(0)
+def test_comac_finds_the_bad_channel(rng_seed):
+    rng = np.random.default_rng(rng_seed(0))
     a = rng.standard_normal((4, 6))
     b = a.copy()
     b[:, 2] = rng.standard_normal(4)
@@ -48,12 +48,12 @@ def test_comac_finds_the_bad_channel():
     assert np.argmin(c) == 2 and np.delete(c, 2) == pytest.approx(1.0)
 
 
-def test_effective_independence_beats_random_layouts():
+def test_effective_independence_beats_random_layouts(rng_seed):
     x = np.linspace(0, 1, 41)[1:-1]
     Phi = np.column_stack([np.sin(k * np.pi * x) for k in (1, 2, 3)])
     keep = effective_independence(Phi, 5)
     det = np.linalg.det(Phi[keep].T @ Phi[keep])
-    rng = np.random.default_rng(1)
+    rng = np.random.default_rng(rng_seed(1))
     others = [np.linalg.det(Phi[s].T @ Phi[s]) for s in (rng.choice(x.size, 5, replace=False) for _ in range(200))]
     assert det >= np.max(others)
     with pytest.raises(InputError):

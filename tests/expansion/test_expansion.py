@@ -75,13 +75,13 @@ def test_static_is_guyan(plate):
     np.testing.assert_allclose(r.shape.values[0, u], phi_u, rtol=1e-8, atol=1e-12 * np.abs(phi_u).max())
 
 
-def test_auto_known_answer_three_layouts(scenario):
+def test_auto_known_answer_three_layouts(scenario, rng_seed):
     """Perturbed truth, 2% noise, 13 off-node sensors: auto gives MAC >= 0.97 on the 4 target modes;
     forced EMS flags every mode it gets below MAC 0.9."""
     nominal, truth, tm = scenario["nominal"], scenario["truth"], scenario["truth_modes"]
     for name, xy in scenario["layouts"].items():
         sm_truth, sm = _smap(truth, xy), _smap(nominal, xy)
-        md = _measure(sm_truth, tm.frequency.values, tm.shape.values, noise=0.02, seed=len(name))
+        md = _measure(sm_truth, tm.frequency.values, tm.shape.values, noise=0.02, seed=rng_seed(len(name)))
         auto = expand(nominal, sm, md, method="auto", fe=scenario["nominal_modes"])
         macs = np.diag(mac(auto.shape.values, tm.shape.values, truth.M))
         assert macs.min() >= 0.97, (name, macs, auto.method_used.values)
@@ -135,8 +135,8 @@ def test_regularised_expansion_recovers_a_mode(plate, scenario):
     assert mac(shapes[0], target, plate.M)[0, 0] > 0.99
 
 
-def test_complex_shapes_made_real():
-    rng = np.random.default_rng(3)
+def test_complex_shapes_made_real(rng_seed):
+    rng = np.random.default_rng(rng_seed(3))
     re = rng.standard_normal((2, 13))
     z = re * np.exp(1j * 0.7)
     real, mpc = real_shapes(z)
@@ -199,14 +199,14 @@ def test_pinned_modes_on_nodal_lines_are_not_coupled(plate, scenario, labels_of)
     assert abs(pinned_gap([f12], pinned)[0]) > 0.01
 
 
-def test_auto_falls_back_to_regularised_when_serep_is_unhealthy(scenario, monkeypatch):
+def test_auto_falls_back_to_regularised_when_serep_is_unhealthy(scenario, monkeypatch, rng_seed):
     """With SEREP declared unhealthy, auto uses the minimum-dynamic-residual expansion and says so."""
     import expansion.diagnostics as dg
 
     monkeypatch.setattr(dg, "serep_warning", lambda cond, k, m: "SEREP cannot be trusted: test.")
     nominal, truth, tm = scenario["nominal"], scenario["truth"], scenario["truth_modes"]
     xy = scenario["layouts"]["default"]
-    md = _measure(_smap(truth, xy), tm.frequency.values, tm.shape.values, noise=0.02, seed=5)
+    md = _measure(_smap(truth, xy), tm.frequency.values, tm.shape.values, noise=0.02, seed=rng_seed(5))
     r = expand(nominal, _smap(nominal, xy), md, method="auto", fe=scenario["nominal_modes"])
     reg = np.flatnonzero(r.method_used.values == "regularised")
     assert reg.size >= 1 and all("minimum dynamic residual" in r.reason.values[i] for i in reg)

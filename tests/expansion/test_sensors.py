@@ -20,10 +20,10 @@ def _bilinear_field(x, y):
     return 0.3 + 1.1 * x - 0.7 * y + 2.3 * x * y
 
 
-def test_bilinear_reproduces_bilinear_field_and_nodes(plate):
+def test_bilinear_reproduces_bilinear_field_and_nodes(plate, rng_seed):
     uz = plate.dofs.component.values == "UZ"
     w = np.where(uz, _bilinear_field(plate.dofs.x.values, plate.dofs.y.values), 0.0)
-    rng = np.random.default_rng(1)
+    rng = np.random.default_rng(rng_seed(1))
     pts = rng.uniform([-0.6, -0.55], [0.6, 0.55], size=(20, 2))
     sm = map_sensors(plate.dofs, _sensors(pts))
     assert sm.interpolation == "bilinear"
@@ -34,8 +34,8 @@ def test_bilinear_reproduces_bilinear_field_and_nodes(plate):
     assert on.C.nnz == 1 and on.C[0, d] == pytest.approx(1.0)
 
 
-def test_delaunay_reproduces_linear_field_on_unstructured_nodes():
-    rng = np.random.default_rng(2)
+def test_delaunay_reproduces_linear_field_on_unstructured_nodes(rng_seed):
+    rng = np.random.default_rng(rng_seed(2))
     pts = np.vstack([rng.uniform(-1, 1, size=(60, 2)), [[-1, -1], [1, -1], [1, 1], [-1, 1]]])
     n = pts.shape[0]
     dofs = dof_table(np.repeat(np.arange(n), 2), np.repeat(pts[:, 0], 2), np.repeat(pts[:, 1], 2),

@@ -18,7 +18,7 @@ def _assembled(mesh_nodes, elements, section):
     return K, assemble(elements, em["mass"], n)
 
 
-def _distorted_mesh(seed=0):
+def _distorted_mesh(seed):
     m = rectangular_mesh(1.4, 1.3, 5, 4)
     nodes = m.nodes.copy()
     interior = np.setdiff1d(np.arange(m.n_nodes), m.boundary_nodes())
@@ -37,10 +37,10 @@ def _field(nodes, kx, ky, kxy):
 
 
 @pytest.mark.parametrize("distorted", [False, True])
-def test_constant_curvature_patch_test(distorted):
+def test_constant_curvature_patch_test(distorted, rng_seed):
     """Constant curvature: exact bending energy, no shear energy, interior nodes in equilibrium."""
     s = sandwich_section()
-    m, nodes = _distorted_mesh() if distorted else (rectangular_mesh(1.4, 1.3, 5, 4), None)
+    m, nodes = _distorted_mesh(rng_seed(0)) if distorted else (rectangular_mesh(1.4, 1.3, 5, 4), None)
     nodes = m.nodes if nodes is None else nodes
     K, _ = _assembled(nodes, m.elements, s)
     kx, ky, kxy = 0.3, -0.2, 0.15
@@ -57,8 +57,8 @@ def test_constant_curvature_patch_test(distorted):
     assert np.abs(f).max() < 1e-9 * np.abs(K @ u).max()
 
 
-def test_free_patch_has_exactly_three_rigid_modes():
-    m, nodes = _distorted_mesh(seed=1)
+def test_free_patch_has_exactly_three_rigid_modes(rng_seed):
+    m, nodes = _distorted_mesh(seed=rng_seed(1))
     K, _ = _assembled(nodes, m.elements, sandwich_section())
     x, y = nodes[:, 0], nodes[:, 1]
     for w, rotx, roty in [(1.0 + 0 * x, 0 * x, 0 * x), (y, 1 + 0 * x, 0 * x), (x, 0 * x, -1 + 0 * x)]:
@@ -68,11 +68,11 @@ def test_free_patch_has_exactly_three_rigid_modes():
     assert np.sum(ev < 1e-9 * ev.max()) == 3  # no spurious zero-energy (hourglass) modes
 
 
-def test_mass_integrals_exact():
+def test_mass_integrals_exact(rng_seed):
     """Consistent mass integrates rigid translation (any mesh) and rotation (rectangles) exactly."""
     s = sandwich_section()
     area = 1.4 * 1.3
-    m, nodes = _distorted_mesh(seed=2)
+    m, nodes = _distorted_mesh(seed=rng_seed(2))
     _, M = _assembled(nodes, m.elements, s)
     t = np.column_stack([np.ones(m.n_nodes), np.zeros(m.n_nodes), np.zeros(m.n_nodes)]).ravel()
     assert t @ (M @ t) == pytest.approx(s.mass_per_area * area, rel=1e-12)

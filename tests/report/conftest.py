@@ -55,7 +55,7 @@ def plate_modes():
 
 
 @pytest.fixture(scope="session")
-def report_inputs(plate_modes):
+def report_inputs(plate_modes, rng_seed):
     plate, fe = plate_modes
     sensors = load_sensors()
     truth = default_modes(sensors)
@@ -63,7 +63,7 @@ def report_inputs(plate_modes):
     excited = truth.where(truth["label"].isin(list(bare["label"].values)), drop=True)
     f_true = excited["frequency"].values
     z_true = excited["damping_ratio"].values
-    rng = np.random.default_rng(1)
+    rng = np.random.default_rng(rng_seed(1))
     freq = np.arange(10.0, 1000.0, 0.5)
     h = transmissibility(truth, freq)
     noise = 0.01 * np.abs(h) * (rng.standard_normal(h.shape) + 1j * rng.standard_normal(h.shape))

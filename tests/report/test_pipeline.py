@@ -87,8 +87,8 @@ def test_cli_report_from_an_frf_file(tmp_path, capsys):
 
 
 @pytest.mark.slow
-def test_demo_end_to_end_and_cache_reuse(tmp_path):
-    res = run_demo(tmp_path / "out", duration_s=25.0, progress=False)
+def test_demo_end_to_end_and_cache_reuse(tmp_path, rng_seed):
+    res = run_demo(tmp_path / "out", duration_s=25.0, seed=rng_seed(0), progress=False)
     assert res["report"].is_file() and res["pdf"].is_file()
     assert res["recording_uff"].stat().st_size > 14 * 25 * 12800 * 4  # 14 float32 channels of 25 s
     table = res["table"]
@@ -98,15 +98,15 @@ def test_demo_end_to_end_and_cache_reuse(tmp_path):
     assert problems == [] and n == 9  # 4 FRF + stabilization + MAC + shapes + Table 5 + speed
     html = res["report"].read_text()
     assert f"virtual test {res['fidelity']}" in html
-    second = run_demo(tmp_path / "out", duration_s=25.0, progress=False)
+    second = run_demo(tmp_path / "out", duration_s=25.0, seed=rng_seed(0), progress=False)
     assert {"truth.nc", "recording.nc", "frf.nc", "modes_lscf.nc"} <= set(second["reused"])
     np.testing.assert_allclose(second["table"]["frequency"].values, table["frequency"].values)
 
 
 @pytest.mark.slow
-def test_report_of_the_demo_recording_against_its_own_model(tmp_path, capsys):
+def test_report_of_the_demo_recording_against_its_own_model(tmp_path, capsys, rng_seed):
     """UFF 58b recording of an L1 virtual test, reported against the L1 model: the correlation must close."""
-    res = run_demo(tmp_path / "demo", duration_s=40.0, progress=False)
+    res = run_demo(tmp_path / "demo", duration_s=40.0, seed=rng_seed(0), progress=False)
     if res["fidelity"] != "L1":
         pytest.skip("no L1 map in this checkout: the virtual test is L0")
     status, stdout, stderr = _cli(capsys, "report", "--test", str(res["recording_uff"]), "--model", "builtin",

@@ -63,8 +63,9 @@ def test_damping_error_counts_a_missing_mode_as_total_error():
 
 
 @pytest.mark.slow
-def test_ema_tradeoff_small_grid(tmp_path):
-    ds = ema_tradeoff(resolutions=(1.0, 0.5), overlaps=(2 / 3,), methods=("lscf", "half-power"), duration_s=30.0)
+def test_ema_tradeoff_small_grid(tmp_path, rng_seed):
+    ds = ema_tradeoff(resolutions=(1.0, 0.5), overlaps=(2 / 3,), methods=("lscf", "half-power"), duration_s=30.0,
+                      seed=rng_seed(0))
     assert ds.sizes["case"] == 4
     assert np.all(ds["found"].values == 4)
     # Exact sweep, 2% noise, resolution-corrected estimators: every case within 2% in damping.

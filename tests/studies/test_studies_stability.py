@@ -18,8 +18,8 @@ from validation.studies.expansion_stability import MAC_BROKEN, pinned_gap_map
 
 
 @pytest.fixture(scope="module")
-def gap_map():
-    return pinned_gap_map(modes=(1, 2), n_gaps=6)
+def gap_map(rng_seed):
+    return pinned_gap_map(modes=(1, 2), n_gaps=6, seed=rng_seed(0))
 
 
 def test_ems_mac_falls_as_the_gap_closes(gap_map):
@@ -89,8 +89,8 @@ def test_stability_cli_rejects_an_unknown_part(tmp_path, capsys):
     assert not (tmp_path / "out").exists()
 
 
-def test_ema_error_grows_with_noise_and_the_noisiest_case_warns():
-    ds = noise_map(noise=(0.005, 0.2), seeds=(0, 1))
+def test_ema_error_grows_with_noise_and_the_noisiest_case_warns(rng_seed):
+    ds = noise_map(noise=(0.005, 0.2), seeds=(rng_seed(0), rng_seed(1)))
     med, warned = ds["median_error"].values, ds["warned_fraction"].values
     # White noise on an exact sweep: damping error grows ~linearly with the noise (x40 here).
     assert np.all(med[1] > 5 * med[0]), med

@@ -22,8 +22,8 @@ def _non_dominated(cost, error, front):
         assert bool(front[i]) == (not dominated and np.isfinite(error[i])), i
 
 
-def test_pareto_front_by_brute_force():
-    rng = np.random.default_rng(1)
+def test_pareto_front_by_brute_force(rng_seed):
+    rng = np.random.default_rng(rng_seed(1))
     cost, err = rng.random(40), rng.random(40)
     err[3] = np.nan
     front = np.zeros(40, bool)
@@ -32,8 +32,8 @@ def test_pareto_front_by_brute_force():
 
 
 @pytest.fixture(scope="module")
-def expansion():
-    return expansion_tradeoff(n_modes=4, repeats=1)
+def expansion(rng_seed):
+    return expansion_tradeoff(n_modes=4, repeats=1, seed=rng_seed(0))
 
 
 def test_expansion_tradeoff_physics(expansion):

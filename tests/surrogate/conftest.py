@@ -1,5 +1,7 @@
 """Fixtures of the L1 surrogate tests: a tiny map built by the cell engine, small scenes."""
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
@@ -12,9 +14,9 @@ TINY_GRID = surrogate.MapGrid(accel_g=(0.5, 3.0, 10.0), frequency_hz=(125.0, 500
 
 
 @pytest.fixture(scope="session")
-def tiny_map():
+def tiny_map(rng_seed):
     """Describing function of 27 acrylic spheres (75%) on :data:`TINY_GRID` (a few seconds)."""
-    return surrogate.build_map(0.75, grid=TINY_GRID, workers=1)
+    return surrogate.build_map(0.75, grid=replace(TINY_GRID, seed=rng_seed(0)), workers=1)
 
 
 def small_scene_dict(fill=0.75, mesh="12x12", f0=100.0, f1=300.0):

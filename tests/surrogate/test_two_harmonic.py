@@ -54,12 +54,13 @@ def test_wall_motion_and_force_harmonics_round_trip():
     assert abs(g1[0] - F1) < 1e-6 and abs(g2[0] - F2) < 1e-6
 
 
-def test_a_bed_at_rest_moves_with_its_walls_at_both_harmonics():
+def test_a_bed_at_rest_moves_with_its_walls_at_both_harmonics(rng_seed):
     """Known answer: below 1 g in total and well below the bed's contact resonance (a resting bed
     has mu 1.05, kappa 0.07 at 500 Hz: shipped map) the bed is rigid, F = -m a, so d1 = 1 and nu = z."""
     from dem.coupling.surrogate import _settled_cells, particle_mass_kg
 
-    grid = second_harmonic.SecondHarmonicGrid(cells=3, cycles=4, discard_cycles=2, run_in_cycles=0)
+    grid = second_harmonic.SecondHarmonicGrid(cells=3, cycles=4, discard_cycles=2, run_in_cycles=0,
+                                              seed=rng_seed(0))
     ens = _settled_cells(27, "acrylic", "coulomb", grid, impact_speed=0.1)
     z = 0.5 * np.exp(1.0j)
     res = second_harmonic._point((ens, 100.0, 0.4, z, grid, 27 * particle_mass_kg("acrylic")))
