@@ -118,21 +118,47 @@ def test_cached_map_from_before_the_run_in_is_ignored(tiny_map, tmp_path, monkey
     assert ds.attrs["grid_cells"] == surrogate.DEFAULT_GRID.cells  # the shipped map instead
 
 
-@pytest.mark.slow
-def test_run_in_makes_the_bed_stationary():
-    """Near lift-off (500 Hz, 1.3 g) a poured bed's kappa keeps falling for ~100 cycles; after the
-    run-in it stays put (BENCHMARKS.md, session 4, 8 packings: poured 0.75 -> 0.63, run in
-    0.60 -> 0.58 from cycles 16-32 to 112-128; the s.e. of one block is 0.08-0.1, but the two
-    blocks share their packings)."""
+def kappa_per_cell(grid, discard_cycles, frequency_hz=500.0, accel_g=1.3, ens=None):
+    """kappa (units of m omega) of each of the ``grid.cells`` cells over the ``grid.cycles``
+    cycles after ``discard_cycles``, from the map's settled (and run-in, per `grid`) state."""
     from dataclasses import replace
 
-    m_omega = 27 * surrogate.particle_mass_kg("acrylic") * 2 * np.pi * 500.0
-
-    def drift(grid):
+    m_omega = 27 * surrogate.particle_mass_kg("acrylic") * 2 * np.pi * frequency_hz
+    if ens is None:
         ens = surrogate._settled_cells(27, "acrylic", "coulomb", grid, impact_speed=1.0)
-        k = [float(surrogate._point((ens, 500.0, 1.3, replace(grid, discard_cycles=d)))["damping"].mean())
-             for d in (16, 112)]
-        return (k[0] - k[1]) / m_omega
+    res = surrogate._point((ens, frequency_hz, accel_g, replace(grid, discard_cycles=discard_cycles)))
+    return res["damping"].reshape(grid.blocks, grid.cells).mean(axis=0) / m_omega
 
-    assert drift(replace(surrogate.DEFAULT_GRID, run_in_cycles=0)) > 0.08  # the poured bed still ages
-    assert abs(drift(surrogate.DEFAULT_GRID)) < 0.05  # the run-in bed does not
+
+def kappa_drift_per_cell(grid, frequency_hz=500.0, accel_g=1.3, early=16, late=112):
+    """Per-packing drift of kappa: (kappa over cycles ``early``..+16) - (kappa over ``late``..+16)
+    of each of the ``grid.cells`` cells (units of m omega).  Each cell is its own random
+    packing, so the cells are independent samples; the two blocks of one cell are paired."""
+    ens = surrogate._settled_cells(27, "acrylic", "coulomb", grid, impact_speed=1.0)
+    return (kappa_per_cell(grid, early, frequency_hz, accel_g, ens)
+            - kappa_per_cell(grid, late, frequency_hz, accel_g, ens))
+
+
+@pytest.mark.slow
+def test_run_in_makes_the_bed_stationary(rng_seed):
+    """Near lift-off (500 Hz, 1.3 g) a run-in bed's mean kappa stays put: an equivalence test on
+    the mean over 16 packings of each packing's drift from cycles 16-32 to 112-128 (the cells
+    are independent samples; the two blocks of one cell are paired; the map averages kappa
+    over its cells, so the mean is the statistic that matters).  |mean| + t(0.995, 15) s.e.
+    must stay below 0.25 m omega.
+
+    Bound from the statistic's measured spread (docs/notes/2026-12-19-portable-tests.md):
+    56 run-in packings (6 seeds) have drift 0.026 +/- 0.012 (s.e.), s.d. 0.088 with heavy tails
+    (packings that rearrange jump by up to 0.47); resampling 16 of them, the left side has
+    median 0.072, 99th percentile 0.21 and 99.9th percentile 0.25.  What this cannot do: tell a
+    poured bed apart (its drift over these cycles is 0.022 +/- 0.025 over 40 packings, s.d. 0.16),
+    so the former "poured drift > 0.08" (0.128 on one CPU, 0.079 on another: one chaotic sample)
+    is not asserted."""
+    from dataclasses import replace
+
+    from scipy import stats
+
+    drift = kappa_drift_per_cell(replace(surrogate.DEFAULT_GRID, cells=16, seed=rng_seed(0)))
+    half = stats.t.ppf(0.995, drift.size - 1) * drift.std(ddof=1) / np.sqrt(drift.size)
+    print(f"run-in drift over {drift.size} packings: {drift.mean():.4f} +/- {half:.4f} (99 %)")  # shown by -rP
+    assert abs(drift.mean()) + half < 0.25, f"drift {drift.mean():.3f} +/- {half:.3f} (99 %)"
