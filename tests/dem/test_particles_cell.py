@@ -51,7 +51,9 @@ def test_settled_bed_carries_its_weight_and_moment(settled):
 
 
 def test_tilted_cell_bed_still_carries_weight_and_moment(settled):
-    """Slopes dw/dx = 0.05, dw/dy = -0.03 reached slowly; the bed slides downhill (-x, +y)."""
+    """Slopes dw/dx = 0.05, dw/dy = -0.03 reached slowly: the walls still carry the weight and its
+    moment, and the bed holds in the cell frame (the slope, 2.9 deg, is below the friction angle,
+    atan 0.096 = 5.5 deg; only spheres on top keep rolling)."""
     ens = settled.copy()
     n = 20000
     ramp = np.linspace(0, 1, n)
@@ -70,9 +72,14 @@ def test_tilted_cell_bed_still_carries_weight_and_moment(settled):
     tol = 1e-2 * weight * ens.geometry.inradius
     np.testing.assert_allclose(react[:, 1], -ens.contact.mass * G * pos[:, :, 1].sum(1), atol=tol)
     np.testing.assert_allclose(react[:, 2], ens.contact.mass * G * pos[:, :, 0].sum(1), atol=tol)
-    # convention: dw/dx > 0 lowers the -x side, so the bed slides to -x in the cell frame
-    # (cell-frame x = x - (theta x p)_x = x + dw/dx z; the bottom of the cell itself moves to +x)
-    assert (pos[:, :, 0] + 0.05 * pos[:, :, 2]).mean() < x0
+    # frame convention: cell-frame x = x - (theta x p)_x = x + dw/dx z (dw/dx > 0 lowers the -x
+    # side; the bottom of the cell itself moves to +x).  The bed's shift in that frame is a
+    # chaotic creep of some 10 um either way (packing seeds 1 and 1001: -6.9 and +14 um), so only
+    # its size is asserted: below a quarter of dw/dx |z_mean| (z from the cell centre, ~-4.3 mm:
+    # 54 um); the opposite convention would put it at 2 dw/dx |z_mean| (~430 um).  (It used to
+    # assert a downhill creep: one chaotic trajectory, uphill for another packing.)
+    shift = (pos[:, :, 0] + 0.05 * pos[:, :, 2]).mean() - x0
+    assert abs(shift) < 0.25 * 0.05 * abs(pos[:, :, 2].mean()), f"bed shifted {shift * 1e6:.1f} um in the cell frame"
 
 
 def test_wall_normals_follow_the_corrected_plane_equations():
