@@ -143,7 +143,11 @@ def soft_patch(x, y):
 
 
 def layouts():
-    """Three 13-sensor layouts: the default, a grid, a seeded random one (m, plate frame)."""
+    """Three 13-sensor layouts: the default, a grid, a seeded random one (m, plate frame).
+
+    The random layout is a fixed test geometry, not a sample: its seed is not varied by
+    ``HCDAMP_TEST_SEED`` (with seed 2007 auto reaches MAC 0.943 on mode 3 against the asserted
+    0.97: a statement about one layout, not about every layout; the noise draws are varied)."""
     from data import load_sensors
 
     d = load_sensors()
