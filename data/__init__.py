@@ -284,5 +284,5 @@ def load_sensors():
     """Return the default 13-sensor layout (an assumption, see ``data/sensors.csv``)."""
     text = resources.files("data").joinpath("sensors.csv").read_text()
     ds = read_sensors_csv(text, source="default layout (data/sensors.csv)")
-    ds.attrs["assumption"] = "paper Figure 6 not available; layout of DESIGN.md"
+    ds.attrs["assumption"] = "paper Figure 6 not available; layout of docs/theory.md"
     return ds

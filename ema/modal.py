@@ -149,7 +149,7 @@ def _band_lines(f, band, coh):
 def _prepare(frf, band):
     """Validated FRF values in the band: (values (F, O, I), frequency, dofs, coherence, σ², background, notes)."""
     if "frf" not in frf:
-        raise InputError("the FRF dataset has no 'frf' variable (FRF schema of DESIGN.md)")
+        raise InputError("the FRF dataset has no 'frf' variable (FRF schema, docs/formats.md)")
     da = frf["frf"]
     if set(da.dims) != {"frequency", "response", "reference"}:
         raise InputError(f"frf must have dims (frequency, response, reference), got {da.dims}")

@@ -86,7 +86,7 @@ def _interval(values):
 
 
 def to_json(modes):
-    """The CLI's JSON document of a modes Dataset (keys of DESIGN.md's contract).
+    """The CLI's JSON document of a modes Dataset (keys of the CLI contract, docs/cli.md).
 
     A mode whose damping ratio could not be estimated has ``damping_ratio``,
     ``damping_ratio_ci`` and ``frequency_ci`` null and says why in ``reason`` (null otherwise).

@@ -9,7 +9,7 @@ so H_meas ≈ H + (σ²/2) H''.  This holds for stationary random excitation and
 tests show with the exact simulator, for slow sine sweeps processed with overlap ≥ 2/3.
 Two consequences are used in ``ema``:
 
-* a half-power bandwidth widens by Δζ/ζ = 2σ²/(ζ f)² (Hann: (2/3)(Δf/(ζf))², DESIGN.md);
+* a half-power bandwidth widens by Δζ/ζ = 2σ²/(ζ f)² (Hann: (2/3)(Δf/(ζf))², docs/theory.md);
 * the bias is removed from the data by the three-line sharpening
   H_c = H − (σ²/2) D²H (D² the central second difference), exact to O(Δf⁴ H'''').
 

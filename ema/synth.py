@@ -1,6 +1,6 @@
 """Exact synthetic test data: a base-excited modal system swept by a linear sine.
 
-The system is the plate of DESIGN.md in modal form.  Each mode ``i`` (undamped
+The system is the plate of docs/theory.md in modal form.  Each mode ``i`` (undamped
 natural frequency Ω_i = 2π f_i, damping ratio ζ_i) obeys
 
     q̈_i + 2 ζ_i Ω_i q̇_i + Ω_i² q_i = −Γ_i z̈_b(t),
@@ -19,7 +19,7 @@ on the input, so the sampled response is the exact continuous response sampled.
 
 Default modes are the paper's four excited modes (Table 3) with sin-like shapes
 (m, n) = (1,1), (3,1), (1,3), (3,3) at the default sensor layout, scaled so that
-the effective-mass fractions Γ²/M are 0.50, 0.084, 0.111, 0.011 (DESIGN.md), plus
+the effective-mass fractions Γ²/M are 0.50, 0.084, 0.111, 0.011 (docs/theory.md), plus
 six weakly excited antisymmetric modes (imperfect symmetry) at ζ = 0.015.
 """
 
@@ -31,7 +31,7 @@ from data import load_bare_modes, load_plate, load_sensors
 from data.errors import InputError
 from ema.recording import make_recording
 
-#: Effective-mass fractions Γ²/M of the four excited modes (DESIGN.md).
+#: Effective-mass fractions Γ²/M of the four excited modes (docs/theory.md).
 PARTICIPATION = (0.50, 0.084, 0.111, 0.011)
 #: Half-wave numbers (m along X, n along Y) of the four excited modes.
 LABELS = ((1, 1), (3, 1), (1, 3), (3, 3))
@@ -98,7 +98,7 @@ def default_modes(sensors=None, weak=True):
             "y": ("channel", y, {"units": "m"}),
             "direction": ("channel", sensors["direction"].values),
         },
-        attrs={"shapes": "sin-like (m,n) shapes scaled to the clamped-plate participations of DESIGN.md"},
+        attrs={"shapes": "sin-like (m,n) shapes scaled to the clamped-plate participations of docs/theory.md"},
     )
 
 

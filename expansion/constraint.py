@@ -1,6 +1,6 @@
 """The sensor constraint ``C phi = phi_m`` eliminated from a model: phi = Q psi + G phi_m.
 
-DESIGN.md writes off-node EMS as the saddle-point system
+docs/theory.md writes off-node EMS as the saddle-point system
 ``[K - w^2 M, C^T; C, 0] [phi; lambda] = [0; phi_m]``.  Here the same solution is
 obtained by eliminating one *master* DOF per sensor (the UZ DOF with the largest
 interpolation weight, >= 1/4 for bilinear and >= 1/3 for linear triangles):

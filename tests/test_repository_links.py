@@ -14,8 +14,8 @@ import pytest
 ROOT = Path(__file__).resolve().parents[1]
 # Built by concatenation so that this file does not match itself.
 FORBIDDEN = [b"../" + b"shared", b"/" + b"work/"]
-# Files another branch fixes; remove an entry once that branch is merged.
-PENDING = {"tests/dem/test_particles_peer.py"}
+# Files allowed to keep such a path for now (none).
+PENDING = set()
 LINK = re.compile(r"\]\(([^)\s]+)\)")
 
 

@@ -7,7 +7,7 @@ sub-squares; each point stands for its share of the patch's cells and loads the 
 with ``f_p = -D_p a_p``, the cells' dynamic mass times the local absolute
 acceleration, ``D_p = n_p m (mu - i kappa)(|a_p|/g, f)`` from the maps
 (:mod:`dem.coupling.surrogate`).  With ``H_k = Omega_k^2 - w^2 + 2 i zeta_k Omega_k w``
-the modal equations (DESIGN.md, "The plate") give::
+the modal equations (docs/theory.md, "The plate") give::
 
     H Q = -Gamma A_b + Phi_P^T f,      a_P = A_b - w^2 Phi_P Q,
 

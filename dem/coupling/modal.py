@@ -1,6 +1,6 @@
 """The modal plate of a scene: retained modes, their damping, exact time stepping, point rows.
 
-Relative motion of the clamped plate (DESIGN.md, "The plate") in mass-normalised modal
+Relative motion of the clamped plate (docs/theory.md, "The plate") in mass-normalised modal
 coordinates ``q``::
 
     q'' + 2 zeta Omega q' + Omega^2 q = -Gamma z_b'' + Phi^T f,

@@ -22,7 +22,7 @@ TOML layout (every table optional except ``[[patch]]`` for a treated plate)::
     [modes]            max_frequency_hz (default 2 x the top excitation frequency)
     [output]           fs_hz = 12800; sensors = "default" or a CSV path (name,x,y)
 
-Particles per cell follow the paper's nominal counting, ``N = round(36 F)`` (DESIGN.md).
+Particles per cell follow the paper's nominal counting, ``N = round(36 F)`` (docs/theory.md).
 """
 
 from dataclasses import dataclass, field, replace
@@ -46,7 +46,7 @@ EXCITATION_KINDS = ("linear-sweep", "log-sweep", "stepped-sine", "random")
 #: mirrored midpoint grid). Part of :meth:`Scene.identity`, so cached runs and checkpoints of another layout are
 #: not reused.
 LAYOUT_VERSION = 2
-#: Largest default time step, s (DESIGN.md); "auto" picks the largest divisor of 1/fs below it.
+#: Largest default time step, s (docs/theory.md); "auto" picks the largest divisor of 1/fs below it.
 DEFAULT_DT_MAX_S = 1.0e-6
 #: Steps per output sample of a bare plate with ``dt_s = "auto"``.
 BARE_STEPS_PER_SAMPLE = 8

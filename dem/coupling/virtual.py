@@ -1,4 +1,4 @@
-"""The virtual recording of a simulated shaker test, in the recording schema of DESIGN.md.
+"""The virtual recording of a simulated shaker test, in the recording schema of docs/formats.md.
 
 ``dem`` must not import ``ema``; this module writes the same schema ``ema.recording``
 reads: ``accel(channel, time)`` float32 in g, per-channel coords ``x``, ``y`` (m),

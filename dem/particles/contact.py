@@ -1,6 +1,6 @@
 """Contact law of the cell DEM: Hertz-Tsuji normal force, Coulomb or Mindlin tangential.
 
-Normal (paper eq 13 with its misprint corrected, DESIGN.md):
+Normal (paper eq 13 with its misprint corrected, docs/theory.md):
 F_n = k_n d^(3/2) + alpha sqrt(m* k_n) d^(1/4) dd/dt,  k_n = (4/3) E* sqrt(R*),
 alpha = -ln e sqrt(5 / (ln^2 e + pi^2)) (eq 15).  The law is self-similar, so the
 restitution is the same at every impact speed, and eq 15 gives exactly e as long as

@@ -19,7 +19,7 @@ inscribed radius ``HHEX``.  Wall index: 0 bottom face, 1 top face, then (2k, 2k+
 for the hexagon wall pairs with in-plane inward normals +/-(0, 1), +/-(cos30, sin30),
 +/-(cos30, -sin30).
 
-Contact law (DESIGN.md, "Particles in cells"): F_n = k_n d^(3/2) + c_n d^(1/4) dd/dt
+Contact law (docs/theory.md, "Particles in cells"): F_n = k_n d^(3/2) + c_n d^(1/4) dd/dt
 with c_n = alpha sqrt(m* k_n), not clamped; tangential either regularised Coulomb
 (``model`` 0) or a Mindlin/Cundall-Strack spring k_t = KT sqrt(d) capped at mu |F_n|,
 with tangential damping CT d^(1/4) while sticking (LIGGGHTS' ``tangential history``,

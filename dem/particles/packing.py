@@ -1,7 +1,7 @@
 """Particle counts from fill fractions and initial packings by sequential deposition.
 
 The paper's fill fraction F is nominal: 86400 particles in 2400 cells make a "100%"
-cell hold 36 particles, so N = round(36 F) (DESIGN.md).  Packings are built by random
+cell hold 36 particles, so N = round(36 F) (docs/theory.md).  Packings are built by random
 sequential deposition (each sphere dropped at the lowest of many random positions where
 it rests on the floor or on spheres below), then settled dynamically by the engine.
 """

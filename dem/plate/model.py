@@ -20,7 +20,7 @@ include the factors, so they stay proportional to the global parameter they name
 ``Plate.section`` stays the nominal section and ``meta["element_scale"]`` records the
 range of each factor.
 
-Base excitation (DESIGN.md eqs 2-4).  The base translates by ``z_b`` and does not
+Base excitation (docs/theory.md eqs 2-4).  The base translates by ``z_b`` and does not
 rotate, so the boundary DOFs move by ``1_b z_b`` with ``1_b`` = 1 on boundary ``UZ``
 and 0 on boundary rotations.  The static transmission ``T`` solving
 ``K_ss T + K_sb 1_b = 0`` is the rigid translation (1 on free ``UZ``, 0 on free

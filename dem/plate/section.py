@@ -1,7 +1,7 @@
 """Sandwich section of the honeycomb plate: bending, transverse shear and inertia per area.
 
 The symmetric laminate (two face sheets on a honeycomb core) is reduced to one
-Mindlin-Reissner plate (DESIGN.md, "The plate"):
+Mindlin-Reissner plate (docs/theory.md, "The plate"):
 
 * the face sheets carry bending, ``D = E_f t_f d^2 / (2 (1 - nu^2))`` with
   ``d = t_c + t_f`` the distance between face mid-planes (the core's in-plane

@@ -13,7 +13,7 @@ def test_table1_sandwich_values_match_the_paper():
     assert p.face_thickness_m == pytest.approx(0.25e-3)
     assert p.core_thickness_m == pytest.approx(25.4e-3)
     assert p.gxz_pa == pytest.approx(1.85e8) and p.gyz_pa == pytest.approx(0.89e8)
-    # Table 1's mass: two faces + core over L x W, which DESIGN.md quotes as 4.032 kg.
+    # Table 1's mass: two faces + core over L x W, which docs/theory.md quotes as 4.032 kg.
     area = p.length_m * p.width_m
     mass = area * (2 * p.face_thickness_m * p.face_density_kg_m3 + p.core_thickness_m * p.core_density_kg_m3)
     assert mass == pytest.approx(4.032, abs=5e-4)

@@ -38,7 +38,7 @@ def test_fill_fraction_counts_follow_the_paper():
 def test_settled_bed_carries_its_weight_and_moment(settled):
     ens = settled.copy()
     top = ens.positions()[:, :, 2].max(axis=1) + ens.contact.radius + ens.geometry.half_height
-    assert ((top > 15e-3) & (top < 18.5e-3)).all()  # DESIGN.md: 36 spheres settle to ~17 mm
+    assert ((top > 15e-3) & (top < 18.5e-3)).all()  # docs/theory.md: 36 spheres settle to ~17 mm
     weight = 36 * ens.contact.mass * G
     react = mean_reaction(ens, np.zeros(6))
     pos = ens.positions()

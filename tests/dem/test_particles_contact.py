@@ -1,7 +1,7 @@
 """Single-collision physics of the cell DEM: restitution and energy against the exact law.
 
 Eq 15 with the unclamped Tsuji-Hertz law gives exactly e at every impact speed (the law
-is self-similar; checked by a converged ODE solve in DESIGN.md), so the numerical
+is self-similar; checked by a converged ODE solve in docs/theory.md), so the numerical
 restitution must equal e up to the integrator's error.
 """
 

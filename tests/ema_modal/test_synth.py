@@ -39,7 +39,7 @@ def test_time_response_matches_ode_integration():
 def test_welch_frf_of_sweep_matches_analytic_transmissibility(frf, modes):
     """Welch H1 (ema.frf; Hann, 0.5 Hz, 2/3 overlap) of the sweep reproduces T(f) to 1% of its peak
     inside the sweep (130-980 Hz: lines near the sweep's end are only partly excited), and at
-    the (1,1) peak shows exactly the Hann smoothing of DESIGN.md (|H| lowered by σ²/(ζf)²)."""
+    the (1,1) peak shows exactly the Hann smoothing of docs/theory.md (|H| lowered by σ²/(ζf)²)."""
     f = frf["frequency"].values
     sel = (f >= 130) & (f <= 980)
     h = frf["frf"].values[sel, :, 0].T

@@ -58,16 +58,16 @@ def test_convergence_under_refinement_is_second_order():
 def test_mass_and_table4_frequencies(plate56, modes56):
     """Acceptance: mass within 1.5% of the paper's 4.004 kg; Table 4 within 3%, paired by label."""
     assert plate56.total_mass == pytest.approx(4.004, rel=0.015)
-    assert modes56.attrs["mass_kg"] == pytest.approx(4.032, rel=1e-3)  # Table 1 (DESIGN.md)
+    assert modes56.attrs["mass_kg"] == pytest.approx(4.032, rel=1e-3)  # Table 1 (docs/theory.md)
     ansys = load_ansys_modes()
     ours = dict(zip(modes56.label.values, modes56.frequency.values))
-    assert "(1,4)" in ours and "(1,4)" not in set(ansys.label.values)  # DESIGN.md: no ANSYS counterpart
+    assert "(1,4)" in ours and "(1,4)" not in set(ansys.label.values)  # docs/theory.md: no ANSYS counterpart
     for label, f_ansys in zip(ansys.label.values, ansys.frequency.values):
         assert ours[label] == pytest.approx(f_ansys, rel=0.03), label
 
 
 def test_fundamental_close_to_converged_reference(modes56):
-    assert modes56.frequency.values[0] == pytest.approx(165.6, rel=0.003)  # DESIGN.md converged f1
+    assert modes56.frequency.values[0] == pytest.approx(165.6, rel=0.003)  # docs/theory.md converged f1
 
 
 def test_participation_of_edge_base_excitation(plate56, modes56):

@@ -1,4 +1,4 @@
-"""Sandwich section (DESIGN.md reference numbers) and the structured mesh."""
+"""Sandwich section (docs/theory.md reference numbers) and the structured mesh."""
 
 import numpy as np
 import pytest
@@ -10,7 +10,7 @@ from dem.plate import build_plate, parse_mesh_spec, rectangular_mesh, sandwich_s
 
 def test_section_matches_design_reference():
     s = sandwich_section()
-    # DESIGN.md: D = 6645 N m, plate mass 4.032 kg from Table 1 (1.4 x 1.3 m)
+    # docs/theory.md: D = 6645 N m, plate mass 4.032 kg from Table 1 (1.4 x 1.3 m)
     assert s.bending_stiffness == pytest.approx(6645.0, abs=1.0)
     assert s.mass_per_area * 1.4 * 1.3 == pytest.approx(4.032, abs=5e-4)
     # shear factor 1 on G d^2 / t_c, d = 25.65 mm

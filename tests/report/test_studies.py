@@ -17,11 +17,11 @@ from validation.studies.tradeoff import ema_tradeoff
 def test_table4_pairs_by_label_within_the_papers_accuracy():
     ds = table4()
     # The paper's ANSYS shell model and our MITC4 sandwich plate (56x52) are different models of
-    # Table 1: every paired mode agrees within 2%; (1,1) is DESIGN.md's 165.6 Hz within 0.5%.
+    # Table 1: every paired mode agrees within 2%; (1,1) is docs/theory.md's 165.6 Hz within 0.5%.
     err = ds["error_vs_ansys_percent"].values
     assert np.all(np.isfinite(err)) and np.all(np.abs(err) < 2.0)
     assert float(ds["ours"].sel(mode=1)) == pytest.approx(165.6, rel=5e-3)
-    # Our (1,4) mode has no ANSYS counterpart (DESIGN.md): it must be reported as unpaired.
+    # Our (1,4) mode has no ANSYS counterpart (docs/theory.md): it must be reported as unpaired.
     assert "(1,4)" in [str(u) for u in ds.attrs["unpaired"]]
 
 

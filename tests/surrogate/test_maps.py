@@ -21,7 +21,7 @@ def test_resting_bed_is_rigid_mass(tiny_map):
 
 
 def test_flying_bed_decouples_and_damps(tiny_map):
-    """Above 2 g the bed is airborne most of the cycle: little mass, strong damping (DESIGN.md)."""
+    """Above 2 g the bed is airborne most of the cycle: little mass, strong damping (docs/theory.md)."""
     fly = tiny_map.sel(accel=[3.0, 10.0])
     assert (fly.mass_ratio < 0.5).all()
     assert (fly.damping_ratio > 0.1).all()

@@ -80,7 +80,7 @@ def _aliasing(result, i):
 
 
 def to_json(result):
-    """The CLI's JSON document of an expansion result (keys of DESIGN.md's contract)."""
+    """The CLI's JSON document of an expansion result (keys of the CLI contract, docs/cli.md)."""
     import numpy as np
 
     def num(v):

@@ -1,6 +1,6 @@
 """What goes into a correlation report: its inputs, its sections and its figures.
 
-:class:`ReportInputs` gathers xarray datasets (DESIGN.md "Data model") and the
+:class:`ReportInputs` gathers xarray datasets (docs/formats.md) and the
 provenance (settings, commands, warnings); :func:`sections` turns them into an ordered
 list of :class:`Section` objects - the one description both the HTML and the PDF
 writers render, so the two cannot disagree.

@@ -3,7 +3,7 @@
 Every function returns a :class:`matplotlib.figure.Figure` (object-oriented API, no
 pyplot state, so figures can be built in any thread and closed by garbage
 collection).  Axes carry units, every plotted series a legend entry.  Inputs follow
-DESIGN.md "Data model":
+docs/formats.md:
 
 * frf: ``frf(frequency, response, reference)`` complex, ``coherence(...)``;
 * modes: ``frequency(mode)`` (Hz), ``damping_ratio(mode)``, ``shape(mode, dof)``;

@@ -22,7 +22,7 @@ the only knobs are the ones the paper's method leaves open.
   much of the bed acts as rigid mass (below 1 g) at each resonance.
 
 All functions share :func:`paper_setup` (the modal plate is built once).  Each result
-states the acting cells and particle mass (DESIGN.md: explicit in every result).
+states the acting cells and particle mass (docs/theory.md: explicit in every result).
 """
 
 from dataclasses import dataclass, replace

@@ -1,7 +1,7 @@
 """Our numbers beside the paper's: Table 4 (plate frequencies) and Table 5 (damping vs fill fraction).
 
 * :func:`table4`: the built-in MITC4 plate's clamped modes, paired with the ANSYS list by
-  shape label (never by index, DESIGN.md), and with the test frequencies where the paper
+  shape label (never by index, docs/theory.md), and with the test frequencies where the paper
   has them.
 * :func:`table5`: the damping ratios of the four excited modes for each fill fraction of
   Table 5, from the L1 model of the paper's scene (centre patch) at that fill - where the
