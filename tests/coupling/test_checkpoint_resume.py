@@ -104,18 +104,22 @@ def test_killed_during_a_checkpoint_write_resumes_to_the_identical_recording(tmp
 def test_killed_at_random_moments_resumes_to_the_identical_recording(tmp_path, reference):
     ckpt = tmp_path / "run.ckpt.npz"
     rng = np.random.default_rng(7)
-    # the wall-clock trigger (every chunk on any machine) and the chunk trigger every 3rd chunk
+    # the wall-clock trigger (every chunk on any machine) and the chunk trigger every 3rd chunk.
+    # The kill moments are drawn in chunks of progress (of the 12), not in seconds: a run that
+    # finishes before a wall-clock kill would leave nothing to resume, on a fast or a slow machine.
     proc, _ = _start(tmp_path, "killed", checkpoint=str(ckpt), checkpoint_every_s=0.05,
                      checkpoint_every_chunks=3)
-    _wait_for(ckpt.exists, proc)
-    time.sleep(rng.uniform(0.0, 1.0))
+    _wait_for(lambda: _chunk(ckpt) >= int(rng.integers(1, 5)), proc)
+    time.sleep(rng.uniform(0.0, 0.02))
+    assert proc.poll() is None, "the run finished before it could be killed"
     proc.send_signal(signal.SIGKILL)
     proc.wait()
     first = int(np.load(ckpt)["chunk"])
     # the resumed run killed too, once it has checkpointed beyond where it started
     proc, _ = _start(tmp_path, "resumed", checkpoint=str(ckpt), resume=True, checkpoint_every_chunks=1)
     _wait_for(lambda: _chunk(ckpt) > first, proc)
-    time.sleep(rng.uniform(0.0, 0.5))
+    time.sleep(rng.uniform(0.0, 0.02))
+    assert proc.poll() is None, "the resumed run finished before it could be killed"
     proc.send_signal(signal.SIGKILL)
     proc.wait()
     resumed = _run(tmp_path, "again", checkpoint=str(ckpt), resume=True)

@@ -72,6 +72,8 @@ def read_model(spec, mesh=None):
 
 def _aliasing(result, i):
     """Per-mode spatial-aliasing summary, or None where no FE modes were computed (EMS-only runs)."""
+    import numpy as np
+
     if "alias_mac" not in result or not np.isfinite(result["alias_mac"].values[i]):
         return None
     return {"paired_fe_hz": float(result["paired_fe_frequency"].values[i]),
