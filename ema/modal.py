@@ -103,6 +103,9 @@ RESOLUTION_RESIDUAL = {"lscf": 0.25, "circle": 0.66, "half-power": 1.09}
 _Z95 = 1.959964
 
 
+#: Usable frequency lines the identification needs in its band.
+MIN_LINES = 20
+
 def _band_lines(f, band, coh):
     """Lines of the band a method can use, and a note of what was left out.
 
@@ -141,8 +144,8 @@ def _band_lines(f, band, coh):
                 notes.append(f"lines {' and '.join(spans)} are left out: no channel's coherence reaches "
                              f"{EXCITED_COHERENCE:g} there (not excited)")
                 sel &= ~trim
-    if sel.sum() < 20:
-        raise InputError(f"band {lo:g}-{hi:g} Hz holds only {int(sel.sum())} usable lines; need at least 20")
+    if sel.sum() < MIN_LINES:
+        raise InputError(f"band {lo:g}-{hi:g} Hz holds only {int(sel.sum())} usable lines; need at least {MIN_LINES}")
     return sel, notes
 
 

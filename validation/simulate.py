@@ -22,8 +22,6 @@ from data.atomic import write_netcdf
 from data.errors import InputError
 
 FIDELITIES = ("L0", "L1", "L2")
-#: Lines the modal identification needs in its band (the minimum of ``ema.modal.identify``).
-IDENTIFY_MIN_LINES = 20
 #: Welch overlap of the L2 identification (``ema.frf.estimate_frf``'s default).
 L2_OVERLAP = 2 / 3
 #: Output suffixes written as Universal File dataset 58b (the rest: NetCDF).
@@ -118,9 +116,9 @@ def l2_identification_problem(scene, resolution_hz):
 
     Checks what the FRF estimate and the identification of :func:`_identify_l2` need and the
     scene fixes: for a stepped sine, whole cycles left in every dwell after its transient
-    (:func:`ema.dwell.check_schedule`) and :data:`IDENTIFY_MIN_LINES` dwell frequencies; for
+    (:func:`ema.dwell.check_schedule`) and :data:`ema.modal.MIN_LINES` dwell frequencies; for
     sweeps and random excitation, one Welch segment of ``1/resolution_hz`` s in the excitation
-    and :data:`IDENTIFY_MIN_LINES` lines in the band.
+    and :data:`ema.modal.MIN_LINES` lines in the band.
 
     Returns
     -------
@@ -128,6 +126,7 @@ def l2_identification_problem(scene, resolution_hz):
         The reason (one sentence with the numbers), or None if the run can be identified.
     """
     from ema import dwell, spectra
+    from ema.modal import MIN_LINES
 
     exc = scene.excitation
     lo, hi = _band(exc)
@@ -137,18 +136,18 @@ def l2_identification_problem(scene, resolution_hz):
         except InputError as error:
             return str(error)
         n_lines = len(set(exc.frequencies_hz))
-        if n_lines < IDENTIFY_MIN_LINES:
+        if n_lines < MIN_LINES:
             return (f"stepped-sine excitation has {n_lines} dwell frequencies; the sine-dwell FRF has one line "
-                    f"per frequency and the modal identification needs at least {IDENTIFY_MIN_LINES}")
+                    f"per frequency and the modal identification needs at least {MIN_LINES}")
         return None
     try:
         spectra.segment_layout(int(round(exc.duration_s * scene.fs)), scene.fs, resolution_hz, L2_OVERLAP)
     except InputError as error:
         return f"{exc.kind} excitation: {error}"
     n_lines = int(np.floor(hi / resolution_hz + 1e-9) - np.ceil(lo / resolution_hz - 1e-9)) + 1
-    if n_lines < IDENTIFY_MIN_LINES:
+    if n_lines < MIN_LINES:
         return (f"{exc.kind} excitation: band {lo:g}-{hi:g} Hz at {resolution_hz:g} Hz resolution holds {n_lines} "
-                f"lines; the modal identification needs at least {IDENTIFY_MIN_LINES}")
+                f"lines; the modal identification needs at least {MIN_LINES}")
     return None
 
 
