@@ -255,8 +255,9 @@ def pick_mode(modes, target_hz, band):
         return np.nan, np.nan, f"no estimate in {band[0]:.0f}-{band[1]:.0f} Hz ({f.size} found)"
     i = np.flatnonzero(inside)[np.argmin(np.abs(f[inside] - target_hz))]
     failed = next((w for w in warn[i].split("; ") if any(k in w for k in FAILED_WARNINGS)), "")
-    if failed or not np.isfinite(z[i]):
-        return np.nan, np.nan, failed or "no finite damping ratio"
+    if failed or not np.isfinite(z[i]):  # ema.modal names a failed estimate's cause in `reason`
+        why = str(modes["reason"].values[i]) if "reason" in modes else ""
+        return np.nan, np.nan, failed or why or "no finite damping ratio"
     return float(f[i]), float(z[i]), ""
 
 
