@@ -13,7 +13,7 @@ import io
 import math
 import tomllib
 
-from data.errors import InputError
+from hcdamp.data.errors import InputError
 
 __all__ = [
     "InputError",
@@ -33,7 +33,7 @@ __all__ = [
 
 
 def _toml(name):
-    return tomllib.loads(resources.files("data").joinpath("paper", name).read_text())
+    return tomllib.loads(resources.files("hcdamp.data").joinpath("paper", name).read_text())
 
 
 @dataclass(frozen=True)
@@ -282,7 +282,7 @@ def to_sensors_csv(sensors):
 
 def load_sensors():
     """Return the default 13-sensor layout (an assumption, see ``data/sensors.csv``)."""
-    text = resources.files("data").joinpath("sensors.csv").read_text()
+    text = resources.files("hcdamp.data").joinpath("sensors.csv").read_text()
     ds = read_sensors_csv(text, source="default layout (data/sensors.csv)")
     ds.attrs["assumption"] = "paper Figure 6 not available; layout of docs/theory.md"
     return ds

@@ -12,7 +12,7 @@ import numpy as np
 import scipy.sparse as sp
 import xarray as xr
 
-from data.errors import InputError
+from hcdamp.data.errors import InputError
 
 COMPONENTS = ("UZ", "ROTX", "ROTY")
 

@@ -13,7 +13,7 @@ two reads of the operating system's own numbers do not justify one.
 
 import os
 
-from data.errors import InputError
+from hcdamp.data.errors import InputError
 
 #: Refuse a computation estimated to need more than this fraction of the available memory.
 USABLE_FRACTION = 0.8

@@ -8,9 +8,6 @@ Build from the repository root (after ``pip install -e ".[docs]"``)::
 import sys
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))  # the packages, also without an installed distribution
-
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import gen_cli  # noqa: E402  (docs/gen_cli.py, beside this file)
 

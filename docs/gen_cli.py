@@ -39,7 +39,7 @@ def _sections(parser, path, depth):
 def cli_markdown():
     """The whole reference as Markdown text."""
     os.environ.setdefault("COLUMNS", "100")  # argparse wraps help to the terminal width
-    from validation.cli import build_parser
+    from hcdamp.validation.cli import build_parser
 
     parser = build_parser()
     lines = []

@@ -26,8 +26,8 @@ __all__ = sorted(_HOME)
 
 def __getattr__(name):
     if name not in _HOME:
-        raise AttributeError(f"module 'ema' has no attribute {name!r}")
-    value = getattr(importlib.import_module(f"ema.{_HOME[name]}"), name)
+        raise AttributeError(f"module 'hcdamp.ema' has no attribute {name!r}")
+    value = getattr(importlib.import_module(f"{__name__}.{_HOME[name]}"), name)
     globals()[name] = value
     return value
 

@@ -15,7 +15,7 @@ The data should be resolution-corrected first (:func:`ema.resolution.sharpen`).
 
 import numpy as np
 
-from data.errors import InputError
+from hcdamp.data.errors import InputError
 
 #: Fewest lines a circle fit accepts.
 MIN_POINTS = 5

@@ -27,10 +27,10 @@ import re
 
 import numpy as np
 
-from data.atomic import atomic_path
-from data.errors import InputError
-from ema import dwell as _dwell
-from ema import recording as _rec
+from hcdamp.data.atomic import atomic_path
+from hcdamp.data.errors import InputError
+from hcdamp.ema import dwell as _dwell
+from hcdamp.ema import recording as _rec
 
 _NUMBER = re.compile(r"^\s*[+-]?(?:\d*)(?:\.(?P<frac>\d*))?(?:[eE](?P<exp>[+-]?\d+))?\s*$")
 

@@ -42,9 +42,9 @@ import scipy.signal
 import xarray as xr
 from threadpoolctl import threadpool_limits
 
-from data.errors import InputError
-from ema import frftype
-from ema import recording as _rec
+from hcdamp.data.errors import InputError
+from hcdamp.ema import frftype
+from hcdamp.ema import recording as _rec
 
 #: Recording attrs that carry a dwell schedule.
 ATTRS = ("dwell_frequencies_hz", "dwell_starts_s", "dwell_durations_s")

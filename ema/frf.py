@@ -28,12 +28,12 @@ import numpy as np
 import scipy.fft
 import xarray as xr
 
-from data.errors import InputError
-from data.memory import check_memory
-from ema import dwell as _dwell
-from ema import frftype
-from ema import recording as _rec
-from ema import spectra
+from hcdamp.data.errors import InputError
+from hcdamp.data.memory import check_memory
+from hcdamp.ema import dwell as _dwell
+from hcdamp.ema import frftype
+from hcdamp.ema import recording as _rec
+from hcdamp.ema import spectra
 
 SCHEMA = frftype.SCHEMA
 SCHEMA_VERSION = frftype.SCHEMA_VERSION

@@ -18,8 +18,8 @@ force-referenced types line by line.
 
 import numpy as np
 
-from data.errors import InputError
-from ema import units as _units
+from hcdamp.data.errors import InputError
+from hcdamp.ema import units as _units
 
 #: Schema name and version of FRF datasets (:func:`ema.frf.check_frf`).
 SCHEMA = "frf"

@@ -17,7 +17,7 @@ SDOF).  The window smoothing widens the bandwidth by Δζ/ζ = 2σ²/(ζf)² (Ha
 
 import numpy as np
 
-from data.errors import InputError
+from hcdamp.data.errors import InputError
 
 
 def exact_zeta(w1, w2):

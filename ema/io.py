@@ -2,8 +2,8 @@
 
 from pathlib import Path
 
-from data.errors import InputError, about
-from ema import csvio, netcdf, uff
+from hcdamp.data.errors import InputError, about
+from hcdamp.ema import csvio, netcdf, uff
 
 _READERS = {
     ".uff": uff.read_recording_uff,

@@ -28,8 +28,8 @@ import numpy as np
 from scipy.linalg import solve_triangular
 from threadpoolctl import threadpool_limits
 
-from data.errors import InputError
-from ema import polyroots
+from hcdamp.data.errors import InputError
+from hcdamp.ema import polyroots
 
 #: Outputs (the strongest) on which pole shapes are evaluated for the MAC stability criterion.
 SHAPE_OUTPUTS = 32

@@ -34,7 +34,7 @@ synthetic sweep — which a covariance that treats columns as independent misses
 import numpy as np
 from scipy.optimize import least_squares
 
-from data.errors import InputError
+from hcdamp.data.errors import InputError
 
 #: Exponents p of the classical residual terms, the mass and stiffness lines: 1 and (f/f_hi)².
 RESIDUAL_POWERS = (0, 2)

@@ -8,7 +8,7 @@ pair by its modal scale factor.
 import numpy as np
 from scipy.optimize import linear_sum_assignment
 
-from data.errors import InputError
+from hcdamp.data.errors import InputError
 
 
 def _shapes(a, name):

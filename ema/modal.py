@@ -56,9 +56,9 @@ import numpy as np
 from scipy.ndimage import uniform_filter1d
 from threadpoolctl import threadpool_limits
 
-from data.errors import InputError
-from ema import circlefit, halfpower, lscf, lsfd, peaks, resolution, stabilization
-from ema.modes import make_modes
+from hcdamp.data.errors import InputError
+from hcdamp.ema import circlefit, halfpower, lscf, lsfd, peaks, resolution, stabilization
+from hcdamp.ema.modes import make_modes
 
 METHODS = ("lscf", "half-power", "circle")
 #: Largest Δf/(ζf) each method accepts without a warning: DESIGN's ζf/2 for half-power (its

@@ -14,8 +14,8 @@ import io
 import numpy as np
 import xarray as xr
 
-from data.atomic import atomic_path, write_netcdf
-from data.errors import InputError
+from hcdamp.data.atomic import atomic_path, write_netcdf
+from hcdamp.data.errors import InputError
 
 SCHEMA = "modes"
 SCHEMA_VERSION = 1
@@ -275,7 +275,7 @@ def _read_55_sets(path):
     per node (translations and rotations), which hcdamp writes.  Fixed-width fields
     (records 6-7: I10, record 8 and the values: E13.5) as in the dataset's description.
     """
-    from ema.uff import _mapped, scan_blocks  # the file scanner of ema.uff
+    from hcdamp.ema.uff import _mapped, scan_blocks  # the file scanner of ema.uff
 
     out = []
     source = str(path)
@@ -327,7 +327,7 @@ def _read_55_sets(path):
 
 def _node_xy(path, node_of):
     """(x, y) in m of the given nodes from a dataset 15/2411 of the same file, else None."""
-    from ema.uff_geometry import read_nodes_uff  # geometry is optional in a modes file
+    from hcdamp.ema.uff_geometry import read_nodes_uff  # geometry is optional in a modes file
 
     try:
         geo = read_nodes_uff(path)

@@ -9,10 +9,10 @@ memory can be processed.  :func:`write_recording` stores ``accel`` in chunks of
 import numpy as np
 import xarray as xr
 
-from data.atomic import write_netcdf
-from data.errors import InputError
-from ema import frf as _frf
-from ema import recording as _rec
+from hcdamp.data.atomic import write_netcdf
+from hcdamp.data.errors import InputError
+from hcdamp.ema import frf as _frf
+from hcdamp.ema import recording as _rec
 
 #: Samples per chunk along time in written recordings.
 TIME_CHUNK = 65536

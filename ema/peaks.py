@@ -11,7 +11,7 @@ transmissibility the rigid background ("1") is removed first so weak modes stand
 import numpy as np
 from scipy.signal import find_peaks
 
-from data.errors import InputError
+from hcdamp.data.errors import InputError
 
 
 def mif_sum(values):

@@ -13,13 +13,13 @@ one place where user data is validated.
 import numpy as np
 import xarray as xr
 
-from data.errors import InputError
+from hcdamp.data.errors import InputError
 
 SCHEMA = "recording"
 SCHEMA_VERSION = 1
 
-from ema import units as _units
-from ema.units import G  # noqa: F401  (re-exported: the recording's g)
+from hcdamp.ema import units as _units
+from hcdamp.ema.units import G  # noqa: F401  (re-exported: the recording's g)
 
 #: Quantities a recording's channels may measure: accelerometers, and force gauges or
 #: impedance heads for force-referenced FRFs.

@@ -20,7 +20,7 @@ variance: no second-order correction exists, and :func:`kernel_variance` returns
 import numpy as np
 from scipy.signal import get_window
 
-from data.errors import InputError
+from hcdamp.data.errors import InputError
 
 #: Window names that say the window is not known (FRFs from Universal Files, other tools).
 UNKNOWN_WINDOWS = ("", "unknown", "none given", "n/a")

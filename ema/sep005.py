@@ -10,8 +10,8 @@ allowed.  We add ``x``, ``y`` (m), ``direction``, ``node``, ``is_reference`` and
 import numpy as np
 from sdypy_sep005.sep005 import assert_sep005
 
-from data.errors import InputError
-from ema import recording as _rec
+from hcdamp.data.errors import InputError
+from hcdamp.ema import recording as _rec
 
 _EXTRA = ("x", "y", "direction", "node", "is_reference", "sensitivity")
 

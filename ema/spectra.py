@@ -22,7 +22,7 @@ import numpy as np
 import scipy.fft
 import scipy.signal
 
-from data.errors import InputError
+from hcdamp.data.errors import InputError
 
 try:
     import pyfftw

@@ -12,8 +12,8 @@ to the cluster's median frequency and damping.  The user gives only the band.
 import numpy as np
 import xarray as xr
 
-from ema.lscf import pole_frequency_damping
-from ema.mac import mac_columns
+from hcdamp.ema.lscf import pole_frequency_damping
+from hcdamp.ema.mac import mac_columns
 
 #: Gap between the two halves of a split cluster, in the sum of their frequency standard deviations.
 SPLIT_CONTRAST = 2.0

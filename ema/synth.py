@@ -27,9 +27,9 @@ import numpy as np
 import xarray as xr
 from scipy.signal import lfilter
 
-from data import load_bare_modes, load_plate, load_sensors
-from data.errors import InputError
-from ema.recording import make_recording
+from hcdamp.data import load_bare_modes, load_plate, load_sensors
+from hcdamp.data.errors import InputError
+from hcdamp.ema.recording import make_recording
 
 #: Effective-mass fractions Γ²/M of the four excited modes (docs/theory.md).
 PARTICIPATION = (0.50, 0.084, 0.111, 0.011)

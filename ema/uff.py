@@ -45,10 +45,10 @@ from pyuff.datasets.dataset_58 import _extract58
 from pyuff.datasets.dataset_151 import _extract151
 from pyuff.datasets.dataset_164 import _extract164
 
-from data.atomic import atomic_path
-from data.errors import InputError
-from ema import recording as _rec
-from ema import units as _units
+from hcdamp.data.atomic import atomic_path
+from hcdamp.data.errors import InputError
+from hcdamp.ema import recording as _rec
+from hcdamp.ema import units as _units
 
 _DELIM = re.compile(rb"(?m)^ {4}-1[ \t]*\r?$")
 _DIRECTIONS = {1: "X", 2: "Y", 3: "Z", 4: "RX", 5: "RY", 6: "RZ"}
@@ -651,7 +651,7 @@ def _response_xy(path, nodes, attrs):
     Geometry that cannot be used (a node missing, an unsupported coordinate system) leaves
     the coords out and says why in ``attrs["geometry"]``.
     """
-    from ema.uff_geometry import read_nodes_uff  # geometry is optional in an FRF file
+    from hcdamp.ema.uff_geometry import read_nodes_uff  # geometry is optional in an FRF file
 
     try:
         geo = read_nodes_uff(path)

@@ -33,8 +33,8 @@ from pyuff.datasets.dataset_18 import _extract18
 from pyuff.datasets.dataset_2411 import _extract2411
 from pyuff.datasets.dataset_2420 import _extract2420
 
-from data.errors import InputError
-from ema import uff as _uff
+from hcdamp.data.errors import InputError
+from hcdamp.ema import uff as _uff
 
 _EXTRACT = {15: _extract15, 18: _extract18, 2411: _extract2411, 2420: _extract2420}
 _AXES = {"X": 0, "Y": 1, "Z": 2}

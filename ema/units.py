@@ -14,7 +14,7 @@ force).  A hand-kept table is smaller than the adapter a general library would n
 
 import re
 
-from data.errors import InputError
+from hcdamp.data.errors import InputError
 
 #: Standard gravity (m/s²), the factor between "g" and "m/s2".
 G = 9.80665

@@ -22,13 +22,13 @@ Lower level: ``eliminate(K, M, C)`` (expansion.constraint), ``ems``/``transfer``
 (expansion.ems), ``serep``/``auto_basis``/``mdre`` (expansion.serep), ``static``.
 """
 
-from expansion.correlate import comac, correlate, mac, orthogonality, pair_modes
-from expansion.diagnostics import noise_gain, pinned_modes
-from expansion.expand import METHODS, expand
-from expansion.femodes import fe_modes
-from expansion.measured import measured_modes, real_shapes
-from expansion.placement import check_layout, effective_independence
-from expansion.sensors import SensorMap, map_sensors, read_sensor_table
+from hcdamp.expansion.correlate import comac, correlate, mac, orthogonality, pair_modes
+from hcdamp.expansion.diagnostics import noise_gain, pinned_modes
+from hcdamp.expansion.expand import METHODS, expand
+from hcdamp.expansion.femodes import fe_modes
+from hcdamp.expansion.measured import measured_modes, real_shapes
+from hcdamp.expansion.placement import check_layout, effective_independence
+from hcdamp.expansion.sensors import SensorMap, map_sensors, read_sensor_table
 
 __all__ = [
     "METHODS",

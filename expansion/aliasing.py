@@ -19,7 +19,7 @@ look-alike with a perfect sensor fit.  Three checks guard against that:
 
 import numpy as np
 
-from expansion.correlate import mac, pair_modes
+from hcdamp.expansion.correlate import mac, pair_modes
 
 PAIR_WINDOW = 0.2  # relative frequency window of the pairing (model error of the frequencies)
 

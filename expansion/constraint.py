@@ -17,7 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.sparse as sp
 
-from data.errors import InputError
+from hcdamp.data.errors import InputError
 
 MAX_CONSTRAINT_CONDITION = 1e6  # cond(C_m) above this: two sensors cannot be told apart on this mesh
 

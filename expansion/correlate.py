@@ -8,7 +8,7 @@ import numpy as np
 import xarray as xr
 from scipy.optimize import linear_sum_assignment
 
-from data.errors import InputError
+from hcdamp.data.errors import InputError
 
 
 def mac(a, b, M=None):

@@ -47,7 +47,7 @@
 import numpy as np
 import xarray as xr
 
-from expansion.femodes import eigs_below
+from hcdamp.expansion.femodes import eigs_below
 
 # Thresholds (the study in the module doc; tests/expansion/test_thresholds.py)
 MAX_NOISE_GAIN = 3.0  # worst-direction 2% noise then costs ~0.03 of MAC (module doc)

@@ -17,8 +17,8 @@ the factorisation.
 
 import numpy as np
 
-from data.errors import InputError
-from expansion.femodes import symmetric_lu
+from hcdamp.data.errors import InputError
+from hcdamp.expansion.femodes import symmetric_lu
 
 _SOLVE_BLOCK = 4  # right-hand sides per SuperLU solve call (module doc)
 

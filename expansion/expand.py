@@ -18,15 +18,15 @@ import numpy as np
 import scipy.sparse.linalg as sla
 import xarray as xr
 
-from data.errors import InputError
-from expansion import diagnostics as dg
-from expansion.constraint import eliminate
-from expansion.ems import ems
-from expansion.femodes import fe_modes
-from expansion.measured import align_measured
-from expansion.aliasing import basis_aliasing, identify, shape_check
-from expansion.serep import auto_basis, mdre, serep
-from expansion.static import static
+from hcdamp.data.errors import InputError
+from hcdamp.expansion import diagnostics as dg
+from hcdamp.expansion.constraint import eliminate
+from hcdamp.expansion.ems import ems
+from hcdamp.expansion.femodes import fe_modes
+from hcdamp.expansion.measured import align_measured
+from hcdamp.expansion.aliasing import basis_aliasing, identify, shape_check
+from hcdamp.expansion.serep import auto_basis, mdre, serep
+from hcdamp.expansion.static import static
 
 METHODS = ("auto", "ems", "serep", "static")
 SEREP_REDUNDANCY = 2  # sensors per SEREP basis mode (auto basis)

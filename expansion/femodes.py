@@ -11,7 +11,7 @@ import numpy as np
 import scipy.sparse.linalg as sla
 import xarray as xr
 
-from data.errors import InputError
+from hcdamp.data.errors import InputError
 
 
 SIGMA = -1.0  # rad^2/s^2: just below zero, so free (singular-K) models factorise too

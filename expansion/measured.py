@@ -9,7 +9,7 @@ The mode phase collinearity (MPC, 1 = perfectly real mode) says what was lost.
 import numpy as np
 import xarray as xr
 
-from data.errors import InputError
+from hcdamp.data.errors import InputError
 
 
 def real_shapes(shape):

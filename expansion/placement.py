@@ -11,8 +11,8 @@
 import numpy as np
 import xarray as xr
 
-from data.errors import InputError
-from expansion.correlate import mac
+from hcdamp.data.errors import InputError
+from hcdamp.expansion.correlate import mac
 
 MAX_AUTOMAC = 0.5  # off-diagonal AutoMAC above this: two target modes look alike at the sensors
 MIN_VISIBILITY = 0.2  # sensor RMS / field RMS below this: the layout hardly sees the mode

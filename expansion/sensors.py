@@ -27,8 +27,8 @@ import scipy.sparse as sp
 import xarray as xr
 from scipy.spatial import Delaunay
 
-from data import read_sensors_csv
-from data.errors import InputError
+from hcdamp.data import read_sensors_csv
+from hcdamp.data.errors import InputError
 
 _SIGN = {"+Z": 1.0, "-Z": -1.0, "Z": 1.0}
 _TOL = 1e-9  # m, coordinate tolerance for "on the grid line" and "inside"

@@ -16,8 +16,8 @@ principle, sensor misfit = the stated relative noise level.
 
 import numpy as np
 
-from data.errors import InputError
-from expansion.aliasing import sensor_auto_mac
+from hcdamp.data.errors import InputError
+from hcdamp.expansion.aliasing import sensor_auto_mac
 
 RCOND = 1e-3  # truncation of the SEREP pseudo-inverse, relative to the largest singular value
 

@@ -8,7 +8,7 @@
 
 import numpy as np
 
-from expansion.ems import transfer
+from hcdamp.expansion.ems import transfer
 
 
 def static(elim, phi_m):

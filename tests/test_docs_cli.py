@@ -3,7 +3,7 @@
 import importlib.util
 from pathlib import Path
 
-from validation.cli import command_names
+from hcdamp.validation.cli import command_names
 
 GEN = Path(__file__).resolve().parents[1] / "docs" / "gen_cli.py"
 

@@ -15,8 +15,8 @@ import importlib
 import pkgutil
 import sys
 
-from validation import commands
-from validation.errors import EXIT_BAD_INPUT, run_guarded
+from hcdamp.validation import commands
+from hcdamp.validation.errors import EXIT_BAD_INPUT, run_guarded
 
 
 class _Parser(argparse.ArgumentParser):

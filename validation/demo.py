@@ -28,19 +28,19 @@ import numpy as np
 import xarray as xr
 from tqdm import tqdm
 
-from data import load_damping_table, to_sensors_csv
-from data.atomic import atomic_path, write_netcdf
-from data.errors import InputError
-from dem.coupling.modal import sensor_rows
-from dem.coupling.scene import load_scene
-from dem.plate import build_plate
-from ema.netcdf import open_recording, write_recording
-from ema.synth import simulate_sweep
-from ema.uff import write_recording_uff
-from validation import pipeline
-from validation.report import write_report
-from validation.report.tables import mode_table
-from validation.studies.reproduce import table5
+from hcdamp.data import load_damping_table, to_sensors_csv
+from hcdamp.data.atomic import atomic_path, write_netcdf
+from hcdamp.data.errors import InputError
+from hcdamp.dem.coupling.modal import sensor_rows
+from hcdamp.dem.coupling.scene import load_scene
+from hcdamp.dem.plate import build_plate
+from hcdamp.ema.netcdf import open_recording, write_recording
+from hcdamp.ema.synth import simulate_sweep
+from hcdamp.ema.uff import write_recording_uff
+from hcdamp.validation import pipeline
+from hcdamp.validation.report import write_report
+from hcdamp.validation.report.tables import mode_table
+from hcdamp.validation.studies.reproduce import table5
 
 #: Measurement noise: white, this fraction of each channel's RMS (a 2% noise floor).
 NOISE = 0.02
@@ -57,7 +57,7 @@ def _version():
 
 def maps_identity(scene):
     """Name and size of the describing-function map each patch would use (None if none): part of the cache key."""
-    from dem.coupling.surrogate import map_filename, shipped_map_path, user_cache_dir
+    from hcdamp.dem.coupling.surrogate import map_filename, shipped_map_path, user_cache_dir
 
     out = []
     for p in scene.patches:

@@ -18,7 +18,7 @@ import re
 import sys
 import warnings
 
-from data.errors import InputError
+from hcdamp.data.errors import InputError
 
 EXIT_BAD_INPUT = 2
 

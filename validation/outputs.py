@@ -19,7 +19,7 @@ then rename; removed on failure): there is one atomic writer in the project.
 import os
 from pathlib import Path
 
-from data.errors import InputError
+from hcdamp.data.errors import InputError
 
 
 def _existing(paths):

@@ -18,19 +18,19 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
-from data import load_damping_table, load_plate
-from data.atomic import write_netcdf
-from data.errors import InputError
-from validation.errors import one_line
-from ema.frf import estimate_frf
-from ema.modal import METHODS, identify, stabilization_diagram as modal_stabilization_diagram
-from ema.netcdf import read_frf, write_frf
-from expansion.correlate import correlate
-from expansion.expand import expand
-from expansion.measured import align_measured
-from expansion.sensors import map_sensors
-from validation.report import ReportInputs
-from validation.report.tables import primary_method
+from hcdamp.data import load_damping_table, load_plate
+from hcdamp.data.atomic import write_netcdf
+from hcdamp.data.errors import InputError
+from hcdamp.validation.errors import one_line
+from hcdamp.ema.frf import estimate_frf
+from hcdamp.ema.modal import METHODS, identify, stabilization_diagram as modal_stabilization_diagram
+from hcdamp.ema.netcdf import read_frf, write_frf
+from hcdamp.expansion.correlate import correlate
+from hcdamp.expansion.expand import expand
+from hcdamp.expansion.measured import align_measured
+from hcdamp.expansion.sensors import map_sensors
+from hcdamp.validation.report import ReportInputs
+from hcdamp.validation.report.tables import primary_method
 
 #: Table 5's centre patch (m): a scene with exactly this patch is "the paper's".
 PAPER_PATCH = dict(centre=(0.0, 0.0), size=(0.25, 0.25), material="acrylic")
@@ -228,10 +228,10 @@ def model_from_scene(scene, fidelity="L0"):
     InputError
         Unknown fidelity, or L1 without a describing-function map for the scene's fill.
     """
-    from dem.coupling.harmonic import solve_scene
-    from dem.coupling.lumped import simulate_l0
-    from dem.coupling.modal import modal_plate
-    from dem.plate import build_plate
+    from hcdamp.dem.coupling.harmonic import solve_scene
+    from hcdamp.dem.coupling.lumped import simulate_l0
+    from hcdamp.dem.coupling.modal import modal_plate
+    from hcdamp.dem.plate import build_plate
 
     t = time.process_time()
     props = scene.plate_properties()
@@ -417,9 +417,9 @@ def model_from_spec(spec, fidelity="L0", fmax_hz=2000.0):
     model : ModelSide
     scene : dem.coupling.scene.Scene or None
     """
-    from dem.coupling.scene import load_scene
-    from dem.plate import read_matrix_market
-    from expansion.femodes import fe_modes
+    from hcdamp.dem.coupling.scene import load_scene
+    from hcdamp.dem.plate import read_matrix_market
+    from hcdamp.expansion.femodes import fe_modes
 
     path = Path(spec)
     if spec in ("builtin", "paper") or path.suffix.lower() == ".toml":
@@ -446,7 +446,7 @@ def load_test(path):
     kind : {"frf", "recording"}
     data : xarray.Dataset
     """
-    from ema.io import read_recording
+    from hcdamp.ema.io import read_recording
 
     path = Path(path)
     if not path.is_file():
@@ -460,7 +460,7 @@ def load_test(path):
         if is_frf:
             return "frf", read_frf(path)
     if path.suffix.lower() in (".uff", ".unv"):  # time histories (58 type 1) or FRFs (types 4/5)
-        from ema.uff import FUNC_FRF, FUNC_TRANSMISSIBILITY, read_frf_uff, read_uff_headers
+        from hcdamp.ema.uff import FUNC_FRF, FUNC_TRANSMISSIBILITY, read_frf_uff, read_uff_headers
 
         if any(h["type"] == 58 and int(h["func_type"]) in (FUNC_FRF, FUNC_TRANSMISSIBILITY)
                for h in read_uff_headers(path)):
@@ -497,9 +497,9 @@ def report_from_files(test_path, model_spec, out, settings=None, fidelity="L0", 
     dict
         :func:`validation.report.write_report` output.
     """
-    from data import load_sensors
-    from validation.report import write_report
-    from validation.report.tables import mode_table
+    from hcdamp.data import load_sensors
+    from hcdamp.validation.report import write_report
+    from hcdamp.validation.report.tables import mode_table
 
     settings = settings or Settings()
     step = progress or (lambda label: None)

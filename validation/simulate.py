@@ -18,8 +18,8 @@ from pathlib import Path
 
 import numpy as np
 
-from data.atomic import write_netcdf
-from data.errors import InputError
+from hcdamp.data.atomic import write_netcdf
+from hcdamp.data.errors import InputError
 
 FIDELITIES = ("L0", "L1", "L2")
 #: Welch overlap of the L2 identification (``ema.frf.estimate_frf``'s default).
@@ -36,11 +36,11 @@ def write_output(data, output):
     if Path(output).suffix.lower() not in UFF_SUFFIXES:
         write_netcdf(data, output)
     elif data.attrs.get("schema") == "recording":
-        from ema.uff import write_recording_uff
+        from hcdamp.ema.uff import write_recording_uff
 
         write_recording_uff(data, output)
     else:
-        from ema.uff import write_frf_uff
+        from hcdamp.ema.uff import write_frf_uff
 
         write_frf_uff(data, output, binary=True)
 
@@ -104,7 +104,7 @@ def _band(exc):
 
 def _dwells(exc):
     """The dwell schedule of a stepped-sine excitation in ema's form (times from the recording's start)."""
-    from dem.coupling.excitation import dwell_schedule
+    from hcdamp.dem.coupling.excitation import dwell_schedule
 
     d = dwell_schedule(exc)
     return {"frequency_hz": d["dwell_frequencies_hz"], "start_s": d["dwell_starts_s"],
@@ -125,8 +125,8 @@ def l2_identification_problem(scene, resolution_hz):
     str or None
         The reason (one sentence with the numbers), or None if the run can be identified.
     """
-    from ema import dwell, spectra
-    from ema.modal import MIN_LINES
+    from hcdamp.ema import dwell, spectra
+    from hcdamp.ema.modal import MIN_LINES
 
     exc = scene.excitation
     lo, hi = _band(exc)
@@ -208,12 +208,12 @@ def run_fidelity(scene, fidelity, *, resolution_hz=0.5, method="lscf", output=No
         raise InputError("harmonics applies to fidelity L1 only")
     labels = list(scene.excited_damping)
     if fidelity == "L0":
-        from dem.coupling.lumped import simulate_l0
+        from hcdamp.dem.coupling.lumped import simulate_l0
 
         model, data = simulate_l0(scene, resolution_hz=resolution_hz)
         modes = excited_modes(model, labels)
     elif fidelity == "L1":
-        from dem.coupling.harmonic import solve_scene
+        from hcdamp.dem.coupling.harmonic import solve_scene
 
         data, model = solve_scene(scene, resolution_hz=resolution_hz, harmonics=harmonics)
         modes = excited_modes(model, labels)
@@ -232,7 +232,7 @@ def run_fidelity(scene, fidelity, *, resolution_hz=0.5, method="lscf", output=No
 
 
 def _simulate_l2(scene, output, checkpoint, resume, progress, checkpoint_every_s=None):
-    from dem.coupling.transient import CHECKPOINT_EVERY_S, simulate_l2
+    from hcdamp.dem.coupling.transient import CHECKPOINT_EVERY_S, simulate_l2
 
     if checkpoint is None and output is not None:
         checkpoint = str(output) + ".ckpt.npz"
@@ -246,7 +246,7 @@ def _simulate_l2(scene, output, checkpoint, resume, progress, checkpoint_every_s
     if output is not None:  # the recording first: it is the test's raw data, whatever the identification says
         write_output(rec, output)
     if checkpoint is not None:  # only now: a kill before the recording is stored still resumes
-        from dem.coupling.checkpoint import remove_checkpoint
+        from hcdamp.dem.coupling.checkpoint import remove_checkpoint
 
         remove_checkpoint(checkpoint)
     return rec
@@ -259,11 +259,11 @@ def _identify_l2(scene, rec, resolution_hz, method):
     match, not the nearest frequency: a heavily damped bed shifts the frequencies by more
     than the spacing of neighbouring modes); ``mac`` says how well it matched.
     """
-    from dem.coupling.lumped import loaded_modes
-    from dem.coupling.modal import sensor_rows
-    from ema.frf import estimate_frf
-    from ema.mac import mac
-    from ema.modal import identify
+    from hcdamp.dem.coupling.lumped import loaded_modes
+    from hcdamp.dem.coupling.modal import sensor_rows
+    from hcdamp.ema.frf import estimate_frf
+    from hcdamp.ema.mac import mac
+    from hcdamp.ema.modal import identify
 
     exc = scene.excitation
     # a stepped sine is estimated per dwell (the scene's schedule: the recording starts with the excitation)

@@ -24,9 +24,9 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
-from data import load_bare_modes, load_damping_table
-from data.atomic import write_netcdf
-from data.errors import InputError
+from hcdamp.data import load_bare_modes, load_damping_table
+from hcdamp.data.atomic import write_netcdf
+from hcdamp.data.errors import InputError
 
 #: Levels of a sweep: the simulator's, and "L1-2h", L1 with the cells' second harmonic
 #: (two-harmonic maps needed for every fill).
@@ -39,7 +39,7 @@ _MODES_CACHE = {}
 
 def _plate_and_modes(scene):
     """The scene's plate and retained modes, cached per process (a dask worker keeps its own)."""
-    from dem.coupling.modal import modal_plate
+    from hcdamp.dem.coupling.modal import modal_plate
 
     key = _plate_key(scene)
     if key not in _MODES_CACHE:
@@ -74,7 +74,7 @@ def ema_modes(frf, modes_l1, method="half-power", tol=0.05):
     notes : list of str
         The method's warning for the paired mode, or why nothing paired.
     """
-    from ema.modal import identify
+    from hcdamp.ema.modal import identify
 
     f = frf["frequency"].values
     band = (max(f[0], 0.5 * modes_l1["frequency"].values.min()), f[-1])
@@ -100,7 +100,7 @@ def l1_case(scene, n_side=None, bound="mean", ema_method="half-power", harmonics
     ``damping_ratio`` is then the harmonic balance's linearised value); `harmonics` 2 adds
     the cells' second harmonic (:func:`dem.coupling.harmonic.solve_scene`).
     """
-    from dem.coupling import harmonic
+    from hcdamp.dem.coupling import harmonic
 
     t0 = time.process_time()
     pm = _plate_and_modes(scene)
@@ -171,7 +171,7 @@ def run_case(scene, fidelity, path):
 
 def _other_fidelity(scene, fidelity):
     """L0 or L2 through :func:`validation.simulate.run_fidelity`, as a per-mode Dataset like :func:`l1_case`'s."""
-    from validation.simulate import run_fidelity
+    from hcdamp.validation.simulate import run_fidelity
 
     t0 = time.process_time()
     found, _, info = run_fidelity(scene, fidelity, progress=False)
@@ -337,7 +337,7 @@ def table5_study(fills, mesh=None, n_side=None, two_patch=False, ci=False, ema_m
     """
     from dataclasses import replace
 
-    from dem.coupling.scene import load_scene, validate_scene
+    from hcdamp.dem.coupling.scene import load_scene, validate_scene
 
     t0 = time.perf_counter()
     base = load_scene()

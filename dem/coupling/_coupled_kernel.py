@@ -45,7 +45,7 @@ import types
 import numpy as np
 from numba import njit
 
-from dem.particles import kernels as _K
+from hcdamp.dem.particles import kernels as _K
 
 
 def _inlined(fn, env):

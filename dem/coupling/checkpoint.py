@@ -22,8 +22,8 @@ import zipfile
 
 import numpy as np
 
-from data.atomic import atomic_path
-from data.errors import InputError
+from hcdamp.data.atomic import atomic_path
+from hcdamp.data.errors import InputError
 
 FORMAT = "hcdamp-checkpoint-1"
 #: Environment variable (seconds) that holds a written temporary file before its rename:

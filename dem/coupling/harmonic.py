@@ -40,9 +40,9 @@ import warnings
 import numpy as np
 import xarray as xr
 
-from data.errors import InputError
-from dem.coupling.scene import G
-from dem.coupling.surrogate import DescribingFunction
+from hcdamp.data.errors import InputError
+from hcdamp.dem.coupling.scene import G
+from hcdamp.dem.coupling.surrogate import DescribingFunction
 
 #: Default representative points per patch side (n_side^2 points per patch).
 DEFAULT_POINTS_PER_SIDE = 4
@@ -65,7 +65,7 @@ def patch_points(patches, n_side=DEFAULT_POINTS_PER_SIDE):
     """
     if not (isinstance(n_side, (int, np.integer)) and n_side >= 1):
         raise InputError(f"points per patch side must be a positive integer, got {n_side!r}")
-    from dem.coupling.surrogate import particle_mass_kg
+    from hcdamp.dem.coupling.surrogate import particle_mass_kg
 
     xs, ys, idx, cells, mass = [], [], [], [], []
     s = (np.arange(n_side) + 0.5) / n_side - 0.5
@@ -511,8 +511,8 @@ def solve_scene(scene, maps=None, frequency_hz=None, n_side=DEFAULT_POINTS_PER_S
     modes_l1 : xarray.Dataset
         :func:`equivalent_modes` of the scene's excited-mode labels.
     """
-    from dem.coupling.modal import modal_plate, point_rows, sensor_rows
-    from dem.coupling.surrogate import load_map
+    from hcdamp.dem.coupling.modal import modal_plate, point_rows, sensor_rows
+    from hcdamp.dem.coupling.surrogate import load_map
 
     exc = scene.excitation
     if exc.kind == "random":
@@ -538,7 +538,7 @@ def solve_scene(scene, maps=None, frequency_hz=None, n_side=DEFAULT_POINTS_PER_S
     sol = harmonic_balance(modes, phi_p, phi_s, points, maps, frequency_hz, base_accel_g=exc.amplitude_g,
                            bound=bound, sensor_names=list(sensors["channel"].values))
     if harmonics == 2 and patches:
-        from dem.coupling import second_harmonic, two_harmonic
+        from hcdamp.dem.coupling import second_harmonic, two_harmonic
 
         if maps_2h is None:
             maps_2h = [second_harmonic.load_map(p.fill, p.material, scene.contact) for p in patches]

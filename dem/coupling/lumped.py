@@ -21,9 +21,9 @@ import numpy as np
 import scipy.sparse as sp
 import xarray as xr
 
-from data.femodel import FEModel
-from dem.coupling.modal import retained_modes, sensor_rows
-from dem.plate import build_plate, point_operator
+from hcdamp.data.femodel import FEModel
+from hcdamp.dem.coupling.modal import retained_modes, sensor_rows
+from hcdamp.dem.plate import build_plate, point_operator
 
 
 def patch_points(patch, mesh):

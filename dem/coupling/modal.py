@@ -25,7 +25,7 @@ import warnings
 import numpy as np
 import scipy.linalg as sla
 
-from dem.plate import build_plate, point_operator, solve_modes
+from hcdamp.dem.plate import build_plate, point_operator, solve_modes
 
 
 def _weyl_count(plate, f_max):

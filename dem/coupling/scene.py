@@ -30,11 +30,11 @@ import math
 from pathlib import Path
 import tomllib
 
-from data import load_bare_modes, load_contact_pair, load_materials, load_plate, load_sensors, read_sensors_csv
-from data.errors import InputError
-from dem.particles.contact import CONTACT_MODELS, ContactModel
-from dem.particles.packing import FULL_CELL_PARTICLES as FULL_CELL, particles_for_fill
-from dem.particles.runin import RUN_IN_CYCLES, RUN_IN_G, RUN_IN_HZ, check_run_in
+from hcdamp.data import load_bare_modes, load_contact_pair, load_materials, load_plate, load_sensors, read_sensors_csv
+from hcdamp.data.errors import InputError
+from hcdamp.dem.particles.contact import CONTACT_MODELS, ContactModel
+from hcdamp.dem.particles.packing import FULL_CELL_PARTICLES as FULL_CELL, particles_for_fill
+from hcdamp.dem.particles.runin import RUN_IN_CYCLES, RUN_IN_G, RUN_IN_HZ, check_run_in
 
 #: Standard gravity, m/s^2.
 G = 9.80665
@@ -226,7 +226,7 @@ class Scene:
         if patch.n_rep == "auto":
             key = (self.identity(), patch)
             if key not in _AUTO_N_REP:
-                from dem.coupling.transient import auto_n_rep  # transient imports this module
+                from hcdamp.dem.coupling.transient import auto_n_rep  # transient imports this module
 
                 _AUTO_N_REP[key] = auto_n_rep(self, patch)
             return _AUTO_N_REP[key]
@@ -466,7 +466,7 @@ def validate_scene(scene):
         that is not an integer number of steps, or an unstable time step.
     """
     props = scene.plate_properties()
-    from dem.plate.mesh import parse_mesh_spec
+    from hcdamp.dem.plate.mesh import parse_mesh_spec
 
     parse_mesh_spec(scene.mesh)
     L, W = props.length_m, props.width_m
@@ -543,7 +543,7 @@ def read_scene_dict(path=None):
     if path is None:
         from importlib import resources
 
-        text = resources.files("data").joinpath("scenes", "paper_centre.toml").read_text()
+        text = resources.files("hcdamp.data").joinpath("scenes", "paper_centre.toml").read_text()
         source = "data/scenes/paper_centre.toml"
     else:
         text = Path(path).read_text()

@@ -53,11 +53,11 @@ import numpy as np
 from scipy.interpolate import PchipInterpolator
 import xarray as xr
 
-from data import load_materials
-from data.atomic import write_netcdf
-from data.errors import InputError
-from dem.coupling.scene import CONTACT_MODELS, FULL_CELL, G, particles_per_cell
-from dem.particles.runin import RUN_IN_CYCLES, RUN_IN_G, RUN_IN_HZ, check_run_in
+from hcdamp.data import load_materials
+from hcdamp.data.atomic import write_netcdf
+from hcdamp.data.errors import InputError
+from hcdamp.dem.coupling.scene import CONTACT_MODELS, FULL_CELL, G, particles_per_cell
+from hcdamp.dem.particles.runin import RUN_IN_CYCLES, RUN_IN_G, RUN_IN_HZ, check_run_in
 
 SCHEMA = "describing_function"
 SCHEMA_VERSION = 1
@@ -182,7 +182,7 @@ def _settled_cells(n, material, contact, grid, impact_speed, modulus_scale=1.0):
     (``grid.run_in_*``) and settled again (the spheres' Young's modulus times `modulus_scale`)."""
     from dataclasses import replace
 
-    from dem.particles.engine import CellEnsemble, default_contact
+    from hcdamp.dem.particles.engine import CellEnsemble, default_contact
 
     mats = load_materials()
     particle = mats[material]
@@ -427,7 +427,7 @@ def read_map(path):
 
 def shipped_map_path(n_particles, material="acrylic", contact="coulomb", filename=map_filename):
     """The shipped map's resource (a Traversable; `filename` names it) or None if none is shipped."""
-    res = resources.files("data").joinpath("maps", filename(n_particles, material, contact))
+    res = resources.files("hcdamp.data").joinpath("maps", filename(n_particles, material, contact))
     return res if res.is_file() else None
 
 

@@ -32,17 +32,17 @@ import warnings
 import numpy as np
 from tqdm import tqdm
 
-from data.errors import InputError
-from data.memory import check_memory
-from dem.coupling._coupled_kernel import coupled_chunk
-from dem.coupling.checkpoint import fingerprint, load_checkpoint, remove_checkpoint, save_checkpoint
-from dem.coupling.excitation import base_acceleration, random_grid
-from dem.coupling.modal import modal_plate, point_rows, propagator, sensor_rows
-from dem.coupling.scene import G, contact_model, impact_speed_estimate
-from dem.coupling.virtual import virtual_recording
-from dem.particles import kernels as K
-from dem.particles.engine import CellEnsemble
-from dem.particles.runin import RUN_IN_G, RUN_IN_HZ
+from hcdamp.data.errors import InputError
+from hcdamp.data.memory import check_memory
+from hcdamp.dem.coupling._coupled_kernel import coupled_chunk
+from hcdamp.dem.coupling.checkpoint import fingerprint, load_checkpoint, remove_checkpoint, save_checkpoint
+from hcdamp.dem.coupling.excitation import base_acceleration, random_grid
+from hcdamp.dem.coupling.modal import modal_plate, point_rows, propagator, sensor_rows
+from hcdamp.dem.coupling.scene import G, contact_model, impact_speed_estimate
+from hcdamp.dem.coupling.virtual import virtual_recording
+from hcdamp.dem.particles import kernels as K
+from hcdamp.dem.particles.engine import CellEnsemble
+from hcdamp.dem.particles.runin import RUN_IN_G, RUN_IN_HZ
 
 #: Output samples per chunk of the time loop (the unit of progress and checkpoints).
 CHUNK_SAMPLES = 64

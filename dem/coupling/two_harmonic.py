@@ -26,8 +26,8 @@ import warnings
 
 import numpy as np
 
-from dem.coupling.harmonic import linear_points, plate_receptance, plate_response
-from dem.coupling.scene import G
+from hcdamp.dem.coupling.harmonic import linear_points, plate_receptance, plate_response
+from hcdamp.dem.coupling.scene import G
 
 
 class _System:
@@ -180,8 +180,8 @@ def refine(solution, modes, phi_points, phi_sensors, maps, maps_2h, bound="mean"
     RuntimeWarning
         Where Newton's method does not converge, or ``|a2| / |a1|`` leaves the map.
     """
-    from dem.coupling.second_harmonic import SecondHarmonicFunction
-    from dem.coupling.surrogate import DescribingFunction
+    from hcdamp.dem.coupling.second_harmonic import SecondHarmonicFunction
+    from hcdamp.dem.coupling.surrogate import DescribingFunction
 
     t0 = time.process_time()
     f = solution["frequency"].values

@@ -12,8 +12,8 @@ channel (the shaker table, the reference) is last.
 import numpy as np
 import xarray as xr
 
-from dem.coupling.excitation import dwell_schedule
-from dem.coupling.scene import G
+from hcdamp.dem.coupling.excitation import dwell_schedule
+from hcdamp.dem.coupling.scene import G
 
 SCHEMA_VERSION = 1
 

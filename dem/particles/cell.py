@@ -8,7 +8,7 @@ Defaults are the paper's CR 3/16 core: inscribed diameter 4.76 mm, height 25.4 m
 from dataclasses import dataclass
 import math
 
-from data.errors import InputError
+from hcdamp.data.errors import InputError
 
 __all__ = ["CellGeometry"]
 

@@ -17,9 +17,9 @@ plus, while the contact sticks, the LIGGGHTS tangential damping
 from dataclasses import dataclass
 import math
 
-from data import ContactPair, ParticleMaterial
-from data.errors import InputError
-from dem.particles.materials import check_material, contact_modulus, contact_shear_modulus
+from hcdamp.data import ContactPair, ParticleMaterial
+from hcdamp.data.errors import InputError
+from hcdamp.dem.particles.materials import check_material, contact_modulus, contact_shear_modulus
 
 __all__ = ["ContactModel", "damping_alpha", "contact_time", "CONTACT_MODELS"]
 

@@ -12,14 +12,14 @@ import warnings
 import numpy as np
 import xarray as xr
 
-from data import load_contact_pair, load_materials
-from data.errors import InputError
-from dem.particles import kernels as K
-from dem.particles.cell import CellGeometry
-from dem.particles.contact import ContactModel
-from dem.particles.materials import rayleigh_time
-from dem.particles.packing import deposit
-from dem.particles.runin import check_run_in
+from hcdamp.data import load_contact_pair, load_materials
+from hcdamp.data.errors import InputError
+from hcdamp.dem.particles import kernels as K
+from hcdamp.dem.particles.cell import CellGeometry
+from hcdamp.dem.particles.contact import ContactModel
+from hcdamp.dem.particles.materials import rayleigh_time
+from hcdamp.dem.particles.packing import deposit
+from hcdamp.dem.particles.runin import check_run_in
 
 __all__ = ["CellEnsemble", "default_contact", "time_step_limit", "check_time_step"]
 

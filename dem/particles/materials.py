@@ -12,7 +12,7 @@ For acrylic on acrylic (Table 2) G* = 0.317 GPa, acrylic on aluminium 0.609 GPa.
 
 import math
 
-from data.errors import InputError
+from hcdamp.data.errors import InputError
 
 __all__ = ["contact_modulus", "contact_shear_modulus", "rayleigh_time", "check_material"]
 

@@ -10,7 +10,7 @@ import math
 
 import numpy as np
 
-from data.errors import InputError
+from hcdamp.data.errors import InputError
 
 __all__ = ["particles_for_fill", "deposit", "FULL_CELL_PARTICLES"]
 

@@ -18,10 +18,10 @@ import xarray as xr
 from scipy import stats
 from tqdm import tqdm
 
-from data.errors import InputError
-from data.memory import check_memory
-from dem.particles.engine import CellEnsemble, check_time_step, default_contact, ensemble_bytes
-from dem.particles.packing import particles_for_fill
+from hcdamp.data.errors import InputError
+from hcdamp.data.memory import check_memory
+from hcdamp.dem.particles.engine import CellEnsemble, check_time_step, default_contact, ensemble_bytes
+from hcdamp.dem.particles.packing import particles_for_fill
 
 __all__ = ["cell_response", "settled_ensemble"]
 

@@ -8,7 +8,7 @@ settled again (:meth:`dem.particles.engine.CellEnsemble.run_in`).  After it the 
 stay within their scatter.
 """
 
-from data.errors import InputError
+from hcdamp.data.errors import InputError
 
 #: Peak acceleration of the run-in sine, g.
 RUN_IN_G = 2.0

@@ -31,13 +31,13 @@ edge_rotational_stiffness=None, bounds_factor=4.0) -> UpdateResult``
     FE model exchange (``M.mtx``, ``K.mtx``, ``dofs.csv``; ANSYS ``.full``).
 """
 
-from dem.plate.feio import read_ansys_full, read_matrix_market, write_matrix_market
-from dem.plate.interp import PointOperator, point_operator
-from dem.plate.mesh import Mesh, parse_mesh_spec, rectangular_mesh
-from dem.plate.model import DEFAULT_MESH, SCALED_PARTS, Plate, box_scale, build_plate
-from dem.plate.modes import solve_eigen, solve_modes
-from dem.plate.section import Section, sandwich_section
-from dem.plate.update import UpdateResult, update_plate
+from hcdamp.dem.plate.feio import read_ansys_full, read_matrix_market, write_matrix_market
+from hcdamp.dem.plate.interp import PointOperator, point_operator
+from hcdamp.dem.plate.mesh import Mesh, parse_mesh_spec, rectangular_mesh
+from hcdamp.dem.plate.model import DEFAULT_MESH, SCALED_PARTS, Plate, box_scale, build_plate
+from hcdamp.dem.plate.modes import solve_eigen, solve_modes
+from hcdamp.dem.plate.section import Section, sandwich_section
+from hcdamp.dem.plate.update import UpdateResult, update_plate
 
 __all__ = [
     "DEFAULT_MESH",

@@ -23,8 +23,8 @@ import numpy as np
 import scipy.io
 import scipy.sparse as sp
 
-from data.errors import InputError
-from data.femodel import COMPONENTS, FEModel, dof_table
+from hcdamp.data.errors import InputError
+from hcdamp.data.femodel import COMPONENTS, FEModel, dof_table
 
 FILES = ("M.mtx", "K.mtx", "dofs.csv")
 ANSYS_DOF_LABELS = ("UX", "UY", "UZ", "ROTX", "ROTY", "ROTZ")

@@ -13,9 +13,9 @@ from typing import NamedTuple
 import numpy as np
 import scipy.sparse as sp
 
-from data.errors import InputError
-from dem.plate.mesh import Mesh
-from dem.plate.mitc4 import DOFS_PER_NODE, ROTX, ROTY, UZ, shape_functions
+from hcdamp.data.errors import InputError
+from hcdamp.dem.plate.mesh import Mesh
+from hcdamp.dem.plate.mitc4 import DOFS_PER_NODE, ROTX, ROTY, UZ, shape_functions
 
 SLOPES = ("rotation", "gradient")
 

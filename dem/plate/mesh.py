@@ -10,7 +10,7 @@ import re
 
 import numpy as np
 
-from data.errors import InputError
+from hcdamp.data.errors import InputError
 
 _SPEC = re.compile(r"^\s*(\d+)\s*[xX]\s*(\d+)\s*$")
 

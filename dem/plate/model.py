@@ -34,13 +34,13 @@ from dataclasses import dataclass, field
 import numpy as np
 import scipy.sparse as sp
 
-from data import PlateProperties, load_plate
-from data.errors import InputError
-from data.femodel import COMPONENTS, FEModel, dof_table
-from data.memory import check_memory
-from dem.plate.mesh import Mesh, model_bytes, parse_mesh_spec, rectangular_mesh
-from dem.plate.mitc4 import DOFS_PER_NODE, ROTX, ROTY, UZ, Assembler, element_matrices
-from dem.plate.section import Section, sandwich_section
+from hcdamp.data import PlateProperties, load_plate
+from hcdamp.data.errors import InputError
+from hcdamp.data.femodel import COMPONENTS, FEModel, dof_table
+from hcdamp.data.memory import check_memory
+from hcdamp.dem.plate.mesh import Mesh, model_bytes, parse_mesh_spec, rectangular_mesh
+from hcdamp.dem.plate.mitc4 import DOFS_PER_NODE, ROTX, ROTY, UZ, Assembler, element_matrices
+from hcdamp.dem.plate.section import Section, sandwich_section
 
 DEFAULT_MESH = "112x104"
 SCALED_PARTS = ("bending", "shear_x", "shear_y", "mass")  # keys of build_plate's element_scale

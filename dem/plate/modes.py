@@ -15,8 +15,8 @@ import numpy as np
 import scipy.sparse.linalg as spla
 import xarray as xr
 
-from data.errors import InputError
-from dem.plate.mitc4 import DOFS_PER_NODE, UZ
+from hcdamp.data.errors import InputError
+from hcdamp.dem.plate.mitc4 import DOFS_PER_NODE, UZ
 
 PURITY_WARNING = 0.5
 

@@ -15,8 +15,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from data import PlateProperties, load_plate
-from data.errors import InputError
+from hcdamp.data import PlateProperties, load_plate
+from hcdamp.data.errors import InputError
 
 
 @dataclass(frozen=True)

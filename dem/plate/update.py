@@ -16,10 +16,10 @@ import numpy as np
 import scipy.optimize
 import xarray as xr
 
-from data import PlateProperties, load_plate
-from data.errors import InputError
-from dem.plate.model import DEFAULT_MESH, build_plate
-from dem.plate.modes import half_wave_labels, solve_eigen
+from hcdamp.data import PlateProperties, load_plate
+from hcdamp.data.errors import InputError
+from hcdamp.dem.plate.model import DEFAULT_MESH, build_plate
+from hcdamp.dem.plate.modes import half_wave_labels, solve_eigen
 
 #: a fitted change beyond this (relative) is flagged as physically doubtful
 PLAUSIBLE_CHANGE = 0.5

@@ -10,10 +10,10 @@ of the plate with the sensor DOFs pinned (EMS is singular there).
 
 import numpy as np
 
-from dem.plate import build_plate
-from dem.plate.modes import solve_modes
-from data import load_sensors
-from expansion import expand, mac, map_sensors, measured_modes
+from hcdamp.dem.plate import build_plate
+from hcdamp.dem.plate.modes import solve_modes
+from hcdamp.data import load_sensors
+from hcdamp.expansion import expand, mac, map_sensors, measured_modes
 
 plate = build_plate(mesh="28x26")
 half_l, half_w = plate.props.length_m / 2, plate.props.width_m / 2

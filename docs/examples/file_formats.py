@@ -12,11 +12,11 @@ from pathlib import Path
 
 import numpy as np
 
-from ema import estimate_frf, read_frf, read_recording, write_frf, write_frf_uff
-from ema import write_recording, write_recording_csv, write_recording_uff
-from ema.modal import identify
-from ema import modes as modes_io
-from ema.synth import simulate_sweep
+from hcdamp.ema import estimate_frf, read_frf, read_recording, write_frf, write_frf_uff
+from hcdamp.ema import write_recording, write_recording_csv, write_recording_uff
+from hcdamp.ema.modal import identify
+from hcdamp.ema import modes as modes_io
+from hcdamp.ema.synth import simulate_sweep
 
 recording = simulate_sweep(duration=4.0, f0=100.0, f1=300.0, noise=0.01, seed=2)
 folder = Path(tempfile.mkdtemp(prefix="hcdamp-formats-"))

@@ -9,9 +9,9 @@ half-power identification.  The identified damping ratios are printed beside the
 
 import numpy as np
 
-from ema import estimate_frf
-from ema.modal import identify
-from ema.synth import default_modes, simulate_sweep
+from hcdamp.ema import estimate_frf
+from hcdamp.ema.modal import identify
+from hcdamp.ema.synth import default_modes, simulate_sweep
 
 truth = default_modes()
 excited = truth.where(truth.label.isin(["(1,1)", "(3,1)", "(1,3)", "(3,3)"]), drop=True)

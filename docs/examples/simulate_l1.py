@@ -9,8 +9,8 @@ plate.  Each level prints the four excited modes' frequencies and damping ratios
 plate's damping (Table 3) for reference.
 """
 
-from dem.coupling.scene import load_scene
-from validation.simulate import run_fidelity
+from hcdamp.dem.coupling.scene import load_scene
+from hcdamp.validation.simulate import run_fidelity
 
 scene = load_scene()  # the default scene: the paper's centre patch at 75 % fill
 print(f"fill {scene.patches[0].fill:.2f}, {scene.patches[0].cells} cells, excitation "

@@ -31,14 +31,14 @@ import warnings
 
 import numpy as np
 
-from dem.coupling.checkpoint import fingerprint, save_checkpoint
-from dem.coupling.scene import read_scene_dict, scene_from_dict
-from dem.coupling.transient import CHECKPOINT_EVERY_S, CHUNK_SAMPLES, cell_layout, simulate_l2
+from hcdamp.dem.coupling.checkpoint import fingerprint, save_checkpoint
+from hcdamp.dem.coupling.scene import read_scene_dict, scene_from_dict
+from hcdamp.dem.coupling.transient import CHECKPOINT_EVERY_S, CHUNK_SAMPLES, cell_layout, simulate_l2
 
 
 def paper_state(fraction=0.5):
     """Arrays of a checkpoint of the paper's centre scene `fraction` of the way through its run."""
-    from dem.coupling.modal import modal_plate
+    from hcdamp.dem.coupling.modal import modal_plate
 
     scene = scene_from_dict(read_scene_dict())
     _, modes = modal_plate(scene)
@@ -96,9 +96,9 @@ def bench_run():
 
 
 def bench_kernel():
-    from dem.coupling import _coupled_kernel
-    from dem.coupling.excitation import base_acceleration
-    from dem.coupling.transient import run_steps
+    from hcdamp.dem.coupling import _coupled_kernel
+    from hcdamp.dem.coupling.excitation import base_acceleration
+    from hcdamp.dem.coupling.transient import run_steps
 
     sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "coupling"))
     from test_checkpoint_resume import SCENE

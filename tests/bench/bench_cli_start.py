@@ -1,6 +1,6 @@
 """Start time of the command line: ``hcdamp --help`` and each ``hcdamp SUB --help``, beside ``python -c pass``.
 
-Each command runs in a fresh interpreter (``python -m validation.cli ...``, the console
+Each command runs in a fresh interpreter (``python -m hcdamp.validation.cli ...``, the console
 script's code path without the entry-point shim); the figure is the median wall time of
 `--repeat` runs, and its ratio to the median of ``python -c pass`` on the same machine
 at the same moment (the ratio is what carries over to another machine).  Also the
@@ -52,15 +52,15 @@ def main():
         ENV["PYTHONDONTWRITEBYTECODE"] = "1"
     else:
         ENV.pop("PYTHONDONTWRITEBYTECODE", None)
-    from validation.cli import command_names
+    from hcdamp.validation.cli import command_names
 
     base, _ = _wall(["-c", "pass"], args.repeat)
     rows = []
-    top, rss = _wall(["-m", "validation.cli", "--help"], args.repeat)
+    top, rss = _wall(["-m", "hcdamp.validation.cli", "--help"], args.repeat)
     rows.append({"command": "hcdamp --help", "median_s": top, "ratio_to_python": top / base,
                  "target_s": 0.3, "max_rss_mb": rss / 1024})
     for name in command_names():
-        t, _ = _wall(["-m", "validation.cli", name, "--help"], args.repeat)
+        t, _ = _wall(["-m", "hcdamp.validation.cli", name, "--help"], args.repeat)
         rows.append({"command": f"hcdamp {name} --help", "median_s": t, "ratio_to_python": t / base, "target_s": 0.5})
     if args.json:
         print(json.dumps({"python_c_pass_s": base, "repeat": args.repeat, "rows": rows}))

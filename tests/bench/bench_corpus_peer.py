@@ -29,8 +29,8 @@ import numpy as np
 
 def frf_files(root):
     """The corpus files holding FRFs."""
-    from data.errors import InputError
-    from ema.uff import read_uff_headers
+    from hcdamp.data.errors import InputError
+    from hcdamp.ema.uff import read_uff_headers
 
     for p in sorted(pathlib.Path(root).rglob("*")):
         if p.suffix.lower() not in (".uff", ".unv"):
@@ -47,8 +47,8 @@ def compare(path, max_order):
     """Rows (file, f_hcdamp, f_peer, zeta_hcdamp, zeta_peer, df, dz) for one file."""
     from sdypy import EMA
 
-    from ema.modal import identify
-    from ema.uff import read_frf_uff
+    from hcdamp.ema.modal import identify
+    from hcdamp.ema.uff import read_frf_uff
 
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")

@@ -19,12 +19,12 @@ import time
 import numpy as np
 import numba
 
-from dem.coupling._coupled_kernel import coupled_chunk
-from dem.coupling.excitation import base_acceleration
-from dem.coupling.modal import modal_plate, point_rows, propagator
-from dem.coupling.scene import G, contact_model, impact_speed_estimate, scene_from_dict
-from dem.coupling.transient import MAX_BLOCK, cell_layout, predeflect
-from dem.particles.engine import CellEnsemble
+from hcdamp.dem.coupling._coupled_kernel import coupled_chunk
+from hcdamp.dem.coupling.excitation import base_acceleration
+from hcdamp.dem.coupling.modal import modal_plate, point_rows, propagator
+from hcdamp.dem.coupling.scene import G, contact_model, impact_speed_estimate, scene_from_dict
+from hcdamp.dem.coupling.transient import MAX_BLOCK, cell_layout, predeflect
+from hcdamp.dem.particles.engine import CellEnsemble
 
 STEPS = 4000
 REPEATS = 5

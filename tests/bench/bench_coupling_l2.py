@@ -21,7 +21,7 @@ from pathlib import Path
 import subprocess
 import sys
 
-HCDAMP = [sys.executable, "-m", "validation.cli"]  # the hcdamp of this interpreter's environment
+HCDAMP = [sys.executable, "-m", "hcdamp.validation.cli"]  # the hcdamp of this interpreter's environment
 L = 1.4
 
 
@@ -60,7 +60,7 @@ def run(out, n_rep):
 
 
 def table(out):
-    from data import load_bare_modes, load_damping_table
+    from hcdamp.data import load_bare_modes, load_damping_table
 
     t3 = load_bare_modes()
     t5 = load_damping_table()
@@ -104,8 +104,8 @@ def reanalyse(out, name, fmin, fmax, resolution=2.0):
     import numpy as np
     import xarray as xr
 
-    from ema.frf import estimate_frf
-    from ema.modal import identify
+    from hcdamp.ema.frf import estimate_frf
+    from hcdamp.ema.modal import identify
 
     warnings.simplefilter("ignore")
     rec = xr.load_dataset(out / f"{name}.nc", engine="h5netcdf")

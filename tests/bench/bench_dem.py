@@ -56,9 +56,9 @@ import numpy as np
 from numba import njit, prange
 from scipy import stats
 
-from dem.particles import kernels as K
-from dem.particles.engine import CellEnsemble
-from dem.particles.response import cell_response
+from hcdamp.dem.particles import kernels as K
+from hcdamp.dem.particles.engine import CellEnsemble
+from hcdamp.dem.particles.response import cell_response
 
 PEER = Path(__file__).resolve().parent / "liggghts"  # scene.py + vib.in
 FREQ = 160.0

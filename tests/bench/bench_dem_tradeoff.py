@@ -23,9 +23,9 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from data import ContactPair  # noqa: E402
-from dem.particles.engine import CellEnsemble, default_contact  # noqa: E402
-from dem.particles.response import cell_response  # noqa: E402
+from hcdamp.data import ContactPair  # noqa: E402
+from hcdamp.dem.particles.engine import CellEnsemble, default_contact  # noqa: E402
+from hcdamp.dem.particles.response import cell_response  # noqa: E402
 
 DTS = (0.25e-6, 0.5e-6, 1e-6, 2e-6, 3e-6, 5e-6)
 LIGGGHTS_UW = 42.8

@@ -22,8 +22,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ema.modal import METHODS, identify
-from validation.studies import estimator_warnings as ew
+from hcdamp.ema.modal import METHODS, identify
+from hcdamp.validation.studies import estimator_warnings as ew
 
 
 def _wilson(k, n, z=1.96):

@@ -25,14 +25,14 @@ import time
 import numpy as np
 import scipy.sparse.linalg as sla
 
-from data import load_sensors
-from dem.plate import build_plate, solve_modes
-from expansion import diagnostics as dg
-from expansion.constraint import eliminate
-from expansion.ems import ems
-from expansion.expand import expand
-from expansion.measured import measured_modes
-from expansion.sensors import map_sensors
+from hcdamp.data import load_sensors
+from hcdamp.dem.plate import build_plate, solve_modes
+from hcdamp.expansion import diagnostics as dg
+from hcdamp.expansion.constraint import eliminate
+from hcdamp.expansion.ems import ems
+from hcdamp.expansion.expand import expand
+from hcdamp.expansion.measured import measured_modes
+from hcdamp.expansion.sensors import map_sensors
 
 
 def main():

@@ -16,12 +16,12 @@ import time
 import numpy as np
 import xarray as xr
 
-from expansion.correlate import mac
-from expansion.expand import expand
-from expansion.femodes import fe_modes
-from expansion.measured import measured_modes
-from expansion.sensors import map_sensors
-from validation.studies.expansion_stability import TARGETS, perturbed_truth, study_layouts
+from hcdamp.expansion.correlate import mac
+from hcdamp.expansion.expand import expand
+from hcdamp.expansion.femodes import fe_modes
+from hcdamp.expansion.measured import measured_modes
+from hcdamp.expansion.sensors import map_sensors
+from hcdamp.validation.studies.expansion_stability import TARGETS, perturbed_truth, study_layouts
 
 PATCH = ((0.25, 0.35), (0.15, 0.25), 0.6)
 

@@ -17,10 +17,10 @@ import pathlib
 
 import numpy as np
 
-from data.atomic import atomic_path
-from expansion import diagnostics as dg
-from validation.studies.expansion_aliasing import aliasing_study, derive_aliasing_thresholds, rates, study_layouts
-from validation.studies.expansion_stability import MAC_BROKEN
+from hcdamp.data.atomic import atomic_path
+from hcdamp.expansion import diagnostics as dg
+from hcdamp.validation.studies.expansion_aliasing import aliasing_study, derive_aliasing_thresholds, rates, study_layouts
+from hcdamp.validation.studies.expansion_stability import MAC_BROKEN
 
 
 def main():

@@ -17,9 +17,9 @@ import pathlib
 
 import numpy as np
 
-from data.atomic import atomic_path
-from expansion import diagnostics as dg
-from validation.studies.expansion_stability import derive_thresholds, study_layouts, threshold_study
+from hcdamp.data.atomic import atomic_path
+from hcdamp.expansion import diagnostics as dg
+from hcdamp.validation.studies.expansion_stability import derive_thresholds, study_layouts, threshold_study
 
 
 def main():

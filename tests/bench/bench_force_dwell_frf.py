@@ -25,8 +25,8 @@ import scipy.signal as ss
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[2]))
 
-import ema  # noqa: E402
-from ema import dwell  # noqa: E402
+from hcdamp import ema  # noqa: E402
+from hcdamp.ema import dwell  # noqa: E402
 from tests.ema_io.test_dwell import FREQS, _stepped_sine  # noqa: E402
 from tests.ema_io.test_dwell import _rec as _dwell_rec  # noqa: E402
 from tests.ema_io.test_force_frf import FS, _continuous_accelerance, _discrete_frf, _rec, _simulate  # noqa: E402

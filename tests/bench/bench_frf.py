@@ -28,8 +28,8 @@ import numpy as np
 import scipy.signal as ss
 from sdypy.FRF import FRF
 
-import ema
-from ema import spectra
+from hcdamp import ema
+from hcdamp.ema import spectra
 
 FS, DURATION, N_RESP = 12800.0, 60.0, 13
 

@@ -27,7 +27,7 @@ def child(path, mode):
 
     import scipy.signal as ss
 
-    import ema
+    from hcdamp import ema
 
     rss0 = _status("VmRSS")
     Path("/proc/self/clear_refs").write_text("5")  # reset the peak-RSS mark (Linux)
@@ -72,7 +72,7 @@ def main():
     args = parser.parse_args()
     if args.child:
         return child(*args.child)
-    import ema
+    from hcdamp import ema
 
     path = Path(args.keep) if args.keep else Path(tempfile.mkdtemp()) / "long.nc"
     if not path.exists():

@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 import pyuff
 
-import ema
+from hcdamp import ema
 
 FS, N_CH = 12800.0, 14
 

@@ -14,8 +14,8 @@ import sys
 import time
 from pathlib import Path
 
-from dem.coupling.surrogate import build_map, write_map
-from validation.studies.hypotheses import H3_FILL, H3_MODULUS_SCALE, h3_grid
+from hcdamp.dem.coupling.surrogate import build_map, write_map
+from hcdamp.validation.studies.hypotheses import H3_FILL, H3_MODULUS_SCALE, h3_grid
 
 
 def main(folder="h3_maps"):

@@ -32,15 +32,15 @@ import numpy as np
 import xarray as xr
 from scipy.signal import lsim
 
-from data import atomic, load_sensors
-from ema.frf import estimate_frf
-from ema.modal import identify
-from dem.coupling import harmonic
-from dem.coupling.lumped import simulate_l0
-from dem.coupling.modal import modal_plate, point_rows
-from dem.coupling.scene import scene_from_dict
-from dem.coupling.transient import cell_layout, simulate_l2
-from validation.studies.simulator_tradeoff import first_harmonic, sdof_fit
+from hcdamp.data import atomic, load_sensors
+from hcdamp.ema.frf import estimate_frf
+from hcdamp.ema.modal import identify
+from hcdamp.dem.coupling import harmonic
+from hcdamp.dem.coupling.lumped import simulate_l0
+from hcdamp.dem.coupling.modal import modal_plate, point_rows
+from hcdamp.dem.coupling.scene import scene_from_dict
+from hcdamp.dem.coupling.transient import cell_layout, simulate_l2
+from hcdamp.validation.studies.simulator_tradeoff import first_harmonic, sdof_fit
 
 
 def _scene(n_rep, excitation):

@@ -36,13 +36,13 @@ import numpy as np
 import xarray as xr
 from scipy.signal import find_peaks
 
-from data import atomic
-from data.atomic import atomic_path
-from dem.coupling import harmonic
-from dem.coupling.modal import modal_plate, sensor_rows
-from dem.coupling.scene import validate_scene
-from dem.coupling.transient import simulate_l2
-from validation.studies.simulator_tradeoff import (LEAD_IN_DWELLS, first_harmonic, mode1_scene, sdof_fit,
+from hcdamp.data import atomic
+from hcdamp.data.atomic import atomic_path
+from hcdamp.dem.coupling import harmonic
+from hcdamp.dem.coupling.modal import modal_plate, sensor_rows
+from hcdamp.dem.coupling.scene import validate_scene
+from hcdamp.dem.coupling.transient import simulate_l2
+from hcdamp.validation.studies.simulator_tradeoff import (LEAD_IN_DWELLS, first_harmonic, mode1_scene, sdof_fit,
                                                    stepped_transmissibility)
 
 MODES = ("(1,1)", "(3,1)", "(1,3)", "(3,3)")

@@ -17,7 +17,7 @@ import sys
 import time
 from pathlib import Path
 
-from validation.studies.simulator_tradeoff import (L2_GRIDS, l2_case, simulator_tradeoff, simulator_tradeoff_figure,
+from hcdamp.validation.studies.simulator_tradeoff import (L2_GRIDS, l2_case, simulator_tradeoff, simulator_tradeoff_figure,
                                                    simulator_tradeoff_runs)
 
 
@@ -48,8 +48,8 @@ def run(cache, worker, n_workers, extra):
 
 def _cached(cache, grid):
     """The cases of `grid` already finished in `cache` (the report never starts an L2 run)."""
-    from dem.coupling.checkpoint import fingerprint
-    from validation.studies.simulator_tradeoff import mode1_scene
+    from hcdamp.dem.coupling.checkpoint import fingerprint
+    from hcdamp.validation.studies.simulator_tradeoff import mode1_scene
 
     done = [c for c in grid if (Path(cache) / f"l2_{fingerprint(mode1_scene(*c).identity())[:16]}.json").exists()]
     missing = [c for c in grid if c not in done]

@@ -25,9 +25,9 @@ import warnings
 
 import numpy as np
 
-from data import read_sensors_csv
-from ema import lscf, modal, synth
-from ema.frf import estimate_frf
+from hcdamp.data import read_sensors_csv
+from hcdamp.ema import lscf, modal, synth
+from hcdamp.ema.frf import estimate_frf
 from sdypy import EMA
 
 TRUE_F = np.array([162.7, 541.4, 601.3, 884.5])

@@ -30,8 +30,8 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
-from ema import modal, synth
-from ema.frf import estimate_frf
+from hcdamp.ema import modal, synth
+from hcdamp.ema.frf import estimate_frf
 
 TRUE_F = np.array([162.7, 541.4, 601.3, 884.5])
 TRUE_Z = np.array([0.0227, 0.0142, 0.0158, 0.0098])

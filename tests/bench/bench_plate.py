@@ -26,10 +26,10 @@ import time
 import numpy as np
 import scipy.sparse as sp
 
-from dem.plate import build_plate, sandwich_section, solve_eigen
-from dem.plate.mesh import parse_mesh_spec, rectangular_mesh
-from dem.plate.mitc4 import element_matrices
-from dem.plate.model import _fixed_dofs
+from hcdamp.dem.plate import build_plate, sandwich_section, solve_eigen
+from hcdamp.dem.plate.mesh import parse_mesh_spec, rectangular_mesh
+from hcdamp.dem.plate.mitc4 import element_matrices
+from hcdamp.dem.plate.model import _fixed_dofs
 
 
 def _timed(fn):

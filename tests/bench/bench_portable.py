@@ -28,7 +28,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "surrogate"))
 def drift(seeds):
     from test_maps import kappa_drift_per_cell  # the test's own statistic, not a copy
 
-    from dem.coupling import surrogate
+    from hcdamp.dem.coupling import surrogate
 
     out = {}
     for seed in seeds:
@@ -50,7 +50,7 @@ def drift(seeds):
 def level(seeds):
     from test_maps import kappa_per_cell
 
-    from dem.coupling import surrogate
+    from hcdamp.dem.coupling import surrogate
 
     diffs = []
     for seed in seeds:
@@ -68,7 +68,7 @@ def level(seeds):
 
 
 def circle():
-    from ema import circlefit, lsfd
+    from hcdamp.ema import circlefit, lsfd
 
     f = np.arange(120.0, 1000.0 + 1e-9, 0.5)
     rng = np.random.default_rng(0)

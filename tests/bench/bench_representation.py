@@ -25,15 +25,15 @@ from pathlib import Path
 
 import numpy as np
 
-from dem.coupling.surrogate import PAPER_FILLS, build_map, load_map, read_map, write_map
-from validation.studies import representation as R
+from hcdamp.dem.coupling.surrogate import PAPER_FILLS, build_map, load_map, read_map, write_map
+from hcdamp.validation.studies import representation as R
 
 OUT = Path(__file__).parent / "out"
 ACTING = (0, 25, 50, 100, 175, 250, 350, 500, 700, 1000, 1400, 1800, 2400)
 
 
 def cost_ratio(setup, m):
-    from dem.coupling.harmonic import solve_scene
+    from hcdamp.dem.coupling.harmonic import solve_scene
 
     ours, naive = [], []
     for _ in range(3):

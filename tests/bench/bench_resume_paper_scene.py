@@ -30,8 +30,8 @@ DRIVER = """
 import json, sys, tomllib, warnings
 import numpy as np
 warnings.simplefilter("ignore")
-from dem.coupling.scene import scene_from_dict
-from dem.coupling.transient import simulate_l2
+from hcdamp.dem.coupling.scene import scene_from_dict
+from hcdamp.dem.coupling.transient import simulate_l2
 d = tomllib.load(open(sys.argv[1], "rb"))
 d["patch"][0]["n_rep"] = 8
 d["excitation"] = {"kind": "stepped-sine", "amplitude_g": 0.5, "frequencies_hz": [150.0, 158.0, 166.0],

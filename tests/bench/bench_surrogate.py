@@ -22,10 +22,10 @@ from dataclasses import replace
 import numpy as np
 from scipy import optimize
 
-from dem.coupling import harmonic
-from dem.coupling.modal import modal_plate, point_rows, sensor_rows
-from dem.coupling.scene import G, load_scene
-from dem.coupling.surrogate import DescribingFunction, load_map
+from hcdamp.dem.coupling import harmonic
+from hcdamp.dem.coupling.modal import modal_plate, point_rows, sensor_rows
+from hcdamp.dem.coupling.scene import G, load_scene
+from hcdamp.dem.coupling.surrogate import DescribingFunction, load_map
 
 
 def setup(fill=0.75):
@@ -97,7 +97,7 @@ def bench_solver():
 
 
 def bench_l1_vs_l2(sim_s=0.004):
-    from dem.coupling.transient import simulate_l2
+    from hcdamp.dem.coupling.transient import simulate_l2
 
     scene = load_scene()  # paper: 75%, N_rep 100, 99 s sweep 10-1000 Hz
     full_s = scene.excitation.duration_s + scene.settle_s
@@ -117,7 +117,7 @@ def bench_l1_vs_l2(sim_s=0.004):
 
 
 def bench_table5():
-    from validation.sweep import _MODES_CACHE, table5_study
+    from hcdamp.validation.sweep import _MODES_CACHE, table5_study
 
     out = {}
     for ema in ("half-power", None):

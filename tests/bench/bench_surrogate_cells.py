@@ -44,13 +44,13 @@ import warnings
 
 import numpy as np
 
-from dem.coupling import second_harmonic, surrogate
-from dem.coupling._coupled_kernel import coupled_chunk
-from dem.coupling.modal import modal_plate, point_rows, propagator, sensor_rows
-from dem.coupling.scene import G
-from dem.coupling.transient import _ensemble, cell_layout, predeflect
-from dem.coupling.excitation import base_acceleration
-from dem.particles import kernels as K
+from hcdamp.dem.coupling import second_harmonic, surrogate
+from hcdamp.dem.coupling._coupled_kernel import coupled_chunk
+from hcdamp.dem.coupling.modal import modal_plate, point_rows, propagator, sensor_rows
+from hcdamp.dem.coupling.scene import G
+from hcdamp.dem.coupling.transient import _ensemble, cell_layout, predeflect
+from hcdamp.dem.coupling.excitation import base_acceleration
+from hcdamp.dem.particles import kernels as K
 
 sys.path.insert(0, __file__.rsplit("/", 1)[0])
 from bench_l1_l2 import _scene, first_harmonic  # noqa: E402
@@ -267,7 +267,7 @@ def fine_map(out, cells, kind="fine", seed=0):
 def l1_lines(freqs, map_paths):
     """L1's (3,1) on the stepped-sine lines with each map: abs(T) at 1Z and the same SDOF fit."""
     from bench_l1_l2 import sdof_fit
-    from dem.coupling import harmonic
+    from hcdamp.dem.coupling import harmonic
 
     scene = _scene(8, {"kind": "stepped-sine", "amplitude_g": 0.5, "frequencies_hz": freqs, "dwell_s": 0.1})
     pm = modal_plate(scene)
@@ -383,7 +383,7 @@ def layout(path, map_paths):
     """
     import xarray as xr
     from bench_l1_l2 import sdof_fit
-    from dem.coupling import harmonic
+    from hcdamp.dem.coupling import harmonic
 
     with open(path) as fh:
         res = json.load(fh)

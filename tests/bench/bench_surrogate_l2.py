@@ -19,10 +19,10 @@ import warnings
 
 import numpy as np
 
-from dem.coupling import harmonic
-from dem.coupling.lumped import simulate_l0
-from dem.coupling.scene import scene_from_dict
-from dem.coupling.transient import simulate_l2
+from hcdamp.dem.coupling import harmonic
+from hcdamp.dem.coupling.lumped import simulate_l0
+from hcdamp.dem.coupling.scene import scene_from_dict
+from hcdamp.dem.coupling.transient import simulate_l2
 
 FREQS = [130.0, 145.0, 152.0, 158.0, 165.0, 175.0]
 

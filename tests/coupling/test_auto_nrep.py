@@ -5,9 +5,9 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from dem.coupling.modal import modal_plate, point_rows
-from dem.coupling.scene import load_scene
-from dem.coupling.transient import auto_n_rep, excited_mode_rows, patch_cells, representative_points, sampling_error
+from hcdamp.dem.coupling.modal import modal_plate, point_rows
+from hcdamp.dem.coupling.scene import load_scene
+from hcdamp.dem.coupling.transient import auto_n_rep, excited_mode_rows, patch_cells, representative_points, sampling_error
 
 
 @pytest.fixture(scope="module")

@@ -20,10 +20,10 @@ import time
 import numpy as np
 import pytest
 
-from data.errors import InputError
-from dem.coupling.checkpoint import TEST_WRITE_DELAY_ENV, load_checkpoint, save_checkpoint, stale_temporaries
-from dem.coupling.scene import scene_from_dict
-from dem.coupling.transient import run_fingerprint, simulate_l2
+from hcdamp.data.errors import InputError
+from hcdamp.dem.coupling.checkpoint import TEST_WRITE_DELAY_ENV, load_checkpoint, save_checkpoint, stale_temporaries
+from hcdamp.dem.coupling.scene import scene_from_dict
+from hcdamp.dem.coupling.transient import run_fingerprint, simulate_l2
 
 SCENE = {
     "plate": {"mesh": "14x13"},
@@ -38,8 +38,8 @@ DRIVER = """
 import json, sys, warnings
 import numpy as np
 warnings.simplefilter("ignore")
-from dem.coupling.scene import scene_from_dict
-from dem.coupling.transient import run_fingerprint, simulate_l2
+from hcdamp.dem.coupling.scene import scene_from_dict
+from hcdamp.dem.coupling.transient import run_fingerprint, simulate_l2
 scene, out, kw = json.loads(sys.argv[1]), sys.argv[2], json.loads(sys.argv[3])
 rec = simulate_l2(scene_from_dict(scene), progress=False, **kw)
 if rec is not None:

@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from dem.coupling.excitation import base_acceleration, instantaneous_frequency, onset_time, random_grid
-from dem.coupling.scene import G, Excitation
+from hcdamp.dem.coupling.excitation import base_acceleration, instantaneous_frequency, onset_time, random_grid
+from hcdamp.dem.coupling.scene import G, Excitation
 
 
 def _zero_crossing_frequency(a, t):

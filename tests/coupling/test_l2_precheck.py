@@ -4,13 +4,13 @@ and a stepped sine is identified from its per-dwell FRF."""
 import numpy as np
 import pytest
 
-import dem.coupling.transient as transient
-from data.errors import InputError
-from dem.coupling.excitation import dwell_schedule
-from dem.coupling.scene import Excitation, G, scene_from_dict
-from dem.coupling.virtual import virtual_recording
-from validation.cli import main
-from validation.simulate import l2_identification_problem, run_fidelity
+import hcdamp.dem.coupling.transient as transient
+from hcdamp.data.errors import InputError
+from hcdamp.dem.coupling.excitation import dwell_schedule
+from hcdamp.dem.coupling.scene import Excitation, G, scene_from_dict
+from hcdamp.dem.coupling.virtual import virtual_recording
+from hcdamp.validation.cli import main
+from hcdamp.validation.simulate import l2_identification_problem, run_fidelity
 
 
 def _scene_file(tmp_path, excitation):
@@ -77,7 +77,7 @@ def test_the_paper_sweep_passes():
 
 def _steady_recording(scene, modes_frf=None):
     """Steady-state sines per dwell at the sensors, from the L0 transmissibility of the same scene."""
-    from dem.coupling.lumped import simulate_l0
+    from hcdamp.dem.coupling.lumped import simulate_l0
 
     _, frf = simulate_l0(scene) if modes_frf is None else modes_frf
     exc = scene.excitation
@@ -98,8 +98,8 @@ def _steady_recording(scene, modes_frf=None):
 
 def test_stepped_sine_identified_from_its_dwell_frf():
     """25 dwells across the first mode, steady state from the L0 model: the dwell path finds its ζ and f."""
-    from dem.coupling.lumped import simulate_l0
-    from validation.simulate import _identify_l2, excited_modes
+    from hcdamp.dem.coupling.lumped import simulate_l0
+    from hcdamp.validation.simulate import _identify_l2, excited_modes
 
     probe = scene_from_dict({"plate": {"mesh": "14x13"}, "patch": [], "modes": {"max_frequency_hz": 600.0},
                              "excitation": {"kind": "stepped-sine", "frequencies_hz": [100.0], "dwell_s": 0.2}})

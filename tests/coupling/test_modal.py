@@ -4,10 +4,10 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from data import load_bare_modes
-from dem.coupling.modal import modal_plate, propagator, retained_modes
-from dem.coupling.scene import scene_from_dict
-from dem.plate import build_plate
+from hcdamp.data import load_bare_modes
+from hcdamp.dem.coupling.modal import modal_plate, propagator, retained_modes
+from hcdamp.dem.coupling.scene import scene_from_dict
+from hcdamp.dem.plate import build_plate
 
 
 def test_propagator_matches_free_decay_and_forced_ode():

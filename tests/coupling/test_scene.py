@@ -4,8 +4,8 @@ import copy
 
 import pytest
 
-from data.errors import InputError
-from dem.coupling.scene import load_scene, particles_per_cell, scene_from_dict
+from hcdamp.data.errors import InputError
+from hcdamp.dem.coupling.scene import load_scene, particles_per_cell, scene_from_dict
 
 BASE = {
     "plate": {"mesh": "14x13"},

@@ -4,8 +4,8 @@ import json
 
 import pytest
 
-from data import load_bare_modes
-from validation.cli import main
+from hcdamp.data import load_bare_modes
+from hcdamp.validation.cli import main
 
 
 def test_l0_bare_plate_reproduces_table3(capsys, tmp_path):
@@ -83,7 +83,7 @@ def test_resume_from_a_foreign_checkpoint_exits_2(tmp_path, capsys):
 
 def _small_scene(tmp_path):
     """The paper's scene on the 14x13 mesh (cheap modal plate)."""
-    from dem.coupling.scene import read_scene_dict
+    from hcdamp.dem.coupling.scene import read_scene_dict
 
     d = read_scene_dict()
     path = tmp_path / "small.toml"
@@ -97,7 +97,7 @@ def test_l2_recording_as_uff58b_round_trips_to_the_netcdf(tmp_path, capsys):
     import numpy as np
     import xarray as xr
 
-    from ema.uff import read_recording_uff
+    from hcdamp.ema.uff import read_recording_uff
 
     uff, nc = tmp_path / "rec.uff", tmp_path / "rec.nc"
     for out in (uff, nc):  # the bare-plate L2 run is deterministic: both files hold the same recording
@@ -118,7 +118,7 @@ def test_l0_frfs_as_uff58b(tmp_path, capsys):
     import numpy as np
     import xarray as xr
 
-    from ema.uff import read_frf_uff
+    from hcdamp.ema.uff import read_frf_uff
 
     uff, nc = tmp_path / "frf.unv", tmp_path / "frf.nc"
     for out in (uff, nc):
@@ -131,8 +131,8 @@ def test_l0_frfs_as_uff58b(tmp_path, capsys):
 
 @pytest.mark.parametrize("argv, every", [(["--checkpoint-every", "2.5"], 2.5), ([], 180.0)])
 def test_checkpoint_every_reaches_the_l2_run(argv, every, tmp_path, monkeypatch, capsys):
-    import dem.coupling.transient as transient
-    from data.errors import InputError
+    import hcdamp.dem.coupling.transient as transient
+    from hcdamp.data.errors import InputError
 
     seen = {}
 
@@ -153,9 +153,9 @@ def test_the_checkpoint_outlives_a_failed_output_write(tmp_path, monkeypatch):
     # write) in between still resumes, to the same recording
     import numpy as np
 
-    import validation.simulate as vs
-    from dem.coupling.scene import scene_from_dict
-    from dem.coupling.transient import simulate_l2
+    import hcdamp.validation.simulate as vs
+    from hcdamp.dem.coupling.scene import scene_from_dict
+    from hcdamp.dem.coupling.transient import simulate_l2
 
     scene = scene_from_dict({"plate": {"mesh": "14x13"}, "patch": [], "modes": {"max_frequency_hz": 600.0},
                              "excitation": {"kind": "stepped-sine", "frequencies_hz": [150.0], "dwell_s": 0.03}})

@@ -3,12 +3,12 @@
 import numpy as np
 import pytest
 
-from data.errors import InputError
-from dem.coupling.lumped import simulate_l0
-from dem.coupling.modal import modal_plate, point_rows, sensor_rows
-from dem.coupling.scene import G, scene_from_dict
-from dem.coupling.transient import cell_layout, simulate_l2
-from dem.particles.engine import CellEnsemble
+from hcdamp.data.errors import InputError
+from hcdamp.dem.coupling.lumped import simulate_l0
+from hcdamp.dem.coupling.modal import modal_plate, point_rows, sensor_rows
+from hcdamp.dem.coupling.scene import G, scene_from_dict
+from hcdamp.dem.coupling.transient import cell_layout, simulate_l2
+from hcdamp.dem.particles.engine import CellEnsemble
 
 MESH = {"mesh": "14x13"}
 

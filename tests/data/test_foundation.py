@@ -8,10 +8,10 @@ import pytest
 import scipy.sparse as sp
 import xarray as xr
 
-from data.atomic import atomic_path, write_netcdf
-from data.errors import InputError
-from data.femodel import FEModel, dof_table
-from validation.cli import main
+from hcdamp.data.atomic import atomic_path, write_netcdf
+from hcdamp.data.errors import InputError
+from hcdamp.data.femodel import FEModel, dof_table
+from hcdamp.validation.cli import main
 
 
 def _dofs(n):
@@ -55,7 +55,7 @@ def test_write_netcdf_round_trips_complex(tmp_path):
 
 def test_cli_usage_error_is_one_line_and_status_2():
     proc = subprocess.run(
-        [sys.executable, "-m", "validation.cli", "no-such-command"], capture_output=True, text=True
+        [sys.executable, "-m", "hcdamp.validation.cli", "no-such-command"], capture_output=True, text=True
     )
     assert proc.returncode == 2
     assert proc.stderr.count("\n") == 1 and proc.stderr.startswith("hcdamp: error:")
@@ -70,9 +70,9 @@ def test_cli_main_without_command_exits_2():
 
 def test_cli_imports_only_the_named_command():
     """``hcdamp cell --help`` must not load the other commands' stacks (EMA, expansion, coupling)."""
-    code = ("import sys\nfrom validation.cli import main\n"
+    code = ("import sys\nfrom hcdamp.validation.cli import main\n"
             "try:\n    main(['cell', '--help'])\nexcept SystemExit:\n    pass\n"
-            "print(sorted(m for m in ('ema', 'expansion', 'dem.coupling', 'validation.commands.frf') "
+            "print(sorted(m for m in ('hcdamp.ema', 'hcdamp.expansion', 'hcdamp.dem.coupling', 'hcdamp.validation.commands.frf') "
             "if m in sys.modules))")
     proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert proc.returncode == 0, proc.stderr
@@ -84,7 +84,7 @@ def test_every_subcommand_help_formats():
     """Every (sub)subcommand's --help renders (argparse %-expands help strings: a bare % breaks it)."""
     import argparse
 
-    from validation.cli import build_parser
+    from hcdamp.validation.cli import build_parser
 
     def walk(parser, path):
         assert parser.format_help(), path

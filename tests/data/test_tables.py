@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-import data
-from data.errors import InputError
+from hcdamp import data
+from hcdamp.data.errors import InputError
 
 
 def test_table1_sandwich_values_match_the_paper():

@@ -7,15 +7,15 @@ import numpy as np
 from numba import njit
 import pytest
 
-from data import ContactPair, ParticleMaterial
-from data.errors import InputError
-from dem.particles.cell import CellGeometry
-from dem.particles.contact import ContactModel
-from dem.particles.engine import CellEnsemble, check_time_step, default_contact
-from dem.particles.kernels import step_cells, wall_normals
-from dem.particles.packing import deposit, particles_for_fill
-from dem.particles.response import cell_response
-from validation.cli import main
+from hcdamp.data import ContactPair, ParticleMaterial
+from hcdamp.data.errors import InputError
+from hcdamp.dem.particles.cell import CellGeometry
+from hcdamp.dem.particles.contact import ContactModel
+from hcdamp.dem.particles.engine import CellEnsemble, check_time_step, default_contact
+from hcdamp.dem.particles.kernels import step_cells, wall_normals
+from hcdamp.dem.particles.packing import deposit, particles_for_fill
+from hcdamp.dem.particles.response import cell_response
+from hcdamp.validation.cli import main
 
 G = 9.81
 

@@ -10,10 +10,10 @@ import math
 import numpy as np
 import pytest
 
-from data import ContactPair
-from dem.particles.contact import contact_time, damping_alpha
-from dem.particles import kernels as K
-from dem.particles.engine import CellEnsemble, default_contact
+from hcdamp.data import ContactPair
+from hcdamp.dem.particles.contact import contact_time, damping_alpha
+from hcdamp.dem.particles import kernels as K
+from hcdamp.dem.particles.engine import CellEnsemble, default_contact
 
 R = 1e-3
 HALF_H = 25.4e-3 / 2

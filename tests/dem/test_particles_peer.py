@@ -25,7 +25,7 @@ import numpy as np
 import pytest
 from scipy import stats
 
-from dem.particles.response import cell_response
+from hcdamp.dem.particles.response import cell_response
 
 #: Two-sided 99 % normal quantile of the combined difference.
 Z_99 = 2.576

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 import scipy.signal as ss
 
-import ema
+from hcdamp import ema
 
 
 def base_excited(n_modes_fn, zetas, shares):

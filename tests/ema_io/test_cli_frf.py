@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 import pyuff
 
-import ema
-from validation.cli import main
+from hcdamp import ema
+from hcdamp.validation.cli import main
 
 
 @pytest.fixture

@@ -22,7 +22,7 @@ import pathlib
 
 import pytest
 
-from validation.cli import main
+from hcdamp.validation.cli import main
 
 ROOT = os.environ.get("HCDAMP_CORPUS")
 SKIP_NAMES = {"LICENSE", "LICENCE", "MANIFEST.md", "README.md", "COPYING"}
@@ -39,8 +39,8 @@ def classify(path):
     """What a file holds: "frf", "time", "shapes", "geometry" or "other"."""
     if path.suffix.lower() not in (".uff", ".unv"):
         return "other"
-    from data.errors import InputError
-    from ema.uff import read_uff_headers
+    from hcdamp.data.errors import InputError
+    from hcdamp.ema.uff import read_uff_headers
 
     try:
         headers = read_uff_headers(path)
@@ -83,8 +83,8 @@ def run_chain(path, tmp, capsys):
     elif kind == "shapes":
         steps.append(["expand", path, "--model", "builtin", "--sensors", path])
     elif kind == "geometry":
-        from data.errors import InputError
-        from ema.uff_geometry import read_sensors_uff
+        from hcdamp.data.errors import InputError
+        from hcdamp.ema.uff_geometry import read_sensors_uff
 
         try:
             name = str(read_sensors_uff(path)["channel"].values[0])
@@ -104,7 +104,7 @@ def run_chain(path, tmp, capsys):
 
 
 def _has_geometry(path):
-    from ema.uff import read_uff_headers
+    from hcdamp.ema.uff import read_uff_headers
 
     return any(h["type"] in (15, 2411) for h in read_uff_headers(path))
 

@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-import ema
-from data.errors import InputError
+from hcdamp import ema
+from hcdamp.data.errors import InputError
 
 
 def _write(path, times, n_ch=2, fmt="{:.6f}"):

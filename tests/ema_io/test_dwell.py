@@ -14,9 +14,9 @@ import json
 import numpy as np
 import pytest
 
-import ema
-from data.errors import InputError
-from ema import dwell
+from hcdamp import ema
+from hcdamp.data.errors import InputError
+from hcdamp.ema import dwell
 from tests.ema_io.test_force_frf import C, FS, K, M, _continuous_accelerance, _state_space
 
 FREQS = np.array([30.0, 50.0, 62.0, 67.0, 72.0, 100.0, 146.0, 200.0])
@@ -136,7 +136,7 @@ def test_wrong_schedule_gives_nan_with_a_warning(stepped):
 
 
 def test_cli_dwells_file(stepped, tmp_path, capsys):
-    from validation.cli import main
+    from hcdamp.validation.cli import main
 
     resp, force = stepped
     nc, out = tmp_path / "dwell.nc", tmp_path / "frf.nc"
@@ -161,7 +161,7 @@ def test_cli_dwells_file(stepped, tmp_path, capsys):
 
 def test_netcdf_recording_keeps_its_schedule_and_frf_dispatches(stepped, tmp_path, capsys):
     """A recording written with dwell attrs is estimated per dwell by plain 'hcdamp frf'."""
-    from validation.cli import main
+    from hcdamp.validation.cli import main
 
     resp, force = stepped
     nc, out = tmp_path / "rec.nc", tmp_path / "frf.nc"

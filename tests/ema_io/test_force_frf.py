@@ -11,9 +11,9 @@ import numpy as np
 import pytest
 import scipy.signal as ss
 
-import ema
-from data.errors import InputError
-from ema import units
+from hcdamp import ema
+from hcdamp.data.errors import InputError
+from hcdamp.ema import units
 
 FS = 2048.0
 M = np.diag([0.8, 0.5])  # kg
@@ -168,7 +168,7 @@ def test_cli_mobility_from_a_csv_in_g_and_lbf_to_uff(force_test, tmp_path, capsy
 
     import pyuff
 
-    from validation.cli import main
+    from hcdamp.validation.cli import main
 
     force, resp = force_test
     n = int(16 * FS)
@@ -189,7 +189,7 @@ def test_cli_mobility_from_a_csv_in_g_and_lbf_to_uff(force_test, tmp_path, capsy
 
 
 def test_cli_refuses_transmissibility_of_a_force_reference_in_one_line(force_test, tmp_path, capsys):
-    from validation.cli import main
+    from hcdamp.validation.cli import main
 
     force, resp = force_test
     nc = tmp_path / "hammer.nc"

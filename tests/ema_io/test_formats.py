@@ -5,10 +5,10 @@ import pytest
 import pyuff
 from sdypy_sep005.sep005 import assert_sep005
 
-import ema
-from data.atomic import write_netcdf
-from data.errors import InputError
-from ema.uff import scan_blocks
+from hcdamp import ema
+from hcdamp.data.atomic import write_netcdf
+from hcdamp.data.errors import InputError
+from hcdamp.ema.uff import scan_blocks
 
 
 def _same_recording(a, b, rtol=0.0):

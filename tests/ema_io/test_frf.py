@@ -7,9 +7,9 @@ import numpy as np
 import pytest
 import scipy.signal as ss
 
-import ema
-from data.errors import InputError
-from ema import spectra
+from hcdamp import ema
+from hcdamp.data.errors import InputError
+from hcdamp.ema import spectra
 
 FS = 2048.0
 

@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 import scipy.signal as ss
 
-import ema
-from data.errors import InputError
+from hcdamp import ema
+from hcdamp.data.errors import InputError
 
 FS = 1024.0
 

@@ -3,9 +3,9 @@
 import numpy as np
 import pytest
 
-import ema
-from data.errors import InputError
-from ema.recording import G, canonical_unit, unit_factor
+from hcdamp import ema
+from hcdamp.data.errors import InputError
+from hcdamp.ema.recording import G, canonical_unit, unit_factor
 
 
 def _rec(names=("1Z", "2Z", "base"), **kw):

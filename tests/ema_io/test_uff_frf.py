@@ -15,12 +15,12 @@ import pytest
 import pyuff
 import xarray as xr
 
-import ema
-from data.errors import InputError
-from ema.modal import identify
-from ema.uff import read_frf_uff
-from ema.units import G
-from validation.cli import main
+from hcdamp import ema
+from hcdamp.data.errors import InputError
+from hcdamp.ema.modal import identify
+from hcdamp.ema.uff import read_frf_uff
+from hcdamp.ema.units import G
+from hcdamp.validation.cli import main
 
 _SPEC = importlib.util.spec_from_file_location("uff_fixtures", pathlib.Path(__file__).with_name("uff_fixtures.py"))
 fx = importlib.util.module_from_spec(_SPEC)

@@ -7,10 +7,10 @@ import numpy as np
 import pytest
 import pyuff
 
-from data.errors import InputError
-from ema import modes as emodes
-from ema.uff import read_frf_uff
-from ema.uff_geometry import read_nodes_uff, read_sensors_uff
+from hcdamp.data.errors import InputError
+from hcdamp.ema import modes as emodes
+from hcdamp.ema.uff import read_frf_uff
+from hcdamp.ema.uff_geometry import read_nodes_uff, read_sensors_uff
 
 _SPEC = importlib.util.spec_from_file_location("uff_fixtures", pathlib.Path(__file__).with_name("uff_fixtures.py"))
 fx = importlib.util.module_from_spec(_SPEC)
@@ -98,7 +98,7 @@ def test_uff55_zero_components_left_out(tmp_path):
 
 
 def test_frf_file_with_geometry_through_modal_and_expand(tmp_path, capsys):
-    from validation.cli import main
+    from hcdamp.validation.cli import main
 
     freqs = np.arange(0.5, 400.0, 0.5)
     w = 2 * np.pi * freqs

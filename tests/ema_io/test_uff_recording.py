@@ -7,9 +7,9 @@ import pytest
 import pyuff
 import scipy.signal as ss
 
-import ema
-from data.errors import InputError
-from validation.cli import main
+from hcdamp import ema
+from hcdamp.data.errors import InputError
+from hcdamp.validation.cli import main
 
 
 def _impact_like(fs=1024.0, seconds=32.0, fn=80.0, zeta=0.02, seed=5):

@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from ema import synth
-from ema.frf import estimate_frf
+from hcdamp.ema import synth
+from hcdamp.ema.frf import estimate_frf
 
 BAND = (120.0, 1000.0)
 #: The paper's four excited modes (Table 3).

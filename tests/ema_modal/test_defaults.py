@@ -18,12 +18,12 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from data.errors import InputError
-from ema import modal, resolution, synth
-from ema.frf import estimate_frf
-from ema.modes import to_json
-from ema.netcdf import write_frf
-from validation.cli import main
+from hcdamp.data.errors import InputError
+from hcdamp.ema import modal, resolution, synth
+from hcdamp.ema.frf import estimate_frf
+from hcdamp.ema.modes import to_json
+from hcdamp.ema.netcdf import write_frf
+from hcdamp.validation.cli import main
 
 METHODS = modal.METHODS
 #: The four excited modes of synth.default_modes (Table 3).

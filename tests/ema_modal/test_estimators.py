@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from data.errors import InputError
-from ema import circlefit, halfpower, lscf, lsfd, mac, peaks, resolution, stabilization, synth
+from hcdamp.data.errors import InputError
+from hcdamp.ema import circlefit, halfpower, lscf, lsfd, mac, peaks, resolution, stabilization, synth
 
 F = np.arange(120.0, 1000.0 + 1e-9, 0.5)
 

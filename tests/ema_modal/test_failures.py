@@ -9,9 +9,9 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from data.errors import InputError
-from ema import modal, synth
-from ema.frf import estimate_frf
+from hcdamp.data.errors import InputError
+from hcdamp.ema import modal, synth
+from hcdamp.ema.frf import estimate_frf
 
 from .conftest import BAND, TRUE_F, TRUE_Z, nearest
 

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from ema import halfpower, modal
+from hcdamp.ema import halfpower, modal
 
 from .conftest import TRUE_F, TRUE_Z, nearest
 

@@ -6,15 +6,15 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from data.errors import InputError
-from ema import modes as emodes
-from ema.netcdf import write_frf
-from validation.cli import main
+from hcdamp.data.errors import InputError
+from hcdamp.ema import modes as emodes
+from hcdamp.ema.netcdf import write_frf
+from hcdamp.validation.cli import main
 
 
 @pytest.fixture(scope="module")
 def identified(frf):
-    from ema.modal import identify
+    from hcdamp.ema.modal import identify
 
     return identify(frf, "circle")
 

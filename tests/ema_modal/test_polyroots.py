@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from ema import lscf, polyroots, synth
+from hcdamp.ema import lscf, polyroots, synth
 
 
 def _paired_error(found, reference):

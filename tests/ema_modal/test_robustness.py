@@ -6,9 +6,9 @@ InputError, never an exception from inside an estimator and never a silent wrong
 import numpy as np
 import pytest
 
-from data.errors import InputError
-from ema import circlefit, halfpower, lsfd, modal, synth
-from ema.frf import estimate_frf
+from hcdamp.data.errors import InputError
+from hcdamp.ema import circlefit, halfpower, lsfd, modal, synth
+from hcdamp.ema.frf import estimate_frf
 
 #: Damping tolerance per method where it does not warn (issue 3's targets), and the frequency tolerance.
 TOL = {"lscf": 0.02, "circle": 0.02, "half-power": 0.03}
@@ -52,8 +52,8 @@ def heavy(rng_seed):
 @pytest.fixture(scope="module")
 def l1():
     """L1 surrogate transmissibilities of the paper's scene (mode (1,1) at ζ ≈ 0.15)."""
-    from dem.coupling.harmonic import solve_scene  # validation-level data only used as input here
-    from dem.coupling.scene import load_scene
+    from hcdamp.dem.coupling.harmonic import solve_scene  # validation-level data only used as input here
+    from hcdamp.dem.coupling.scene import load_scene
 
     return solve_scene(load_scene())
 
@@ -107,7 +107,7 @@ def test_circlefit_degenerate_columns_are_reasons_not_linalg_errors():
 
 def test_circle_tradeoff_case_from_issue(rng_seed):
     """Δf = 0.25 Hz, overlap 2/3, 40 s sweep, 2% noise (the reported LinAlgError) runs and finds all modes."""
-    from validation.studies.tradeoff import ema_tradeoff
+    from hcdamp.validation.studies.tradeoff import ema_tradeoff
 
     out = ema_tradeoff([0.25], [2 / 3], ("circle",), duration_s=40, noise=0.02, seed=rng_seed(0))
     assert int(out["found"].values[0]) == 4 and float(out["damping_error"].values[0]) < 0.02
@@ -156,7 +156,7 @@ def test_l1_heavy_damping_answers_or_warns(l1, method, band):
 # ---- 4. the stabilization diagram is the one identify selects from --------------------------------------
 
 def test_stabilization_diagram_is_public_and_shared(heavy):
-    from validation.pipeline import stabilization_diagram
+    from hcdamp.validation.pipeline import stabilization_diagram
 
     _, frf = heavy
     diag = modal.stabilization_diagram(frf, (450.0, 700.0), max_order=40)

@@ -5,8 +5,8 @@ import pytest
 import xarray as xr
 from scipy.integrate import solve_ivp
 
-from data.errors import InputError
-from ema import synth
+from hcdamp.data.errors import InputError
+from hcdamp.ema import synth
 
 
 def test_time_response_matches_ode_integration():

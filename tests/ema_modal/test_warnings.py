@@ -9,8 +9,8 @@ per-mode notes, every mode of a clean case with an unknown window was flagged.
 import numpy as np
 import pytest
 
-from ema import modal
-from validation.studies import estimator_warnings as ew
+from hcdamp.ema import modal
+from hcdamp.validation.studies import estimator_warnings as ew
 
 #: Largest false-alarm count per method over the 15 accurate-mode estimates of three clean cases.  The bench
 #: measured 0 of 100 per method on 20 clean cases (Wilson 95% upper bound 3.7%); at 3.7%, 3 or more of 15

@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 import scipy.sparse as sp
 
-from data.femodel import FEModel, dof_table
+from hcdamp.data.femodel import FEModel, dof_table
 
 # Table 1 sandwich (dem/plate/section.py gives the same numbers)
 D_NM = 6645.0
@@ -148,7 +148,7 @@ def layouts():
     The random layout is a fixed test geometry, not a sample: its seed is not varied by
     ``HCDAMP_TEST_SEED`` (with seed 2007 auto reaches MAC 0.943 on mode 3 against the asserted
     0.97: a statement about one layout, not about every layout; the noise draws are varied)."""
-    from data import load_sensors
+    from hcdamp.data import load_sensors
 
     d = load_sensors()
     default = np.column_stack([d.x.values, d.y.values])
@@ -161,7 +161,7 @@ def layouts():
 @pytest.fixture(scope="session")
 def scenario():
     """Known-answer case on 28x26: nominal model, perturbed 'truth' (shear -15% + soft patch, density +5%)."""
-    from expansion.femodes import fe_modes
+    from hcdamp.expansion.femodes import fe_modes
 
     nominal = build_test_plate(28, 26)
     truth = build_test_plate(28, 26, shear_factor=soft_patch, mass_factor=1.05)

@@ -12,12 +12,12 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from expansion.correlate import mac
-from expansion.expand import expand
-from expansion.femodes import fe_modes
-from expansion.measured import measured_modes
-from expansion.sensors import map_sensors
-from validation.studies.expansion_stability import perturbed_truth
+from hcdamp.expansion.correlate import mac
+from hcdamp.expansion.expand import expand
+from hcdamp.expansion.femodes import fe_modes
+from hcdamp.expansion.measured import measured_modes
+from hcdamp.expansion.sensors import map_sensors
+from hcdamp.validation.studies.expansion_stability import perturbed_truth
 
 pytestmark = pytest.mark.slow
 

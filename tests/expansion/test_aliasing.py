@@ -10,13 +10,13 @@ to any measured frequency and returned other modes (MAC ~ 0) without a warning.
 import numpy as np
 import pytest
 
-from expansion import diagnostics as dg
-from expansion.aliasing import identify, sensor_auto_mac
-from expansion.correlate import mac
-from expansion.expand import expand
-from expansion.measured import measured_modes
-from expansion.serep import auto_basis
-from expansion.sensors import map_sensors
+from hcdamp.expansion import diagnostics as dg
+from hcdamp.expansion.aliasing import identify, sensor_auto_mac
+from hcdamp.expansion.correlate import mac
+from hcdamp.expansion.expand import expand
+from hcdamp.expansion.measured import measured_modes
+from hcdamp.expansion.serep import auto_basis
+from hcdamp.expansion.sensors import map_sensors
 
 MAC_BROKEN = 0.9  # below this the result is not the mode: it must be warned
 
@@ -31,9 +31,9 @@ def _smap(model, xy):
 
 @pytest.fixture(scope="module")
 def truth_a():
-    from expansion.femodes import fe_modes
-    from validation.studies.expansion_aliasing import MESH, TARGETS8, TRUTHS
-    from validation.studies.expansion_stability import perturbed_truth
+    from hcdamp.expansion.femodes import fe_modes
+    from hcdamp.validation.studies.expansion_aliasing import MESH, TARGETS8, TRUTHS
+    from hcdamp.validation.studies.expansion_stability import perturbed_truth
 
     nominal, truth, ft, St = perturbed_truth(MESH, targets=TARGETS8, count=16, **TRUTHS["A"])
     fe = fe_modes(nominal.fe, fmax_hz=2.0 * ft.max())
@@ -57,7 +57,7 @@ def _case(truth_a, xy, seed):
 @pytest.mark.parametrize("layout", ["default-9", "grid-9", "random-9-0"])
 def test_auto_with_nine_sensors_and_eight_modes_is_not_silently_wrong(truth_a, layout):
     """The reported failure: auto's SEREP returned other modes (MAC ~ 0) with no warning."""
-    from validation.studies.expansion_aliasing import small_layouts
+    from hcdamp.validation.studies.expansion_aliasing import small_layouts
 
     nominal, truth, ft, St, fe = truth_a
     sm, md = _case(truth_a, small_layouts(9, 1)[layout], seed=3)
@@ -77,7 +77,7 @@ def test_auto_with_nine_sensors_and_eight_modes_is_not_silently_wrong(truth_a, l
 def test_diagonal_layout_aliases_and_every_method_says_so(truth_a):
     """Sensors on x/L = y/W: (m,n) and (n,m) coincide at every sensor.  SEREP must not be chosen
     silently for them; forced SEREP warns; every result below MAC 0.9 is warned, whatever the method."""
-    from validation.studies.expansion_aliasing import TARGETS8, small_layouts
+    from hcdamp.validation.studies.expansion_aliasing import TARGETS8, small_layouts
 
     nominal, truth, ft, St, fe = truth_a
     sm, md = _case(truth_a, small_layouts(9, 0)["diagonal-9"], seed=4)
@@ -153,7 +153,7 @@ def study():
     import pandas as pd
     import xarray as xr
 
-    from validation.studies.expansion_aliasing import derive_aliasing_thresholds
+    from hcdamp.validation.studies.expansion_aliasing import derive_aliasing_thresholds
 
     cases = xr.Dataset.from_dataframe(pd.read_csv(DATA / "aliasing_cases.csv", index_col="case"))
     bases = xr.Dataset.from_dataframe(pd.read_csv(DATA / "aliasing_bases.csv", index_col="basis"))
@@ -161,7 +161,7 @@ def study():
 
 
 def test_aliasing_study_covers_few_sensors_many_modes(study):
-    from validation.studies.expansion_aliasing import FAMILIES, TARGETS8
+    from hcdamp.validation.studies.expansion_aliasing import FAMILIES, TARGETS8
 
     cases, bases, d = study
     assert set(cases["family"].values) == set(FAMILIES)
@@ -197,7 +197,7 @@ def test_aliasing_thresholds_from_the_study(study):
 @pytest.mark.slow
 def test_aliasing_study_reproduces_the_committed_rows(study):
     """Re-run one layout of the study (truth A, grid-7) and compare with the committed table."""
-    from validation.studies.expansion_aliasing import aliasing_study, study_layouts
+    from hcdamp.validation.studies.expansion_aliasing import aliasing_study, study_layouts
 
     cases, bases, _ = study
     layouts = study_layouts()

@@ -9,12 +9,12 @@ import scipy.io
 import scipy.sparse as sp
 import xarray as xr
 
-from dem.plate import write_matrix_market
-from expansion.sensors import map_sensors
-from data import load_sensors
-from validation.cli import main
+from hcdamp.dem.plate import write_matrix_market
+from hcdamp.expansion.sensors import map_sensors
+from hcdamp.data import load_sensors
+from hcdamp.validation.cli import main
 
-SENSORS = str(resources.files("data").joinpath("sensors.csv"))
+SENSORS = str(resources.files("hcdamp.data").joinpath("sensors.csv"))
 
 
 @pytest.fixture(scope="module")

@@ -6,10 +6,10 @@ import pathlib
 
 import numpy as np
 
-from data import load_sensors
-from dem.plate import write_matrix_market
-from expansion.sensors import map_sensors
-from validation.cli import main
+from hcdamp.data import load_sensors
+from hcdamp.dem.plate import write_matrix_market
+from hcdamp.expansion.sensors import map_sensors
+from hcdamp.validation.cli import main
 
 _FX = pathlib.Path(__file__).parents[1] / "ema_io" / "uff_fixtures.py"
 _SPEC = importlib.util.spec_from_file_location("uff_fixtures", _FX)

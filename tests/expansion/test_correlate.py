@@ -4,11 +4,11 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from data import load_sensors
-from data.errors import InputError
-from expansion.correlate import comac, correlate, mac, pair_modes
-from expansion.placement import check_layout, effective_independence
-from expansion.sensors import map_sensors
+from hcdamp.data import load_sensors
+from hcdamp.data.errors import InputError
+from hcdamp.expansion.correlate import comac, correlate, mac, pair_modes
+from hcdamp.expansion.placement import check_layout, effective_independence
+from hcdamp.expansion.sensors import map_sensors
 
 
 def test_mac_known_values():

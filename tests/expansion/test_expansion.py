@@ -6,14 +6,14 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as sla
 import xarray as xr
 
-from data.errors import InputError
-from data.femodel import FEModel
-from expansion.constraint import eliminate
-from expansion.correlate import mac
-from expansion.diagnostics import pinned_modes
-from expansion.expand import expand
-from expansion.measured import measured_modes, real_shapes
-from expansion.serep import mdre
+from hcdamp.data.errors import InputError
+from hcdamp.data.femodel import FEModel
+from hcdamp.expansion.constraint import eliminate
+from hcdamp.expansion.correlate import mac
+from hcdamp.expansion.diagnostics import pinned_modes
+from hcdamp.expansion.expand import expand
+from hcdamp.expansion.measured import measured_modes, real_shapes
+from hcdamp.expansion.serep import mdre
 
 
 def _sensors(xy):
@@ -23,7 +23,7 @@ def _sensors(xy):
 
 
 def _smap(model, xy):
-    from expansion.sensors import map_sensors
+    from hcdamp.expansion.sensors import map_sensors
 
     return map_sensors(model.dofs, _sensors(xy), outline=model.meta["outline_m"])
 
@@ -176,7 +176,7 @@ def test_pinned_spectrum_is_constrained_and_interlaces(plate, scenario):
     m = sm.C.shape[0]
     for k in range(min(fp.size, free.size - m)):
         assert free[k] <= fp[k] * (1 + 1e-9) and fp[k] <= free[k + m] * (1 + 1e-9)
-    from expansion.femodes import eigs_below
+    from hcdamp.expansion.femodes import eigs_below
 
     _, psi = eigs_below(el.K_r, el.M_r, 600.0)
     phi = el.Q @ psi
@@ -194,14 +194,14 @@ def test_pinned_modes_on_nodal_lines_are_not_coupled(plate, scenario, labels_of)
     assert np.min(np.abs(uncoupled - f12)) < 1e-6 * f12
     assert pinned.coupled.values.any()  # and the others are coupled
     # the gap ignores the uncoupled pinned mode sitting exactly on the (1,2) frequency
-    from expansion.diagnostics import pinned_gap
+    from hcdamp.expansion.diagnostics import pinned_gap
 
     assert abs(pinned_gap([f12], pinned)[0]) > 0.01
 
 
 def test_auto_falls_back_to_regularised_when_serep_is_unhealthy(scenario, monkeypatch, rng_seed):
     """With SEREP declared unhealthy, auto uses the minimum-dynamic-residual expansion and says so."""
-    import expansion.diagnostics as dg
+    import hcdamp.expansion.diagnostics as dg
 
     monkeypatch.setattr(dg, "serep_warning", lambda cond, k, m: "SEREP cannot be trusted: test.")
     nominal, truth, tm = scenario["nominal"], scenario["truth"], scenario["truth_modes"]
@@ -215,7 +215,7 @@ def test_auto_falls_back_to_regularised_when_serep_is_unhealthy(scenario, monkey
 
 
 def test_ems_without_transfers_matches(plate, scenario):
-    from expansion.ems import ems
+    from hcdamp.expansion.ems import ems
 
     fe = scenario["nominal_modes"]
     sm = _smap(plate, scenario["layouts"]["grid"])

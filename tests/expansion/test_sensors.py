@@ -4,10 +4,10 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from data import load_sensors, read_sensors_csv
-from data.errors import InputError
-from data.femodel import dof_table
-from expansion.sensors import map_sensors, read_sensor_table
+from hcdamp.data import load_sensors, read_sensors_csv
+from hcdamp.data.errors import InputError
+from hcdamp.data.femodel import dof_table
+from hcdamp.expansion.sensors import map_sensors, read_sensor_table
 
 
 def _sensors(xy, direction="+Z"):

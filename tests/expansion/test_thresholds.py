@@ -15,9 +15,9 @@ import pandas as pd
 import pytest
 import xarray as xr
 
-from expansion import diagnostics as dg
-from expansion.expand import SEREP_REDUNDANCY
-from validation.studies.expansion_stability import (MAC_BROKEN, MAC_GOOD, derive_thresholds, study_layouts,
+from hcdamp.expansion import diagnostics as dg
+from hcdamp.expansion.expand import SEREP_REDUNDANCY
+from hcdamp.validation.studies.expansion_stability import (MAC_BROKEN, MAC_GOOD, derive_thresholds, study_layouts,
                                                     threshold_study)
 
 DATA = Path(__file__).parent / "data"

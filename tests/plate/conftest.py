@@ -2,7 +2,7 @@
 
 import pytest
 
-from dem.plate import build_plate, solve_modes
+from hcdamp.dem.plate import build_plate, solve_modes
 
 
 @pytest.fixture(scope="session")

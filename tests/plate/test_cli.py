@@ -4,8 +4,8 @@ import json
 
 import pytest
 
-from dem.plate import read_matrix_market
-from validation.cli import main
+from hcdamp.dem.plate import read_matrix_market
+from hcdamp.validation.cli import main
 
 
 def test_modes_json_contract(capsys):

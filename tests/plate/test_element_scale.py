@@ -4,10 +4,10 @@ import numpy as np
 import pytest
 import scipy.sparse.linalg as sla
 
-from data import load_plate
-from data.errors import InputError
-from dem.plate import build_plate, solve_eigen
-from dem.plate.model import box_scale
+from hcdamp.data import load_plate
+from hcdamp.data.errors import InputError
+from hcdamp.dem.plate import build_plate, solve_eigen
+from hcdamp.dem.plate.model import box_scale
 
 MESH = "28x26"  # 50 mm elements: a 100 x 100 mm patch is 2 x 2 elements
 PATCH = ((0.25, 0.35), (0.15, 0.25))  # m, off-centre (plate frame, origin at the centre)

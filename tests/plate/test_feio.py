@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 import scipy.sparse as sp
 
-from data.errors import InputError
-from dem.plate import read_ansys_full, read_matrix_market, write_matrix_market
-from dem.plate.feio import full_to_femodel
+from hcdamp.data.errors import InputError
+from hcdamp.dem.plate import read_ansys_full, read_matrix_market, write_matrix_market
+from hcdamp.dem.plate.feio import full_to_femodel
 
 
 def test_matrix_market_round_trip(small_plate, tmp_path):

@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from data.errors import InputError
-from dem.plate import point_operator, rectangular_mesh
+from hcdamp.data.errors import InputError
+from hcdamp.dem.plate import point_operator, rectangular_mesh
 
 
 @pytest.fixture(scope="module")

@@ -4,11 +4,11 @@ import numpy as np
 import pytest
 import scipy.sparse.linalg as spla
 
-from data import load_plate
-from data.errors import InputError
-from dem.plate import build_plate, rectangular_mesh, sandwich_section
-from dem.plate.mitc4 import assemble, element_matrices
-from dem.plate.modes import solve_eigen
+from hcdamp.data import load_plate
+from hcdamp.data.errors import InputError
+from hcdamp.dem.plate import build_plate, rectangular_mesh, sandwich_section
+from hcdamp.dem.plate.mitc4 import assemble, element_matrices
+from hcdamp.dem.plate.modes import solve_eigen
 
 
 def _assembled(mesh_nodes, elements, section):

@@ -3,10 +3,10 @@
 import numpy as np
 import pytest
 
-from data import load_ansys_modes, load_plate
-from data.errors import InputError
-from dem.plate import build_plate, sandwich_section, solve_modes
-from dem.plate.modes import PURITY_WARNING, half_wave_labels
+from hcdamp.data import load_ansys_modes, load_plate
+from hcdamp.data.errors import InputError
+from hcdamp.dem.plate import build_plate, sandwich_section, solve_modes
+from hcdamp.dem.plate.modes import PURITY_WARNING, half_wave_labels
 
 
 def navier_mindlin(section, length, width, m, n):
@@ -108,7 +108,7 @@ def test_bad_mode_count_is_input_error(small_plate):
 def test_default_mesh_meets_acceptance_and_is_converged_to_0p3_percent():
     """The default mesh: Table 4 within 3% by label, and the first 12 frequencies within 0.3%
     of the Richardson extrapolation (O(h^2)) from the 84x78 and default meshes."""
-    from dem.plate import DEFAULT_MESH, parse_mesh_spec
+    from hcdamp.dem.plate import DEFAULT_MESH, parse_mesh_spec
 
     fine = solve_modes(build_plate(), count=12)
     coarse = solve_modes(build_plate(mesh="84x78"), count=12)

@@ -3,9 +3,9 @@
 import numpy as np
 import pytest
 
-from data import load_plate
-from data.errors import InputError
-from dem.plate import build_plate, parse_mesh_spec, rectangular_mesh, sandwich_section
+from hcdamp.data import load_plate
+from hcdamp.data.errors import InputError
+from hcdamp.dem.plate import build_plate, parse_mesh_spec, rectangular_mesh, sandwich_section
 
 
 def test_section_matches_design_reference():

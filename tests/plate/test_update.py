@@ -3,9 +3,9 @@
 import numpy as np
 import pytest
 
-from data import load_bare_modes, load_plate
-from data.errors import InputError
-from dem.plate import build_plate, solve_modes, update_plate
+from hcdamp.data import load_bare_modes, load_plate
+from hcdamp.data.errors import InputError
+from hcdamp.dem.plate import build_plate, solve_modes, update_plate
 
 MESH = "20x18"
 

@@ -11,12 +11,12 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from data import load_bare_modes, load_damping_table, load_plate, load_sensors
-from dem.plate.interp import point_operator
-from dem.plate.model import build_plate
-from dem.plate.modes import solve_modes
-from ema.synth import default_modes, transmissibility
-from validation.report import ReportInputs
+from hcdamp.data import load_bare_modes, load_damping_table, load_plate, load_sensors
+from hcdamp.dem.plate.interp import point_operator
+from hcdamp.dem.plate.model import build_plate
+from hcdamp.dem.plate.modes import solve_modes
+from hcdamp.ema.synth import default_modes, transmissibility
+from hcdamp.validation.report import ReportInputs
 
 CHANNELS = ("1Z", "2Z", "5Z", "10Z")
 

@@ -16,17 +16,17 @@ import numpy as np
 import pytest
 import xarray as xr
 
-import ema
-from data import load_sensors, read_sensors_csv, to_sensors_csv
-from data.atomic import atomic_path
-from data.errors import InputError
-from data.memory import check_memory
-from ema.synth import default_modes, transmissibility
-from validation.cli import main
-from validation.errors import run_guarded
+from hcdamp import ema
+from hcdamp.data import load_sensors, read_sensors_csv, to_sensors_csv
+from hcdamp.data.atomic import atomic_path
+from hcdamp.data.errors import InputError
+from hcdamp.data.memory import check_memory
+from hcdamp.ema.synth import default_modes, transmissibility
+from hcdamp.validation.cli import main
+from hcdamp.validation.errors import run_guarded
 
-SENSORS = str(resources.files("data").joinpath("sensors.csv"))
-SCENE = str(resources.files("data").joinpath("scenes", "paper_centre.toml"))
+SENSORS = str(resources.files("hcdamp.data").joinpath("sensors.csv"))
+SCENE = str(resources.files("hcdamp.data").joinpath("scenes", "paper_centre.toml"))
 
 
 def _cli(capsys, argv):
@@ -202,7 +202,7 @@ def test_numpy_runtime_warnings_stay_off_a_non_terminal_stderr(capsys):
 
 def test_cell_progress_only_on_a_terminal(monkeypatch, capsys):
     """``hcdamp cell`` drew its bar on any stderr once duration x cells exceeded 2 s."""
-    import dem.particles.response as response
+    import hcdamp.dem.particles.response as response
 
     seen = []
 
@@ -239,8 +239,8 @@ def test_check_memory_known_answers():
 
 def test_size_estimates_of_ordinary_runs_are_modest():
     """The default plate mesh and a default cell run must stay far below any machine's memory."""
-    from dem.particles.response import response_bytes
-    from dem.plate.mesh import model_bytes
+    from hcdamp.dem.particles.response import response_bytes
+    from hcdamp.dem.plate.mesh import model_bytes
 
     assert 3e8 < model_bytes(112, 104) < 1e9  # measured peak 431 MB above the imports
     assert response_bytes(27, 8, 100.0, 1.0, 5) < 1e7
@@ -261,16 +261,16 @@ def test_sensor_csv_round_trips_numpy_coordinates_as_plain_floats():
 
 def test_frf_memory_is_checked_before_the_spectra(files, tmp_path, monkeypatch, capsys):
     """The FRF arrays grow with the line count (fs / resolution); refused with the figure if they do not fit."""
-    import data.memory
+    from hcdamp.data import memory
 
-    monkeypatch.setattr(data.memory, "available_bytes", lambda: 100_000)  # a 100 kB machine
+    monkeypatch.setattr(memory, "available_bytes", lambda: 100_000)  # a 100 kB machine
     rec = files / "rec.uff"
     out = tmp_path / "frf.nc"
     # 1024 Hz / 0.5 Hz = 2048 points per segment: 1025 lines x 2 channels x 2 x 2 x 16 B x 3 + buffers = 0.52 MB
     _refused(capsys, ["frf", rec, "-o", out, "--resolution", "0.5"], [rec], "FRF of 2 channels", "1025 lines",
              "100 kB available")
     assert not out.exists()
-    monkeypatch.setattr(data.memory, "available_bytes", lambda: 10_000_000)
+    monkeypatch.setattr(memory, "available_bytes", lambda: 10_000_000)
     status, _, err = _cli(capsys, ["frf", rec, "-o", out, "--resolution", "0.5"])
     assert status == 0, err
 
@@ -305,7 +305,7 @@ def test_a_directory_given_as_a_file_is_named_so(tmp_path, capsys):
 
 def test_report_progress_only_on_a_terminal(files, tmp_path, monkeypatch, capsys):
     """``hcdamp report`` drew its stage bar on any stderr."""
-    import validation.pipeline as pipeline
+    import hcdamp.validation.pipeline as pipeline
 
     def fake(test, model, out, settings, progress=None, **kwargs):
         for stage in ("FRF", "modes", "report"):

@@ -12,7 +12,7 @@ HEAVY = ("numpy", "scipy", "xarray", "h5py", "h5netcdf", "tqdm", "matplotlib", "
 
 
 def test_help_imports_nothing_heavy():
-    code = ("import sys, validation.cli as c\nc.build_parser()\n"
+    code = ("import sys, hcdamp.validation.cli as c\nc.build_parser()\n"
             f"print(sorted(m for m in {HEAVY!r} if m in sys.modules))")
     run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert run.returncode == 0, run.stderr
@@ -20,7 +20,7 @@ def test_help_imports_nothing_heavy():
 
 
 def test_help_renders_through_main():
-    code = ("import sys\nfrom validation.cli import main\ntry:\n    main(['--help'])\nexcept SystemExit:\n    pass\n"
+    code = ("import sys\nfrom hcdamp.validation.cli import main\ntry:\n    main(['--help'])\nexcept SystemExit:\n    pass\n"
             f"print(sorted(m for m in {HEAVY!r} if m in sys.modules))")
     run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert run.returncode == 0, run.stderr
@@ -29,19 +29,19 @@ def test_help_renders_through_main():
 
 
 def test_choices_are_their_owners():
-    from dem.coupling import surrogate
-    from dem.coupling.scene import CONTACT_MODELS as SCENE_CONTACTS
-    from dem.particles.contact import CONTACT_MODELS
-    from ema.frf import ESTIMATORS
-    from ema.modal import METHODS
-    from expansion.expand import METHODS as EXPANSION
-    from validation import choices
-    from validation.demo import NOISE
-    from validation.simulate import FIDELITIES
-    from validation.sweep import FIDELITIES as SWEEP
+    from hcdamp.dem.coupling import surrogate
+    from hcdamp.dem.coupling.scene import CONTACT_MODELS as SCENE_CONTACTS
+    from hcdamp.dem.particles.contact import CONTACT_MODELS
+    from hcdamp.ema.frf import ESTIMATORS
+    from hcdamp.ema.modal import METHODS
+    from hcdamp.expansion.expand import METHODS as EXPANSION
+    from hcdamp.validation import choices
+    from hcdamp.validation.demo import NOISE
+    from hcdamp.validation.simulate import FIDELITIES
+    from hcdamp.validation.sweep import FIDELITIES as SWEEP
 
     assert choices.FRF_ESTIMATORS == tuple(ESTIMATORS)
-    from ema.frftype import TYPES
+    from hcdamp.ema.frftype import TYPES
     assert choices.FRF_TYPES == tuple(TYPES)
     assert choices.EMA_METHODS == tuple(METHODS)
     assert choices.EXPANSION_METHODS == tuple(EXPANSION)

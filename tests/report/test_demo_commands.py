@@ -6,9 +6,9 @@ from pathlib import Path
 
 import pytest
 
-from data import read_sensors_csv
-from validation.cli import main
-from validation.demo import run_demo
+from hcdamp.data import read_sensors_csv
+from hcdamp.validation.cli import main
+from hcdamp.validation.demo import run_demo
 
 
 @pytest.mark.slow

@@ -2,8 +2,8 @@
 
 import numpy as np
 
-import ema
-from validation.pipeline import load_test
+from hcdamp import ema
+from hcdamp.validation.pipeline import load_test
 
 
 def test_uff_frfs_and_uff_recordings(tmp_path):

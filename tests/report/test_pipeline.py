@@ -6,14 +6,14 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from data import load_sensors
-from data.errors import InputError
-from ema.netcdf import write_frf
-from ema.synth import default_modes, transmissibility
-from validation.cli import main
-from validation.demo import run_demo
-from validation.pipeline import Settings, cache_key
-from validation.report.browser import check_images
+from hcdamp.data import load_sensors
+from hcdamp.data.errors import InputError
+from hcdamp.ema.netcdf import write_frf
+from hcdamp.ema.synth import default_modes, transmissibility
+from hcdamp.validation.cli import main
+from hcdamp.validation.demo import run_demo
+from hcdamp.validation.pipeline import Settings, cache_key
+from hcdamp.validation.report.browser import check_images
 
 PAPER_LABELS = ["(1,1)", "(3,1)", "(1,3)", "(3,3)"]
 

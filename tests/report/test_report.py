@@ -8,11 +8,11 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from data.errors import InputError
-from validation.report import write_report
-from validation.report.browser import check_images, check_in_browser, chromium_path
-from validation.report.figures import pareto_front, pole_status, _phase_deg
-from validation.report.tables import mode_table
+from hcdamp.data.errors import InputError
+from hcdamp.validation.report import write_report
+from hcdamp.validation.report.browser import check_images, check_in_browser, chromium_path
+from hcdamp.validation.report.figures import pareto_front, pole_status, _phase_deg
+from hcdamp.validation.report.tables import mode_table
 
 PAPER_LABELS = ["(1,1)", "(3,1)", "(1,3)", "(3,3)"]
 
@@ -173,7 +173,7 @@ def test_phase_is_broken_at_wraps():
 
 
 def test_mac_columns_keep_paired_and_correlated_modes_in_band():
-    from validation.report.content import mac_columns
+    from hcdamp.validation.report.content import mac_columns
 
     mac = np.array([[0.95, 0.02, 0.30, 0.9], [0.01, 0.05, 0.02, 0.0]])
     model_f = np.array([160.0, 320.0, 540.0, 2000.0])
@@ -184,8 +184,8 @@ def test_mac_columns_keep_paired_and_correlated_modes_in_band():
 
 def test_mode_table_shows_a_failed_estimate_as_failed_with_its_reason(report_inputs):
     """A method's mode whose damping ratio could not be estimated (NaN, reason) is no number in the table."""
-    from validation.report import table_json
-    from validation.report.tables import format_table
+    from hcdamp.validation.report import table_json
+    from hcdamp.validation.report.tables import format_table
 
     modes = dict(report_inputs.modes)
     hp = modes["half-power"].copy(deep=True)

@@ -5,13 +5,13 @@ import json
 import numpy as np
 import pytest
 
-from data import load_bare_modes
-from data.errors import InputError
-from validation.cli import main
-from validation.studies.reproduce import table4, table5
-from validation.studies.stability import resolution_map
-from validation.pipeline import damping_error
-from validation.studies.tradeoff import ema_tradeoff
+from hcdamp.data import load_bare_modes
+from hcdamp.data.errors import InputError
+from hcdamp.validation.cli import main
+from hcdamp.validation.studies.reproduce import table4, table5
+from hcdamp.validation.studies.stability import resolution_map
+from hcdamp.validation.pipeline import damping_error
+from hcdamp.validation.studies.tradeoff import ema_tradeoff
 
 
 def test_table4_pairs_by_label_within_the_papers_accuracy():

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from validation.studies import hypotheses as H
+from hcdamp.validation.studies import hypotheses as H
 
 
 def _sdof_frf(zeta, fn=200.0, df=0.05, band=(100.0, 300.0)):
@@ -75,8 +75,8 @@ def test_hypotheses_are_declared_with_their_stated_inputs():
 
 @pytest.fixture(scope="module")
 def scored():
-    from validation.studies.representation import l1_modes, paper_setup
-    from dem.coupling.surrogate import load_map
+    from hcdamp.validation.studies.representation import l1_modes, paper_setup
+    from hcdamp.dem.coupling.surrogate import load_map
 
     setup = paper_setup(resolution_hz=1.0)
     ds = H.score_hypotheses(setup, [H.H0, H.H2, H.H3], fills=(0.75,), estimators=("linearised", "peak-equivalent"))
@@ -102,8 +102,8 @@ def test_a_hypothesis_without_its_map_is_counted_missing_not_scored(scored):
 
 
 def test_a_hypothesis_is_counted_only_at_the_fills_it_is_defined_at(scored):
-    from data.errors import InputError
-    from validation.studies.representation import paper_setup
+    from hcdamp.data.errors import InputError
+    from hcdamp.validation.studies.representation import paper_setup
 
     _, ds, _ = scored
     wider = H.score_hypotheses(paper_setup(resolution_hz=2.0), [H.H0, H.H3], fills=(0.5, 0.75),
@@ -116,8 +116,8 @@ def test_a_hypothesis_is_counted_only_at_the_fills_it_is_defined_at(scored):
 
 
 def test_build_map_refuses_a_non_positive_modulus_scale():
-    from data.errors import InputError
-    from dem.coupling.surrogate import build_map
+    from hcdamp.data.errors import InputError
+    from hcdamp.dem.coupling.surrogate import build_map
 
     with pytest.raises(InputError, match="modulus scale"):
         build_map(0.75, modulus_scale=0.0)

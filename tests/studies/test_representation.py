@@ -6,10 +6,10 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from data import load_bare_modes
-from data.errors import InputError
-from dem.coupling.surrogate import particle_mass_kg
-from validation.studies import representation as R
+from hcdamp.data import load_bare_modes
+from hcdamp.data.errors import InputError
+from hcdamp.dem.coupling.surrogate import particle_mass_kg
+from hcdamp.validation.studies import representation as R
 
 
 @pytest.fixture(scope="module")
@@ -87,7 +87,7 @@ def test_paper_error_known_answer():
 
 
 def test_frequency_independent_map_keeps_one_column():
-    from dem.coupling.surrogate import DescribingFunction, load_map
+    from hcdamp.dem.coupling.surrogate import DescribingFunction, load_map
 
     m = load_map(0.75)
     fi = R.frequency_independent_map(m)

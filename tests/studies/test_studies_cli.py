@@ -6,8 +6,8 @@ import sys
 
 import numpy as np
 
-from validation.cli import main
-from validation.commands.study import EMA_METHODS, PARTS
+from hcdamp.validation.cli import main
+from hcdamp.validation.commands.study import EMA_METHODS, PARTS
 
 
 def test_representation_cli_table_json_png(tmp_path, capsys):
@@ -30,15 +30,15 @@ def test_representation_cli_table_json_png(tmp_path, capsys):
 
 def test_study_commands_import_nothing_heavy():
     """`hcdamp --help` imports every command module: the study ones must not pull in the science."""
-    code = ("import sys, validation.commands.study, validation.commands.reproduce; "
-            "print(sorted(m for m in sys.modules if m.split('.')[0] in ('matplotlib', 'ema', 'dem', 'expansion') "
-            "or m.startswith('validation.studies')))")
+    code = ("import sys, hcdamp.validation.commands.study, hcdamp.validation.commands.reproduce; "
+            "print(sorted(m for m in sys.modules if m.split('.')[0] == 'matplotlib' "
+            "or m.startswith(('hcdamp.ema', 'hcdamp.dem', 'hcdamp.expansion', 'hcdamp.validation.studies'))))")
     run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
     assert run.returncode == 0 and run.stdout.strip() == "[]", run.stdout + run.stderr
 
 
 def test_cli_method_list_is_ema_modal_methods():
-    from ema.modal import METHODS
+    from hcdamp.ema.modal import METHODS
 
     assert EMA_METHODS == METHODS
     assert set(PARTS) == {"tradeoff", "stability", "representation", "hypotheses"}

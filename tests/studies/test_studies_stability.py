@@ -7,14 +7,14 @@ import time
 import numpy as np
 import pytest
 
-from data.errors import InputError
-from dem.particles.engine import default_contact, time_step_limit
-from expansion.diagnostics import MIN_PINNED_GAP
-from validation.cli import main
-from validation.commands.study import run
-from validation.studies.dem_stability import RESTITUTION_TOLERANCE, engine_refuses, restitution_map
-from validation.studies.ema_maps import noise_map, separation_map
-from validation.studies.expansion_stability import MAC_BROKEN, pinned_gap_map
+from hcdamp.data.errors import InputError
+from hcdamp.dem.particles.engine import default_contact, time_step_limit
+from hcdamp.expansion.diagnostics import MIN_PINNED_GAP
+from hcdamp.validation.cli import main
+from hcdamp.validation.commands.study import run
+from hcdamp.validation.studies.dem_stability import RESTITUTION_TOLERANCE, engine_refuses, restitution_map
+from hcdamp.validation.studies.ema_maps import noise_map, separation_map
+from hcdamp.validation.studies.expansion_stability import MAC_BROKEN, pinned_gap_map
 
 
 @pytest.fixture(scope="module")

@@ -5,11 +5,11 @@ import json
 import numpy as np
 import pytest
 
-from data.errors import InputError
-from validation.cli import main
-from validation.report.figures import pareto_front
-from validation.studies.expansion_tradeoff import expansion_tradeoff
-from validation.studies.simulator_tradeoff import (MODE1_LINES_HZ, l2_case, l2_tradeoff, mode1_scene, sdof_fit,
+from hcdamp.data.errors import InputError
+from hcdamp.validation.cli import main
+from hcdamp.validation.report.figures import pareto_front
+from hcdamp.validation.studies.expansion_tradeoff import expansion_tradeoff
+from hcdamp.validation.studies.simulator_tradeoff import (MODE1_LINES_HZ, l2_case, l2_tradeoff, mode1_scene, sdof_fit,
                                                    simulator_tradeoff, simulator_tradeoff_runs,
                                                    stepped_transmissibility)
 
@@ -101,8 +101,8 @@ def _sdof_recording(zeta, dwell_s, fn=160.0):
     """A stepped-sine virtual recording whose every sensor is a base-excited linear SDOF (fn, zeta)."""
     from scipy.signal import lsim
 
-    from dem.coupling.excitation import base_acceleration
-    from dem.coupling.virtual import virtual_recording
+    from hcdamp.dem.coupling.excitation import base_acceleration
+    from hcdamp.dem.coupling.virtual import virtual_recording
 
     scene = mode1_scene(1, 1.0, dwell_s)
     exc, fs = scene.excitation, scene.fs

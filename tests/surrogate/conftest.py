@@ -5,8 +5,8 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from dem.coupling import surrogate
-from dem.coupling.scene import scene_from_dict
+from hcdamp.dem.coupling import surrogate
+from hcdamp.dem.coupling.scene import scene_from_dict
 
 #: A tiny grid: enough to see a resting bed (0.5 g) and flying beds (3, 10 g) at two frequencies.
 TINY_GRID = surrogate.MapGrid(accel_g=(0.5, 3.0, 10.0), frequency_hz=(125.0, 500.0), cells=2, cycles=4,
@@ -36,8 +36,8 @@ def small_scene():
 
 
 def _rows(plate, modes, scene, n_side=4):
-    from dem.coupling import harmonic
-    from dem.coupling.modal import point_rows, sensor_rows
+    from hcdamp.dem.coupling import harmonic
+    from hcdamp.dem.coupling.modal import point_rows, sensor_rows
 
     pts = harmonic.patch_points(scene.patches, n_side)
     phi_p = point_rows(plate, modes, pts.x.values, pts.y.values)[:, 0, :]
@@ -53,7 +53,7 @@ def rows():
 
 @pytest.fixture(scope="session")
 def small_plate(small_scene):
-    from dem.coupling.modal import modal_plate
+    from hcdamp.dem.coupling.modal import modal_plate
 
     return modal_plate(small_scene)
 
@@ -79,6 +79,6 @@ def synthetic_map():
 
 @pytest.fixture(scope="session")
 def small_scene_factory():
-    from dem.coupling.scene import scene_from_dict
+    from hcdamp.dem.coupling.scene import scene_from_dict
 
     return lambda **kw: scene_from_dict(small_scene_dict(**kw))

@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from data.errors import InputError
-from dem.coupling.surrogate import DescribingFunction, rigid_map
+from hcdamp.data.errors import InputError
+from hcdamp.dem.coupling.surrogate import DescribingFunction, rigid_map
 
 
 def test_exact_at_grid_points(synthetic_map):

@@ -8,11 +8,11 @@ import pytest
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
-from data.errors import InputError
-from dem.coupling import harmonic
-from dem.coupling.scene import G
-from dem.coupling.surrogate import DescribingFunction, rigid_map
-from dem.plate import point_operator
+from hcdamp.data.errors import InputError
+from hcdamp.dem.coupling import harmonic
+from hcdamp.dem.coupling.scene import G
+from hcdamp.dem.coupling.surrogate import DescribingFunction, rigid_map
+from hcdamp.dem.plate import point_operator
 
 F = np.arange(100.0, 300.01, 0.5)
 

@@ -6,11 +6,11 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from data.atomic import write_netcdf
-from data.errors import InputError
-from dem.coupling import surrogate
-from dem.coupling.scene import G
-from validation.cli import main
+from hcdamp.data.atomic import write_netcdf
+from hcdamp.data.errors import InputError
+from hcdamp.dem.coupling import surrogate
+from hcdamp.dem.coupling.scene import G
+from hcdamp.validation.cli import main
 
 
 def test_resting_bed_is_rigid_mass(tiny_map):

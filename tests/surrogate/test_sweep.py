@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from dem.coupling import surrogate
-from validation.cli import main
+from hcdamp.dem.coupling import surrogate
+from hcdamp.validation.cli import main
 
 SCENE = """
 [plate]

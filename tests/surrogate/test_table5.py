@@ -5,8 +5,8 @@ asserted: the paper's values are the target of a comparison, never of a fit."""
 import numpy as np
 import pytest
 
-from data import load_bare_modes
-from validation.sweep import table5_study
+from hcdamp.data import load_bare_modes
+from hcdamp.validation.sweep import table5_study
 
 
 @pytest.fixture(scope="module")
@@ -39,7 +39,7 @@ def test_particles_add_damping_and_mass(table):
 def test_table5_cli_prints_one_strict_json_document(table, capsys):
     import json
 
-    from validation.cli import main
+    from hcdamp.validation.cli import main
 
     assert main(["surrogate", "table5", "--fill", "0", "--ema", "none", "--json"]) == 0
     doc = json.loads(capsys.readouterr().out, parse_constant=lambda c: pytest.fail(f"non-strict JSON {c}"))
@@ -50,7 +50,7 @@ def test_table5_cli_prints_one_strict_json_document(table, capsys):
 
 
 def test_table5_cli_bad_fill(capsys, tmp_path):
-    from validation.cli import main
+    from hcdamp.validation.cli import main
 
     out = tmp_path / "t5.nc"
     assert main(["surrogate", "table5", "--fill", "75", "-o", str(out)]) == 2

@@ -8,9 +8,9 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from dem.coupling import harmonic, second_harmonic, two_harmonic
-from dem.coupling.scene import G
-from dem.coupling.surrogate import DescribingFunction, load_map
+from hcdamp.dem.coupling import harmonic, second_harmonic, two_harmonic
+from hcdamp.dem.coupling.scene import G
+from hcdamp.dem.coupling.surrogate import DescribingFunction, load_map
 
 F = np.arange(120.0, 300.01, 2.0)
 
@@ -57,7 +57,7 @@ def test_wall_motion_and_force_harmonics_round_trip():
 def test_a_bed_at_rest_moves_with_its_walls_at_both_harmonics(rng_seed):
     """Known answer: below 1 g in total and well below the bed's contact resonance (a resting bed
     has mu 1.05, kappa 0.07 at 500 Hz: shipped map) the bed is rigid, F = -m a, so d1 = 1 and nu = z."""
-    from dem.coupling.surrogate import _settled_cells, particle_mass_kg
+    from hcdamp.dem.coupling.surrogate import _settled_cells, particle_mass_kg
 
     grid = second_harmonic.SecondHarmonicGrid(cells=3, cycles=4, discard_cycles=2, run_in_cycles=0,
                                               seed=rng_seed(0))
@@ -183,7 +183,7 @@ def test_shipped_map_second_harmonic_in_phase_lowers_the_damping():
 
 
 def test_bad_input(monkeypatch, tmp_path):
-    from data.errors import InputError
+    from hcdamp.data.errors import InputError
 
     monkeypatch.setenv("HCDAMP_CACHE", str(tmp_path))
     with pytest.raises(InputError, match="ratio must start at 0"):
@@ -205,7 +205,7 @@ def test_bad_input(monkeypatch, tmp_path):
 def test_cli_builds_a_two_harmonic_map(tmp_path, capsys):
     import json
 
-    from validation.cli import main
+    from hcdamp.validation.cli import main
 
     out = tmp_path / "m2.h5"
     assert main(["surrogate", "build", "--harmonics", "2", "--quick", "--fill", "0.75", "--workers", "1",
@@ -231,8 +231,8 @@ def test_two_harmonics_bring_l1_to_l2_on_the_31_flank():
     (3,3).  Single-harmonic L1 over-damps (3,1) by more than 10% (it measured +19%); with the second
     harmonic, L1's damping is within 10% of L2's and its 1Z second harmonic follows L2's line by line
     within 0.15."""
-    from dem.coupling.modal import modal_plate
-    from validation.studies.simulator_tradeoff import mode1_scene, sdof_fit
+    from hcdamp.dem.coupling.modal import modal_plate
+    from hcdamp.validation.studies.simulator_tradeoff import mode1_scene, sdof_fit
 
     scene = mode1_scene(16, 1.0, 0.1, L2_31_LINES_HZ)  # the bench's scene: modes to twice the top line
     pm = modal_plate(scene)

@@ -3,9 +3,9 @@
 import json
 import math
 
-from data.errors import InputError
-from validation.choices import CONTACT_MODELS
-from validation.progress import add_progress_options, wanted
+from hcdamp.data.errors import InputError
+from hcdamp.validation.choices import CONTACT_MODELS
+from hcdamp.validation.progress import add_progress_options, wanted
 
 
 def register(subparsers):
@@ -32,7 +32,7 @@ def _finite(v):
 
 def run(args):
     """Run the cells and print the result (JSON with ``--json``)."""
-    from dem.particles.response import cell_response
+    from hcdamp.dem.particles.response import cell_response
 
     if args.warmup < 0:
         raise InputError(f"warm-up cycles must be >= 0, got {args.warmup}")

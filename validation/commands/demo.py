@@ -3,9 +3,9 @@
 import json
 import sys
 
-from validation.choices import DEMO_NOISE as NOISE
-from validation.outputs import check_output_folder
-from validation.progress import add_progress_options, wanted
+from hcdamp.validation.choices import DEMO_NOISE as NOISE
+from hcdamp.validation.outputs import check_output_folder
+from hcdamp.validation.progress import add_progress_options, wanted
 
 
 def register(subparsers):
@@ -26,7 +26,7 @@ def register(subparsers):
 def run(args):
     """Run the demo; print the report path (or a JSON summary)."""
     check_output_folder(args.out, names=("report.html", "report.pdf", "report.json"), what="demo folder")
-    from validation.demo import run_demo
+    from hcdamp.validation.demo import run_demo
 
     res = run_demo(args.out, duration_s=args.duration, noise=args.noise, seed=args.seed, progress=wanted(args))
     table = res["table"]

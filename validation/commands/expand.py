@@ -4,9 +4,9 @@ import json
 import sys
 from pathlib import Path
 
-from data.errors import InputError
-from validation.choices import EXPANSION_METHODS as METHODS
-from validation.outputs import check_output
+from hcdamp.data.errors import InputError
+from hcdamp.validation.choices import EXPANSION_METHODS as METHODS
+from hcdamp.validation.outputs import check_output
 
 #: Suffixes of the expanded-modes output (NetCDF).
 _OUTPUTS = (".nc", ".nc4", ".h5", ".hdf5")
@@ -33,7 +33,7 @@ def read_modes(path):
     """Read measured modes from NetCDF, UFF 55 or CSV (by extension)."""
     import xarray as xr
 
-    from ema.modes import read_csv, read_uff55
+    from hcdamp.ema.modes import read_csv, read_uff55
 
     path = Path(path)
     if not path.is_file():
@@ -54,7 +54,7 @@ def read_modes(path):
 
 def read_model(spec, mesh=None):
     """Return (FEModel, clamped outline or None) for a model folder, .full file or "builtin"."""
-    from dem.plate import DEFAULT_MESH, build_plate, read_ansys_full, read_matrix_market
+    from hcdamp.dem.plate import DEFAULT_MESH, build_plate, read_ansys_full, read_matrix_market
 
     if spec == "builtin":
         plate = build_plate(mesh=mesh or DEFAULT_MESH)
@@ -106,11 +106,11 @@ def run(args):
     """Run ``hcdamp expand``."""
     if args.output:
         check_output(args.output, [args.modes, args.sensors, args.model], _OUTPUTS, "expanded modes output")
-    from data.atomic import write_netcdf
-    from ema.modes import select_directions
-    from ema.uff_geometry import read_sensors_uff, select_out_of_plane
-    from expansion.expand import expand
-    from expansion.sensors import map_sensors, read_sensor_table
+    from hcdamp.data.atomic import write_netcdf
+    from hcdamp.ema.modes import select_directions
+    from hcdamp.ema.uff_geometry import read_sensors_uff, select_out_of_plane
+    from hcdamp.expansion.expand import expand
+    from hcdamp.expansion.sensors import map_sensors, read_sensor_table
 
     modes = read_modes(args.modes)
     sensors_path = Path(args.sensors)

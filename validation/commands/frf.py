@@ -5,10 +5,10 @@ import json
 import sys
 import warnings
 
-from data.errors import InputError
-from validation.choices import FRF_ESTIMATORS as ESTIMATORS
-from validation.choices import FRF_TYPES as TYPES
-from validation.outputs import check_output
+from hcdamp.data.errors import InputError
+from hcdamp.validation.choices import FRF_ESTIMATORS as ESTIMATORS
+from hcdamp.validation.choices import FRF_TYPES as TYPES
+from hcdamp.validation.outputs import check_output
 
 #: Output suffix -> format (the writer is imported in :func:`run`: ``hcdamp --help`` stays light).
 _OUTPUTS = {".nc": "netcdf", ".nc4": "netcdf", ".h5": "netcdf", ".hdf5": "netcdf", ".uff": "uff", ".unv": "uff"}
@@ -54,17 +54,17 @@ def register(subparsers):
 def run(args):
     """Estimate FRFs of ``args.recording`` and write them to ``args.output``."""
     out = check_output(args.output, [args.recording], _OUTPUTS, "FRF output")
-    from ema.frf import estimate_frf
-    from ema.io import read_recording
+    from hcdamp.ema.frf import estimate_frf
+    from hcdamp.ema.io import read_recording
     if _OUTPUTS[out.suffix.lower()] == "uff":
-        from ema.uff import write_frf_uff as writer
+        from hcdamp.ema.uff import write_frf_uff as writer
     else:
-        from ema.netcdf import write_frf as writer
+        from hcdamp.ema.netcdf import write_frf as writer
     reference = None if args.reference is None else [r for r in args.reference.split(",") if r.strip()]
     if args.settle_fraction is not None and args.settle_cycles is not None:
         raise InputError("give --settle-fraction or --settle-cycles, not both")
     if args.dwells is not None:
-        from ema.dwell import read_schedule_csv
+        from hcdamp.ema.dwell import read_schedule_csv
 
         dwells = read_schedule_csv(args.dwells)
     else:

@@ -5,9 +5,9 @@ import sys
 import warnings
 from pathlib import Path
 
-from data.errors import InputError
-from validation.choices import EMA_METHODS as METHODS
-from validation.outputs import check_output
+from hcdamp.data.errors import InputError
+from hcdamp.validation.choices import EMA_METHODS as METHODS
+from hcdamp.validation.outputs import check_output
 
 #: FRF suffix -> format (readers are imported in :func:`run`: ``hcdamp --help`` stays light).
 _READERS = {".nc": "netcdf", ".nc4": "netcdf", ".h5": "netcdf", ".hdf5": "netcdf", ".uff": "uff", ".unv": "uff"}
@@ -34,12 +34,12 @@ def run(args):
     path = Path(args.frf)
     if path.suffix.lower() not in _READERS:
         raise InputError(f"{path}: unknown FRF format {path.suffix!r}; expected one of {', '.join(_READERS)}")
-    from ema.modal import identify
-    from ema.modes import to_json, write
+    from hcdamp.ema.modal import identify
+    from hcdamp.ema.modes import to_json, write
     if _READERS[path.suffix.lower()] == "uff":
-        from ema.uff import read_frf_uff as reader
+        from hcdamp.ema.uff import read_frf_uff as reader
     else:
-        from ema.netcdf import read_frf as reader
+        from hcdamp.ema.netcdf import read_frf as reader
     with warnings.catch_warnings(record=True) as caught:  # reader warnings (e.g. pyuff's 58b byte count)
         warnings.simplefilter("always")
         frf = reader(path)

@@ -9,8 +9,8 @@ import re
 import sys
 import warnings
 
-from data.errors import InputError
-from validation.outputs import check_output_folder
+from hcdamp.data.errors import InputError
+from hcdamp.validation.outputs import check_output_folder
 
 _LABEL = re.compile(r"\(\s*(\d+)\s*,\s*(\d+)\s*\)")
 
@@ -81,14 +81,14 @@ def _warnings_to_stderr():
 
 
 def _plate(args):
-    from dem.plate import DEFAULT_MESH, build_plate
+    from hcdamp.dem.plate import DEFAULT_MESH, build_plate
 
     return build_plate(mesh=args.mesh or DEFAULT_MESH, edge_rotational_stiffness=args.edge_stiffness)
 
 
 def run_modes(args):
     """Print the plate's lowest modes."""
-    from dem.plate import solve_modes
+    from hcdamp.dem.plate import solve_modes
 
     plate = _plate(args)
     with _warnings_to_stderr():
@@ -128,8 +128,8 @@ def run_modes(args):
 
 def run_update(args):
     """Fit the chosen parameters and print residuals and parameter changes."""
-    from data import load_bare_modes
-    from dem.plate import DEFAULT_MESH, update_plate
+    from hcdamp.data import load_bare_modes
+    from hcdamp.dem.plate import DEFAULT_MESH, update_plate
 
     measured = _floats(args.measured, "--measured")
     if args.labels is None:
@@ -197,7 +197,7 @@ def run_update(args):
 def run_export(args):
     """Write the plate's free-DOF M, K and DOF table as MatrixMarket files."""
     check_output_folder(args.folder, what="export folder")
-    from dem.plate import write_matrix_market
+    from hcdamp.dem.plate import write_matrix_market
 
     plate = _plate(args)
     folder = write_matrix_market(plate.fe, args.folder)

@@ -3,9 +3,9 @@
 import shlex
 import sys
 
-from validation.choices import EMA_METHODS as METHODS
-from validation.outputs import check_output_folder
-from validation.progress import add_progress_options, wanted
+from hcdamp.validation.choices import EMA_METHODS as METHODS
+from hcdamp.validation.outputs import check_output_folder
+from hcdamp.validation.progress import add_progress_options, wanted
 
 
 def register(subparsers):
@@ -36,8 +36,8 @@ def run(args):
     """Write the report; print the HTML path."""
     check_output_folder(args.output, names=("report.html", "report.pdf", "report.json"),
                         inputs=[args.test, args.model, args.sensors, *args.modes], what="report folder")
-    from data import read_sensors_csv
-    from validation.pipeline import Settings, report_from_files
+    from hcdamp.data import read_sensors_csv
+    from hcdamp.validation.pipeline import Settings, report_from_files
 
     show = wanted(args)
     settings = Settings(resolution_hz=args.resolution, band_hz=tuple(args.band),
@@ -46,7 +46,7 @@ def run(args):
     sensors = None
     if args.sensors is not None:
         if str(args.sensors).lower().endswith((".uff", ".unv")):  # UFF geometry and 58 response DOFs
-            from ema.uff_geometry import read_sensors_uff, select_out_of_plane
+            from hcdamp.ema.uff_geometry import read_sensors_uff, select_out_of_plane
 
             sensors = select_out_of_plane(read_sensors_uff(args.sensors))[0]
         else:

@@ -28,7 +28,7 @@ def _fmt(v, spec):
 
 def run(args):
     """Print the comparison (text table, or JSON with --json)."""
-    from validation.studies.reproduce import table4, table5  # heavy (plate, maps): not at `hcdamp --help`
+    from hcdamp.validation.studies.reproduce import table4, table5  # heavy (plate, maps): not at `hcdamp --help`
 
     if args.table == "table4":
         ds = table4(mesh=args.mesh)

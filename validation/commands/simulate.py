@@ -15,10 +15,10 @@ import json
 import sys
 import time
 
-from data.errors import InputError
-from validation.choices import SIMULATE_FIDELITIES as FIDELITIES
-from validation.outputs import check_output
-from validation.progress import add_progress_options, wanted
+from hcdamp.data.errors import InputError
+from hcdamp.validation.choices import SIMULATE_FIDELITIES as FIDELITIES
+from hcdamp.validation.outputs import check_output
+from hcdamp.validation.progress import add_progress_options, wanted
 
 #: Suffixes of ``-o``: UFF 58b (validation.simulate.UFF_SUFFIXES) or NetCDF.
 _OUTPUTS = (".uff", ".unv", ".nc", ".nc4", ".h5", ".hdf5")
@@ -125,8 +125,8 @@ def run(args):
         check_output(args.output, [args.scene, args.checkpoint], _OUTPUTS, "simulate output")
     if args.checkpoint:
         check_output(args.checkpoint, [args.scene], what="checkpoint")
-    from dem.coupling.scene import read_scene_dict, scene_from_dict
-    from validation.simulate import run_fidelity
+    from hcdamp.dem.coupling.scene import read_scene_dict, scene_from_dict
+    from hcdamp.validation.simulate import run_fidelity
 
     t0 = time.process_time()
     d = apply_overrides(read_scene_dict(args.scene), fill=args.fill, patches=args.patch, n_rep=args.n_rep,

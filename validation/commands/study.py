@@ -23,11 +23,11 @@ import json
 import sys
 from pathlib import Path
 
-from data.atomic import atomic_path
-from data.errors import InputError
-from validation.choices import EMA_METHODS as _EMA_METHODS
-from validation.outputs import check_output_folder
-from validation.progress import add_progress_options, wanted
+from hcdamp.data.atomic import atomic_path
+from hcdamp.data.errors import InputError
+from hcdamp.validation.choices import EMA_METHODS as _EMA_METHODS
+from hcdamp.validation.outputs import check_output_folder
+from hcdamp.validation.progress import add_progress_options, wanted
 
 #: Parts of each study (all by default).
 PARTS = {"tradeoff": ("ema", "expansion", "simulator"), "stability": ("ema", "ema-maps", "expansion", "dem"),
@@ -133,7 +133,7 @@ def _check_ema_stability(args):
 
 
 def _ema_tradeoff(args, methods):
-    from validation.studies.tradeoff import ema_tradeoff, tradeoff_figure
+    from hcdamp.validation.studies.tradeoff import ema_tradeoff, tradeoff_figure
 
     overlaps = args.overlap[:1] if args.quick else args.overlap
     duration = min(args.duration, 20.0) if args.quick else args.duration
@@ -157,7 +157,7 @@ def _ema_tradeoff(args, methods):
 
 
 def _ema_stability(args, methods):
-    from validation.studies.stability import resolution_map, stability_figure
+    from hcdamp.validation.studies.stability import resolution_map, stability_figure
 
     resolution = (args.resolution or [0.5])[0]
     ratios = args.ratio[::2] if args.quick and len(args.ratio) > 2 else args.ratio
@@ -179,7 +179,7 @@ def _ema_stability(args, methods):
 
 
 def _ema_maps(args, methods):
-    from validation.studies.ema_maps import ema_maps_figure, noise_map, separation_map
+    from hcdamp.validation.studies.ema_maps import ema_maps_figure, noise_map, separation_map
 
     noise = (0.005, 0.05, 0.2) if args.quick else (0.005, 0.02, 0.05, 0.1, 0.2)
     separation = (1.5, 3.0, 6.0) if args.quick else (1.0, 1.5, 2.0, 2.5, 3.0, 4.0, 6.0, 10.0)
@@ -210,7 +210,7 @@ def _ema_maps(args, methods):
 
 
 def _expansion_stability(args, methods):
-    from validation.studies.expansion_stability import pinned_gap_figure, pinned_gap_map
+    from hcdamp.validation.studies.expansion_stability import pinned_gap_figure, pinned_gap_map
 
     modes = (1, 2) if args.quick else (1, 2, 3, 4)
     bar, step = _bar(len(modes), "stability expansion", args)
@@ -234,7 +234,7 @@ def _expansion_stability(args, methods):
 
 
 def _dem_stability(args, methods):
-    from validation.studies.dem_stability import restitution_figure, restitution_map
+    from hcdamp.validation.studies.dem_stability import restitution_figure, restitution_map
 
     factors = (0.3, 1.0, 2.0, 5.0) if args.quick else (0.1, 0.3, 0.5, 0.7, 1.0, 1.5, 2.0, 3.0, 5.0)
     bar, step = _bar(2, "stability dem", args)
@@ -255,7 +255,7 @@ def _dem_stability(args, methods):
 
 
 def _expansion_tradeoff(args, methods):
-    from validation.studies.expansion_tradeoff import expansion_tradeoff, expansion_tradeoff_figure
+    from hcdamp.validation.studies.expansion_tradeoff import expansion_tradeoff, expansion_tradeoff_figure
 
     ds = expansion_tradeoff(n_modes=4 if args.quick else 6, repeats=1 if args.quick else 3)
     cases = [{"method": str(m), "cpu_s": round(float(ds["cpu_s"].values[i]), 4),
@@ -273,7 +273,7 @@ def _expansion_tradeoff(args, methods):
 def _simulator_tradeoff(args, methods):
     import numpy as np
 
-    from validation.studies.simulator_tradeoff import (simulator_tradeoff, simulator_tradeoff_figure,
+    from hcdamp.validation.studies.simulator_tradeoff import (simulator_tradeoff, simulator_tradeoff_figure,
                                                        simulator_tradeoff_runs)
 
     ds = simulator_tradeoff(n_sides=(2, 4) if args.quick else (2, 3, 4),
@@ -304,9 +304,9 @@ def _simulator_tradeoff(args, methods):
 
 
 def _representation(args, methods):
-    from validation.studies.representation import (EXPERIMENT_FILLS, acting_cells_sweep, match_acting_cells,
+    from hcdamp.validation.studies.representation import (EXPERIMENT_FILLS, acting_cells_sweep, match_acting_cells,
                                                    paper_error, paper_setup)
-    from validation.studies.representation_figure import representation_doc, representation_figure
+    from hcdamp.validation.studies.representation_figure import representation_doc, representation_figure
 
     cells = (0, 350, 2400) if args.quick else (0, 100, 175, 250, 350, 500, 700, 1000, 1400, 1800, 2400)
     setup = paper_setup(resolution_hz=1.0 if args.quick else 0.5)
@@ -328,14 +328,14 @@ def _representation(args, methods):
 
 
 def _hypotheses(args, methods):
-    from dem.coupling.surrogate import PAPER_FILLS
-    from validation.studies.hypotheses import HYPOTHESES, H3_FILL, hypothesis_table, score_hypotheses
-    from validation.studies.hypotheses_report import hypotheses_doc, hypotheses_figure, hypotheses_lines
-    from validation.studies.representation import EXPERIMENT_FILLS, paper_setup
+    from hcdamp.dem.coupling.surrogate import PAPER_FILLS
+    from hcdamp.validation.studies.hypotheses import HYPOTHESES, H3_FILL, hypothesis_table, score_hypotheses
+    from hcdamp.validation.studies.hypotheses_report import hypotheses_doc, hypotheses_figure, hypotheses_lines
+    from hcdamp.validation.studies.representation import EXPERIMENT_FILLS, paper_setup
 
     maps = None
     if args.maps is not None:
-        from dem.coupling.surrogate import read_map
+        from hcdamp.dem.coupling.surrogate import read_map
 
         folder = Path(args.maps)
         maps = {}

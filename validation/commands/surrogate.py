@@ -13,10 +13,10 @@ import sys
 import time
 from pathlib import Path
 
-from data.errors import InputError
-from validation.choices import CONTACT_MODELS, PAPER_FILLS
-from validation.outputs import check_output
-from validation.progress import add_progress_options, wanted
+from hcdamp.data.errors import InputError
+from hcdamp.validation.choices import CONTACT_MODELS, PAPER_FILLS
+from hcdamp.validation.outputs import check_output
+from hcdamp.validation.progress import add_progress_options, wanted
 
 #: Suffixes of the map (``build -o``) and of the comparison (``table5 -o``): HDF5 / NetCDF.
 _OUTPUTS = (".h5", ".hdf5", ".nc", ".nc4")
@@ -61,7 +61,7 @@ def register(subparsers):
 
 def quick_grids():
     """The ``--quick`` grids (one- and two-harmonic maps), built when used: dem.coupling is heavy."""
-    from dem.coupling import second_harmonic, surrogate
+    from hcdamp.dem.coupling import second_harmonic, surrogate
 
     return (surrogate.MapGrid(accel_g=(0.5, 1.5, 3.0, 6.0, 12.0), frequency_hz=(125.0, 500.0), cells=2,
                               cycles=6, blocks=2, rest_cycles=2, discard_cycles=2),
@@ -72,7 +72,7 @@ def quick_grids():
 def run_build(args):
     if args.output:
         check_output(args.output, suffixes=_OUTPUTS, what="map")
-    from dem.coupling import second_harmonic, surrogate
+    from hcdamp.dem.coupling import second_harmonic, surrogate
 
     if args.output and len(args.fill) != 1:
         raise InputError("-o writes one map: give exactly one --fill (or omit -o to write the user cache)")
@@ -116,12 +116,12 @@ def run_build(args):
 def run_table5(args):
     if args.output:
         check_output(args.output, suffixes=_OUTPUTS, what="comparison output")
-    from validation.sweep import table5_study  # heavy imports only when used
+    from hcdamp.validation.sweep import table5_study  # heavy imports only when used
 
     ds = table5_study(fills=args.fill, mesh=args.mesh, n_side=args.points, two_patch=args.two_patch, ci=args.ci,
                       ema_method=None if args.ema == "none" else args.ema, harmonics=args.harmonics)
     if args.output:
-        from data.atomic import write_netcdf
+        from hcdamp.data.atomic import write_netcdf
 
         write_netcdf(ds, args.output)
     doc = ds.attrs["summary_json"]

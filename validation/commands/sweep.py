@@ -3,10 +3,10 @@
 import json
 import sys
 
-from data.errors import InputError
-from validation.choices import SWEEP_FIDELITIES as FIDELITIES
-from validation.outputs import check_output_folder
-from validation.progress import add_progress_options, wanted
+from hcdamp.data.errors import InputError
+from hcdamp.validation.choices import SWEEP_FIDELITIES as FIDELITIES
+from hcdamp.validation.outputs import check_output_folder
+from hcdamp.validation.progress import add_progress_options, wanted
 
 
 def _layout(text):
@@ -51,8 +51,8 @@ def register(subparsers):
 
 def run(args):
     check_output_folder(args.output, names=("sweep.nc",), inputs=[args.scene], what="sweep folder")
-    from dem.coupling.scene import load_scene, particles_per_cell
-    from validation.sweep import run_sweep
+    from hcdamp.dem.coupling.scene import load_scene, particles_per_cell
+    from hcdamp.validation.sweep import run_sweep
 
     for f in args.fill:
         particles_per_cell(f)

@@ -2,7 +2,7 @@
 
 Build a :class:`ReportInputs` from xarray datasets and call :func:`write_report`::
 
-    from validation.report import ReportInputs, write_report
+    from hcdamp.validation.report import ReportInputs, write_report
     paths = write_report(ReportInputs(test_frf=frf, modes={"lscf": modes}), "report/")
 
 The HTML embeds every figure as a base64 PNG and needs no network; the PDF has the
@@ -14,10 +14,10 @@ from pathlib import Path
 
 import numpy as np
 
-from data.atomic import atomic_path
-from validation.report.content import ReportInputs, Section, rasterize, sections
-from validation.report.html import render_html
-from validation.report.pdf import write_pdf
+from hcdamp.data.atomic import atomic_path
+from hcdamp.validation.report.content import ReportInputs, Section, rasterize, sections
+from hcdamp.validation.report.html import render_html
+from hcdamp.validation.report.pdf import write_pdf
 
 #: Reports are documents to share: rw-r--r-- (the atomic temporary file is created 0600).
 READABLE = 0o644

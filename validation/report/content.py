@@ -13,9 +13,9 @@ import io
 import numpy as np
 import xarray as xr
 
-from data import load_damping_table
-from validation.report import figures
-from validation.report.tables import mode_table
+from hcdamp.data import load_damping_table
+from hcdamp.validation.report import figures
+from hcdamp.validation.report.tables import mode_table
 
 
 @dataclass

@@ -10,7 +10,7 @@ from importlib import metadata, resources
 
 import jinja2
 
-from validation.report.tables import format_table
+from hcdamp.validation.report.tables import format_table
 
 def png_data_uri(png):
     """Return PNG bytes as a ``data:`` URI."""
@@ -42,7 +42,7 @@ def render_html(inputs, sections):
     """
     env = jinja2.Environment(
         loader=jinja2.FunctionLoader(
-            lambda name: resources.files("validation.report").joinpath("templates", name).read_text()
+            lambda name: resources.files("hcdamp.validation.report").joinpath("templates", name).read_text()
         ),
         autoescape=True,
         undefined=jinja2.StrictUndefined,

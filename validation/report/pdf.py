@@ -13,7 +13,7 @@ import matplotlib.image
 from matplotlib.backends.backend_pdf import PdfPages
 from matplotlib.figure import Figure
 
-from validation.report.tables import format_table
+from hcdamp.validation.report.tables import format_table
 
 #: A4 landscape, inches.
 PAGE = (11.69, 8.27)

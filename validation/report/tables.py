@@ -9,7 +9,7 @@ saved and rendered (HTML, PDF, JSON) from the same numbers.
 import numpy as np
 import xarray as xr
 
-from data.errors import InputError
+from hcdamp.data.errors import InputError
 
 #: Preferred primary method: the MDOF fit, then the SDOF ones.
 METHOD_ORDER = ("lscf", "circle", "half-power")

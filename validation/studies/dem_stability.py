@@ -18,9 +18,9 @@ import numpy as np
 import xarray as xr
 from matplotlib.figure import Figure
 
-from data.errors import InputError
-from dem.particles.cell import CellGeometry
-from dem.particles.engine import CellEnsemble, default_contact, time_step_limit
+from hcdamp.data.errors import InputError
+from hcdamp.dem.particles.cell import CellGeometry
+from hcdamp.dem.particles.engine import CellEnsemble, default_contact, time_step_limit
 
 #: Worst-phase restitution error the engine's step limit must keep (map: 2.2% at the limit, 4.2% at 1.5x).
 RESTITUTION_TOLERANCE = 0.025

@@ -22,12 +22,12 @@ import numpy as np
 import xarray as xr
 from matplotlib.figure import Figure
 
-from data.errors import InputError
-from ema.frf import estimate_frf
-from ema.modal import METHODS, identify
-from ema.synth import simulate_sweep
-from validation.pipeline import damping_error
-from validation.studies.stability import SWEEP_FACTOR, modal_model
+from hcdamp.data.errors import InputError
+from hcdamp.ema.frf import estimate_frf
+from hcdamp.ema.modal import METHODS, identify
+from hcdamp.ema.synth import simulate_sweep
+from hcdamp.validation.pipeline import damping_error
+from hcdamp.validation.studies.stability import SWEEP_FACTOR, modal_model
 
 #: Text of :func:`ema.modal.identify`'s close-mode warnings (half-power/circle, LSCF).
 CLOSE_WARNINGS = ("closer than the modes' bandwidths", "overlaps this one within their bandwidths")

@@ -19,11 +19,11 @@ import warnings
 
 import numpy as np
 
-from data.errors import InputError
-from ema.frf import estimate_frf
-from ema.modal import METHODS, identify
-from ema.synth import random_modes, simulate_sweep
-from validation.studies.stability import SWEEP_FACTOR, modal_model
+from hcdamp.data.errors import InputError
+from hcdamp.ema.frf import estimate_frf
+from hcdamp.ema.modal import METHODS, identify
+from hcdamp.ema.synth import random_modes, simulate_sweep
+from hcdamp.validation.studies.stability import SWEEP_FACTOR, modal_model
 
 #: Damping tolerance per method (the accuracy targets of the EMA tests).
 TOL = {"lscf": 0.02, "circle": 0.02, "half-power": 0.03}

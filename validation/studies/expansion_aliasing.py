@@ -24,15 +24,15 @@ import time
 import numpy as np
 import xarray as xr
 
-from data import load_sensors
-from expansion import diagnostics as dg
-from expansion.aliasing import identify, sensor_auto_mac
-from expansion.correlate import mac
-from expansion.expand import FE_BAND, SEREP_REDUNDANCY, expand
-from expansion.femodes import fe_modes
-from expansion.measured import measured_modes
-from expansion.serep import auto_basis, basis_condition, serep
-from validation.studies.expansion_stability import MAC_BROKEN, MAC_GOOD, TARGETS, _measure, perturbed_truth
+from hcdamp.data import load_sensors
+from hcdamp.expansion import diagnostics as dg
+from hcdamp.expansion.aliasing import identify, sensor_auto_mac
+from hcdamp.expansion.correlate import mac
+from hcdamp.expansion.expand import FE_BAND, SEREP_REDUNDANCY, expand
+from hcdamp.expansion.femodes import fe_modes
+from hcdamp.expansion.measured import measured_modes
+from hcdamp.expansion.serep import auto_basis, basis_condition, serep
+from hcdamp.validation.studies.expansion_stability import MAC_BROKEN, MAC_GOOD, TARGETS, _measure, perturbed_truth
 
 #: The eight measured modes: the four centre-antinode ones and four more.
 TARGETS8 = TARGETS + ("(2,1)", "(1,2)", "(2,2)", "(3,2)")

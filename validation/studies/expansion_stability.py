@@ -24,17 +24,17 @@ import numpy as np
 import xarray as xr
 from matplotlib.figure import Figure
 
-from data import load_plate, load_sensors
-from data.errors import InputError
-from expansion import diagnostics as dg
-from expansion.constraint import eliminate
-from expansion.correlate import mac
-from expansion.ems import ems
-from expansion.expand import FE_BAND, SEREP_REDUNDANCY, expand
-from expansion.femodes import fe_modes
-from expansion.measured import measured_modes
-from expansion.sensors import map_sensors
-from expansion.serep import basis_condition, serep
+from hcdamp.data import load_plate, load_sensors
+from hcdamp.data.errors import InputError
+from hcdamp.expansion import diagnostics as dg
+from hcdamp.expansion.constraint import eliminate
+from hcdamp.expansion.correlate import mac
+from hcdamp.expansion.ems import ems
+from hcdamp.expansion.expand import FE_BAND, SEREP_REDUNDANCY, expand
+from hcdamp.expansion.femodes import fe_modes
+from hcdamp.expansion.measured import measured_modes
+from hcdamp.expansion.sensors import map_sensors
+from hcdamp.expansion.serep import basis_condition, serep
 
 #: MAC below this: the expanded shape is not the mode (the warning must have fired).
 MAC_BROKEN = 0.9
@@ -47,7 +47,7 @@ def builtin_layout(mesh="28x26"):
     -------
     (data.femodel.FEModel, expansion.sensors.SensorMap)
     """
-    from dem.plate import build_plate
+    from hcdamp.dem.plate import build_plate
 
     plate = build_plate(mesh=mesh)
     half_l, half_w = plate.props.length_m / 2, plate.props.width_m / 2
@@ -217,8 +217,8 @@ def perturbed_truth(mesh="56x52", patch=None, gxz=0.85, gyz=1.10, density=1.05, 
     target_shape : numpy.ndarray
         (n_targets, n_dofs) truth shapes (unit modal mass).
     """
-    from dem.plate import build_plate, solve_modes
-    from dem.plate.model import box_scale
+    from hcdamp.dem.plate import build_plate, solve_modes
+    from hcdamp.dem.plate.model import box_scale
 
     p0 = load_plate()
     props = load_plate(gxz_pa=gxz * p0.gxz_pa, gyz_pa=gyz * p0.gyz_pa,

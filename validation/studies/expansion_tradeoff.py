@@ -15,12 +15,12 @@ import numpy as np
 import xarray as xr
 from matplotlib.figure import Figure
 
-from expansion.correlate import mac
-from expansion.expand import METHODS, expand
-from expansion.femodes import fe_modes
-from expansion.measured import measured_modes
-from validation.report.figures import mark_pareto, pareto_front
-from validation.studies.expansion_stability import builtin_layout
+from hcdamp.expansion.correlate import mac
+from hcdamp.expansion.expand import METHODS, expand
+from hcdamp.expansion.femodes import fe_modes
+from hcdamp.expansion.measured import measured_modes
+from hcdamp.validation.report.figures import mark_pareto, pareto_front
+from hcdamp.validation.studies.expansion_stability import builtin_layout
 
 
 def expansion_tradeoff(methods=METHODS, n_modes=6, mesh="28x26", shift=0.02, noise=0.02, seed=0, repeats=3):

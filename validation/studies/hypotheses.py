@@ -132,7 +132,7 @@ def h3_grid():
     10 accelerations over 0.3-30 g, the default 5 frequencies, 4 cells x 2 blocks, 8
     measured cycles (2 at rest), dt 0.5 us (the stiffer contacts' limit is 0.69 us).
     """
-    from dem.coupling.surrogate import MapGrid
+    from hcdamp.dem.coupling.surrogate import MapGrid
 
     return MapGrid(accel_g=(0.3, 0.7, 1.0, 1.3, 1.7, 2.2, 3.0, 5.5, 11.0, 30.0), cells=4, blocks=2, cycles=8,
                    rest_cycles=2, discard_cycles=4, dt_s=0.5e-6)
@@ -146,7 +146,7 @@ def build_h3_maps(fill=H3_FILL, grid=None, workers=1, progress=False):
     dict
         ``{"control": map, "stiffness-floor": map}`` (:func:`dem.coupling.surrogate.build_map`).
     """
-    from dem.coupling.surrogate import build_map
+    from hcdamp.dem.coupling.surrogate import build_map
 
     grid = h3_grid() if grid is None else grid
     return {name: build_map(fill, grid=grid, workers=workers, progress=progress, modulus_scale=scale)
@@ -175,7 +175,7 @@ ESTIMATORS = ("linearised", "half-power-peak", "half-power", "circle", "lscf", "
 
 def check_hypothesis(h):
     """Raise :class:`data.errors.InputError` unless `h` is a well-formed :class:`Hypothesis`."""
-    from data.errors import InputError
+    from hcdamp.data.errors import InputError
 
     if not (h.base_accel_g > 0 and 0 < h.acting_fraction <= 1):
         raise InputError(f"hypothesis {h.name}: base acceleration must be > 0 g and the acting fraction in (0, 1]")
@@ -288,8 +288,8 @@ def ema_damping(solution, method, bands, targets_hz):
 
     import numpy as np
 
-    from data.errors import InputError
-    from ema.modal import identify
+    from hcdamp.data.errors import InputError
+    from hcdamp.ema.modal import identify
 
     frf = solution[["frf", "coherence"]]
     zeta, reasons = np.full(len(targets_hz), np.nan), []
@@ -354,7 +354,7 @@ def half_power_peak(solution, bands, sensor):
     """
     import numpy as np
 
-    from ema.halfpower import estimate
+    from hcdamp.ema.halfpower import estimate
 
     f = solution["frequency"].values
     T = solution["frf"].isel(reference=0).transpose("frequency", "response").values
@@ -438,7 +438,7 @@ def l1_virtual_test(setup, hypothesis, map_ds, fill, estimators=ESTIMATORS, bare
     import numpy as np
     import xarray as xr
 
-    from validation.studies.representation import l1_modes
+    from hcdamp.validation.studies.representation import l1_modes
 
     check_hypothesis(hypothesis)
     cells = setup.scene.patches[0].cells * hypothesis.acting_fraction
@@ -466,7 +466,7 @@ def l1_virtual_test(setup, hypothesis, map_ds, fill, estimators=ESTIMATORS, bare
         elif est in ("half-power", "circle", "lscf"):
             zeta[:, j], reason[:, j] = ema_damping(sol, est, bands, targets)
         else:
-            from data.errors import InputError
+            from hcdamp.data.errors import InputError
 
             raise InputError(f"unknown estimator {est!r}; choose from {', '.join(ESTIMATORS)}")
     bad = ~np.isfinite(zeta) & (reason == "")
@@ -490,14 +490,14 @@ def l1_virtual_test(setup, hypothesis, map_ds, fill, estimators=ESTIMATORS, bare
 
 def bare_solution(setup, map_ds, base_accel_g=PAPER_DRIVE_G):
     """The bare plate's L1 solution (no cell acting; linear, so any base level and map)."""
-    from validation.studies.representation import l1_modes
+    from hcdamp.validation.studies.representation import l1_modes
 
     return l1_modes(setup, map_ds, 0, base_accel_g, return_solution=True)[1]
 
 
 def _hypothesis_maps(h, fills, maps):
     """Per fill, the map `h` asks for, or (None, reason) when it is not available."""
-    from dem.coupling.surrogate import load_map
+    from hcdamp.dem.coupling.surrogate import load_map
 
     out = {}
     for fill in fills:
@@ -541,8 +541,8 @@ def score_hypotheses(setup, hypotheses=None, fills=None, estimators=ESTIMATORS, 
     import numpy as np
     import xarray as xr
 
-    from dem.coupling.surrogate import PAPER_FILLS
-    from validation.studies.representation import _paper_values
+    from hcdamp.dem.coupling.surrogate import PAPER_FILLS
+    from hcdamp.validation.studies.representation import _paper_values
 
     hyps = [check_hypothesis(h) for h in (hypotheses or HYPOTHESES.values())]
     fills = [float(f) for f in (fills or PAPER_FILLS)]
@@ -561,7 +561,7 @@ def score_hypotheses(setup, hypotheses=None, fills=None, estimators=ESTIMATORS, 
         rows.append(per_fill)
     template = next((r for row in rows for r in row if not isinstance(r, str)), None)
     if template is None:
-        from data.errors import InputError
+        from hcdamp.data.errors import InputError
 
         raise InputError("no hypothesis could be computed: " + "; ".join(sorted({r for row in rows for r in row})))
     blank = template.copy(deep=True)

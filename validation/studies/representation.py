@@ -31,8 +31,8 @@ import time
 import numpy as np
 import xarray as xr
 
-from data import load_bare_modes, load_damping_table
-from data.errors import InputError
+from hcdamp.data import load_bare_modes, load_damping_table
+from hcdamp.data.errors import InputError
 
 #: Fill fractions of Table 5 with experimental values (the acceptance set).
 EXPERIMENT_FILLS = (0.5, 0.75, 0.861)
@@ -87,9 +87,9 @@ def paper_setup(mesh=None, n_side=None, f_lo_hz=100.0, f_hi_hz=1000.0, resolutio
     -------
     Setup
     """
-    from dem.coupling.harmonic import DEFAULT_POINTS_PER_SIDE, patch_points, target_modes
-    from dem.coupling.modal import modal_plate, point_rows, sensor_rows
-    from dem.coupling.scene import load_scene, validate_scene
+    from hcdamp.dem.coupling.harmonic import DEFAULT_POINTS_PER_SIDE, patch_points, target_modes
+    from hcdamp.dem.coupling.modal import modal_plate, point_rows, sensor_rows
+    from hcdamp.dem.coupling.scene import load_scene, validate_scene
 
     if not (0 < f_lo_hz < f_hi_hz and resolution_hz > 0):
         raise InputError("the band needs 0 < f_lo_hz < f_hi_hz and a positive resolution")
@@ -168,7 +168,7 @@ def l1_modes(setup, map_ds, acting_cells=None, base_accel_g=0.5, fill=None, retu
         (the same weights' share on cells below 1 g, a bed at rest), ``resolved``; attrs ``acting_cells``,
         ``acting_mass_kg``, ``cells_per_patch``, ``base_accel_g``, ``cpu_s``.
     """
-    from dem.coupling.harmonic import equivalent_modes, harmonic_balance, patch_points
+    from hcdamp.dem.coupling.harmonic import equivalent_modes, harmonic_balance, patch_points
 
     t0 = time.process_time()
     patch = setup.scene.patches[0]
@@ -237,7 +237,7 @@ def _paper_values(fills, labels):
 
 
 def _maps_for(fills, maps):
-    from dem.coupling.surrogate import load_map
+    from hcdamp.dem.coupling.surrogate import load_map
 
     if maps is None:
         return [load_map(f) for f in fills]
@@ -532,7 +532,7 @@ def constant_map(fill, mass_ratio, kappa, material="acrylic"):
     A linear viscous bed: isolates the scaling of the acting mass from the amplitude
     coupling (used by the tests and as the "fixed kappa" reference).
     """
-    from dem.coupling.surrogate import rigid_map
+    from hcdamp.dem.coupling.surrogate import rigid_map
 
     if not (mass_ratio >= 0 and kappa >= 0):
         raise InputError("mass ratio and kappa must be >= 0")

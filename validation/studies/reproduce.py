@@ -16,8 +16,8 @@ import warnings
 import numpy as np
 import xarray as xr
 
-from data import load_ansys_modes, load_damping_table
-from data.errors import InputError
+from hcdamp.data import load_ansys_modes, load_damping_table
+from hcdamp.data.errors import InputError
 
 
 def table4(mesh="56x52", count=12):
@@ -31,7 +31,7 @@ def table4(mesh="56x52", count=12):
         ``error_vs_ansys_percent`` and ``error_vs_test_percent``; attrs ``mesh``,
         ``cpu_s``, ``unpaired`` (our labels with no ANSYS counterpart).
     """
-    from dem.plate import build_plate, solve_modes
+    from hcdamp.dem.plate import build_plate, solve_modes
 
     t = time.process_time()
     with warnings.catch_warnings():
@@ -71,8 +71,8 @@ def table5(fidelity="L1", fills=None):
         (Hz, ours), ``error_vs_exp_percent``, ``error_vs_comp_percent``; over
         fill_fraction: ``note`` ("" or why a row is missing) and ``cpu_s``.
     """
-    from dem.coupling.scene import load_scene
-    from validation.pipeline import model_from_scene
+    from hcdamp.dem.coupling.scene import load_scene
+    from hcdamp.validation.pipeline import model_from_scene
 
     if fidelity != "L1":
         raise InputError("Table 5 needs particle damping: use fidelity L1 (L0 adds mass only)")

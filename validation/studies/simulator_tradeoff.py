@@ -27,10 +27,10 @@ import xarray as xr
 from matplotlib.figure import Figure
 from scipy.optimize import least_squares
 
-from data import load_damping_table
-from data.atomic import atomic_path
-from data.errors import InputError
-from validation.report.figures import mark_pareto, pareto_front
+from hcdamp.data import load_damping_table
+from hcdamp.data.atomic import atomic_path
+from hcdamp.data.errors import InputError
+from hcdamp.validation.report.figures import mark_pareto, pareto_front
 
 
 def _scene_damping(modes, labels):
@@ -64,10 +64,10 @@ def simulator_tradeoff(n_sides=(2, 3, 4), resolutions=(1.0, 0.5), repeats=3, l2=
         attrs ``fill``, ``reference`` (the finest L1 case), ``mesh``; with `l2`, the ``run``
         variables of :func:`l2_tradeoff` (mode (1,1) by one stepped-sine fit for L0, L1 and L2).
     """
-    from dem.coupling.harmonic import solve_scene
-    from dem.coupling.lumped import simulate_l0
-    from dem.coupling.modal import modal_plate
-    from dem.coupling.scene import load_scene
+    from hcdamp.dem.coupling.harmonic import solve_scene
+    from hcdamp.dem.coupling.lumped import simulate_l0
+    from hcdamp.dem.coupling.modal import modal_plate
+    from hcdamp.dem.coupling.scene import load_scene
 
     if not (len(n_sides) and len(resolutions)) or min(n_sides) < 1 or min(resolutions) <= 0:
         raise InputError("give at least one points-per-side >= 1 and one frequency step > 0 Hz")
@@ -148,7 +148,7 @@ def first_harmonic(x, t, f):
 
     The sine-dwell estimator's fit (:func:`ema.dwell.harmonic_fit`) on uniformly sampled times `t`.
     """
-    from ema.dwell import harmonic_fit
+    from hcdamp.ema.dwell import harmonic_fit
 
     fs = (t.size - 1) / (t[-1] - t[0])
     return harmonic_fit(np.asarray(x, dtype=float)[None, :], fs, f, t[0] * fs, harmonics=1)[0][0, 0]
@@ -253,7 +253,7 @@ def mode1_scene(n_rep=16, dt_us=1.0, dwell_s=0.08, lines_hz=MODE1_LINES_HZ):
     dwell_s : float
         Seconds per line.
     """
-    from dem.coupling.scene import read_scene_dict, scene_from_dict
+    from hcdamp.dem.coupling.scene import read_scene_dict, scene_from_dict
 
     d = read_scene_dict()
     fs = float(d.get("output", {}).get("fs_hz", 12800.0))
@@ -283,8 +283,8 @@ def l2_case(n_rep, dt_us, dwell_s, cache_dir=None, progress=False):
         ``zeta``, ``zeta_sigma``, ``rms``, ``unsteady`` (largest, see
         :func:`stepped_transmissibility`), ``abs_T`` (per line), ``cells_per_representative``.
     """
-    from dem.coupling.checkpoint import fingerprint
-    from dem.coupling.transient import simulate_l2
+    from hcdamp.dem.coupling.checkpoint import fingerprint
+    from hcdamp.dem.coupling.transient import simulate_l2
 
     scene = mode1_scene(n_rep, dt_us, dwell_s)
     lines = list(scene.excitation.frequencies_hz)[LEAD_IN_DWELLS:]
@@ -336,8 +336,8 @@ def l2_tradeoff(grid="quick", n_sides=(2, 4), cache_dir=None, progress=False):
         ``run_error`` (|zeta / zeta_ref - 1|), ``run_pareto``; attr ``l2_reference``: the most
         converged L2 run - the smallest dt, then the longest dwell, then the most cells.
     """
-    from dem.coupling.harmonic import solve_scene
-    from dem.coupling.lumped import simulate_l0
+    from hcdamp.dem.coupling.harmonic import solve_scene
+    from hcdamp.dem.coupling.lumped import simulate_l0
 
     cases = L2_GRIDS[grid] if isinstance(grid, str) else tuple(grid)
     if not cases or any(int(n) < 1 or dt <= 0 or dw <= 0 for n, dt, dw in cases):

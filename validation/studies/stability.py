@@ -16,9 +16,9 @@ import numpy as np
 import xarray as xr
 from matplotlib.figure import Figure
 
-from ema.frf import estimate_frf
-from ema.modal import METHODS, RESOLUTION, identify
-from ema.synth import simulate_sweep
+from hcdamp.ema.frf import estimate_frf
+from hcdamp.ema.modal import METHODS, RESOLUTION, identify
+from hcdamp.ema.synth import simulate_sweep
 
 #: Sweep rate limit as a multiple of (ζ f_n)² (Hz/s): a linear sweep this slow distorts a resonance by < ~0.5%.
 SWEEP_FACTOR = 20.0

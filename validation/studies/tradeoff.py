@@ -18,13 +18,13 @@ import xarray as xr
 from matplotlib.figure import Figure
 from matplotlib.ticker import FuncFormatter
 
-from data import load_bare_modes
-from data.errors import InputError
-from ema.frf import estimate_frf
-from ema.modal import METHODS, identify
-from ema.synth import default_modes, simulate_sweep
-from validation.pipeline import damping_error
-from validation.report.figures import mark_pareto, pareto_front
+from hcdamp.data import load_bare_modes
+from hcdamp.data.errors import InputError
+from hcdamp.ema.frf import estimate_frf
+from hcdamp.ema.modal import METHODS, identify
+from hcdamp.ema.synth import default_modes, simulate_sweep
+from hcdamp.validation.pipeline import damping_error
+from hcdamp.validation.report.figures import mark_pareto, pareto_front
 
 def ema_tradeoff(resolutions=(1.0, 0.5, 0.25), overlaps=(0.5, 2 / 3), methods=METHODS, duration_s=60.0,
                  noise=0.02, seed=0, band_hz=(100.0, 990.0), progress=None):

@@ -1,0 +1,24 @@
+"""hcdamp: experimental modal analysis and a coupled DEM–plate virtual shaker test for honeycomb
+sandwich panels whose cells are filled with damping particles.
+
+The distribution installs one import root, ``hcdamp``, whose subpackages are the repository's
+top-level folders (a setuptools ``package-dir`` mapping, see ``pyproject.toml``):
+
+``hcdamp.data``
+    reference tables, loaders, errors, the data contracts (bottom layer);
+``hcdamp.ema``
+    recordings → FRFs → natural frequencies and damping ratios;
+``hcdamp.expansion``
+    measured shapes expanded onto the FE mesh, correlation;
+``hcdamp.dem``
+    the plate FE model, the cell DEM and the coupled simulator;
+``hcdamp.validation``
+    the command line, the report, studies (top layer).
+
+``ema``, ``expansion`` and ``dem`` never import one another. Importing ``hcdamp`` loads none
+of them (the command line starts fast); import the subpackage you use.
+"""
+
+__version__ = "0.1.0"
+
+__all__ = ["__version__"]
