@@ -3,7 +3,7 @@
 Every function that rejects a user's input (a file, an array, a parameter) raises
 :class:`InputError` with a message that names what is wrong and, where it helps,
 what would be right.  The command line turns it into one line on stderr and exit
-status 2 (see :mod:`validation.errors`).  Programming errors stay ordinary
+status 2 (see :mod:`hcdamp.validation.errors`).  Programming errors stay ordinary
 exceptions and keep their traceback.
 """
 

@@ -1,8 +1,8 @@
 """The finite-element model exchanged between packages: M, K and a DOF table.
 
-Whatever produced it (the built-in plate of :mod:`dem.plate`, MatrixMarket files, an
+Whatever produced it (the built-in plate of :mod:`hcdamp.dem.plate`, MatrixMarket files, an
 ANSYS ``.full`` file), a model is sparse mass and stiffness matrices over the free
-DOFs plus a DOF table saying where each DOF is.  :mod:`expansion` consumes it without
+DOFs plus a DOF table saying where each DOF is.  :mod:`hcdamp.expansion` consumes it without
 knowing its origin.
 """
 

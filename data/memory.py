@@ -3,7 +3,7 @@
 A computation whose arrays are sized by the user (cells x particles, simulated seconds x
 steps, mesh elements, ...) estimates its peak bytes first and calls :func:`check_memory`;
 above :data:`USABLE_FRACTION` of the memory the machine has available it raises
-:class:`data.errors.InputError` with one line: what needs how much, how much there is.
+:class:`hcdamp.data.errors.InputError` with one line: what needs how much, how much there is.
 
 The available memory is ``MemAvailable`` of ``/proc/meminfo`` (Linux: free memory plus
 reclaimable caches), else ``os.sysconf`` free pages; if neither is known nothing is

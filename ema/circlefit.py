@@ -10,7 +10,7 @@ angles ψ_k of the points seen from its centre obey
 which is fitted for (ψ_r, Ω, ζ) by Gauss–Newton: the natural frequency is where the angular spacing is
 largest and ζ follows from the spacing on either side (the classical pairwise formula
 ζ = (ω_b² − ω_a²)/(2Ω(ω_a tan(θ_a/2) + ω_b tan(θ_b/2))) is this relation for two points).
-The data should be resolution-corrected first (:func:`ema.resolution.sharpen`).
+The data should be resolution-corrected first (:func:`hcdamp.ema.resolution.sharpen`).
 """
 
 import numpy as np

@@ -11,11 +11,11 @@ Format::
 - Lines starting with ``#`` before the header are comments; ``# key: value``
   comments set the recording attrs ``excitation`` and ``start_timestamp``, and the
   sine-dwell schedule ``dwell_frequencies_hz``, ``dwell_starts_s``,
-  ``dwell_durations_s`` (space-separated numbers, :mod:`ema.dwell`).
+  ``dwell_durations_s`` (space-separated numbers, :mod:`hcdamp.ema.dwell`).
 - The first column is the time (s), named ``time`` or ``t`` (optionally ``[s]``).
 - Every other header is ``NAME [UNIT]`` with UNIT "g" or "m/s2" (also "m/s^2");
   a header without brackets is in g.  A channel named "base" or "ref*" is the default
-  reference (:func:`ema.recording.select_reference`).
+  reference (:func:`hcdamp.ema.recording.select_reference`).
 - The sampling rate comes from the time column, which must be uniform within the
   precision it is printed with: times written with 6 decimals are rounded to ±0.5 µs,
   so at 3.2 kHz (312.5 µs) the steps read 312 or 313 µs; the spacing check allows

@@ -17,7 +17,7 @@ Estimation per dwell (:func:`estimate_dwell_frf`):
    harmonics (those below Nyquist) to every channel over those cycles — over whole
    cycles the columns are orthogonal and the fit equals a synchronous DFT, so it is
    exact for a periodic signal whatever the sampling rate;
-4. FRF = X₁(response) / X₁(reference), converted like Welch FRFs (:mod:`ema.frftype`);
+4. FRF = X₁(response) / X₁(reference), converted like Welch FRFs (:mod:`hcdamp.ema.frftype`);
 5. steadiness check: the same ratio over the first and the second half of those cycles;
    a relative change of |FRF| above :data:`STEADY_TOLERANCE` warns (dwell too short for
    the damping, or a drifting response).
@@ -377,9 +377,9 @@ def estimate_dwell_frf(rec, reference=None, *, dwells=None, settle_fraction=None
     Parameters
     ----------
     rec : xarray.Dataset
-        A recording (:mod:`ema.recording`).
+        A recording (:mod:`hcdamp.ema.recording`).
     reference : str or int, optional
-        One reference channel (rule of :func:`ema.recording.select_reference`).
+        One reference channel (rule of :func:`hcdamp.ema.recording.select_reference`).
     dwells : dict, optional
         Schedule (:func:`schedule`); default the recording's dwell attrs, else detected
         from the reference (:func:`detect_schedule`, refused unless every detected dwell
@@ -395,7 +395,7 @@ def estimate_dwell_frf(rec, reference=None, *, dwells=None, settle_fraction=None
     band : (float, float), optional
         Keep the dwells in this band (Hz).
     frf_type : str, optional
-        As :func:`ema.frf.estimate_frf` (:mod:`ema.frftype`).
+        As :func:`hcdamp.ema.frf.estimate_frf` (:mod:`hcdamp.ema.frftype`).
 
     Returns
     -------
@@ -409,7 +409,7 @@ def estimate_dwell_frf(rec, reference=None, *, dwells=None, settle_fraction=None
         docstring), ``phasor(frequency, channel)`` (X_1 in the coord ``unit``),
         ``n_cycles``, ``fit_start_s``, ``fit_duration_s`` (frequency); attrs
         ``estimator="sine-dwell"``, ``window="none"``, ``n_averages`` (fewest
-        cycles), ``fs``, the units attrs of :func:`ema.frftype.plan` and the settling.
+        cycles), ``fs``, the units attrs of :func:`hcdamp.ema.frftype.plan` and the settling.
         Lines whose reference is not a sine at the dwell frequency are NaN (warning);
         dwells not steady within :data:`STEADY_TOLERANCE` warn.
 

@@ -4,12 +4,12 @@ For base (shaker) excitation measured by a reference accelerometer the FRF of an
 accelerometer is a transmissibility (attrs ``function="transmissibility"``, units
 ``"g/g"``; all channels converted to g).  With a force reference (impact hammer,
 shaker force gauge) it is an accelerance, mobility or receptance in SI units
-(:mod:`ema.frftype`, which also records the unit conversions in the attrs).  The
-channels are streamed in blocks of segments (:mod:`ema.spectra`) and reduced to
+(:mod:`hcdamp.ema.frftype`, which also records the unit conversions in the attrs).  The
+channels are streamed in blocks of segments (:mod:`hcdamp.ema.spectra`) and reduced to
 averaged cross spectra with the references; the estimators are then cheap functions
 of those spectra (:func:`frf_from_spectra`), so H1, H2 and Hv of one recording cost
 one pass.  A recording that carries a sine-dwell schedule is estimated per dwell
-instead (:mod:`ema.dwell`).
+instead (:mod:`hcdamp.ema.dwell`).
 
 Conventions (those of ``scipy.signal.csd(x, y)``, x = reference, y = response):
 ``cross[f, c, r] = E[conj(X_r) X_c]``, densities one-sided in unit²/Hz.
@@ -75,21 +75,21 @@ def estimate_frf(rec, reference=None, *, resolution=0.5, window="hann", overlap=
     """Estimate FRFs of every response channel to the reference(s).
 
     The one front function: Welch averaging (H1, H2, Hv) for random, sweep and impact
-    recordings, or per-dwell first harmonics (:func:`ema.dwell.estimate_dwell_frf`) when
+    recordings, or per-dwell first harmonics (:func:`hcdamp.ema.dwell.estimate_dwell_frf`) when
     the recording carries a dwell schedule (attrs ``dwell_frequencies_hz``, ...), when
     `dwells` is given, or when ``method="sine-dwell"``.
 
     Parameters
     ----------
     rec : xarray.Dataset
-        A recording (:mod:`ema.recording`), in memory or lazily opened.
+        A recording (:mod:`hcdamp.ema.recording`), in memory or lazily opened.
     reference : str, int or sequence, optional
         Reference channel name(s) or node(s); default rule in
-        :func:`ema.recording.select_reference`.
+        :func:`hcdamp.ema.recording.select_reference`.
     resolution : float
         Line spacing Δf (Hz); nperseg = round(fs/Δf).  Default 0.5 Hz.
     window : str or array_like
-        Window name or samples (:func:`ema.spectra.get_window`).  Default "hann".
+        Window name or samples (:func:`hcdamp.ema.spectra.get_window`).  Default "hann".
     overlap : float
         Segment overlap fraction.  Default 2/3; overlaps whose summed squared windows
         ripple (50% with Hann) warn, because they bias swept peaks.
@@ -108,14 +108,14 @@ def estimate_frf(rec, reference=None, *, resolution=0.5, window="hann", overlap=
         Threads sharing the segments (default all cores).
     frf_type : {"transmissibility", "accelerance", "mobility", "receptance"}, optional
         Default transmissibility (g/g) for an acceleration reference, accelerance
-        ((m/s²)/N) for a force reference (:mod:`ema.frftype`).
+        ((m/s²)/N) for a force reference (:mod:`hcdamp.ema.frftype`).
     dwells : mapping, optional
         Sine-dwell schedule (``frequency_hz``, ``start_s``, ``duration_s``, as
-        :func:`ema.dwell.schedule` or :func:`ema.dwell.read_schedule_csv` return);
+        :func:`hcdamp.ema.dwell.schedule` or :func:`hcdamp.ema.dwell.read_schedule_csv` return);
         selects the dwell estimator.
     settle_fraction, settle_cycles : float, optional
         Sine dwell: transient discarded at the start of each dwell, as a share of the
-        dwell (default 0.5) or in cycles (:func:`ema.dwell.estimate_dwell_frf`).
+        dwell (default 0.5) or in cycles (:func:`hcdamp.ema.dwell.estimate_dwell_frf`).
     method : {"welch", "sine-dwell"}, optional
         Force one estimator (default: sine-dwell when a schedule is known, else Welch).
 

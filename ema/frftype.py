@@ -21,7 +21,7 @@ import numpy as np
 from hcdamp.data.errors import InputError
 from hcdamp.ema import units as _units
 
-#: Schema name and version of FRF datasets (:func:`ema.frf.check_frf`).
+#: Schema name and version of FRF datasets (:func:`hcdamp.ema.frf.check_frf`).
 SCHEMA = "frf"
 SCHEMA_VERSION = 1
 

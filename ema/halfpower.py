@@ -1,7 +1,7 @@
 """Half-power bandwidth of one (background-compensated) mode, with the window bias corrected.
 
 The input is one FRF column in which every other mode and the residual terms have been
-subtracted (:func:`ema.lsfd.isolate`), so what is left is A ω²/(Ω² − ω² + 2iζΩω).  Its
+subtracted (:func:`hcdamp.ema.lsfd.isolate`), so what is left is A ω²/(Ω² − ω² + 2iζΩω).  Its
 receptance form m(ω) = |H|/ω² gives exact half-power relations: with ω₁, ω₂ the
 interpolated −3 dB points,
 
@@ -11,7 +11,7 @@ interpolated −3 dB points,
 so no O(ζ²) error is made.  1/m² is quadratic in ω², so the peak and the crossings are
 interpolated with a quadratic in (ω², 1/m²) through neighbouring lines (exact for an
 SDOF).  The window smoothing widens the bandwidth by Δζ/ζ = 2σ²/(ζf)² (Hann:
-(2/3)(Δf/(ζf))², :mod:`ema.resolution`); it is inverted exactly (the fixed point of
+(2/3)(Δf/(ζf))², :mod:`hcdamp.ema.resolution`); it is inverted exactly (the fixed point of
 ζ = ζ_m/(1 + 2σ²/(ζf)²) is a quadratic root).
 """
 

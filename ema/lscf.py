@@ -21,7 +21,7 @@ Cholesky factor L of R is nested the same way, so with G_o = L⁻¹ S_o
 i.e. every order of the stabilization diagram costs one cumulative sum after a single
 O(N_o p³) pass, instead of O(N_o p³) per order.  With one reference the denominator is a
 scalar polynomial, whose roots are warm-started from the previous order's
-(:func:`ema.polyroots.roots_sequence`, O(p²) per order instead of the companion's O(p³)).
+(:func:`hcdamp.ema.polyroots.roots_sequence`, O(p²) per order instead of the companion's O(p³)).
 """
 
 import numpy as np

@@ -1,15 +1,15 @@
 """Modal identification from an FRF dataset: one entry point, three methods, honest warnings.
 
-``identify(frf, method, band)`` returns the modes schema (:mod:`ema.modes`).
+``identify(frf, method, band)`` returns the modes schema (:mod:`hcdamp.ema.modes`).
 
-* ``"lscf"``: poly-reference LSCF poles for every order (:mod:`ema.lscf`), stabilization
-  diagram and automatic selection (:mod:`ema.stabilization`), then LSFD with residual
-  terms and a variable-projection refinement of the poles (:func:`ema.lsfd.refine`); the
-  extended residual terms are used where they clearly fit better (:func:`ema.lsfd.choose_residuals`).
-* ``"half-power"`` and ``"circle"``: peaks of the mode indicator (:mod:`ema.peaks`), then
+* ``"lscf"``: poly-reference LSCF poles for every order (:mod:`hcdamp.ema.lscf`), stabilization
+  diagram and automatic selection (:mod:`hcdamp.ema.stabilization`), then LSFD with residual
+  terms and a variable-projection refinement of the poles (:func:`hcdamp.ema.lsfd.refine`); the
+  extended residual terms are used where they clearly fit better (:func:`hcdamp.ema.lsfd.choose_residuals`).
+* ``"half-power"`` and ``"circle"``: peaks of the mode indicator (:mod:`hcdamp.ema.peaks`), then
   for each mode an SDOF estimate on the FRF with every other mode and the residual terms
-  subtracted by LSFD, iterated to a fixed point (:mod:`ema.halfpower`,
-  :mod:`ema.circlefit`); channels where the mode is strong are combined, weighted by
+  subtracted by LSFD, iterated to a fixed point (:mod:`hcdamp.ema.halfpower`,
+  :mod:`hcdamp.ema.circlefit`); channels where the mode is strong are combined, weighted by
   |A|².
 
 Confidence intervals (95%, ``ci="total"``, the modes' ``ci`` attribute says the same) are
@@ -24,7 +24,7 @@ estimate ± (1.96 σ_noise + b_model + b_resolution):
   near the resonances of the synthetic sweep).  That miss made the former noise-only
   intervals 2–5× too narrow (coverage 12–71% for LSCF; BENCHMARKS.md, modal session 2).
 * b_model — the change of the estimate when the other residual-term model is used
-  (classical 1, f² vs extended, :mod:`ema.lsfd`): out-of-band modes and background.
+  (classical 1, f² vs extended, :mod:`hcdamp.ema.lsfd`): out-of-band modes and background.
 * b_resolution (damping only) — :data:`RESOLUTION_RESIDUAL` (Δf/(ζf))⁴ ζ, the bias the
   resolution correction leaves (measured on the resolution map), or the whole Hann bias
   (2/3)(Δf/(ζf))² ζ when the correction could not be made.
@@ -37,7 +37,7 @@ nonlinearity.  A bootstrap over Welch segments (``ema.frf.estimate_frf(keep_segm
 is not used: with a sine sweep each line is excited by only ~3 of the ~150 segments, so ~5%
 of resampled replicas leave a line unexcited (Poisson(3) = 0) and its FRF undefined.
 
-The window's resolution bias (:mod:`ema.resolution`) is removed from the data for LSCF
+The window's resolution bias (:mod:`hcdamp.ema.resolution`) is removed from the data for LSCF
 and the circle fit, and by the bandwidth formula for half-power.  Every mode carries a
 ``warning`` when the method is outside its range: resolution Δf > ζf/2, modes closer
 than their bandwidths, two modes merged under one peak (half-power/circle: LSCF on the
@@ -209,7 +209,7 @@ def identify(frf, method="lscf", band=None, *, max_order=60, n_bootstrap=40, see
     Returns
     -------
     xarray.Dataset
-        The modes schema (:mod:`ema.modes`), shapes = modal constants A (φΓ for a
+        The modes schema (:mod:`hcdamp.ema.modes`), shapes = modal constants A (φΓ for a
         transmissibility) of the first reference, sorted by frequency.  A mode the method
         found but could not estimate has NaN damping and intervals and a ``reason``.
 
@@ -306,7 +306,7 @@ def stabilization_diagram(frf, band=None, max_order=60):
     Returns
     -------
     xarray.Dataset
-        :func:`ema.stabilization.diagram` output, over ``pole``.
+        :func:`hcdamp.ema.stabilization.diagram` output, over ``pole``.
     """
     values, f, _, _, variance, _, _ = _prepare(frf, band)
     corrected = values if variance is None else resolution.sharpen(values, f, variance)

@@ -1,7 +1,7 @@
 """The recording schema: accelerometer time histories as an ``xarray.Dataset``.
 
 A recording holds ``accel(channel, time)`` (float32) with, per channel, the coords
-``x``, ``y`` (m, plate frame), ``direction`` ("+Z"), ``unit`` (canonical, :mod:`ema.units`: "g", "m/s2", ... or "N", "lbf" for force channels),
+``x``, ``y`` (m, plate frame), ``direction`` ("+Z"), ``unit`` (canonical, :mod:`hcdamp.ema.units`: "g", "m/s2", ... or "N", "lbf" for force channels),
 ``is_reference`` (bool), ``node`` (int, -1 if unknown) and ``sensitivity``
 (mV per unit, NaN if unknown); attrs ``schema="recording"``, ``schema_version``,
 ``fs`` (Hz), ``excitation`` (text) and ``start_timestamp`` (ISO 8601 or "").

@@ -20,7 +20,7 @@ SPLIT_CONTRAST = 2.0
 
 
 def diagram(orders, band, tol_frequency=0.005, tol_damping=0.05, tol_mac=0.95, max_damping=0.2):
-    """Build the stabilization diagram from :func:`ema.lscf.poles_all_orders` output.
+    """Build the stabilization diagram from :func:`hcdamp.ema.lscf.poles_all_orders` output.
 
     Parameters
     ----------

@@ -57,7 +57,7 @@ def default_modes(sensors=None, weak=True):
     Parameters
     ----------
     sensors : xarray.Dataset, optional
-        Sensor layout over ``channel`` with ``x``, ``y`` (m); default :func:`data.load_sensors`.
+        Sensor layout over ``channel`` with ``x``, ``y`` (m); default :func:`hcdamp.data.load_sensors`.
     weak : bool
         Include the six weakly excited antisymmetric modes.
 

@@ -2,8 +2,8 @@
 
 FRFs of any writer are read by :func:`read_frf_uff` (function types 4/5, coherence 6,
 references grouped by node and direction, units from the 58 labels or the 164 unit
-system); node geometry is in :mod:`ema.uff_geometry`, mode shapes (55) in
-:mod:`ema.modes`.
+system); node geometry is in :mod:`hcdamp.ema.uff_geometry`, mode shapes (55) in
+:mod:`hcdamp.ema.modes`.
 
 Reading
 -------
@@ -334,7 +334,7 @@ def read_recording_uff(path):
     Returns
     -------
     xarray.Dataset
-        The recording schema (:func:`ema.recording.make_recording`).
+        The recording schema (:func:`hcdamp.ema.recording.make_recording`).
 
     Raises
     ------
@@ -558,7 +558,7 @@ def read_frf_uff(path, reciprocity=True):
         coords ``node``/``direction`` per response and ``reference_node``/
         ``reference_direction`` per reference.  Estimator attrs: files written by
         hcdamp keep theirs (``window``, ``nperseg``, ``fs``: the resolution correction
-        of :mod:`ema.resolution` applies); for other writers ``estimator`` is
+        of :mod:`hcdamp.ema.resolution` applies); for other writers ``estimator`` is
         "unknown" and ``window``/``nperseg``/``fs`` are absent (the window is not in
         dataset 58, so no resolution correction is made).
 

@@ -18,9 +18,9 @@ Lengths are converted to metres with the 164 unit system (``value_SI = value /
 length_factor``); without a 164 dataset the file is taken to be in metres, and the
 table says so (attrs ``length_units``).
 
-The sensor table has the schema of :func:`data.read_sensors_csv` (over ``channel``:
+The sensor table has the schema of :func:`hcdamp.data.read_sensors_csv` (over ``channel``:
 ``x``, ``y`` in m, ``direction``) plus ``z`` and ``node``: one sensor per response
-node and direction of the 58 datasets, named as :func:`ema.uff.read_frf_uff` names
+node and direction of the 58 datasets, named as :func:`hcdamp.ema.uff.read_frf_uff` names
 FRF responses (``"12Z"``: node and the direction as written), with the direction in
 the global frame (``"+Z"``, ``"-Z"``, ... or ``"skew"`` for one along no global axis).
 A file without dataset 58 gives one ``+Z`` sensor per node.

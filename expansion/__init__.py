@@ -1,6 +1,6 @@
 """Expansion of measured mode shapes onto an FE model, and test-FE correlation.
 
-Takes any :class:`data.femodel.FEModel` (M, K over the free DOFs + DOF table) -- the
+Takes any :class:`hcdamp.data.femodel.FEModel` (M, K over the free DOFs + DOF table) -- the
 built-in plate, MatrixMarket, ANSYS -- never builds one (no import of dem or ema).
 
 Public API (SI units):

@@ -6,15 +6,15 @@ apart, and a basis that lacks the measured mode but holds its look-alike returns
 look-alike with a perfect sensor fit.  Three checks guard against that:
 
 * :func:`identify` pairs each measured mode with one FE mode (sensor MAC, one-to-one, within
-  a frequency window: :func:`expansion.correlate.pair_modes`) and names its aliased partners
-  (sensor auto-MAC above :data:`expansion.diagnostics.MAX_SENSOR_AUTOMAC`).  A partner inside
+  a frequency window: :func:`hcdamp.expansion.correlate.pair_modes`) and names its aliased partners
+  (sensor auto-MAC above :data:`hcdamp.expansion.diagnostics.MAX_SENSOR_AUTOMAC`).  A partner inside
   the frequency window makes the pairing ambiguous: neither the sensors nor the frequency
   identify the mode.  A partner outside it is excluded from the mode's SEREP basis
-  (:func:`expansion.serep.auto_basis`).
+  (:func:`hcdamp.expansion.serep.auto_basis`).
 * :func:`basis_aliasing` is the largest sensor auto-MAC inside a given basis.
 * :func:`shape_check` compares the expanded shape with every FE mode (full field,
   mass-weighted): a result that resembles another FE mode more than the paired one, or
-  the paired one by less than :data:`expansion.diagnostics.MIN_PAIRED_MAC`, is flagged.
+  the paired one by less than :data:`hcdamp.expansion.diagnostics.MIN_PAIRED_MAC`, is flagged.
 """
 
 import numpy as np

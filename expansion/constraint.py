@@ -72,7 +72,7 @@ def eliminate(K, M, C):
     K, M : scipy.sparse matrix
         (n, n) stiffness and mass.
     C : scipy.sparse matrix
-        (m, n) sensor rows from :func:`expansion.sensors.map_sensors`.
+        (m, n) sensor rows from :func:`hcdamp.expansion.sensors.map_sensors`.
 
     Returns
     -------

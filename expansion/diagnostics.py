@@ -11,7 +11,7 @@
   Point constraints have no limit in Mindlin theory (the pinned frequencies drift with
   mesh refinement), so the spectrum is per layout *and* mesh.
 * Thresholds below come from the study of
-  :func:`validation.studies.expansion_stability.threshold_study` (built-in 56x52 plate
+  :func:`hcdamp.validation.studies.expansion_stability.threshold_study` (built-in 56x52 plate
   perturbed from nominal -- G_xz -15%, G_yz +10%, densities +5% --, 13 sensors (off-node
   but for 5 of the default layout),
   2% noise, 12 layouts (4 structured, 8 random): 48 EMS/static cases and 396 SEREP bases;
@@ -29,7 +29,7 @@
   to 5: random bases were good in 93% of the cases with cond_2 <= 5, 66% in (5, 10]; every
   own-basis SEREP result with MAC < 0.97 off the aliased layouts had cond_2 5.2-8.7.
 * Spatial aliasing (few sensors, more modes than they separate): the study of
-  :func:`validation.studies.expansion_aliasing.aliasing_study` (built-in 57x53 plate; two
+  :func:`hcdamp.validation.studies.expansion_aliasing.aliasing_study` (built-in 57x53 plate; two
   truths with core shear +30/-15% and -15/+30%, densities +8%, a soft patch; 7, 9 and 11
   sensors in five layout families, 21 layouts; 8 modes; 5% noise: 336 cases and 3024 SEREP
   bases; committed in tests/expansion/data/aliasing_*.csv, checked by

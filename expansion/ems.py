@@ -1,7 +1,7 @@
 """EMS, expansion by mass and stiffness (paper eq. 18), for sensors on or off nodes.
 
 For a measured mode at angular frequency w the unmeasured part solves the dynamic
-stiffness with the sensor constraint (see :mod:`expansion.constraint`):
+stiffness with the sensor constraint (see :mod:`hcdamp.expansion.constraint`):
 ``(K_r - w^2 M_r) psi = -(K_g - w^2 M_g) phi_m``, ``phi = Q psi + G phi_m``.
 K_r - w^2 M_r is symmetric *indefinite* (w lies above the lowest pinned frequencies), so
 it is factorised by sparse LU (SuperLU) in symmetric mode -- diagonal pivots where they

@@ -1,12 +1,12 @@
 """Expand measured modes onto every DOF of a model: EMS, SEREP, static, or ``auto``.
 
 ``auto`` uses EMS wherever its diagnostics are healthy (noise gain and pinned-structure
-gap within the thresholds of :mod:`expansion.diagnostics`); otherwise SEREP on a basis of
-its own: the FE mode the measured mode pairs with (:func:`expansion.aliasing.identify`)
+gap within the thresholds of :mod:`hcdamp.expansion.diagnostics`); otherwise SEREP on a basis of
+its own: the FE mode the measured mode pairs with (:func:`hcdamp.expansion.aliasing.identify`)
 first, then the FE modes nearest in frequency that keep the basis well-conditioned, free of
 modes alike at the sensors (spatial aliasing), with redundancy (at least
 ``SEREP_REDUNDANCY`` sensors per basis mode); if that basis cannot be found, the
-regularised minimum-dynamic-residual expansion (:func:`expansion.serep.mdre`).  SEREP is
+regularised minimum-dynamic-residual expansion (:func:`hcdamp.expansion.serep.mdre`).  SEREP is
 refused where an aliased partner of the paired FE mode lies near the measured frequency
 (the sensors and the frequency cannot tell which was measured), and a SEREP or regularised
 result that resembles another FE mode more than the paired one is rejected: the mode then
@@ -138,7 +138,7 @@ def expand(model, smap, modes, method="auto", noise=0.02, fe=None, serep_basis=N
     noise : float
         Relative sensor noise level for the regularised fallback.
     fe : xarray.Dataset, optional
-        FE modes of the model (:func:`expansion.femodes.fe_modes`) covering at least
+        FE modes of the model (:func:`hcdamp.expansion.femodes.fe_modes`) covering at least
         2x the highest measured frequency; computed when needed and not given.
     serep_basis : sequence of int, optional
         Indices into `fe` of a chosen SEREP basis (``method="serep"``); automatic by default.
@@ -151,7 +151,7 @@ def expand(model, smap, modes, method="auto", noise=0.02, fe=None, serep_basis=N
         (signed relative distance to the nearest coupled pinned frequency),
         ``serep_condition``, ``warning`` ("" when none), ``mpc``; where FE modes were used
         (SEREP forced or considered), else NaN: ``paired_fe_frequency`` (Hz), ``alias_mac`` and
-        ``alias_partner_frequency`` (Hz) of :func:`expansion.aliasing.identify`, ``paired_mac``
+        ``alias_partner_frequency`` (Hz) of :func:`hcdamp.expansion.aliasing.identify`, ``paired_mac``
         (full-field MAC of a SEREP or regularised result with the paired FE mode); and the
         pinned spectrum ``pinned_frequency(pinned)``, ``pinned_coupled(pinned)``.
     """

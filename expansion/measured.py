@@ -48,7 +48,7 @@ def align_measured(modes, channels):
         ``frequency(mode)`` Hz and ``shape(mode, channel)`` (or ``shape(mode, dof)`` with a
         ``channel`` coord on ``dof``), real or complex.
     channels : list of str
-        Sensor names of the :class:`~expansion.sensors.SensorMap`.
+        Sensor names of the :class:`~hcdamp.expansion.sensors.SensorMap`.
 
     Returns
     -------

@@ -14,7 +14,7 @@ coordinates of the DOF table only (the model's element connectivity is not neede
 Constrained edges are not in a model's DOF table.  ``outline`` = (xmin, xmax, ymin, ymax)
 adds the clamped border (w = 0) to the interpolation so sensors between the last free
 node and the edge are mapped; without it such a sensor is outside the mesh.
-A sensor outside the mesh is an :class:`~data.errors.InputError`.  Direction ``+Z``
+A sensor outside the mesh is an :class:`~hcdamp.data.errors.InputError`.  Direction ``+Z``
 reads +w, ``-Z`` reads -w.
 """
 
@@ -182,10 +182,10 @@ def map_sensors(dofs, sensors, outline=None):
     Parameters
     ----------
     dofs : xarray.Dataset
-        The model's DOF table (:func:`data.femodel.dof_table`).
+        The model's DOF table (:func:`hcdamp.data.femodel.dof_table`).
     sensors : xarray.Dataset
         Over ``channel`` with coords ``x``, ``y`` (m) or ``node``, and ``direction``
-        (``+Z``/``-Z``), e.g. from :func:`data.load_sensors` or :func:`read_sensor_table`.
+        (``+Z``/``-Z``), e.g. from :func:`hcdamp.data.load_sensors` or :func:`read_sensor_table`.
     outline : tuple of float, optional
         (xmin, xmax, ymin, ymax), m: a clamped border (w = 0) outside the free nodes.
 

@@ -4,7 +4,7 @@ SEREP writes the expanded shape as a combination of k FE modes fitted to the sen
 ``phi = Phi q``, ``q = (C Phi)^+ phi_m`` with a truncated pseudo-inverse (singular values
 below ``rcond * s_max`` dropped).  Its reliability is the condition number of C Phi and
 the redundancy m - k: with as many modes as sensors the fit is an interpolation that
-follows the noise (:mod:`expansion.diagnostics` warns).
+follows the noise (:mod:`hcdamp.expansion.diagnostics` warns).
 
 The regularised form (:func:`mdre`) keeps many FE modes and penalises the dynamic
 residual instead of truncating: minimise over q
@@ -65,7 +65,7 @@ def auto_basis(fe_frequency, Phi_s, frequency_hz, max_condition, max_modes, firs
     Modes are taken in order of |log(f_fe / f_nearest measured)| (`first` before all) and kept
     while the basis stays below `max_condition`, within `max_modes` and, with `max_auto_mac`,
     free of two modes that look alike at the sensors (sensor auto-MAC above it,
-    :mod:`expansion.aliasing`).
+    :mod:`hcdamp.expansion.aliasing`).
 
     Parameters
     ----------

@@ -1,9 +1,9 @@
 """Static (Guyan) expansion: the deflection of the model under the sensor readings alone.
 
-``phi = T_0 phi_m`` with T_0 the EMS transfer at zero frequency (:func:`expansion.ems.transfer`)
+``phi = T_0 phi_m`` with T_0 the EMS transfer at zero frequency (:func:`hcdamp.expansion.ems.transfer`)
 -- the inertia of the unmeasured DOFs is neglected, so the error grows like
 (f / f_pinned,1)^2 with f_pinned,1 the first frequency of the sensor-pinned structure;
-:mod:`expansion.diagnostics` flags modes too close to it.
+:mod:`hcdamp.expansion.diagnostics` flags modes too close to it.
 """
 
 import numpy as np

@@ -1,13 +1,13 @@
 """The ``hcdamp`` command line.
 
-Each module of :mod:`validation.commands` contributes one subcommand through two
+Each module of :mod:`hcdamp.validation.commands` contributes one subcommand through two
 names: ``register(subparsers)`` adds its parser and sets ``func`` on it, and the
 function it sets takes the parsed arguments and returns an exit status.  Bad input
-becomes one line on stderr and exit status 2 (:mod:`validation.errors`).  A module is
+becomes one line on stderr and exit status 2 (:mod:`hcdamp.validation.errors`).  A module is
 named after its subcommand, so ``hcdamp NAME ...`` imports only that module (the
 scientific stack behind the other commands stays unloaded); ``hcdamp --help`` imports
 them all, and their ``register`` needs no numpy, xarray or scipy (heavy modules are
-imported where a command runs; the choices come from :mod:`validation.choices`).
+imported where a command runs; the choices come from :mod:`hcdamp.validation.choices`).
 """
 
 import argparse
@@ -27,7 +27,7 @@ class _Parser(argparse.ArgumentParser):
 
 
 def command_names():
-    """Names of the subcommands: the modules of :mod:`validation.commands`, sorted."""
+    """Names of the subcommands: the modules of :mod:`hcdamp.validation.commands`, sorted."""
     return sorted(m.name for m in pkgutil.iter_modules(commands.__path__))
 
 

@@ -6,9 +6,9 @@ acrylic 250 x 250 mm patch at the centre, 75% fill, 0.5 g linear sweep 10-1000 H
 1. the virtual test's modal model: L1 (harmonic balance with the describing-function
    maps) when the map for the scene's fill exists, else L0 (rigidly attached particle
    mass) - the report and the console say which;
-2. its exact sine-sweep response at the 13 sensors and the base (:func:`ema.synth.simulate_sweep`)
+2. its exact sine-sweep response at the 13 sensors and the base (:func:`hcdamp.ema.synth.simulate_sweep`)
    with measurement noise, written as UFF 58b and NetCDF;
-3. the NetCDF read back and processed like a real test (:mod:`validation.pipeline`):
+3. the NetCDF read back and processed like a real test (:mod:`hcdamp.validation.pipeline`):
    FRF, modal identification by every method, expansion (auto) onto the built-in plate,
    correlation against the L0 model;
 4. the report (HTML + PDF).
@@ -76,7 +76,7 @@ def virtual_test_model(scene):
     -------
     truth : xarray.Dataset
         ``frequency``, ``damping_ratio``, ``modal_constant(mode, channel)`` (φΓ) and the
-        sensor coords: the input of :func:`ema.synth.simulate_sweep` and the reference of
+        sensor coords: the input of :func:`hcdamp.ema.synth.simulate_sweep` and the reference of
         the speed-vs-accuracy chart.
     fidelity : str
         "L1" or "L0".

@@ -3,7 +3,7 @@
 Every error line names the user's file and the cause: library messages spanning several
 lines are folded into one, operating-system and HDF5 errors are mapped to "no such
 file", "is a directory", "permission denied", "not a NetCDF/HDF5 file", and the
-temporary file of an atomic write is never named (:mod:`data.atomic` renames it back).
+temporary file of an atomic write is never named (:mod:`hcdamp.data.atomic` renames it back).
 
 Warnings raised while a command runs are collected and printed after it, one folded
 ``hcdamp: warning:`` line each.  numpy's own floating-point and reduction warnings

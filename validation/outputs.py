@@ -10,9 +10,9 @@ of named files) right after parsing, before it reads or computes anything, so a 
 * its extension is one the command writes (``out.csv`` is not silently NetCDF);
 * it is not an existing directory, and the nearest existing ancestor of its folder is a
   directory this process may write into (missing folders are created when writing, as
-  :func:`data.atomic.atomic_path` always did).
+  :func:`hcdamp.data.atomic.atomic_path` always did).
 
-Writing itself stays :func:`data.atomic.atomic_path` (temporary file beside the target,
+Writing itself stays :func:`hcdamp.data.atomic.atomic_path` (temporary file beside the target,
 then rename; removed on failure): there is one atomic writer in the project.
 """
 

@@ -100,12 +100,12 @@ def _read_modes(path):
 
 
 def stabilization_diagram(frf, band_hz, max_order):
-    """LSCF stabilization diagram of an FRF dataset over a band (the poles :func:`ema.modal.identify` selects from).
+    """LSCF stabilization diagram of an FRF dataset over a band (the poles :func:`hcdamp.ema.modal.identify` selects from).
 
     Returns
     -------
     xarray.Dataset
-        :func:`ema.modal.stabilization_diagram` output.
+        :func:`hcdamp.ema.modal.stabilization_diagram` output.
     """
     return modal_stabilization_diagram(frf, band_hz, max_order)
 
@@ -214,9 +214,9 @@ def model_from_scene(scene, fidelity="L0"):
     ----------
     scene : dem.coupling.scene.Scene
     fidelity : {"L0", "L1"}
-        L0: bare plate + rigidly attached particle mass (:func:`dem.coupling.lumped.simulate_l0`);
+        L0: bare plate + rigidly attached particle mass (:func:`hcdamp.dem.coupling.lumped.simulate_l0`);
         L1: harmonic balance with the describing-function maps
-        (:func:`dem.coupling.harmonic.solve_scene`); its excited modes' frequency and
+        (:func:`hcdamp.dem.coupling.harmonic.solve_scene`); its excited modes' frequency and
         damping replace the bare plate's, shapes stay the bare plate's.
 
     Returns
@@ -262,10 +262,10 @@ def expand_and_correlate(test, model, sensors, settings):
     Returns
     -------
     expanded : xarray.Dataset
-        :func:`expansion.expand.expand` output.
+        :func:`hcdamp.expansion.expand.expand` output.
     correlation : xarray.Dataset
         ``mac(mode, model_mode)`` at the sensors and ``pair(mode)`` for the report, plus
-        the rest of :func:`expansion.correlate.correlate`'s output.
+        the rest of :func:`hcdamp.expansion.correlate.correlate`'s output.
     cpu_s : float
     """
     t = time.process_time()
@@ -370,7 +370,7 @@ def speed_accuracy(test, reference=None, band_hz=None, extra=None):
 
 def report_inputs(test, model, sensors, settings, *, expanded=None, correlation=None, timings=None,
                   fill_curve=None, commands=(), warnings_=(), title=None, extra_settings=None):
-    """Assemble :class:`validation.report.ReportInputs` from the stages' outputs."""
+    """Assemble :class:`hcdamp.validation.report.ReportInputs` from the stages' outputs."""
     props = load_plate()
     run_warnings = list(warnings_)
     for m, ds in test.modes.items():
@@ -439,7 +439,7 @@ def model_from_spec(spec, fidelity="L0", fmax_hz=2000.0):
 
 def load_test(path):
     """Open a test file: FRFs (.nc/.h5 with ``frf``, .uff/.unv with 58 types 4/5) or any recording
-    :func:`ema.io.read_recording` reads.
+    :func:`hcdamp.ema.io.read_recording` reads.
 
     Returns
     -------
@@ -487,7 +487,7 @@ def report_from_files(test_path, model_spec, out, settings=None, fidelity="L0", 
         Identified modes files (modes schema) to use instead of identifying them; their
         attrs ``method`` names the method.
     sensors : xarray.Dataset, optional
-        Sensor layout (default: the scene's, else :func:`data.load_sensors`).
+        Sensor layout (default: the scene's, else :func:`hcdamp.data.load_sensors`).
     command : str
         The command line, printed in the report.
     progress : callable, optional
@@ -495,7 +495,7 @@ def report_from_files(test_path, model_spec, out, settings=None, fidelity="L0", 
     Returns
     -------
     dict
-        :func:`validation.report.write_report` output.
+        :func:`hcdamp.validation.report.write_report` output.
     """
     from hcdamp.data import load_sensors
     from hcdamp.validation.report import write_report

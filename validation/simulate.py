@@ -2,10 +2,10 @@
 ``hcdamp simulate``, ``hcdamp sweep`` and the studies.
 
 L0 and L1 return model modes directly (L0: the loaded plate's eigenproblem; L1: the
-harmonic-balance surrogate of :mod:`dem.coupling.harmonic`).  L2 writes a virtual
+harmonic-balance surrogate of :mod:`hcdamp.dem.coupling.harmonic`).  L2 writes a virtual
 recording and, like a real test, identifies its modes through the EMA pipeline
-(:func:`ema.frf.estimate_frf` — per dwell for a stepped sine — then
-:func:`ema.modal.identify`); what that needs of the scene is checked before the transient
+(:func:`hcdamp.ema.frf.estimate_frf` — per dwell for a stepped sine — then
+:func:`hcdamp.ema.modal.identify`); what that needs of the scene is checked before the transient
 is computed (:func:`l2_identification_problem`).
 
 Output files by suffix (:func:`write_output`): ``.uff`` / ``.unv`` as Universal File
@@ -116,9 +116,9 @@ def l2_identification_problem(scene, resolution_hz):
 
     Checks what the FRF estimate and the identification of :func:`_identify_l2` need and the
     scene fixes: for a stepped sine, whole cycles left in every dwell after its transient
-    (:func:`ema.dwell.check_schedule`) and :data:`ema.modal.MIN_LINES` dwell frequencies; for
+    (:func:`hcdamp.ema.dwell.check_schedule`) and :data:`hcdamp.ema.modal.MIN_LINES` dwell frequencies; for
     sweeps and random excitation, one Welch segment of ``1/resolution_hz`` s in the excitation
-    and :data:`ema.modal.MIN_LINES` lines in the band.
+    and :data:`hcdamp.ema.modal.MIN_LINES` lines in the band.
 
     Returns
     -------
@@ -172,7 +172,7 @@ def run_fidelity(scene, fidelity, *, resolution_hz=0.5, method="lscf", output=No
         L2: continue a killed run from its checkpoint.
     checkpoint_every_s : float, optional
         L2: wall-clock seconds between checkpoints (default
-        :data:`dem.coupling.transient.CHECKPOINT_EVERY_S`).
+        :data:`hcdamp.dem.coupling.transient.CHECKPOINT_EVERY_S`).
     progress : bool
         L2: tqdm progress bar on stderr.
     harmonics : {1, 2}

@@ -8,7 +8,7 @@ is skipped, so a killed sweep resumes where it stopped.  The case files are comb
 into one xarray Dataset over ``case`` (modal frequency and damping of the excited
 modes, the particle mass acting on the plate, cost).
 
-L1 cases identify damping from their FRFs like a test (:func:`ema.modal.identify`,
+L1 cases identify damping from their FRFs like a test (:func:`hcdamp.ema.modal.identify`,
 half-power by default), beside the harmonic-balance solution's own linearised value
 (``damping_ratio_hb``); the level ``L1-2h`` is L1 with the cells' second harmonic.
 """
@@ -55,14 +55,14 @@ def _plate_key(scene):
 
 
 def ema_modes(frf, modes_l1, method="half-power", tol=0.05):
-    """Identify the L1 FRFs like a test (:func:`ema.modal.identify`) and pair with the L1 modes.
+    """Identify the L1 FRFs like a test (:func:`hcdamp.ema.modal.identify`) and pair with the L1 modes.
 
     Parameters
     ----------
     frf : xarray.Dataset
-        :func:`dem.coupling.harmonic.harmonic_balance` output.
+        :func:`hcdamp.dem.coupling.harmonic.harmonic_balance` output.
     modes_l1 : xarray.Dataset
-        :func:`dem.coupling.harmonic.equivalent_modes` output.
+        :func:`hcdamp.dem.coupling.harmonic.equivalent_modes` output.
     method : {"half-power", "lscf", "circle"}
     tol : float
         Relative frequency distance within which an identified mode pairs.
@@ -98,7 +98,7 @@ def l1_case(scene, n_side=None, bound="mean", ema_method="half-power", harmonics
 
     ``damping_ratio`` is the EMA of the FRFs with `ema_method` (None: skip it, and
     ``damping_ratio`` is then the harmonic balance's linearised value); `harmonics` 2 adds
-    the cells' second harmonic (:func:`dem.coupling.harmonic.solve_scene`).
+    the cells' second harmonic (:func:`hcdamp.dem.coupling.harmonic.solve_scene`).
     """
     from hcdamp.dem.coupling import harmonic
 
@@ -170,7 +170,7 @@ def run_case(scene, fidelity, path):
 
 
 def _other_fidelity(scene, fidelity):
-    """L0 or L2 through :func:`validation.simulate.run_fidelity`, as a per-mode Dataset like :func:`l1_case`'s."""
+    """L0 or L2 through :func:`hcdamp.validation.simulate.run_fidelity`, as a per-mode Dataset like :func:`l1_case`'s."""
     from hcdamp.validation.simulate import run_fidelity
 
     t0 = time.process_time()

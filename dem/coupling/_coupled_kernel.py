@@ -9,7 +9,7 @@ default, 7.9 us).  Per block:
    giving every cell's wall kinematics at each step: absolute deflection
    ``Phi_c q + z_b`` and slopes at the end of the step, rates at mid-step
    (``(x_{n+1} - x_n) / dt``) -- the DEM kernel's contract;
-2. cells: each cell runs the ``K`` steps of :func:`dem.particles.kernels.step_cell`
+2. cells: each cell runs the ``K`` steps of :func:`hcdamp.dem.particles.kernels.step_cell`
    (velocity Verlet) back to back, its state hot in cache, and its wall reactions are
    averaged over the block;
 3. corrector: the plate is advanced over the block again from the block's start under
@@ -25,7 +25,7 @@ the acceleration over each sample interval, identical on every channel, so it ca
 in the transmissibility and keeps impact spikes from aliasing).
 
 The cells' step is compiled INTO this kernel (:data:`_step_cell`, numba IR inlining of
-:func:`dem.particles.kernels.step_cell` and the kernels it calls), never called as a
+:func:`hcdamp.dem.particles.kernels.step_cell` and the kernels it calls), never called as a
 shared symbol.  Numba names the callees in its cached object files with a counter of the
 compiling session, so the copies of ``forces_cell`` linked into ``init_cells``,
 ``step_cells`` and a kernel calling them can carry the same symbol name, and a call
@@ -64,7 +64,7 @@ def _inlined(fn, env):
 _ENV = dict(vars(_K))
 _ENV["build_pair_list"] = _inlined(_K.build_pair_list, _ENV)
 _ENV["forces_cell"] = _inlined(_K.forces_cell, _ENV)
-#: :func:`dem.particles.kernels.step_cell`, inlined with its callees into :func:`coupled_chunk`.
+#: :func:`hcdamp.dem.particles.kernels.step_cell`, inlined with its callees into :func:`coupled_chunk`.
 _step_cell = _inlined(_K.step_cell, _ENV)
 
 
@@ -92,7 +92,7 @@ def coupled_chunk(n_steps, step0, sps, block, A, B, gamma, rows, scale, accel_mi
         Steps to take, global index of the first, steps per output sample, steps per
         coupling block (divides `sps`).
     A, B : numpy.ndarray
-        ``(nm, 2, 2)``, ``(nm, 2)`` exact modal propagators (:func:`dem.coupling.modal.propagator`).
+        ``(nm, 2, 2)``, ``(nm, 2)`` exact modal propagators (:func:`hcdamp.dem.coupling.modal.propagator`).
     gamma : numpy.ndarray
         ``(nm,)`` participation, sqrt(kg).
     rows : numpy.ndarray
@@ -108,7 +108,7 @@ def coupled_chunk(n_steps, step0, sps, block, A, B, gamma, rows, scale, accel_mi
     g_dem : numpy.ndarray
         ``(nm,)`` modal force of the cells over the last block, updated in place.
     ps, hist_pp, hist_pw, nl, ip, cp, en, kin, reaction
-        DEM state (:mod:`dem.particles.kernels` layout), updated in place.
+        DEM state (:mod:`hcdamp.dem.particles.kernels` layout), updated in place.
     dt : float
         Step, s.
     out_qd : numpy.ndarray

@@ -2,9 +2,9 @@
 
 A checkpoint holds every array that decides the rest of the run (modal state, base
 motion, particle states, the recording so far, the step counter) and the SHA-256 of
-the scene's canonical text (:meth:`dem.coupling.scene.Scene.identity`) together with
+the scene's canonical text (:meth:`hcdamp.dem.coupling.scene.Scene.identity`) together with
 the run settings that fix the chunking.  Resuming from a checkpoint of another scene
-or other settings is refused with an :class:`~data.errors.InputError`: it would
+or other settings is refused with an :class:`~hcdamp.data.errors.InputError`: it would
 silently mix two runs; so is an unreadable (truncated, corrupt) file.
 
 A write is atomic against a kill at any moment: the state goes to a temporary file in

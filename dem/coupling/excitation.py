@@ -1,6 +1,6 @@
 """Base acceleration of the shaker table as a function of time.
 
-Every kind of :class:`~dem.coupling.scene.Excitation` is a pure function of absolute time
+Every kind of :class:`~hcdamp.dem.coupling.scene.Excitation` is a pure function of absolute time
 (s, zero at the start of the excitation, after settling), evaluated element-wise, so a
 run cut into chunks (and resumed from a checkpoint) sees exactly the same samples:
 

@@ -6,7 +6,7 @@ sampled by ``n_side x n_side`` representative points at the centres of equal
 sub-squares; each point stands for its share of the patch's cells and loads the plate
 with ``f_p = -D_p a_p``, the cells' dynamic mass times the local absolute
 acceleration, ``D_p = n_p m (mu - i kappa)(|a_p|/g, f)`` from the maps
-(:mod:`dem.coupling.surrogate`).  With ``H_k = Omega_k^2 - w^2 + 2 i zeta_k Omega_k w``
+(:mod:`hcdamp.dem.coupling.surrogate`).  With ``H_k = Omega_k^2 - w^2 + 2 i zeta_k Omega_k w``
 the modal equations (docs/theory.md, "The plate") give::
 
     H Q = -Gamma A_b + Phi_P^T f,      a_P = A_b - w^2 Phi_P Q,
@@ -31,7 +31,7 @@ strong second harmonic, and where ``2 f`` falls on a lightly damped mode that th
 drives (the low flank of (3,1) on (3,3) at 75% fill) the coupled bed dissipates less and
 L1 over-damps by about 20%; with that mode damped, L1 and L2 agree within 2%
 (BENCHMARKS.md, session 4).  ``solve_scene(..., harmonics=2)`` adds the second harmonic
-(:mod:`dem.coupling.two_harmonic`), which brings that case within 5% of L2.
+(:mod:`hcdamp.dem.coupling.two_harmonic`), which brings that case within 5% of L2.
 """
 
 import time
@@ -193,7 +193,7 @@ def harmonic_balance(modes, phi_points, phi_sensors, points, maps, frequency_hz,
     Parameters
     ----------
     modes : xarray.Dataset
-        Retained modes (:func:`dem.coupling.modal.retained_modes`): ``frequency``
+        Retained modes (:func:`hcdamp.dem.coupling.modal.retained_modes`): ``frequency``
         (Hz), ``damping_ratio``, ``participation`` (sqrt(kg)), mass-normalised.
     phi_points : numpy.ndarray
         ``(P, K)`` modal deflection rows at the representative points, m/sqrt(kg).
@@ -482,7 +482,7 @@ def solve_scene(scene, maps=None, frequency_hz=None, n_side=DEFAULT_POINTS_PER_S
         Its excitation must be a sweep or stepped sine (the describing function is
         harmonic); ``amplitude_g`` is the base amplitude, ``f0_hz..f1_hz`` the band.
     maps : sequence of xarray.Dataset, optional
-        One map per patch with particles (default: :func:`dem.coupling.surrogate.load_map`
+        One map per patch with particles (default: :func:`hcdamp.dem.coupling.surrogate.load_map`
         for each patch's fill, material and the scene's contact model).
     frequency_hz : array_like, optional
         Frequencies (default: the excitation band at `resolution_hz`; the stepped-sine
@@ -494,19 +494,19 @@ def solve_scene(scene, maps=None, frequency_hz=None, n_side=DEFAULT_POINTS_PER_S
     build : bool
         Build missing maps (minutes) instead of failing.
     plate_and_modes : tuple, optional
-        ``(plate, modes)`` from :func:`dem.coupling.modal.modal_plate` to reuse.
+        ``(plate, modes)`` from :func:`hcdamp.dem.coupling.modal.modal_plate` to reuse.
     resolution_hz : float
         Default frequency step, Hz.
     harmonics : {1, 2}
-        2: refine with the cells' second harmonic (:func:`dem.coupling.two_harmonic.refine`).
+        2: refine with the cells' second harmonic (:func:`hcdamp.dem.coupling.two_harmonic.refine`).
     maps_2h : sequence of xarray.Dataset, optional
         Two-harmonic maps, one per patch with particles (default:
-        :func:`dem.coupling.second_harmonic.load_map`); only with ``harmonics=2``.
+        :func:`hcdamp.dem.coupling.second_harmonic.load_map`); only with ``harmonics=2``.
 
     Returns
     -------
     solution : xarray.Dataset
-        :func:`harmonic_balance` output, or :func:`dem.coupling.two_harmonic.refine`'s
+        :func:`harmonic_balance` output, or :func:`hcdamp.dem.coupling.two_harmonic.refine`'s
         (attrs add ``cells_per_patch``, ``particle_mass_per_patch_kg``).
     modes_l1 : xarray.Dataset
         :func:`equivalent_modes` of the scene's excited-mode labels.

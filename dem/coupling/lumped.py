@@ -62,7 +62,7 @@ def loaded_modes(scene, plate=None):
     plate : dem.plate.Plate
         The bare plate.
     modes : xarray.Dataset
-        :func:`dem.coupling.modal.retained_modes` of the loaded plate; attrs
+        :func:`hcdamp.dem.coupling.modal.retained_modes` of the loaded plate; attrs
         ``particle_mass_kg``.
     """
     plate = build_plate(scene.plate_properties(), mesh=scene.mesh) if plate is None else plate

@@ -53,7 +53,7 @@ def retained_modes(plate, max_hz, excited_damping, other_damping):
     Returns
     -------
     xarray.Dataset
-        :func:`dem.plate.solve_modes` output restricted to ``frequency <= max_hz``, plus
+        :func:`hcdamp.dem.plate.solve_modes` output restricted to ``frequency <= max_hz``, plus
         ``damping_ratio(mode)``, ``omega(mode)`` (rad/s).
 
     Warns

@@ -2,7 +2,7 @@
 
 A scene is read from TOML (``data/scenes/*.toml``; :func:`load_scene`) or built from a
 dict (:func:`scene_from_dict`) and validated as a whole: every impossible choice is an
-:class:`~data.errors.InputError` with one sentence.  Units are SI unless a key says
+:class:`~hcdamp.data.errors.InputError` with one sentence.  Units are SI unless a key says
 otherwise (``_hz``, ``_g``, ``_s``, ``_m``).
 
 TOML layout (every table optional except ``[[patch]]`` for a treated plate)::
@@ -42,7 +42,7 @@ G = 9.80665
 PAPER_PATCH_SIZE_M = (0.25, 0.25)
 PAPER_PATCH_CELLS = 2400
 EXCITATION_KINDS = ("linear-sweep", "log-sweep", "stepped-sine", "random")
-#: Version of the representative-cell layout (:func:`dem.coupling.transient.representative_points`; 2: the
+#: Version of the representative-cell layout (:func:`hcdamp.dem.coupling.transient.representative_points`; 2: the
 #: mirrored midpoint grid). Part of :meth:`Scene.identity`, so cached runs and checkpoints of another layout are
 #: not reused.
 LAYOUT_VERSION = 2
@@ -220,7 +220,7 @@ class Scene:
         every excited mode within ``target_accuracy`` of the patch's full set of cells - the
         mean of ``phi^2`` (the particle mass, added mass and dissipation the mode sees) and of
         ``phi`` (the force of the bed's weight and inertia on it);
-        :func:`dem.coupling.transient.auto_n_rep`.  It needs the scene's modal plate, so it
+        :func:`hcdamp.dem.coupling.transient.auto_n_rep`.  It needs the scene's modal plate, so it
         is computed once per scene and patch and remembered.
         """
         if patch.n_rep == "auto":
@@ -429,7 +429,7 @@ def scene_from_dict(d):
 
 
 def contact_model(scene, patch):
-    """The :class:`dem.particles.contact.ContactModel` of `patch`'s particles in `scene`."""
+    """The :class:`hcdamp.dem.particles.contact.ContactModel` of `patch`'s particles in `scene`."""
     mats = load_materials()
     return ContactModel(
         particle=mats[patch.material],

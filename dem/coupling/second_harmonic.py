@@ -77,7 +77,7 @@ class SecondHarmonicGrid:
     cells, cycles, discard_cycles : int
         Independent cells (own packing) per point, measured and dropped cycles.
     run_in_g, run_in_hz, run_in_cycles : float, float, int
-        Run-in of the shared bed (as :class:`dem.coupling.surrogate.MapGrid`).
+        Run-in of the shared bed (as :class:`hcdamp.dem.coupling.surrogate.MapGrid`).
     dt_s : float
         DEM time step, s.
     seed : int
@@ -123,7 +123,7 @@ def wall_motion(harmonics, omega, t, dt):
 
     The wall acceleration is ``Re[sum_k a_k e^{i k w t}]`` (m/s^2, ``harmonics = (a_1, a_2,
     ...)``): the displacement is written at the step times `t`, the velocity half a step
-    earlier (the engine's leapfrog convention, as in :func:`dem.particles.kernels.run_harmonic`).
+    earlier (the engine's leapfrog convention, as in :func:`hcdamp.dem.particles.kernels.run_harmonic`).
     """
     kin = np.zeros((t.size, 6))
     th = t - 0.5 * dt

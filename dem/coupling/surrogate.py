@@ -6,7 +6,7 @@ harmonic is written as an equivalent mass and an equivalent viscous damping::
 
     F_on_plate = -m_eq z'' - c_eq z'     (first harmonic; complex: F = -(m_eq - i c_eq / w) a)
 
-Both are measured with the cell engine of :mod:`dem.particles` on a grid of
+Both are measured with the cell engine of :mod:`hcdamp.dem.particles` on a grid of
 ``Gamma`` (peak acceleration in g) x frequency, per particle count (fill fraction),
 material and contact model, and stored in the dimensionless form
 
@@ -24,7 +24,7 @@ Assumptions (stated in every map's attrs):
 * vertical harmonic wall motion only: the walls' tilt (slopes of the plate, ~3% of
   the deflection at the particles' heights) and its moments are neglected;
 * single harmonic: the force's higher harmonics do not feed back on the plate (the
-  two-harmonic maps of :mod:`dem.coupling.second_harmonic` add the second);
+  two-harmonic maps of :mod:`hcdamp.dem.coupling.second_harmonic` add the second);
 * gravity along -Z, the cell level with the plate;
 * below the smallest ``Gamma`` of a map the bed is held at that ``Gamma``'s values
   (below 1 g the bed rests on the floor and ``mass_ratio`` -> 1); beyond the largest
@@ -108,7 +108,7 @@ class MapGrid:
     run_in_g, run_in_hz, run_in_cycles : float, float, int
         Run-in of the shared bed before any point: ``run_in_cycles`` cycles of a pure sine
         of ``run_in_g`` (g) at ``run_in_hz`` (Hz), then settled again (0 cycles: none);
-        the defaults are L2's (:mod:`dem.particles.runin`).  From a fresh
+        the defaults are L2's (:mod:`hcdamp.dem.particles.runin`).  From a fresh
         pour, kappa at 500 Hz fell by 0.1-0.4 (1.0-1.5 g) over the first 100-300 cycles,
         so a map measured on cycles 4-20 of a fresh pour over-damps against a bed that has
         been shaken for longer; after the run-in the points stay within their scatter.

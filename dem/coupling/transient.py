@@ -1,7 +1,7 @@
 """Fidelity L2: the coupled DEM-plate transient of the paper, as a virtual shaker test.
 
-The modal plate (:mod:`dem.coupling.modal`) and ``N_rep`` representative DEM cells per
-patch run in one numba time loop (:mod:`dem.coupling._coupled_kernel`), in chunks of
+The modal plate (:mod:`hcdamp.dem.coupling.modal`) and ``N_rep`` representative DEM cells per
+patch run in one numba time loop (:mod:`hcdamp.dem.coupling._coupled_kernel`), in chunks of
 steps per Python call for progress, checkpoints and resumption:
 
 * Representative cells sit on a midpoint grid of their patch, mirrored about its axes
@@ -9,15 +9,15 @@ steps per Python call for progress, checkpoints and resumption:
   walls follow the plate's ABSOLUTE deflection (``Phi q + z_b``) and slopes there; its
   wall reactions times ``cells / N_rep`` act back as consistent nodal loads.
 * Start: the spheres are deposited and settled under gravity in cells at rest
-  (:meth:`dem.particles.engine.CellEnsemble.settle`), run in (``scene.run_in_cycles``
-  of a 2 g, 250 Hz sine, :meth:`~dem.particles.engine.CellEnsemble.run_in`) and settled
+  (:meth:`hcdamp.dem.particles.engine.CellEnsemble.settle`), run in (``scene.run_in_cycles``
+  of a 2 g, 250 Hz sine, :meth:`~hcdamp.dem.particles.engine.CellEnsemble.run_in`) and settled
   again, the walls level and uncoupled; the plate is pre-deflected by their
   weight (``q_0 = Omega^-2 Phi^T f_weight``), the spheres are moved with it, and plate and
   cells then settle together for ``scene.settle_s`` before the excitation starts.
   The plate's own weight is a static offset of a linear system and is left out.
 * Output: a virtual recording (13 sensors + base, ``scene.fs``) of the absolute
   accelerations, averaged over each sample interval (a boxcar, identical on every
-  channel), in the recording schema (:mod:`dem.coupling.virtual`).
+  channel), in the recording schema (:mod:`hcdamp.dem.coupling.virtual`).
 
 The result states the cells each simulated cell stands for and the particle mass
 acting on the plate (attrs ``cells_per_representative``, ``particle_mass_kg``, per
@@ -238,7 +238,7 @@ def run_steps(scene):
 
 
 def run_fingerprint(scene):
-    """Fingerprint of an L2 run of `scene` (:func:`dem.coupling.checkpoint.fingerprint`): its checkpoints carry it.
+    """Fingerprint of an L2 run of `scene` (:func:`hcdamp.dem.coupling.checkpoint.fingerprint`): its checkpoints carry it.
 
     The scene identity and the settings that fix the chunking; ``v3``: the coupled kernel
     with the cells' step inlined (checkpoints of earlier kernels are refused).
@@ -301,7 +301,7 @@ def simulate_l2(scene, checkpoint=None, resume=False, checkpoint_every_s=CHECKPO
     ----------
     scene : dem.coupling.scene.Scene
     checkpoint : str or os.PathLike, optional
-        Checkpoint file (``.npz``), written atomically (:func:`dem.coupling.checkpoint.save_checkpoint`)
+        Checkpoint file (``.npz``), written atomically (:func:`hcdamp.dem.coupling.checkpoint.save_checkpoint`)
         after the first chunk that ends `checkpoint_every_s` of wall time after the last
         write, and removed at the end of a completed run.  A run killed at any moment
         (during a write too) and resumed gives the recording of the uninterrupted run, bit
@@ -317,7 +317,7 @@ def simulate_l2(scene, checkpoint=None, resume=False, checkpoint_every_s=CHECKPO
         machine's speed, for tests).
     keep_checkpoint : bool
         Leave the last checkpoint in place at the end, for a caller that removes it
-        (:func:`dem.coupling.checkpoint.remove_checkpoint`) once it has stored the recording:
+        (:func:`hcdamp.dem.coupling.checkpoint.remove_checkpoint`) once it has stored the recording:
         a kill in between then still resumes.
     progress : bool
         tqdm progress bar with ETA on stderr.

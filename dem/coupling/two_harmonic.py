@@ -1,9 +1,9 @@
 """Two-harmonic balance of the modal plate with describing-function cells (L1, ``harmonics = 2``).
 
-The single-harmonic balance (:mod:`dem.coupling.harmonic`) drops the second harmonic of
+The single-harmonic balance (:mod:`hcdamp.dem.coupling.harmonic`) drops the second harmonic of
 the cells' wall force.  Here it drives the plate at ``2 w`` and the walls' second
 harmonic feeds back on the cells through the two-harmonic maps
-(:mod:`dem.coupling.second_harmonic`).  With the point accelerations ``a1`` (at ``w``)
+(:mod:`hcdamp.dem.coupling.second_harmonic`).  With the point accelerations ``a1`` (at ``w``)
 and ``a2`` (at ``2 w``), the cells' forces ``F1 = -m d1 a1`` and ``F2 = -m nu a1^2/|a1|``
 (``m``: the particle mass a point carries) and the plate's point receptances ``G(w) =
 w^2 Phi_P H(w)^-1 Phi_P^T``, the balance is::
@@ -146,15 +146,15 @@ def refine(solution, modes, phi_points, phi_sensors, maps, maps_2h, bound="mean"
     Parameters
     ----------
     solution : xarray.Dataset
-        :func:`dem.coupling.harmonic.harmonic_balance` output (its frequencies, points
+        :func:`hcdamp.dem.coupling.harmonic.harmonic_balance` output (its frequencies, points
         and base amplitude are used).
     modes, phi_points, phi_sensors :
-        As for :func:`dem.coupling.harmonic.harmonic_balance`; `modes` must reach twice
+        As for :func:`hcdamp.dem.coupling.harmonic.harmonic_balance`; `modes` must reach twice
         the top frequency.
     maps : sequence of xarray.Dataset
         The single-harmonic maps, one per patch.
     maps_2h : sequence of xarray.Dataset
-        The two-harmonic maps (:mod:`dem.coupling.second_harmonic`), one per patch.
+        The two-harmonic maps (:mod:`hcdamp.dem.coupling.second_harmonic`), one per patch.
     bound : {"mean", "lo", "hi"}
         Single-harmonic map estimate.
     tol : float

@@ -1,6 +1,6 @@
 """Python API of the cell DEM: an ensemble of independent cells advanced together.
 
-:class:`CellEnsemble` owns the state arrays of :mod:`dem.particles.kernels` (layout
+:class:`CellEnsemble` owns the state arrays of :mod:`hcdamp.dem.particles.kernels` (layout
 documented there) and wraps the kernels: deposition and settling, stepping under given
 wall kinematics, harmonic and prescribed motion, energies.  Every cell holds spheres of
 one material; cells never interact.
@@ -33,7 +33,7 @@ MIN_IMPACT_SPEED = 0.05  # m/s, floor of the impact-speed estimate (settling, lo
 def default_contact(tangential="mindlin", **overrides):
     """Table 2's acrylic spheres in aluminium cells with `tangential` friction model.
 
-    ``overrides`` replace :class:`~dem.particles.contact.ContactModel` fields.
+    ``overrides`` replace :class:`~hcdamp.dem.particles.contact.ContactModel` fields.
     """
     mats = load_materials()
     fields = dict(
@@ -342,7 +342,7 @@ class CellEnsemble:
         A poured and settled bed compacts under vibration, and its dissipation near
         lift-off falls with it over the first few hundred cycles; a run-in brings the bed
         to the state a test article's particles are in after its first sweeps
-        (:mod:`dem.particles.runin`).
+        (:mod:`hcdamp.dem.particles.runin`).
         """
         check_run_in(accel_g, frequency_hz, cycles)
         if cycles == 0:

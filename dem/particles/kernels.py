@@ -2,7 +2,7 @@
 
 Every function here takes only numpy arrays and scalars, so it can be called from
 another ``@njit`` function (the coupled plate-DEM transient does that).  The Python
-API is :mod:`dem.particles.engine`; this module holds no Python objects.
+API is :mod:`hcdamp.dem.particles.engine`; this module holds no Python objects.
 
 Frames and conventions
 ----------------------
@@ -10,7 +10,7 @@ Particle positions are inertial, in metres, with the origin at the rest position
 the cell centre (mid-height of the core), Z up, gravity along -Z.  The cell moves
 rigidly with the plate at its centre: deflection ``w`` (m) along Z and the small
 rotation theta = (dw/dy, -dw/dx, 0) (right-handed, so ROTX = +dw/dy and
-ROTY = -dw/dx as in :mod:`data.femodel`).  A cell-frame point p moves to
+ROTY = -dw/dx as in :mod:`hcdamp.data.femodel`).  A cell-frame point p moves to
 (0, 0, w) + p + theta x p; wall velocity at a point q (relative to the centre) is
 (0, 0, dw/dt) + dtheta/dt x q.  Wall inward unit normals are the normalised
 n0 + theta x n0 (the paper's eqs 7-10 with eq 10's sign and eq 7's tilt corrected):

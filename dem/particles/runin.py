@@ -4,7 +4,7 @@ A bed settled from a random pour is not stationary under vibration: near lift-of
 dissipation falls by up to 40% over its first 100-300 cycles (BENCHMARKS.md, session 4).
 L2's representative cells and the L1 maps' cells therefore get the same run-in, a pure
 sine of :data:`RUN_IN_G` at :data:`RUN_IN_HZ` for :data:`RUN_IN_CYCLES` cycles, and are
-settled again (:meth:`dem.particles.engine.CellEnsemble.run_in`).  After it the map points
+settled again (:meth:`hcdamp.dem.particles.engine.CellEnsemble.run_in`).  After it the map points
 stay within their scatter.
 """
 

@@ -7,7 +7,7 @@ nodes numbered from 0 row by row, global DOF ``3 * node + (0, 1, 2)``):
 ``build_plate(props=None, mesh="112x104", edge_rotational_stiffness=None, element_scale=None) -> Plate``
     Assembled model (``DEFAULT_MESH`` = "112x104": first 12 frequencies within 0.17% of
     converged; "56x52" is 4x cheaper and within 0.7%).  ``plate.fe`` is a
-    :class:`data.femodel.FEModel` (M, K, DOF table) over the free DOFs; ``plate.K``/``plate.M`` are over all DOFs; ``plate.free`` /
+    :class:`hcdamp.data.femodel.FEModel` (M, K, DOF table) over the free DOFs; ``plate.K``/``plate.M`` are over all DOFs; ``plate.free`` /
     ``plate.boundary`` index them; ``plate.transmission`` (T) and ``plate.base_load``
     (``M_ss T + M_sb 1_b``) describe base excitation; ``plate.total_mass`` in kg;
     ``plate.expand(u_free)`` scatters to all DOFs.  ``element_scale`` scales the

@@ -70,7 +70,7 @@ def sandwich_section(props=None):
     Parameters
     ----------
     props : data.PlateProperties, optional
-        Geometry and materials (SI units); Table 1 (:func:`data.load_plate`) by default.
+        Geometry and materials (SI units); Table 1 (:func:`hcdamp.data.load_plate`) by default.
 
     Returns
     -------

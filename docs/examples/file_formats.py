@@ -1,7 +1,7 @@
 """One recording, three file formats: CSV, NetCDF and UFF 58b, written and read back.
 
 A short synthetic sweep (2 s, 14 channels at 12.8 kHz) is written in each format hcdamp reads, read
-back with :func:`ema.read_recording` (which picks the reader by the file's extension), and compared
+back with :func:`hcdamp.ema.read_recording` (which picks the reader by the file's extension), and compared
 with the original.  Then its FRFs are written as NetCDF and UFF 58, and identified modes as CSV, the
 layout ``hcdamp expand`` reads.  The files go to a temporary folder, removed at the end.
 """

@@ -2,7 +2,7 @@
 
 Two measurements (hand-run, not collected by the default test command):
 
-1. ``write``: :func:`dem.coupling.checkpoint.save_checkpoint` (temporary file, fsync,
+1. ``write``: :func:`hcdamp.dem.coupling.checkpoint.save_checkpoint` (temporary file, fsync,
    rename) of the state the paper's centre scene holds half-way through its 99 s sweep
    (the largest array is the recorded modal velocity so far), timed over `--repeat` writes;
    the overhead at an interval ``T`` is ``write time / T``.
@@ -10,7 +10,7 @@ Two measurements (hand-run, not collected by the default test command):
    run without checkpoints and with a checkpoint after every chunk, side by side, wall and
    CPU time.
 
-3. ``kernel``: CPU time of one chunk of :func:`dem.coupling._coupled_kernel.coupled_chunk`
+3. ``kernel``: CPU time of one chunk of :func:`hcdamp.dem.coupling._coupled_kernel.coupled_chunk`
    from the test scene's state after 3 chunks (median of 5), to compare kernel versions
    (run it in each tree).
 

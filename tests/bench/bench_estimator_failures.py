@@ -3,10 +3,10 @@
 Run by hand (from the repository root):
     python tests/bench/bench_estimator_failures.py [--clean 20] [--failure-seeds 3] [--eight 12]
 
-* clean cases (:func:`validation.studies.estimator_warnings.clean_case`, seeds 0..clean-1): five random,
+* clean cases (:func:`hcdamp.validation.studies.estimator_warnings.clean_case`, seeds 0..clean-1): five random,
   well-separated modes, random damping and shapes, 0.5-1% noise; false-alarm rate = warned among the
   accurate estimates, per method, with a 95% Wilson interval;
-* failure cases of the stability maps (:func:`~validation.studies.estimator_warnings.failure_cases`,
+* failure cases of the stability maps (:func:`~hcdamp.validation.studies.estimator_warnings.failure_cases`,
   seeds 0..failure_seeds-1): miss rate = neither warned nor null among the wrong or lost estimates;
 * eight-mode cases (close pair 1.0-1.2 ζf apart at ζ = 0.010, a shoulder pair ~33 Hz apart with bandwidths
   13-20 Hz, 5% noise; ``tests/ema_modal/test_defaults.py``): modes dropped (no reported mode within 0.5%,

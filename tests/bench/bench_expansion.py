@@ -6,11 +6,11 @@ Contenders, each timed in process CPU time (``time.process_time``; SuperLU is si
 after one untimed warm-up of every contender, interleaved in a fresh random order in every
 repeat, medians over the repeats:
 
-* ``ems alone``: elimination of the sensor constraint (:func:`expansion.constraint.eliminate`)
-  + :func:`expansion.ems.ems` with ``transfers=False`` (the expanded shapes only);
+* ``ems alone``: elimination of the sensor constraint (:func:`hcdamp.expansion.constraint.eliminate`)
+  + :func:`hcdamp.expansion.ems.ems` with ``transfers=False`` (the expanded shapes only);
 * ``ems as expand runs it``: elimination + ``ems(..., transfers=True)`` (each mode's full
-  n x 13 transfer matrix) + :func:`expansion.diagnostics.noise_gain` per mode -- the EMS part
-  of :func:`expansion.expand.expand`;
+  n x 13 transfer matrix) + :func:`hcdamp.expansion.diagnostics.noise_gain` per mode -- the EMS part
+  of :func:`hcdamp.expansion.expand.expand`;
 * ``peer``: four ``scipy.sparse.linalg.spsolve`` calls (default SuperLU, COLAMD, one
   right-hand side) on the same reduced systems, with the same back-substitution
   ``Q psi + G phi_m`` (the elimination is given to it for free);

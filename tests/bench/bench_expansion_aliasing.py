@@ -4,7 +4,7 @@ Run by hand from a clone (about 6 min of CPU for the full study):
   python tests/bench/bench_expansion_aliasing.py [--counts 7 9 11] [--random 3] [--truths A B] \
       [--write tests/expansion/data]
 
-Runs :func:`validation.studies.expansion_aliasing.aliasing_study` (truths with core shear +30/-15 %,
+Runs :func:`hcdamp.validation.studies.expansion_aliasing.aliasing_study` (truths with core shear +30/-15 %,
 densities +8 %, a soft patch; 5 % noise; layout families default subset, grid, cross, diagonal,
 random) and prints per layout family and sensor count the misses (MAC < 0.9 unwarned) and false
 alarms (warned, MAC >= 0.97) of auto, forced EMS and forced SEREP, the shared-basis SEREP of the

@@ -4,10 +4,10 @@ Run by hand:
   python tests/bench/bench_expansion_thresholds.py [--mesh 56x52] [--random 8] \
       [--write tests/expansion/data]
 
-Runs :func:`validation.studies.expansion_stability.threshold_study` (truth = built-in plate with
+Runs :func:`hcdamp.validation.studies.expansion_stability.threshold_study` (truth = built-in plate with
 G_xz -15%, G_yz +10%, densities +5%; 13 sensors, 2% noise; 4 structured + N random
 layouts) and prints the case table, the SEREP basis summary, the separations
-(:func:`~validation.studies.expansion_stability.derive_thresholds`) and the code's thresholds.
+(:func:`~hcdamp.validation.studies.expansion_stability.derive_thresholds`) and the code's thresholds.
 With --write, stores the two tables as CSV (threshold_cases.csv, threshold_serep.csv) for
 tests/expansion/test_thresholds.py.  The naive side-by-side is forced EMS vs auto.
 """

@@ -1,8 +1,8 @@
 """H3's maps: the 75%-fill describing-function map with the roughness stiffness floor, and its control.
 
-Both use the same coarse grid (:func:`validation.studies.hypotheses.h3_grid`: 10 accelerations,
+Both use the same coarse grid (:func:`hcdamp.validation.studies.hypotheses.h3_grid`: 10 accelerations,
 5 frequencies, 4 cells x 2 blocks, dt 0.5 us); the control keeps Table 2's modulus, H3 multiplies
-the spheres' Young's modulus by :data:`validation.studies.hypotheses.H3_MODULUS_SCALE` (7.9).
+the spheres' Young's modulus by :data:`hcdamp.validation.studies.hypotheses.H3_MODULUS_SCALE` (7.9).
 Writes ``control.h5`` and ``stiffness-floor.h5`` into the folder given (default ``h3_maps``)
 and prints each build's wall and CPU time; then score them with
 ``hcdamp study hypotheses --maps h3_maps``.

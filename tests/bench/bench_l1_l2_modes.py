@@ -17,7 +17,7 @@ Run by hand (one process per mode group to use both cores):
     python tests/bench/bench_l1_l2_modes.py OUT_DIR --table N_REP [N_REP ...]
 
 ``--layout "0,0;0.2,0"`` copies the centre patch to these centres (m; the humps file is per OUT_DIR, so
-give each layout its own).  ``--harmonics 2`` runs L1 with the cells' second harmonic (:mod:`dem.coupling.two_harmonic`; the
+give each layout its own).  ``--harmonics 2`` runs L1 with the cells' second harmonic (:mod:`hcdamp.dem.coupling.two_harmonic`; the
 same L2 recordings).  ``--damping "(3,3)=0.2"`` overrides an excited mode's modal damping in both (a diagnostic: which
 neighbouring mode the cells' second harmonic drives); each case also records the 1Z acceleration's
 second-harmonic ratio per line (``L2_second_harmonic_1Z``).

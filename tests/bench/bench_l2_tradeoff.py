@@ -1,6 +1,6 @@
 """The simulator trade-off's L2 grid (issue 7): mode (1,1) damping error vs CPU time over N_rep, dt, dwell.
 
-Runs the ``full`` grid of :data:`validation.studies.simulator_tradeoff.L2_GRIDS` (each case an L2
+Runs the ``full`` grid of :data:`hcdamp.validation.studies.simulator_tradeoff.L2_GRIDS` (each case an L2
 coupled transient of the paper's centre patch at 75% fill, stepped sine across mode (1,1), reduced by
 ``sdof_fit``), split over worker processes that share one case cache (finished cases are read back,
 a killed case resumes from its checkpoint), then the study with L0 and L1 on the same lines, its

@@ -3,8 +3,8 @@
 Run by hand:  python tests/bench/bench_modal.py [--runs 5]
 Writes a Markdown table to stdout (copied into BENCHMARKS.md (modal)).
 
-Data: the exact base-excited sweep of :mod:`ema.synth` (paper's four modes + six weak ones,
-13 channels + base, 100 s, 1% noise), processed by :func:`ema.frf.estimate_frf` (Hann, 0.5 Hz,
+Data: the exact base-excited sweep of :mod:`hcdamp.ema.synth` (paper's four modes + six weak ones,
+13 channels + base, 100 s, 1% noise), processed by :func:`hcdamp.ema.frf.estimate_frf` (Hann, 0.5 Hz,
 2/3 overlap) to 13 FRFs x 1761 lines (120-1000 Hz); and 130 analytic FRFs (13 x 10 grid,
 1% complex noise) for the large LSCF case.  Peer: sdypy-ema 0.31 LSCF (its `pol_order_high=N`
 computes denominator orders 2, 4, ..., 2N; ours is run on the same orders), poles picked by

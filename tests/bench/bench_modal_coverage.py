@@ -4,7 +4,7 @@ Run by hand:  python tests/bench/bench_modal_coverage.py [--seeds 30] [--noise 0
               [--workers 2] [--cache DIR]
 Writes a Markdown table to stdout (copied into BENCHMARKS.md, modal session 2).
 
-Data: the exact base-excited sweep of :mod:`ema.synth` (paper's four modes + six weak ones, 13 channels +
+Data: the exact base-excited sweep of :mod:`hcdamp.ema.synth` (paper's four modes + six weak ones, 13 channels +
 base, 100 s, 10-1000 Hz, 0.5 g) simulated once without noise; each realisation adds white noise of the given
 fraction of each channel's RMS exactly as ``simulate_sweep(noise=...)`` does (seeded), then
 ``estimate_frf`` (H1, Hann, 0.5 Hz, 2/3 overlap, 120-1000 Hz) and the three methods.  For each method,

@@ -1,7 +1,7 @@
 """Per-cell describing function inside L2 vs the L1 map vs the bare cell engine (issue 7, (3,1) at 75%).
 
 Decisive experiment for the residual L1/L2 gap on mode (3,1): the coupled transient
-(:func:`dem.coupling.transient.simulate_l2`'s loop, replicated here with probes, one
+(:func:`hcdamp.dem.coupling.transient.simulate_l2`'s loop, replicated here with probes, one
 output sample per kernel call) records for every representative cell, over the second
 half of each stepped-sine dwell,
 

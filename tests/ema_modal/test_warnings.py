@@ -1,6 +1,6 @@
 """Warnings only where the estimate is at risk: few false alarms on clean modes, no miss on known failures.
 
-The rates are defined in :mod:`validation.studies.estimator_warnings`; the bench
+The rates are defined in :mod:`hcdamp.validation.studies.estimator_warnings`; the bench
 ``tests/bench/bench_estimator_failures.py`` measures them over many seeds
 (docs/notes/2026-12-19-estimator-failures.md).  Before the fix of the default band and of the
 per-mode notes, every mode of a clean case with an unknown window was flagged.

@@ -1,6 +1,6 @@
 """``hcdamp plate``: modes, model updating and FE export of the built-in sandwich plate.
 
-:mod:`dem.plate` is imported when a subcommand runs, not when the parser is built.
+:mod:`hcdamp.dem.plate` is imported when a subcommand runs, not when the parser is built.
 """
 
 import contextlib

@@ -1,4 +1,4 @@
-"""``hcdamp simulate``: the virtual shaker test at fidelity L0, L1 or L2 (:mod:`validation.simulate`).
+"""``hcdamp simulate``: the virtual shaker test at fidelity L0, L1 or L2 (:mod:`hcdamp.validation.simulate`).
 
 ``-o`` writes the recording (L2) or the FRFs (L0, L1): ``.uff`` / ``.unv`` as UFF 58b,
 ``.nc`` / ``.nc4`` / ``.h5`` / ``.hdf5`` as NetCDF (another suffix is refused before the run).
@@ -81,7 +81,7 @@ def _centre(text):
 
 
 def apply_overrides(d, fill=None, patches=None, n_rep=None, excitation=None, duration=None):
-    """Apply command-line overrides to a scene dict (TOML layout of :mod:`dem.coupling.scene`)."""
+    """Apply command-line overrides to a scene dict (TOML layout of :mod:`hcdamp.dem.coupling.scene`)."""
     d = dict(d)
     plist = [dict(p) for p in d.get("patch", [])]
     if patches is not None:

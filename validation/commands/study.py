@@ -3,10 +3,10 @@
 * ``tradeoff``: EMA damping error vs CPU time over FRF resolution and overlap, per method
   (part ``ema``); expansion MAC error vs CPU time per method (``expansion``); the
   simulator's L0 and L1 (points per side, frequency step) damping error vs CPU (``simulator``).
-* ``stability``: EMA damping error vs Δf/(ζf) with :data:`ema.modal.RESOLUTION` marked
+* ``stability``: EMA damping error vs Δf/(ζf) with :data:`hcdamp.ema.modal.RESOLUTION` marked
   (``ema``); EMA damping error vs noise and vs the separation of two modes
   (``ema-maps``); EMS MAC vs the gap to the pinned spectrum with
-  :data:`expansion.diagnostics.MIN_PINNED_GAP` marked (``expansion``); DEM restitution
+  :data:`hcdamp.expansion.diagnostics.MIN_PINNED_GAP` marked (``expansion``); DEM restitution
   error vs dt with the engine's step limit marked (``dem``).
 * ``representation``: L1 damping vs acting cells at Table 5's fills, the acting cells
   matching each mode, and the error against the experiment.

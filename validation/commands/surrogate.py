@@ -3,7 +3,7 @@
 ``hcdamp surrogate build [--fill F ...] [-o FILE | --ship]`` runs the cell engine on the
 map grid and writes one HDF5 map per fill fraction (user cache by default, ``--ship``
 into ``data/maps/``); ``--harmonics 2`` builds the two-harmonic maps instead
-(:mod:`dem.coupling.second_harmonic`).  ``hcdamp surrogate table5`` runs the harmonic balance of the
+(:mod:`hcdamp.dem.coupling.second_harmonic`).  ``hcdamp surrogate table5`` runs the harmonic balance of the
 paper's centre patch for the six fill fractions (and the two-patch case) and prints the
 comparison with Tables 3 and 5.
 """

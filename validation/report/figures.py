@@ -7,7 +7,7 @@ docs/formats.md:
 
 * frf: ``frf(frequency, response, reference)`` complex, ``coherence(...)``;
 * modes: ``frequency(mode)`` (Hz), ``damping_ratio(mode)``, ``shape(mode, dof)``;
-* stabilization (:func:`ema.stabilization.diagram`): over ``pole``, ``order``,
+* stabilization (:func:`hcdamp.ema.stabilization.diagram`): over ``pole``, ``order``,
   ``frequency`` (Hz) and booleans ``stable_frequency``, ``stable_damping``, ``stable``;
 * expanded shapes: ``shape(mode, dof)`` with dof coords ``x``, ``y`` (m) and
   ``component`` (only ``UZ`` is drawn).
@@ -272,7 +272,7 @@ def damping_vs_fill(table5, ours=()):
     Parameters
     ----------
     table5 : xarray.Dataset
-        :func:`data.load_damping_table` (``exp``, ``comp`` over fill_fraction, mode).
+        :func:`hcdamp.data.load_damping_table` (``exp``, ``comp`` over fill_fraction, mode).
     ours : xarray.DataArray or sequence of them
         ``damping_ratio(fill_fraction, mode)`` series, same ``mode`` numbering (NaN where
         a mode was not identified); attrs ``label`` names each.  A single fill fraction

@@ -32,8 +32,8 @@ def render_html(inputs, sections):
     inputs : validation.report.content.ReportInputs
         For the title, settings, commands and warnings.
     sections : list of validation.report.content.Section
-        What :func:`validation.report.content.sections` returned, rasterized
-        (:func:`validation.report.content.rasterize`).
+        What :func:`hcdamp.validation.report.content.sections` returned, rasterized
+        (:func:`hcdamp.validation.report.content.rasterize`).
 
     Returns
     -------

@@ -76,9 +76,9 @@ def write_pdf(inputs, sections, path):
     ----------
     inputs : validation.report.content.ReportInputs
     sections : list of validation.report.content.Section
-        Rasterized (:func:`validation.report.content.rasterize`).
+        Rasterized (:func:`hcdamp.validation.report.content.rasterize`).
     path : pathlib.Path
-        Destination (write through :func:`data.atomic.atomic_path`).
+        Destination (write through :func:`hcdamp.data.atomic.atomic_path`).
 
     Returns
     -------

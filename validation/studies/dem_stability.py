@@ -5,7 +5,7 @@ gravity; the Tsuji-Hertz law with eq 15's damping gives exactly the pair's resti
 e at every speed (tests/dem/test_particles_contact.py), so ``e_numerical / e - 1`` is
 the integrator's error.  Eight start phases (the contact starting at different points
 of a step) give the worst case.  The step is swept in multiples of the limit the engine
-enforces (:func:`dem.particles.engine.time_step_limit`, a tenth of the contact time at
+enforces (:func:`hcdamp.dem.particles.engine.time_step_limit`, a tenth of the contact time at
 the declared impact speed); above it the engine refuses unless ``allow_unstable_dt``,
 which this study sets.  The limit is tested against this map
 (tests/studies/test_studies_stability.py).
@@ -37,7 +37,7 @@ def wall_restitution(speed, dt, contact=None, phases=PHASES):
     dt : float
         Time step, s (not checked against the limit).
     contact : dem.particles.contact.ContactModel, optional
-        Default :func:`dem.particles.engine.default_contact`.
+        Default :func:`hcdamp.dem.particles.engine.default_contact`.
     phases : int
 
     Returns
@@ -64,7 +64,7 @@ def restitution_map(dt_factors=(0.1, 0.3, 0.5, 0.7, 1.0, 1.5, 2.0, 3.0, 5.0), sp
     Parameters
     ----------
     dt_factors : sequence of float
-        Time steps as multiples of :func:`~dem.particles.engine.time_step_limit` at the speed.
+        Time steps as multiples of :func:`~hcdamp.dem.particles.engine.time_step_limit` at the speed.
     speeds : sequence of float
         Impact speeds, m/s.
     progress : callable, optional
@@ -110,7 +110,7 @@ def restitution_map(dt_factors=(0.1, 0.3, 0.5, 0.7, 1.0, 1.5, 2.0, 3.0, 5.0), sp
 
 
 def engine_refuses(dt, speed, contact):
-    """True if :class:`~dem.particles.engine.CellEnsemble` refuses `dt` at impact speed `speed`."""
+    """True if :class:`~hcdamp.dem.particles.engine.CellEnsemble` refuses `dt` at impact speed `speed`."""
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")

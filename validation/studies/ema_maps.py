@@ -1,7 +1,7 @@
 """Where the EMA methods break, beyond resolution: damping error against noise and mode separation.
 
-Both maps use exact quasi-stationary sweeps (:func:`ema.synth.simulate_sweep`, rate
-below ``SWEEP_FACTOR (ζ f)²`` Hz/s as in :mod:`validation.studies.stability`) of
+Both maps use exact quasi-stationary sweeps (:func:`hcdamp.ema.synth.simulate_sweep`, rate
+below ``SWEEP_FACTOR (ζ f)²`` Hz/s as in :mod:`hcdamp.validation.studies.stability`) of
 one-sensor modal models, at an FRF resolution fine enough (Δf/(ζf) = 1/8) that
 resolution is not the issue:
 
@@ -9,8 +9,8 @@ resolution is not the issue:
   seeds; the median and worst relative damping error, and how often the method warned.
 * :func:`separation_map` - two equal modes of equal damping approaching each other:
   separation ``(f2 - f1) / (ζ f1)``; mean damping error over both (a lost mode counts
-  100%, :func:`validation.pipeline.damping_error`) and whether the close-mode warning
-  of :func:`ema.modal.identify` fired (it fires below ``3 ζf`` for half-power and the
+  100%, :func:`hcdamp.validation.pipeline.damping_error`) and whether the close-mode warning
+  of :func:`hcdamp.ema.modal.identify` fired (it fires below ``3 ζf`` for half-power and the
   circle fit, ``2 ζf`` for LSCF), and whether the merged-peak warning of the half-power and
   circle fits fired (LSCF finds two poles inside one peak's half-power band).
 """
@@ -29,9 +29,9 @@ from hcdamp.ema.synth import simulate_sweep
 from hcdamp.validation.pipeline import damping_error
 from hcdamp.validation.studies.stability import SWEEP_FACTOR, modal_model
 
-#: Text of :func:`ema.modal.identify`'s close-mode warnings (half-power/circle, LSCF).
+#: Text of :func:`hcdamp.ema.modal.identify`'s close-mode warnings (half-power/circle, LSCF).
 CLOSE_WARNINGS = ("closer than the modes' bandwidths", "overlaps this one within their bandwidths")
-#: Text of :func:`ema.modal.identify`'s merged-peak warning (half-power/circle).
+#: Text of :func:`hcdamp.ema.modal.identify`'s merged-peak warning (half-power/circle).
 MERGED_WARNING = "merged peak"
 
 

@@ -8,8 +8,8 @@ A warning is worth something only where the estimate is at risk.  Two rates meas
   damping and shapes, Δf ≤ ζf/4, 0.5-1% noise), the fraction that carry a warning;
 * **miss rate** - of the true modes a method gets *wrong* (lost, or damping outside
   :data:`TOL`) on the failure cases of the stability maps (:func:`failure_cases`: resolution
-  Δf/(ζf) ≥ 1/2, noise 10-20%, two modes 1-2 ζf apart; :mod:`validation.studies.stability`,
-  :mod:`validation.studies.ema_maps`), the fraction with neither a warning nor a null estimate.
+  Δf/(ζf) ≥ 1/2, noise 10-20%, two modes 1-2 ζf apart; :mod:`hcdamp.validation.studies.stability`,
+  :mod:`hcdamp.validation.studies.ema_maps`), the fraction with neither a warning nor a null estimate.
 
 :func:`score` classifies every (case, method, true mode); the bench
 ``tests/bench/bench_estimator_failures.py`` runs many seeds, the tests a few.
@@ -53,7 +53,7 @@ def clean_case(seed, n_modes=5, n_channels=8, window_known=True):
     Returns
     -------
     truth : xarray.Dataset
-        The modal model (:func:`ema.synth.random_modes`).
+        The modal model (:func:`hcdamp.ema.synth.random_modes`).
     frf : xarray.Dataset
         Its FRF (Δf = 0.5 Hz, band 120-980 Hz).
     """

@@ -1,8 +1,8 @@
 """Expansion with few sensors and more modes than the sensors can separate (spatial aliasing).
 
-The study behind :data:`expansion.diagnostics.MAX_SENSOR_AUTOMAC` and
-:data:`~expansion.diagnostics.MIN_PAIRED_MAC`, extending
-:func:`validation.studies.expansion_stability.threshold_study` (13 sensors, 4 modes) to 7-11
+The study behind :data:`hcdamp.expansion.diagnostics.MAX_SENSOR_AUTOMAC` and
+:data:`~hcdamp.expansion.diagnostics.MIN_PAIRED_MAC`, extending
+:func:`hcdamp.validation.studies.expansion_stability.threshold_study` (13 sensors, 4 modes) to 7-11
 sensors and eight modes: the four centre-antinode modes and (2,1), (1,2), (2,2), (3,2).
 
 Truths (:data:`TRUTHS`) are built-in plates with a larger model error than that study (core
@@ -14,7 +14,7 @@ of the default layout, a grid, a cross on the two symmetry axes, a diagonal (whe
 Per layout and mode: auto, forced EMS and forced SEREP (method, MAC with the truth, warned),
 the shared-basis SEREP of the earlier automatic choice (``naive_mac``: one basis of
 n_sensors / 2 modes nearest to any measured frequency), and the pairing of
-:func:`expansion.aliasing.identify` against the true pairing (the nominal FE mode most like
+:func:`hcdamp.expansion.aliasing.identify` against the true pairing (the nominal FE mode most like
 the truth shape, full field).  Per basis (the true FE mode plus random others): cond_2, the
 largest sensor auto-MAC of the true FE mode with another basis mode and the MAC.
 """

@@ -3,16 +3,16 @@
 The test structure is the FE plate with its stiffness scaled by s: its modes have the
 model's shapes at ``sqrt(s)`` times the model's frequencies.  Sweeping s moves a mode's
 measured frequency f from the model's f_k toward the nearest coupled pinned frequency
-f_p above it (:func:`expansion.diagnostics.pinned_modes`), so the relative gap
-``(f_p - f) / f`` (:func:`expansion.diagnostics.pinned_gap`) shrinks while the truth
+f_p above it (:func:`hcdamp.expansion.diagnostics.pinned_modes`), so the relative gap
+``(f_p - f) / f`` (:func:`hcdamp.expansion.diagnostics.pinned_gap`) shrinks while the truth
 (the model's shape phi_k) stays known exactly.  The measured shape is ``C phi_k`` with
-white noise (fraction of its RMS); EMS (:func:`expansion.ems.ems`) expands it at f and
+white noise (fraction of its RMS); EMS (:func:`hcdamp.expansion.ems.ems`) expands it at f and
 the map records the mass-weighted MAC against phi_k and whether
-:func:`expansion.diagnostics.ems_warning` fires.  Its threshold
-:data:`expansion.diagnostics.MIN_PINNED_GAP` is tested against this map
+:func:`hcdamp.expansion.diagnostics.ems_warning` fires.  Its threshold
+:data:`hcdamp.expansion.diagnostics.MIN_PINNED_GAP` is tested against this map
 (tests/studies/test_studies_stability.py).
 
-:func:`threshold_study` is the study behind every threshold of :mod:`expansion.diagnostics`:
+:func:`threshold_study` is the study behind every threshold of :mod:`hcdamp.expansion.diagnostics`:
 a perturbed plate (the test structure is *not* the FE model) measured at 13 sensors with noise on many layouts; :func:`derive_thresholds` extracts the separations
 (tests/expansion/test_thresholds.py checks the code's thresholds against the committed
 result of tests/bench/bench_expansion_thresholds.py).
@@ -41,7 +41,7 @@ MAC_BROKEN = 0.9
 
 
 def builtin_layout(mesh="28x26"):
-    """The built-in plate (:func:`dem.plate.build_plate`) and the paper's 13 sensors mapped on it.
+    """The built-in plate (:func:`hcdamp.dem.plate.build_plate`) and the paper's 13 sensors mapped on it.
 
     Returns
     -------
@@ -78,9 +78,9 @@ def pinned_gap_map(modes=(1, 2, 3, 4), n_gaps=10, min_gap=0.003, mesh="28x26", n
     xarray.Dataset
         Over (mode, step): ``frequency`` (measured, Hz), ``gap`` (1), ``stiffness_scale``
         (s = (f/f_k)^2), ``mac`` (1, mass-weighted, vs the model's shape), ``noise_gain``,
-        ``warned`` (bool, :func:`expansion.diagnostics.ems_warning` fired); over mode
+        ``warned`` (bool, :func:`hcdamp.expansion.diagnostics.ems_warning` fired); over mode
         ``fe_frequency`` and ``pinned_frequency`` (the f_p approached, Hz); attrs
-        ``threshold`` (:data:`~expansion.diagnostics.MIN_PINNED_GAP`), settings, ``cpu_s``.
+        ``threshold`` (:data:`~hcdamp.expansion.diagnostics.MIN_PINNED_GAP`), settings, ``cpu_s``.
     """
     if not (n_gaps >= 2 and 0 < min_gap < 1 and len(modes) and all(int(k) == k and k >= 1 for k in modes)):
         raise InputError("the gap map needs mode numbers >= 1, at least 2 gaps and 0 < min_gap < 1")
@@ -201,7 +201,7 @@ def perturbed_truth(mesh="56x52", patch=None, gxz=0.85, gyz=1.10, density=1.05, 
     mesh : str
     patch : (x_range_m, y_range_m, factor), optional
         A local soft patch on top: both core shear moduli times `factor` over the box
-        (:func:`dem.plate.model.box_scale`).
+        (:func:`hcdamp.dem.plate.model.box_scale`).
     gxz, gyz, density : float
         Factors on the core shear moduli and on the face and core densities.
     targets : sequence of str

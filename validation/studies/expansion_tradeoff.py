@@ -3,7 +3,7 @@
 The test structure is the built-in coarse plate with its stiffness scaled by
 ``(1 + shift)^2`` (its modes are the model's shapes at ``1 + shift`` times the model's
 frequencies: a uniform model error), measured by the paper's 13 sensors with white noise.
-Each method of :func:`expansion.expand.expand` expands the first `n_modes` modes; a case's
+Each method of :func:`hcdamp.expansion.expand.expand` expands the first `n_modes` modes; a case's
 cost is the CPU time of that call (pinned spectrum, FE modes for SEREP included), its
 error ``1 - MAC`` (mass-weighted, against the model's shape) averaged over the modes.
 """
@@ -29,7 +29,7 @@ def expansion_tradeoff(methods=METHODS, n_modes=6, mesh="28x26", shift=0.02, noi
     Parameters
     ----------
     methods : sequence of str
-        :data:`expansion.expand.METHODS` entries.
+        :data:`hcdamp.expansion.expand.METHODS` entries.
     n_modes : int
         Lowest FE modes measured.
     mesh : str

@@ -4,7 +4,7 @@ Each hypothesis is a discrete, physically stated reading of the paper's inputs
 (:class:`Hypothesis`), declared here BEFORE it is scored and never tuned to Table 5:
 it changes the L1 inputs in one stated way (base level, acting particle mass, contact
 model of the maps).  :func:`score_hypotheses` runs the L1 virtual test of each one
-(:func:`validation.studies.representation.l1_modes`) and reads the damping of the four
+(:func:`hcdamp.validation.studies.representation.l1_modes`) and reads the damping of the four
 excited modes with several estimators, because for a strongly nonlinear mode "the
 damping ratio" is an estimator's answer:
 
@@ -12,9 +12,9 @@ damping ratio" is an estimator's answer:
   the resonance amplitude (today's L1 value);
 * ``half-power-peak`` - the source paper's method as a test engineer reads it off one
   FRF: the -3 dB points of the raw transmissibility peak in the mode's band at the sensor
-  where that peak is largest (:func:`ema.halfpower.estimate`, no other mode subtracted);
+  where that peak is largest (:func:`hcdamp.ema.halfpower.estimate`, no other mode subtracted);
 * ``half-power`` - the same bandwidth formula run through the project's EMA path
-  (:func:`ema.modal.identify`) on the L1 transmissibilities at the scene's sensors;
+  (:func:`hcdamp.ema.modal.identify`) on the L1 transmissibilities at the scene's sensors;
 * ``circle`` and ``lscf`` - the same EMA path with the circle fit and LSCF;
 * ``peak-equivalent`` - estimator-free: ``zeta_eq = zeta_bare * T_bare / T`` with ``T``
   the peak transmissibility of the mode at the sensor where it is largest (``T_bare``
@@ -144,7 +144,7 @@ def build_h3_maps(fill=H3_FILL, grid=None, workers=1, progress=False):
     Returns
     -------
     dict
-        ``{"control": map, "stiffness-floor": map}`` (:func:`dem.coupling.surrogate.build_map`).
+        ``{"control": map, "stiffness-floor": map}`` (:func:`hcdamp.dem.coupling.surrogate.build_map`).
     """
     from hcdamp.dem.coupling.surrogate import build_map
 
@@ -174,7 +174,7 @@ ESTIMATORS = ("linearised", "half-power-peak", "half-power", "circle", "lscf", "
 
 
 def check_hypothesis(h):
-    """Raise :class:`data.errors.InputError` unless `h` is a well-formed :class:`Hypothesis`."""
+    """Raise :class:`hcdamp.data.errors.InputError` unless `h` is a well-formed :class:`Hypothesis`."""
     from hcdamp.data.errors import InputError
 
     if not (h.base_accel_g > 0 and 0 < h.acting_fraction <= 1):
@@ -231,7 +231,7 @@ def pick_mode(modes, target_hz, band):
     Parameters
     ----------
     modes : xarray.Dataset
-        Modes schema (:func:`ema.modal.identify`).
+        Modes schema (:func:`hcdamp.ema.modal.identify`).
     target_hz : float
         The L1 linearised resonance of the mode, Hz.
     band : (float, float)
@@ -264,13 +264,13 @@ def pick_mode(modes, target_hz, band):
 def ema_damping(solution, method, bands, targets_hz):
     """Damping of each excited mode from the virtual test's FRFs by one EMA method.
 
-    Runs :func:`ema.modal.identify` on the transmissibilities at all sensors in each
+    Runs :func:`hcdamp.ema.modal.identify` on the transmissibilities at all sensors in each
     mode's band (:func:`mode_bands`), then :func:`pick_mode`.
 
     Parameters
     ----------
     solution : xarray.Dataset
-        FRF schema (:func:`dem.coupling.harmonic.harmonic_balance`).
+        FRF schema (:func:`hcdamp.dem.coupling.harmonic.harmonic_balance`).
     method : {"half-power", "circle", "lscf"}
     bands : numpy.ndarray
         ``(M, 2)`` bands, Hz.
@@ -333,7 +333,7 @@ def half_power_peak(solution, bands, sensor):
     """Half-power damping of the raw transmissibility peak of each band at one sensor.
 
     The paper's reading: the -3 dB bandwidth of the |transmissibility| peak, nothing
-    subtracted (:func:`ema.halfpower.estimate` with its exact SDOF bandwidth relation,
+    subtracted (:func:`hcdamp.ema.halfpower.estimate` with its exact SDOF bandwidth relation,
     fed ``T w^2`` so that it reads |T|; the peak is searched over the whole band and
     both -3 dB points must lie inside it).
 
@@ -521,7 +521,7 @@ def score_hypotheses(setup, hypotheses=None, fills=None, estimators=ESTIMATORS, 
     hypotheses : sequence of Hypothesis, optional
         Default all of :data:`HYPOTHESES`.
     fills : sequence of float, optional
-        Default the paper's six fills 0.5-1.0 (:data:`dem.coupling.surrogate.PAPER_FILLS`).
+        Default the paper's six fills 0.5-1.0 (:data:`hcdamp.dem.coupling.surrogate.PAPER_FILLS`).
     estimators : sequence of str
     maps : dict, optional
         ``{contact variant: {round(fill, 6): map}}`` for hypotheses with a non-shipped contact.

@@ -1,4 +1,4 @@
-"""JSON document, text table and figure of :func:`validation.studies.hypotheses.score_hypotheses`."""
+"""JSON document, text table and figure of :func:`hcdamp.validation.studies.hypotheses.score_hypotheses`."""
 
 import numpy as np
 
@@ -15,9 +15,9 @@ def hypotheses_doc(ds, table, hypotheses):
     Parameters
     ----------
     ds : xarray.Dataset
-        :func:`~validation.studies.hypotheses.score_hypotheses` output.
+        :func:`~hcdamp.validation.studies.hypotheses.score_hypotheses` output.
     table : xarray.Dataset
-        :func:`~validation.studies.hypotheses.hypothesis_table` output.
+        :func:`~hcdamp.validation.studies.hypotheses.hypothesis_table` output.
     hypotheses : sequence of Hypothesis
         The scored hypotheses (in ``ds``'s order).
     """

@@ -1,7 +1,7 @@
 """Why L1 damps more than the paper's Table 5: variants of the L1 computation.
 
-Every function here runs the L1 surrogate (:mod:`dem.coupling.harmonic` with the
-describing-function maps of :mod:`dem.coupling.surrogate`) on the paper's centre-patch
+Every function here runs the L1 surrogate (:mod:`hcdamp.dem.coupling.harmonic` with the
+describing-function maps of :mod:`hcdamp.dem.coupling.surrogate`) on the paper's centre-patch
 scene and changes ONE thing, so that its effect on the four excited modes can be read
 off beside Table 5.  No particle parameter is fitted: Table 2's values stay as given;
 the only knobs are the ones the paper's method leaves open.
@@ -50,7 +50,7 @@ class Setup:
         Centre patch (fill varied by the studies).
     plate : dem.plate.Plate
     modes : xarray.Dataset
-        Retained modes (:func:`dem.coupling.modal.retained_modes`).
+        Retained modes (:func:`hcdamp.dem.coupling.modal.retained_modes`).
     n_side : int
         Representative points per patch side.
     phi_points, phi_sensors : numpy.ndarray
@@ -153,7 +153,7 @@ def l1_modes(setup, map_ds, acting_cells=None, base_accel_g=0.5, fill=None, retu
     fill : float, optional
         Label only (default: the map's ``fill_fraction``).
     return_solution : bool
-        Also return the :func:`dem.coupling.harmonic.harmonic_balance` solution (the
+        Also return the :func:`hcdamp.dem.coupling.harmonic.harmonic_balance` solution (the
         virtual test's FRFs at the sensors, named as the scene's channels).
 
     Returns
@@ -258,7 +258,7 @@ def acting_cells_sweep(setup, fills=EXPERIMENT_FILLS, acting_cells=(0, 50, 100, 
     acting_cells : sequence of float
         Cells acting, ascending, in [0, cells per patch]; 0 is the bare plate.
     maps : sequence of xarray.Dataset, optional
-        One map per fill (default: :func:`dem.coupling.surrogate.load_map`).
+        One map per fill (default: :func:`hcdamp.dem.coupling.surrogate.load_map`).
     base_accel_g : float
         Base acceleration, g.
 

@@ -1,4 +1,4 @@
-"""JSON document and figure of the L1 representation study (:mod:`validation.studies.representation`)."""
+"""JSON document and figure of the L1 representation study (:mod:`hcdamp.validation.studies.representation`)."""
 
 import numpy as np
 from matplotlib.figure import Figure
@@ -15,11 +15,11 @@ def representation_doc(sweep, match, error):
     Parameters
     ----------
     sweep : xarray.Dataset
-        :func:`~validation.studies.representation.acting_cells_sweep` output.
+        :func:`~hcdamp.validation.studies.representation.acting_cells_sweep` output.
     match : xarray.Dataset
-        :func:`~validation.studies.representation.match_acting_cells` of it.
+        :func:`~hcdamp.validation.studies.representation.match_acting_cells` of it.
     error : xarray.Dataset
-        :func:`~validation.studies.representation.paper_error` of it over (fill, mode).
+        :func:`~hcdamp.validation.studies.representation.paper_error` of it over (fill, mode).
 
     Returns
     -------

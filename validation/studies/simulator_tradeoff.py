@@ -1,8 +1,8 @@
 """Speed versus accuracy of the simulator's levels: damping error against CPU time.
 
 The scene is the paper's centre patch (``data/scenes/paper_centre.toml``, Table 5's fill).
-L0 (:func:`dem.coupling.lumped.simulate_l0`: rigidly attached particle mass, the
-scene's modal damping) and L1 (:func:`dem.coupling.harmonic.solve_scene`: harmonic
+L0 (:func:`hcdamp.dem.coupling.lumped.simulate_l0`: rigidly attached particle mass, the
+scene's modal damping) and L1 (:func:`hcdamp.dem.coupling.harmonic.solve_scene`: harmonic
 balance with the shipped describing-function maps) over its knobs - representative
 points per patch side and frequency step - give the four excited modes' damping; a
 case's error is the mean relative damping error against Table 5's experiment at the
@@ -146,7 +146,7 @@ STEADY_TOLERANCE = 0.1
 def first_harmonic(x, t, f):
     """Complex amplitude of the component of `x` at `f` Hz (least squares on cos, sin and a constant).
 
-    The sine-dwell estimator's fit (:func:`ema.dwell.harmonic_fit`) on uniformly sampled times `t`.
+    The sine-dwell estimator's fit (:func:`hcdamp.ema.dwell.harmonic_fit`) on uniformly sampled times `t`.
     """
     from hcdamp.ema.dwell import harmonic_fit
 

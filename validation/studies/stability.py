@@ -1,12 +1,12 @@
 """Where the EMA methods break: damping error against the resolution ratio Δf/(ζf).
 
 Each case is one mode (f_n, ζ) seen by one sensor, swept exactly by
-:func:`ema.synth.simulate_sweep` slowly enough to be quasi-stationary (rate below
+:func:`hcdamp.ema.synth.simulate_sweep` slowly enough to be quasi-stationary (rate below
 ``SWEEP_FACTOR (ζ f_n)²`` Hz/s), with white noise, then processed at a fixed FRF
 resolution Δf: only ζ changes, so the map isolates the resolution ratio.  For each
 method the map records the relative damping error and whether
-:func:`ema.modal.identify` warned about the resolution; the thresholds it warns at
-(:data:`ema.modal.RESOLUTION`) are tested against this map (tests/report/test_studies.py).
+:func:`hcdamp.ema.modal.identify` warned about the resolution; the thresholds it warns at
+(:data:`hcdamp.ema.modal.RESOLUTION`) are tested against this map (tests/report/test_studies.py).
 """
 
 import time
@@ -22,12 +22,12 @@ from hcdamp.ema.synth import simulate_sweep
 
 #: Sweep rate limit as a multiple of (ζ f_n)² (Hz/s): a linear sweep this slow distorts a resonance by < ~0.5%.
 SWEEP_FACTOR = 20.0
-#: Text of :func:`ema.modal.identify`'s resolution warning.
+#: Text of :func:`hcdamp.ema.modal.identify`'s resolution warning.
 RESOLUTION_WARNING = "frequency resolution"
 
 
 def modal_model(frequency_hz, damping_ratio, amplitude=None):
-    """A one-sensor modal model of the given modes (:func:`ema.synth.default_modes` layout).
+    """A one-sensor modal model of the given modes (:func:`hcdamp.ema.synth.default_modes` layout).
 
     Parameters
     ----------
@@ -77,7 +77,7 @@ def resolution_map(ratios=(0.1, 0.2, 0.33, 0.5, 1.0, 2.0), methods=METHODS, freq
     xarray.Dataset
         Over (ratio, method): ``damping_error`` (relative, signed; NaN for a null estimate), ``warned``
         (bool: the resolution warning, or a null estimate),
-        ``threshold`` (the method's :data:`ema.modal.RESOLUTION`) and over ratio
+        ``threshold`` (the method's :data:`hcdamp.ema.modal.RESOLUTION`) and over ratio
         ``damping_ratio``, ``sweep_s``; attrs the settings and ``cpu_s``.
     """
     step = progress or (lambda label: None)

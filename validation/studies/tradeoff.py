@@ -1,6 +1,6 @@
 """Speed versus accuracy of the EMA methods: damping error against CPU time over their knobs.
 
-The reference is exact: an :func:`ema.synth.simulate_sweep` recording of the synth's
+The reference is exact: an :func:`hcdamp.ema.synth.simulate_sweep` recording of the synth's
 default modal model (the paper's four excited modes with Table 3's damping, plus six
 weak ones) with white measurement noise.  For each FRF resolution and segment overlap
 the FRF is estimated once and every method identifies the modes in the band; a case's
