@@ -1,5 +1,12 @@
 """Suite-wide test options: the seed variant of every seeded physics test.
 
+Layout: the test tree mirrors the package.  The tests of ``hcdamp.<package>.<subpackage>`` live in
+``tests/<package>/<subpackage>/`` (``tests/dem/coupling/`` tests ``hcdamp.dem.coupling``,
+``tests/ema/`` tests ``hcdamp.ema``), one file per module or per behaviour of a module, named
+``test_<module>[_<topic>].py``; repository-wide checks (imports, links, docs, examples) sit at
+``tests/`` itself; ``tests/bench/`` holds the benchmarks, run by hand.  Test-only helpers stay
+here, never in the installed package.
+
 ``HCDAMP_TEST_SEED=k`` (an integer, default 0) runs every test that draws random numbers
 (noise, packings, random layouts) with other seeds: a test's seed ``s`` becomes
 ``s + 1000 k`` (every seed written in the tests is below 1000, so no two tests' variants

@@ -2,7 +2,7 @@
 
 ``hcdamp --help`` builds every subcommand's parser; importing the modules that own
 these names would load numpy, scipy, xarray and the report stack (3.6 s, 320 MB) just
-to list choices.  They are repeated here, and ``tests/report/test_cli_start.py`` checks
+to list choices.  They are repeated here, and ``tests/validation/test_cli_start.py`` checks
 each against its owner, so a name added there and forgotten here fails a test.
 """
 

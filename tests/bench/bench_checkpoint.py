@@ -6,7 +6,7 @@ Two measurements (hand-run, not collected by the default test command):
    rename) of the state the paper's centre scene holds half-way through its 99 s sweep
    (the largest array is the recorded modal velocity so far), timed over `--repeat` writes;
    the overhead at an interval ``T`` is ``write time / T``.
-2. ``run``: a small coupled scene (the test scene of tests/coupling/test_checkpoint_resume.py)
+2. ``run``: a small coupled scene (the test scene of tests/dem/coupling/test_checkpoint_resume.py)
    run without checkpoints and with a checkpoint after every chunk, side by side, wall and
    CPU time.
 

@@ -9,7 +9,7 @@ Run by hand (from the repository root):
 * failure cases of the stability maps (:func:`~hcdamp.validation.studies.estimator_warnings.failure_cases`,
   seeds 0..failure_seeds-1): miss rate = neither warned nor null among the wrong or lost estimates;
 * eight-mode cases (close pair 1.0-1.2 ζf apart at ζ = 0.010, a shoulder pair ~33 Hz apart with bandwidths
-  13-20 Hz, 5% noise; ``tests/ema_modal/test_defaults.py``): modes dropped (no reported mode within 0.5%,
+  13-20 Hz, 5% noise; ``tests/ema/test_defaults.py``): modes dropped (no reported mode within 0.5%,
   or 1.5% for the close pair under one peak of the SDOF methods) per method, and CPU time per identification.
 
 Prints Markdown tables to stdout; ``--figure out.png`` also charts accuracy against CPU time.

@@ -1,11 +1,11 @@
 """Force-referenced and sine-dwell FRFs: accuracy against analytic FRFs, speed against scipy.
 
-1. Accelerance of a force-excited 2-DOF chain (the system of tests/ema_io/test_force_frf.py,
+1. Accelerance of a force-excited 2-DOF chain (the system of tests/ema/test_force_frf.py,
    exact FOH discretisation), random force, 100 s at 2048 Hz, 0.25 Hz lines, 20-600 Hz:
    H1/H2/Hv relative error against the exact FRF without noise, and the biases with noise on
    the force (S_nn/S_ff = 0.25) or on the responses (same noise level relative to the force).
 2. Sine-dwell accelerance of the same chain (exact continuous response to a phase-continuous
-   stepped sine, tests/ema_io/test_dwell.py), eight 1 s dwells at 30-200 Hz: error against the
+   stepped sine, tests/ema/test_dwell.py), eight 1 s dwells at 30-200 Hz: error against the
    continuous analytic accelerance with and without settling, and with 1% RMS noise.
 3. Speed: ``ema.estimate_frf`` (H1 + coherence, pyfftw/numba) vs the same H1 from
    ``scipy.signal.csd`` / ``scipy.signal.welch`` (Hann, 2/3 overlap, same segments), one force
@@ -27,9 +27,9 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[2]))
 
 from hcdamp import ema  # noqa: E402
 from hcdamp.ema import dwell  # noqa: E402
-from tests.ema_io.test_dwell import FREQS, _stepped_sine  # noqa: E402
-from tests.ema_io.test_dwell import _rec as _dwell_rec  # noqa: E402
-from tests.ema_io.test_force_frf import FS, _continuous_accelerance, _discrete_frf, _rec, _simulate  # noqa: E402
+from tests.ema.test_dwell import FREQS, _stepped_sine  # noqa: E402
+from tests.ema.test_dwell import _rec as _dwell_rec  # noqa: E402
+from tests.ema.test_force_frf import FS, _continuous_accelerance, _discrete_frf, _rec, _simulate  # noqa: E402
 
 REPEATS = 5
 

@@ -11,7 +11,7 @@ from hcdamp.dem.plate import write_matrix_market
 from hcdamp.expansion.sensors import map_sensors
 from hcdamp.validation.cli import main
 
-_FX = pathlib.Path(__file__).parents[1] / "ema_io" / "uff_fixtures.py"
+_FX = pathlib.Path(__file__).parents[1] / "ema" / "uff_fixtures.py"
 _SPEC = importlib.util.spec_from_file_location("uff_fixtures", _FX)
 fx = importlib.util.module_from_spec(_SPEC)
 _SPEC.loader.exec_module(fx)

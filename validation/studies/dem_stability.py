@@ -2,13 +2,13 @@
 
 One acrylic sphere (Table 2) hits the aluminium bottom face of a cell at speed v with no
 gravity; the Tsuji-Hertz law with eq 15's damping gives exactly the pair's restitution
-e at every speed (tests/dem/test_particles_contact.py), so ``e_numerical / e - 1`` is
+e at every speed (tests/dem/particles/test_particles_contact.py), so ``e_numerical / e - 1`` is
 the integrator's error.  Eight start phases (the contact starting at different points
 of a step) give the worst case.  The step is swept in multiples of the limit the engine
 enforces (:func:`hcdamp.dem.particles.engine.time_step_limit`, a tenth of the contact time at
 the declared impact speed); above it the engine refuses unless ``allow_unstable_dt``,
 which this study sets.  The limit is tested against this map
-(tests/studies/test_studies_stability.py).
+(tests/validation/studies/test_studies_stability.py).
 """
 
 import time

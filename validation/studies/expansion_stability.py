@@ -10,7 +10,7 @@ white noise (fraction of its RMS); EMS (:func:`hcdamp.expansion.ems.ems`) expand
 the map records the mass-weighted MAC against phi_k and whether
 :func:`hcdamp.expansion.diagnostics.ems_warning` fires.  Its threshold
 :data:`hcdamp.expansion.diagnostics.MIN_PINNED_GAP` is tested against this map
-(tests/studies/test_studies_stability.py).
+(tests/validation/studies/test_studies_stability.py).
 
 :func:`threshold_study` is the study behind every threshold of :mod:`hcdamp.expansion.diagnostics`:
 a perturbed plate (the test structure is *not* the FE model) measured at 13 sensors with noise on many layouts; :func:`derive_thresholds` extracts the separations

@@ -6,7 +6,7 @@ Each case is one mode (f_n, ζ) seen by one sensor, swept exactly by
 resolution Δf: only ζ changes, so the map isolates the resolution ratio.  For each
 method the map records the relative damping error and whether
 :func:`hcdamp.ema.modal.identify` warned about the resolution; the thresholds it warns at
-(:data:`hcdamp.ema.modal.RESOLUTION`) are tested against this map (tests/report/test_studies.py).
+(:data:`hcdamp.ema.modal.RESOLUTION`) are tested against this map (tests/validation/test_studies.py).
 """
 
 import time

@@ -1,8 +1,13 @@
-"""Test signals for recordings and FRFs: base-excited SDOF/2-DOF systems simulated exactly.
+"""Shared test data of the EMA tests.
+
+Recordings and FRFs: base-excited SDOF/2-DOF systems simulated exactly.
 
 The systems are discretised exactly for piecewise-linear input (first-order hold,
 ``scipy.signal.cont2discrete(method="foh")``), so the discrete transfer function
 (``scipy.signal.freqz``) is the exact FRF of what is simulated.
+
+Modal identification: the paper's four excited modes in one 100 s sweep (simulated once per
+session).
 """
 
 import numpy as np
@@ -10,6 +15,8 @@ import pytest
 import scipy.signal as ss
 
 from hcdamp import ema
+from hcdamp.ema import synth
+from hcdamp.ema.frf import estimate_frf
 
 
 def base_excited(n_modes_fn, zetas, shares):
@@ -78,3 +85,31 @@ def small_recording(rng_seed):
     return ema.make_recording(data, ["1Z", "2Z", "base"], fs, unit=["g", "g", "m/s2"], node=[1, 2, 100],
                               is_reference=[False, False, True], x=[0.0, 0.1, np.nan], y=[0.0, 0.2, np.nan],
                               excitation="random", start_timestamp="2024-05-02T10:00:00")
+
+BAND = (120.0, 1000.0)
+#: The paper's four excited modes (Table 3).
+TRUE_F = np.array([162.7, 541.4, 601.3, 884.5])
+TRUE_Z = np.array([0.0227, 0.0142, 0.0158, 0.0098])
+
+
+@pytest.fixture(scope="session")
+def modes():
+    return synth.default_modes()
+
+
+@pytest.fixture(scope="session")
+def sweep(modes, rng_seed):
+    """100 s exact sweep, 10-1000 Hz, 0.5 g, 13 channels + base, 1% noise."""
+    return synth.simulate_sweep(modes, duration=100.0, noise=0.01, seed=rng_seed(1))
+
+
+@pytest.fixture(scope="session")
+def frf(sweep):
+    """Hann, 0.5 Hz, 2/3 overlap H1 transmissibilities in 120-1000 Hz."""
+    return estimate_frf(sweep, band=BAND)
+
+
+def nearest(values, targets):
+    """Index of the value nearest each target."""
+    values = np.asarray(values)
+    return np.array([int(np.argmin(np.abs(values - t))) for t in targets])

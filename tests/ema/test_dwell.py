@@ -17,7 +17,7 @@ import pytest
 from hcdamp import ema
 from hcdamp.data.errors import InputError
 from hcdamp.ema import dwell
-from tests.ema_io.test_force_frf import C, FS, K, M, _continuous_accelerance, _state_space
+from tests.ema.test_force_frf import C, FS, K, M, _continuous_accelerance, _state_space
 
 FREQS = np.array([30.0, 50.0, 62.0, 67.0, 72.0, 100.0, 146.0, 200.0])
 DWELL_S = 1.0
