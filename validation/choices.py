@@ -18,6 +18,8 @@ EXPANSION_METHODS = ("auto", "ems", "serep", "static")
 CONTACT_MODELS = ("coulomb", "mindlin")
 #: validation.simulate.FIDELITIES
 SIMULATE_FIDELITIES = ("L0", "L1", "L2")
+#: validation.likeforlike.ESTIMATORS
+SIMULATE_ESTIMATORS = ("half-power", "circle", "lscf", "linearised")
 #: validation.sweep.FIDELITIES
 SWEEP_FIDELITIES = ("L0", "L1", "L1-2h", "L2")
 #: dem.coupling.surrogate.PAPER_FILLS

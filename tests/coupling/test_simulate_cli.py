@@ -10,7 +10,9 @@ from hcdamp.validation.cli import main
 
 def test_l0_bare_plate_reproduces_table3(capsys, tmp_path):
     out = tmp_path / "frf.nc"
-    assert main(["simulate", "--fidelity", "L0", "--fill", "0", "--json", "-o", str(out)]) == 0
+    # the model's own (linearised) value: Table 3 exactly; the identified ones are tested below
+    assert main(["simulate", "--fidelity", "L0", "--fill", "0", "--json", "--estimator", "linearised",
+                 "-o", str(out)]) == 0
     res = json.loads(capsys.readouterr().out)
     assert res["fidelity"] == "L0"
     assert res["particle_mass_kg"] == 0.0
@@ -62,7 +64,9 @@ def test_bad_input_exits_2_with_one_line_and_no_file(argv, message, capsys, tmp_
 
 @pytest.mark.parametrize("harmonics", ["1", "2"])
 def test_l1_goes_through_the_surrogate_with_the_same_contract(harmonics, capsys):
-    assert main(["simulate", "--fidelity", "L1", "--fill", "0.75", "--harmonics", harmonics, "--json"]) == 0
+    # the linearised damping (the default damping_ratio is half-power, which fails on (3,1): tested below)
+    assert main(["simulate", "--fidelity", "L1", "--fill", "0.75", "--harmonics", harmonics, "--json",
+                 "--estimator", "linearised"]) == 0
     res = json.loads(capsys.readouterr().out)
     assert {"fidelity", "modes", "cpu_s", "particles_per_cell", "cells_per_representative", "particle_mass_kg"} <= set(res)
     bare = dict(zip(load_bare_modes().label.values, load_bare_modes().damping_ratio.values))
@@ -173,3 +177,80 @@ def test_the_checkpoint_outlives_a_failed_output_write(tmp_path, monkeypatch):
     resumed = vs._simulate_l2(scene, out, None, True, False)
     assert np.array_equal(resumed.accel.values, simulate_l2(scene, progress=False).accel.values)
     assert out.exists() and not ckpt.exists()
+
+
+# --- damping like for like (validation.likeforlike): every estimator through the EMA protocol ---------------
+
+ESTIMATORS = ("half-power", "circle", "lscf", "linearised")
+
+
+def _simulate(capsys, *argv):
+    assert main(["simulate", *argv, "--json"]) == 0
+    return json.loads(capsys.readouterr().out)
+
+
+@pytest.mark.parametrize("fill", ["0", "0.75"])
+def test_on_a_linear_model_every_estimator_returns_the_model_damping(fill, capsys):
+    """L0 is linear (bare plate, or particles as rigid mass): half-power, circle and LSCF on its FRFs give the
+    modal damping back within 2.5% (measured: <= 1.6%, (1,3) half-power beside (3,1)), and the spread is small."""
+    res = _simulate(capsys, "--fidelity", "L0", "--fill", fill)
+    assert res["protocol"]["estimator"] == "half-power"
+    for m in res["modes"]:
+        by = m["damping_by_estimator"]
+        assert set(by) == set(ESTIMATORS) and m["damping_by_estimator_reason"] == {}
+        for e in ("half-power", "circle", "lscf"):
+            assert by[e] == pytest.approx(by["linearised"], rel=0.025), (m["label"], e)
+        assert m["damping_ratio"] == by["half-power"] and m["estimator"] == "half-power"
+        assert m["identification_spread_relative"] < 0.03
+        assert set(m["peak_transmissibility"]) == set(m["zeta_peak_equivalent"]) == set(m["peak_transmissibility_bare"])
+    if fill == "0":  # the bare plate against itself: T_bare / T = 1 at every sensor
+        for m in res["modes"]:
+            for s, z in m["zeta_peak_equivalent"].items():
+                assert z == pytest.approx(m["damping_ratio_bare"], rel=1e-9), s
+
+
+@pytest.fixture(scope="module")
+def l1_75():
+    """L1 at 75% fill, default estimator and LSCF (strongly nonlinear (1,1) and (3,1))."""
+    import contextlib
+    import io
+
+    out = {}
+    for est in (None, "lscf"):  # module scope: capsys is per test, so stdout is captured here
+        buf = io.StringIO()
+        with contextlib.redirect_stdout(buf):
+            assert main(["simulate", "--fidelity", "L1", "--fill", "0.75", "--json"]
+                        + (["--estimator", est] if est else [])) == 0
+        out[est] = json.loads(buf.getvalue())
+    return out
+
+
+def test_strongly_nonlinear_l1_mode_has_a_large_reported_spread(l1_75):
+    """(1,1) at 75% fill: the bed's loss depends on amplitude, so the estimators disagree (measured: half-power
+    0.188, circle 0.116, linearised 0.150 - the spread over the median above 30%); the linear (3,3) agrees
+    within 25% (measured 21%)."""
+    by_label = {m["label"]: m for m in l1_75[None]["modes"]}
+    assert by_label["(1,1)"]["identification_spread_relative"] > 0.3
+    z = [v for k, v in by_label["(1,1)"]["damping_by_estimator"].items() if k != "linearised" and v is not None]
+    assert by_label["(1,1)"]["identification_spread"] == pytest.approx(max(z) - min(z), rel=1e-12)
+    assert by_label["(3,3)"]["identification_spread_relative"] < 0.25
+
+
+def test_a_failed_chosen_estimator_gives_null_damping_with_its_reason(l1_75):
+    """(3,1) at 75% fill has no mode-indicator peak in its band: half-power and circle fail, with the reason."""
+    m = {m["label"]: m for m in l1_75[None]["modes"]}["(3,1)"]
+    assert m["damping_by_estimator"]["half-power"] is None and m["damping_ratio"] is None
+    assert "no resonance peak" in m["damping_by_estimator_reason"]["half-power"]
+    assert m["reason"] == m["damping_by_estimator_reason"]["half-power"]
+    assert m["damping_by_estimator"]["linearised"] > 0.05  # the model itself has a value
+
+
+def test_the_estimator_option_picks_the_matching_entry(l1_75):
+    for est, res in l1_75.items():
+        assert res["protocol"]["estimator"] == (est or "half-power")
+        for m in res["modes"]:
+            assert m["damping_ratio"] == m["damping_by_estimator"][est or "half-power"]
+    a, b = ({m["label"]: m for m in l1_75[k]["modes"]} for k in (None, "lscf"))
+    assert a["(1,1)"]["damping_ratio"] != b["(1,1)"]["damping_ratio"] or a["(1,1)"]["damping_ratio"] is None
+    for label in a:  # the estimates do not depend on which one is reported
+        assert a[label]["damping_by_estimator"] == b[label]["damping_by_estimator"]

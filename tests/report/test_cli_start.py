@@ -47,6 +47,8 @@ def test_choices_are_their_owners():
     assert choices.EXPANSION_METHODS == tuple(EXPANSION)
     assert choices.CONTACT_MODELS == tuple(CONTACT_MODELS) == tuple(SCENE_CONTACTS)
     assert choices.SIMULATE_FIDELITIES == tuple(FIDELITIES)
+    from hcdamp.validation.likeforlike import ESTIMATORS as SIMULATE_ESTIMATORS
+    assert choices.SIMULATE_ESTIMATORS == tuple(SIMULATE_ESTIMATORS)
     assert choices.SWEEP_FIDELITIES == tuple(SWEEP)
     assert choices.PAPER_FILLS == tuple(surrogate.PAPER_FILLS)
     assert choices.DEMO_NOISE == NOISE

@@ -9,6 +9,14 @@ the scene's first patch or the paper's 250 x 250 mm, 2400 cells), ``--n-rep``,
 ``--duration`` (simulated seconds of excitation) and ``--excitation KEY=VALUE,...``
 (keys of the ``[excitation]`` table; lists with ``/``, e.g.
 ``kind=stepped-sine,frequencies_hz=150/160/170,dwell_s=0.5``).
+
+Damping like for like (:mod:`hcdamp.validation.likeforlike`): every mode carries
+``damping_by_estimator`` (``half-power``, ``circle``, ``lscf`` through the one
+identification protocol of :mod:`hcdamp.ema.protocol` on the run's FRFs, and the model's
+``linearised`` value), the ``identification_spread``, the peak transmissibilities and the
+peak-equivalent damping against the bare plate (the same scene without particles, run at
+L0 for L0 and L2, at L1 for L1).  ``damping_ratio`` is the ``--estimator``'s value
+(default half-power; for L2 an explicit ``--method`` is the default estimator).
 """
 
 import json
@@ -16,6 +24,7 @@ import sys
 import time
 
 from hcdamp.data.errors import InputError
+from hcdamp.validation.choices import SIMULATE_ESTIMATORS as ESTIMATORS
 from hcdamp.validation.choices import SIMULATE_FIDELITIES as FIDELITIES
 from hcdamp.validation.outputs import check_output
 from hcdamp.validation.progress import add_progress_options, wanted
@@ -38,8 +47,12 @@ def register(subparsers):
     p.add_argument("--resolution", type=float, default=0.5, help="FRF line spacing, Hz (default 0.5)")
     p.add_argument("--harmonics", type=int, choices=(1, 2), default=1,
                    help="L1: 2 adds the cells' second harmonic (two-harmonic maps; shipped for 50, 75 and 86.1%% fill)")
-    p.add_argument("--method", choices=("lscf", "half-power", "circle"), default="lscf",
-                   help="L2 modal identification method (default lscf)")
+    p.add_argument("--method", choices=("lscf", "half-power", "circle"), default=None,
+                   help="L2 modal identification method that finds the modes (default lscf); given, it is also "
+                        "L2's default --estimator")
+    p.add_argument("--estimator", choices=ESTIMATORS, default=None,
+                   help="what each mode's damping_ratio reports (default half-power, the source paper's method; "
+                        "every estimator is in damping_by_estimator)")
     p.add_argument("--checkpoint", help="L2 checkpoint file (default: OUT.ckpt.npz next to -o)")
     p.add_argument("--resume", action="store_true", help="continue a killed L2 run from its checkpoint")
     p.add_argument("--checkpoint-every", type=float, metavar="SECONDS",
@@ -120,6 +133,27 @@ def apply_overrides(d, fill=None, patches=None, n_rep=None, excitation=None, dur
     return d
 
 
+def damping_like_for_like(d, scene, fidelity, modes, data, resolution_hz, estimator=None):
+    """The run's modes with every estimator's damping, the spread and the peak transmissibilities.
+
+    The bare plate is the same scene dict with no particles (``fill`` 0), run at L1 for an
+    L1 run and at L0 otherwise (linear either way; L0 takes any excitation); a scene with
+    no particles is its own bare plate.  See :func:`hcdamp.validation.likeforlike.like_for_like`.
+    """
+    from hcdamp.dem.coupling.scene import scene_from_dict
+    from hcdamp.validation.likeforlike import l2_frf, like_for_like
+    from hcdamp.validation.simulate import run_fidelity
+
+    frf = l2_frf(scene, data, resolution_hz) if fidelity == "L2" else data
+    level = "L1" if fidelity == "L1" else "L0"
+    if fidelity != "L2" and not any(p.particles_per_cell > 0 for p in scene.patches):
+        bare_modes, bare_frf = modes, data
+    else:
+        bare_modes, bare_frf, _ = run_fidelity(scene_from_dict(apply_overrides(d, fill=0.0)), level,
+                                               resolution_hz=resolution_hz, progress=False)
+    return like_for_like(modes, frf, bare_modes, bare_frf, fidelity, estimator)
+
+
 def run(args):
     if args.output:
         check_output(args.output, [args.scene, args.checkpoint], _OUTPUTS, "simulate output")
@@ -132,15 +166,21 @@ def run(args):
     d = apply_overrides(read_scene_dict(args.scene), fill=args.fill, patches=args.patch, n_rep=args.n_rep,
                         excitation=args.excitation, duration=args.duration)
     scene = scene_from_dict(d)
-    modes, _, info = run_fidelity(scene, args.fidelity, resolution_hz=args.resolution, method=args.method,
-                                  output=args.output, checkpoint=args.checkpoint, resume=args.resume,
-                                  progress=wanted(args), harmonics=args.harmonics,
-                                  source=args.scene or "default scene", checkpoint_every_s=args.checkpoint_every)
-    out = {"fidelity": args.fidelity, "modes": modes, "cpu_s": time.process_time() - t0, **info}
+    modes, data, info = run_fidelity(scene, args.fidelity, resolution_hz=args.resolution,
+                                     method=args.method or "lscf", output=args.output, checkpoint=args.checkpoint,
+                                     resume=args.resume, progress=wanted(args), harmonics=args.harmonics,
+                                     source=args.scene or "default scene", checkpoint_every_s=args.checkpoint_every)
+    estimator = args.estimator or (args.method if args.fidelity == "L2" else None)
+    modes = damping_like_for_like(d, scene, args.fidelity, modes, data, args.resolution, estimator)
+    from hcdamp.validation.likeforlike import protocol_json
+
+    out = {"fidelity": args.fidelity, "modes": modes, "cpu_s": time.process_time() - t0, **info,
+           "protocol": protocol_json(estimator)}
     if args.json:
         print(json.dumps(out))
     else:
         for m in modes:
-            print(f"{m.get('label', '?'):>6}  {m['frequency_hz']:9.2f} Hz  zeta = {m['damping_ratio']:.4f}")
+            z = "failed: " + m.get("reason", "") if m["damping_ratio"] is None else f"{m['damping_ratio']:.4f}"
+            print(f"{m.get('label', '?'):>6}  {m['frequency_hz']:9.2f} Hz  zeta ({m['estimator']}) = {z}")
         print(f"particle mass {out['particle_mass_kg']:.4f} kg, cpu {out['cpu_s']:.1f} s", file=sys.stderr)
     return 0

@@ -22,7 +22,7 @@ damping ratio" is an estimator's answer:
   mode the damping of the linear mode with the same resonant amplification.
 
 The band and pole-selection protocol (one for every hypothesis, estimator and fill) is
-:func:`mode_bands` and :func:`pick_mode`.  Errors are relative, against the 12
+:mod:`hcdamp.ema.protocol`'s (:func:`mode_bands`, :func:`pick_mode`), the one a measurement gets.  Errors are relative, against the 12
 experimental values (fills 0.5, 0.75, 0.861) and the paper's 24 computed values (fills
 0.5-1.0) of Table 5; a failed estimate is no number (NaN with its reason) and is counted.
 
@@ -31,6 +31,12 @@ wins is an option named for what it is, not a fit.
 """
 
 from dataclasses import dataclass
+
+# The band and pole-selection protocol and the estimators are hcdamp.ema.protocol's, the one
+# protocol ``hcdamp modal`` and ``hcdamp simulate`` apply too; their names stay importable from here.
+from hcdamp.ema.protocol import (  # noqa: F401
+    FAILED_WARNINGS, N_BOOTSTRAP, ema_damping, half_power_peak, mode_bands, peak_equivalent, peak_transmissibility,
+    pick_mode)
 
 #: Table 5's drive level as printed, g ("0.5 g" base sine sweep).
 PAPER_DRIVE_G = 0.5
@@ -165,10 +171,6 @@ HYPOTHESES = {h.name: h for h in (H0, H1, H2, H12, H3, H3_CONTROL)}
 #: Contact variants a hypothesis may name (besides "shipped"), with what each needs.
 CONTACT_VARIANTS = {"stiffness-floor": "a map built by build_h3_maps (tests/bench/bench_hypotheses_h3.py)",
                     "control": "a map built by build_h3_maps (tests/bench/bench_hypotheses_h3.py)"}
-#: Parts of an ema.modal warning saying that the reported damping is not an estimate.
-FAILED_WARNINGS = ("failed in every iteration", "did not converge")
-#: Bootstrap replicas asked of ema.modal.identify (the virtual test is noise-free: intervals unused).
-N_BOOTSTRAP = 1
 #: Estimators of the damping of each mode.
 ESTIMATORS = ("linearised", "half-power-peak", "half-power", "circle", "lscf", "peak-equivalent")
 
@@ -183,229 +185,6 @@ def check_hypothesis(h):
         raise InputError(f"hypothesis {h.name}: unknown contact variant {h.contact!r}; "
                          f"known: shipped, {', '.join(CONTACT_VARIANTS)}")
     return h
-
-
-# ---------------------------------------------------------------------------------------------
-# Band and pole-selection protocol, estimators
-# ---------------------------------------------------------------------------------------------
-
-def mode_bands(frequency_hz, f_lo_hz, f_hi_hz):
-    """One analysis band per excited mode (the protocol every estimator uses).
-
-    The edges between neighbouring excited modes are the geometric means of their
-    frequencies; the outer edges mirror the nearest inner edge in log frequency
-    (``f_1^2 / b_12``), and every edge is clipped to the solved band.  The excited modes
-    of the centre patch are the odd-odd ones (the others have no base participation), so
-    each band holds one excited mode.
-
-    Parameters
-    ----------
-    frequency_hz : array_like
-        Frequencies of the excited modes, Hz (the L1 linearised resonances; ascending
-        after sorting, any order in).
-    f_lo_hz, f_hi_hz : float
-        Solved band, Hz.
-
-    Returns
-    -------
-    numpy.ndarray
-        ``(M, 2)`` band edges, Hz, in the order of `frequency_hz`.
-    """
-    import numpy as np
-
-    f = np.asarray(frequency_hz, float)
-    order = np.argsort(f)
-    fs = f[order]
-    inner = np.sqrt(fs[:-1] * fs[1:])
-    lo = np.concatenate([[fs[0] ** 2 / inner[0]] if inner.size else [fs[0] / 1.5], inner])
-    hi = np.concatenate([inner, [fs[-1] ** 2 / inner[-1]] if inner.size else [fs[-1] * 1.5]])
-    edges = np.stack([np.clip(lo, f_lo_hz, f_hi_hz), np.clip(hi, f_lo_hz, f_hi_hz)], axis=1)
-    out = np.empty_like(edges)
-    out[order] = edges
-    return out
-
-
-def pick_mode(modes, target_hz, band):
-    """The identified mode nearest `target_hz` inside `band`: (frequency, damping, reason).
-
-    Parameters
-    ----------
-    modes : xarray.Dataset
-        Modes schema (:func:`hcdamp.ema.modal.identify`).
-    target_hz : float
-        The L1 linearised resonance of the mode, Hz.
-    band : (float, float)
-        The mode's band, Hz.
-
-    Returns
-    -------
-    tuple
-        ``(frequency Hz, damping ratio, reason)``; NaN and a reason when no finite
-        estimate lies in the band, or when the nearest one's warning says that its
-        damping is not an estimate (:data:`FAILED_WARNINGS`: e.g. the SDOF methods'
-        starting guess reported after every iteration failed).
-    """
-    import numpy as np
-
-    f = np.asarray(modes["frequency"].values, float)
-    z = np.asarray(modes["damping_ratio"].values, float)
-    warn = [str(w) for w in modes["warning"].values] if "warning" in modes else [""] * f.size
-    inside = np.isfinite(f) & (f >= band[0]) & (f <= band[1])
-    if not inside.any():
-        return np.nan, np.nan, f"no estimate in {band[0]:.0f}-{band[1]:.0f} Hz ({f.size} found)"
-    i = np.flatnonzero(inside)[np.argmin(np.abs(f[inside] - target_hz))]
-    failed = next((w for w in warn[i].split("; ") if any(k in w for k in FAILED_WARNINGS)), "")
-    if failed or not np.isfinite(z[i]):  # ema.modal names a failed estimate's cause in `reason`
-        why = str(modes["reason"].values[i]) if "reason" in modes else ""
-        return np.nan, np.nan, failed or why or "no finite damping ratio"
-    return float(f[i]), float(z[i]), ""
-
-
-def ema_damping(solution, method, bands, targets_hz):
-    """Damping of each excited mode from the virtual test's FRFs by one EMA method.
-
-    Runs :func:`hcdamp.ema.modal.identify` on the transmissibilities at all sensors in each
-    mode's band (:func:`mode_bands`), then :func:`pick_mode`.
-
-    Parameters
-    ----------
-    solution : xarray.Dataset
-        FRF schema (:func:`hcdamp.dem.coupling.harmonic.harmonic_balance`).
-    method : {"half-power", "circle", "lscf"}
-    bands : numpy.ndarray
-        ``(M, 2)`` bands, Hz.
-    targets_hz : array_like
-        ``(M,)`` L1 linearised resonances, Hz.
-
-    Returns
-    -------
-    zeta : numpy.ndarray
-        ``(M,)`` damping ratios, NaN where no estimate.
-    reasons : list of str
-        Per mode, "" or why there is no number.
-    """
-    import warnings
-
-    import numpy as np
-
-    from hcdamp.data.errors import InputError
-    from hcdamp.ema.modal import identify
-
-    frf = solution[["frf", "coherence"]]
-    zeta, reasons = np.full(len(targets_hz), np.nan), []
-    for k, (band, fr) in enumerate(zip(bands, targets_hz)):
-        try:
-            with warnings.catch_warnings():
-                warnings.simplefilter("ignore")
-                found = identify(frf, method, band=(float(band[0]), float(band[1])), n_bootstrap=N_BOOTSTRAP)
-        except (InputError, np.linalg.LinAlgError, ValueError) as exc:
-            reasons.append(f"{method} failed: {exc}")
-            continue
-        if found is None:
-            reasons.append(f"{method} found nothing")
-            continue
-        _, zeta[k], why = pick_mode(found, fr, band)
-        reasons.append(why)
-    return zeta, reasons
-
-
-def peak_transmissibility(solution, bands):
-    """Largest |T| of each band over the sensors, and the sensor where it is.
-
-    Returns
-    -------
-    peak : numpy.ndarray
-        ``(M, S)`` peak |transmissibility| per band and sensor (g/g).
-    """
-    import numpy as np
-
-    f = solution["frequency"].values
-    T = np.abs(solution["frf"].isel(reference=0).transpose("frequency", "response").values)
-    out = np.full((len(bands), T.shape[1]), np.nan)
-    for k, (lo, hi) in enumerate(bands):
-        sel = (f >= lo) & (f <= hi)
-        if sel.any():
-            out[k] = T[sel].max(axis=0)
-    return out
-
-
-def half_power_peak(solution, bands, sensor):
-    """Half-power damping of the raw transmissibility peak of each band at one sensor.
-
-    The paper's reading: the -3 dB bandwidth of the |transmissibility| peak, nothing
-    subtracted (:func:`hcdamp.ema.halfpower.estimate` with its exact SDOF bandwidth relation,
-    fed ``T w^2`` so that it reads |T|; the peak is searched over the whole band and
-    both -3 dB points must lie inside it).
-
-    Parameters
-    ----------
-    solution : xarray.Dataset
-        FRF schema.
-    bands : numpy.ndarray
-        ``(M, 2)`` bands, Hz.
-    sensor : array_like of int
-        ``(M,)`` sensor index per mode.
-
-    Returns
-    -------
-    zeta : numpy.ndarray
-        ``(M,)``, NaN where no estimate.
-    reasons : list of str
-    """
-    import numpy as np
-
-    from hcdamp.ema.halfpower import estimate
-
-    f = solution["frequency"].values
-    T = solution["frf"].isel(reference=0).transpose("frequency", "response").values
-    zeta, reasons = np.full(len(bands), np.nan), []
-    for k, ((lo, hi), s) in enumerate(zip(bands, sensor)):
-        sel = (f >= lo) & (f <= hi)
-        if sel.sum() < 3:
-            reasons.append("fewer than three lines in the band")
-            continue
-        # an absolute transmissibility is Omega^2 times a receptance near the resonance (its numerator
-        # Omega^2 + 2i zeta Omega w is constant to O(zeta)), while estimate() takes an accelerance and
-        # divides by w^2: multiply by w^2 so that the bandwidth is read on |T| itself, as a test
-        # engineer reads it (on |T|/w^2 the flat-topped peak of a strongly damped mode has no -3 dB points)
-        fb = f[sel]
-        h = T[sel, s] * (2 * np.pi * fb) ** 2
-        f0 = float(fb[np.argmax(np.abs(T[sel, s]))])
-        # zeta0 sets the peak search to +-3 zeta0 f0: the whole band
-        _, z, why = estimate(h[:, None], fb, f0, max(hi - f0, f0 - lo) / (3 * f0))
-        zeta[k] = z[0]
-        reasons.append("; ".join(why))
-    return zeta, reasons
-
-
-def peak_equivalent(peak, peak_bare, zeta_bare):
-    """Estimator-free damping ``zeta_eq = zeta_bare * T_bare / T`` at the mode's strongest sensor.
-
-    For a linear SDOF under base excitation the peak transmissibility is
-    ``1/(2 zeta)`` to O(zeta^2), so this returns the mode's own damping (within 1% up to
-    zeta = 0.05; 5% low at 0.15); for a nonlinear mode it is the damping of the linear
-    mode with the same resonant amplification.
-
-    Parameters
-    ----------
-    peak, peak_bare : numpy.ndarray
-        ``(M, S)`` peak |T| per mode band and sensor, loaded and bare (:func:`peak_transmissibility`).
-    zeta_bare : array_like
-        ``(M,)`` bare-plate damping ratios.
-
-    Returns
-    -------
-    zeta_eq : numpy.ndarray
-        ``(M,)``.
-    sensor : numpy.ndarray
-        ``(M,)`` index of the sensor used (largest loaded peak).
-    """
-    import numpy as np
-
-    peak, peak_bare = np.asarray(peak, float), np.asarray(peak_bare, float)
-    s = np.nanargmax(peak, axis=1)
-    rows = np.arange(peak.shape[0])
-    return np.asarray(zeta_bare, float) * peak_bare[rows, s] / peak[rows, s], s
 
 
 # ---------------------------------------------------------------------------------------------

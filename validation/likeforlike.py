@@ -1,0 +1,154 @@
+"""Like-for-like damping of a virtual test: the simulated FRFs through the EMA path a measurement takes.
+
+For a strongly nonlinear mode "the damping ratio" is an estimator's answer, not a
+property, so every simulated damping value carries the estimator that produced it.
+:func:`like_for_like` takes a run of :func:`hcdamp.validation.simulate.run_fidelity` and
+its bare-plate counterpart (the same scene without particles) and adds, per mode:
+
+* ``damping_by_estimator``: ``half-power`` (the source paper's method), ``circle`` and
+  ``lscf`` from :func:`hcdamp.ema.protocol.identify_expected` on the run's FRFs at the
+  sensors (the one band and pole-selection protocol ``hcdamp modal`` applies to a
+  measurement), and ``linearised`` (the model's own value: the L0 eigenvalue or the L1
+  damped eigenvalue with the cells linearised at resonance; L2 has none); a failed
+  estimate is null with its entry in ``damping_by_estimator_reason``;
+* ``identification_spread`` (max - min of the finite half-power, circle and LSCF values)
+  and ``identification_spread_relative`` (over their median): the identification
+  uncertainty of the mode;
+* the estimator-free comparison: ``peak_transmissibility`` (per sensor, in the mode's
+  band), ``peak_transmissibility_bare`` (the bare plate's, in the bare mode's band) and
+  ``zeta_peak_equivalent = zeta_bare * T_bare / T`` per sensor, ``peak_sensor`` (largest
+  loaded peak: the sensor the single-number comparison reads);
+* ``damping_ratio`` becomes the chosen estimator's value (:data:`DEFAULT_ESTIMATOR` unless
+  asked otherwise), null with ``reason`` when it failed.
+"""
+
+import numpy as np
+
+from hcdamp.data.errors import InputError
+from hcdamp.ema import protocol
+
+#: Keys of ``damping_by_estimator`` (the ``--estimator`` choices of ``hcdamp simulate``).
+ESTIMATORS = ("half-power", "circle", "lscf", "linearised")
+#: What ``damping_ratio`` reports by default: the source paper's method.
+DEFAULT_ESTIMATOR = "half-power"
+#: The identification estimators, run by the protocol (the spread is over these).
+IDENTIFIERS = ("half-power", "circle", "lscf")
+#: Bootstrap replicas per fidelity: L0/L1 FRFs are noise-free (1: intervals unused); L2's are estimated
+#: from a recording (the modal default, for intervals).
+BOOTSTRAP = {"L0": protocol.N_BOOTSTRAP, "L1": protocol.N_BOOTSTRAP, "L2": 40}
+
+
+def _num(v):
+    """A float for JSON, None for NaN."""
+    v = float(v)
+    return v if np.isfinite(v) else None
+
+
+def l2_frf(scene, recording, resolution_hz):
+    """The virtual recording's FRFs, estimated as :func:`hcdamp.validation.simulate.run_fidelity` does for L2."""
+    from hcdamp.ema.frf import estimate_frf
+    from hcdamp.validation.simulate import _band, _dwells
+
+    exc = scene.excitation
+    dwells = _dwells(exc) if exc.kind == "stepped-sine" else None
+    return estimate_frf(recording, reference="base", resolution=resolution_hz, band=_band(exc), dwells=dwells)
+
+
+def like_for_like(modes, frf, bare_modes, bare_frf, fidelity, estimator=None):
+    """Per mode: the damping by every estimator, the spread, the peak transmissibilities; `damping_ratio` chosen.
+
+    Parameters
+    ----------
+    modes : list of dict
+        The run's modes (:func:`hcdamp.validation.simulate.run_fidelity`): ``frequency_hz``,
+        ``damping_ratio``, ``label``.
+    frf : xarray.Dataset
+        The run's FRFs at the sensors (FRF schema; for L2 :func:`l2_frf`).
+    bare_modes : list of dict
+        The bare plate's excited modes (same scene without particles), by ``label``.
+    bare_frf : xarray.Dataset
+        The bare plate's FRFs at the same sensors.
+    fidelity : {"L0", "L1", "L2"}
+    estimator : str, optional
+        Of :data:`ESTIMATORS`: what ``damping_ratio`` reports (default :data:`DEFAULT_ESTIMATOR`).
+
+    Returns
+    -------
+    list of dict
+        Copies of `modes` with the keys of the module docstring added (every existing key
+        kept; ``damping_ratio`` and, for L2, ``damping_ratio_ci`` and ``reason`` follow the
+        chosen estimator).
+
+    Raises
+    ------
+    InputError
+        Unknown estimator.
+    """
+    chosen = DEFAULT_ESTIMATOR if estimator is None else estimator
+    if chosen not in ESTIMATORS:
+        raise InputError(f"unknown estimator {chosen!r}; choose from {', '.join(ESTIMATORS)}")
+    out = [dict(m) for m in modes]
+    if not out:
+        return out
+    target = np.array([m["frequency_hz"] for m in out], float)
+    ident = protocol.identify_expected(frf, target, [m.get("label", "") for m in out], methods=IDENTIFIERS,
+                                       n_bootstrap=BOOTSTRAP[fidelity])
+    peak = protocol.peak_transmissibility(frf, ident["band"].values)
+    names = [str(s) for s in frf["response"].values]
+    bare = {m["label"]: m for m in bare_modes}
+    lo, hi = protocol.frf_band(bare_frf)
+    bare_bands = protocol.mode_bands([m["frequency_hz"] for m in bare_modes], lo, hi) if bare_modes else []
+    bare_peak = protocol.peak_transmissibility(bare_frf, bare_bands) if bare_modes else None
+    bare_row = {m["label"]: k for k, m in enumerate(bare_modes)}
+    bare_names = [str(s) for s in bare_frf["response"].values]
+    for k, m in enumerate(out):
+        value, why, freq = {}, {}, {}
+        for e in IDENTIFIERS:
+            value[e] = _num(ident["damping_ratio"].sel(estimator=e).values[k])
+            freq[e] = _num(ident["frequency"].sel(estimator=e).values[k])
+            if value[e] is None:
+                why[e] = str(ident["reason"].sel(estimator=e).values[k]) or "no finite estimate"
+        if fidelity == "L2":
+            value["linearised"] = None
+            why["linearised"] = "L2 is a time-domain run: it has no linearised eigenvalue"
+        else:
+            value["linearised"] = _num(m["damping_ratio"] if m["damping_ratio"] is not None else np.nan)
+            if value["linearised"] is None:
+                why["linearised"] = "the model gave no finite damping ratio"
+        m["damping_by_estimator"] = value
+        m["damping_by_estimator_reason"] = why
+        m["frequency_by_estimator"] = freq
+        m["band_hz"] = [float(v) for v in ident["band"].values[k]]
+        s, rel = (float(ident[v].values[k]) for v in ("identification_spread", "identification_spread_relative"))
+        m["identification_spread"], m["identification_spread_relative"] = _num(s), _num(rel)
+        if not np.isfinite(s):
+            m["identification_spread_reason"] = str(ident["spread_reason"].values[k])
+        m["peak_transmissibility"] = {n: _num(t) for n, t in zip(names, peak[k])}
+        m["peak_sensor"] = names[int(np.nanargmax(peak[k]))] if np.isfinite(peak[k]).any() else None
+        label = m.get("label")
+        if label in bare and bare_peak is not None:
+            tb = dict(zip(bare_names, bare_peak[bare_row[label]]))
+            zb = float(bare[label]["damping_ratio"])
+            m["damping_ratio_bare"] = zb
+            m["peak_transmissibility_bare"] = {n: _num(tb.get(n, np.nan)) for n in names}
+            m["zeta_peak_equivalent"] = {n: _num(zb * tb.get(n, np.nan) / t) if t > 0 else None
+                                         for n, t in zip(names, peak[k])}
+        else:
+            m["zeta_peak_equivalent"] = {n: None for n in names}
+            m["zeta_peak_equivalent_reason"] = f"no bare-plate mode labelled {label!r}"
+        m["estimator"] = chosen
+        if fidelity == "L2" and chosen in IDENTIFIERS:  # the interval of the chosen estimate, not of another's
+            ci = ident["damping_ratio_ci"].sel(estimator=chosen).values[k]
+            m["damping_ratio_ci"] = [float(v) for v in ci] if np.all(np.isfinite(ci)) else None
+        m["damping_ratio"] = value[chosen]
+        if value[chosen] is None:
+            m["reason"] = why[chosen]
+        elif fidelity == "L2":
+            m.pop("reason", None)  # the reason of the whole-band estimate no longer describes damping_ratio
+    return out
+
+
+def protocol_json(estimator=None):
+    """The protocol and the chosen estimator, for the top level of ``hcdamp simulate --json``."""
+    return dict(protocol.PROTOCOL, estimator=DEFAULT_ESTIMATOR if estimator is None else estimator,
+                estimators=list(ESTIMATORS))
