@@ -287,6 +287,38 @@ def identify_expected(frf, expected_hz, labels=None, band=None, methods=METHODS,
     )
 
 
+def json_number(v):
+    """A float for JSON, None for NaN."""
+    v = float(v)
+    return v if np.isfinite(v) else None
+
+
+def mode_record(ident, k):
+    """One expected mode of :func:`identify_expected` as JSON-ready keys (the same for a test and a model).
+
+    Returns
+    -------
+    dict
+        ``damping_by_estimator`` and ``frequency_by_estimator`` ({method: value or None}),
+        ``damping_by_estimator_reason`` ({method: why} for the failed ones), ``band_hz``,
+        ``identification_spread``, ``identification_spread_relative`` (and
+        ``identification_spread_reason`` when they are None).
+    """
+    row = ident.isel(mode=k)
+    methods = [str(e) for e in ident["estimator"].values]
+    value = {e: json_number(row["damping_ratio"].sel(estimator=e)) for e in methods}
+    out = {"damping_by_estimator": value,
+           "damping_by_estimator_reason": {e: str(row["reason"].sel(estimator=e).values) or "no finite estimate"
+                                           for e in methods if value[e] is None},
+           "frequency_by_estimator": {e: json_number(row["frequency"].sel(estimator=e)) for e in methods},
+           "band_hz": [float(v) for v in row["band"].values],
+           "identification_spread": json_number(row["identification_spread"]),
+           "identification_spread_relative": json_number(row["identification_spread_relative"])}
+    if out["identification_spread"] is None:
+        out["identification_spread_reason"] = str(row["spread_reason"].values)
+    return out
+
+
 def peak_transmissibility(frf, bands):
     """Largest |T| of each band at each sensor (first reference).
 

@@ -26,6 +26,7 @@ import numpy as np
 
 from hcdamp.data.errors import InputError
 from hcdamp.ema import protocol
+from hcdamp.ema.protocol import json_number
 
 #: Keys of ``damping_by_estimator`` (the ``--estimator`` choices of ``hcdamp simulate``).
 ESTIMATORS = ("half-power", "circle", "lscf", "linearised")
@@ -36,12 +37,6 @@ IDENTIFIERS = ("half-power", "circle", "lscf")
 #: Bootstrap replicas per fidelity: L0/L1 FRFs are noise-free (1: intervals unused); L2's are estimated
 #: from a recording (the modal default, for intervals).
 BOOTSTRAP = {"L0": protocol.N_BOOTSTRAP, "L1": protocol.N_BOOTSTRAP, "L2": 40}
-
-
-def _num(v):
-    """A float for JSON, None for NaN."""
-    v = float(v)
-    return v if np.isfinite(v) else None
 
 
 def l2_frf(scene, recording, resolution_hz):
@@ -102,36 +97,25 @@ def like_for_like(modes, frf, bare_modes, bare_frf, fidelity, estimator=None):
     bare_row = {m["label"]: k for k, m in enumerate(bare_modes)}
     bare_names = [str(s) for s in bare_frf["response"].values]
     for k, m in enumerate(out):
-        value, why, freq = {}, {}, {}
-        for e in IDENTIFIERS:
-            value[e] = _num(ident["damping_ratio"].sel(estimator=e).values[k])
-            freq[e] = _num(ident["frequency"].sel(estimator=e).values[k])
-            if value[e] is None:
-                why[e] = str(ident["reason"].sel(estimator=e).values[k]) or "no finite estimate"
+        rec = protocol.mode_record(ident, k)
+        value, why = rec["damping_by_estimator"], rec["damping_by_estimator_reason"]
         if fidelity == "L2":
             value["linearised"] = None
             why["linearised"] = "L2 is a time-domain run: it has no linearised eigenvalue"
         else:
-            value["linearised"] = _num(m["damping_ratio"] if m["damping_ratio"] is not None else np.nan)
+            value["linearised"] = json_number(m["damping_ratio"] if m["damping_ratio"] is not None else np.nan)
             if value["linearised"] is None:
                 why["linearised"] = "the model gave no finite damping ratio"
-        m["damping_by_estimator"] = value
-        m["damping_by_estimator_reason"] = why
-        m["frequency_by_estimator"] = freq
-        m["band_hz"] = [float(v) for v in ident["band"].values[k]]
-        s, rel = (float(ident[v].values[k]) for v in ("identification_spread", "identification_spread_relative"))
-        m["identification_spread"], m["identification_spread_relative"] = _num(s), _num(rel)
-        if not np.isfinite(s):
-            m["identification_spread_reason"] = str(ident["spread_reason"].values[k])
-        m["peak_transmissibility"] = {n: _num(t) for n, t in zip(names, peak[k])}
+        m.update(rec)
+        m["peak_transmissibility"] = {n: json_number(t) for n, t in zip(names, peak[k])}
         m["peak_sensor"] = names[int(np.nanargmax(peak[k]))] if np.isfinite(peak[k]).any() else None
         label = m.get("label")
         if label in bare and bare_peak is not None:
             tb = dict(zip(bare_names, bare_peak[bare_row[label]]))
             zb = float(bare[label]["damping_ratio"])
             m["damping_ratio_bare"] = zb
-            m["peak_transmissibility_bare"] = {n: _num(tb.get(n, np.nan)) for n in names}
-            m["zeta_peak_equivalent"] = {n: _num(zb * tb.get(n, np.nan) / t) if t > 0 else None
+            m["peak_transmissibility_bare"] = {n: json_number(tb.get(n, np.nan)) for n in names}
+            m["zeta_peak_equivalent"] = {n: json_number(zb * tb.get(n, np.nan) / t) if t > 0 else None
                                          for n, t in zip(names, peak[k])}
         else:
             m["zeta_peak_equivalent"] = {n: None for n in names}

@@ -254,3 +254,32 @@ def test_the_estimator_option_picks_the_matching_entry(l1_75):
     assert a["(1,1)"]["damping_ratio"] != b["(1,1)"]["damping_ratio"] or a["(1,1)"]["damping_ratio"] is None
     for label in a:  # the estimates do not depend on which one is reported
         assert a[label]["damping_by_estimator"] == b[label]["damping_by_estimator"]
+
+
+def test_hcdamp_modal_applies_the_same_protocol_to_the_written_frfs(tmp_path, capsys):
+    """Like for like: the virtual test's FRFs written to a file and read back as a measurement, through
+    ``hcdamp modal --expect`` (40 bootstrap replicas, as for a test), give the damping simulate reports
+    (1 replica: the point estimates do not depend on the replicas) - to 1e-9."""
+    out = tmp_path / "frf.nc"
+    res = _simulate(capsys, "--fidelity", "L0", "--fill", "0.75", "-o", str(out))
+    f = [str(m["frequency_hz"]) for m in res["modes"]]
+    labels = [m["label"] for m in res["modes"]]
+    assert main(["modal", str(out), "--expect", *f, "--labels", *labels, "--method", "circle", "--json"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert doc["protocol"] == {k: v for k, v in res["protocol"].items() if k in doc["protocol"]}
+    for a, b in zip(res["modes"], doc["modes"]):
+        assert b["label"] == a["label"] and b["damping_ratio"] == b["damping_by_estimator"]["circle"]
+        for e in ("half-power", "circle", "lscf"):
+            assert b["damping_by_estimator"][e] == pytest.approx(a["damping_by_estimator"][e], rel=1e-9)
+        assert b["band_hz"] == pytest.approx(a["band_hz"], rel=1e-12)
+
+
+def test_modal_expect_refuses_a_modes_file_and_mismatched_labels(tmp_path, capsys):
+    out = tmp_path / "frf.nc"
+    _simulate(capsys, "--fidelity", "L0", "--fill", "0", "-o", str(out))
+    for argv, text in ((["--expect", "160", "-o", str(tmp_path / "m.nc")], "drop -o"),
+                       (["--expect", "160", "540", "--labels", "a"], "one name per")):
+        assert main(["modal", str(out), *argv]) == 2
+        err = capsys.readouterr().err.strip()
+        assert len(err.splitlines()) == 1 and text in err
+    assert not (tmp_path / "m.nc").exists()
