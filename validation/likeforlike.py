@@ -136,3 +136,84 @@ def protocol_json(estimator=None):
     """The protocol and the chosen estimator, for the top level of ``hcdamp simulate --json``."""
     return dict(protocol.PROTOCOL, estimator=DEFAULT_ESTIMATOR if estimator is None else estimator,
                 estimators=list(ESTIMATORS))
+
+
+def compare(test_frf, model_frf, bare_frf, labels, model_hz, test_hz, bare_hz, zeta_bare, linearised=None,
+            n_bootstrap=40):
+    """Test and model through the same protocol, per mode: damping by estimator, spread, peak-equivalent.
+
+    Parameters
+    ----------
+    test_frf, model_frf, bare_frf : xarray.Dataset
+        Measured, model and bare-plate model transmissibilities (FRF schema).
+    labels : sequence of str
+        The modes compared (e.g. the scene's excited modes).
+    model_hz, test_hz, bare_hz : array_like
+        Expected frequency of each mode in the model, the test (e.g. its paired identified
+        mode; the model's where none) and the bare plate, Hz.
+    zeta_bare : array_like
+        Bare-plate damping ratio of each mode.
+    linearised : array_like, optional
+        The model's own damping ratio of each mode (the L0/L1 eigenvalue).
+    n_bootstrap : int
+        Replicas of the test's identification (the model's is noise-free: one).
+
+    Returns
+    -------
+    xarray.Dataset
+        Over ``mode`` x ``side`` (test, model) x ``estimator`` (half-power, circle, lscf,
+        linearised): ``damping_ratio``, ``reason``; over ``mode`` x ``side``:
+        ``identification_spread``, ``identification_spread_relative``, ``peak_T``,
+        ``zeta_peak_equivalent``; over ``mode``: ``peak_T_bare``, ``sensor`` (the model's
+        strongest sensor among the test's, where both sides are read), ``frequency``
+        (side).  Attrs ``kind = "likeforlike"`` and the protocol.
+    """
+    import xarray as xr
+
+    labels = [str(s) for s in labels]
+    common = [c for c in (str(s) for s in model_frf["response"].values) if c in set(map(str, test_frf["response"].values))]
+    if not common:
+        raise InputError("the test and the model share no sensor: no like-for-like comparison")
+    sides = {"test": (test_frf, np.asarray(test_hz, float).reshape(-1), n_bootstrap),
+             "model": (model_frf, np.asarray(model_hz, float).reshape(-1), protocol.N_BOOTSTRAP)}
+    M, E = len(labels), len(ESTIMATORS)
+    zeta = np.full((M, 2, E), np.nan)
+    reason = np.full((M, 2, E), "", dtype=object)
+    spread, rel, peak_t, z_eq = (np.full((M, 2), np.nan) for _ in range(4))
+    freq = np.full((M, 2), np.nan)
+    ident = {}
+    for j, (side, (frf, hz, nb)) in enumerate(sides.items()):
+        frf = frf.sel(response=common)
+        ident[side] = protocol.identify_expected(frf, hz, labels, methods=IDENTIFIERS, n_bootstrap=nb)
+        zeta[:, j, :3] = ident[side]["damping_ratio"].values
+        reason[:, j, :3] = ident[side]["reason"].values
+        spread[:, j] = ident[side]["identification_spread"].values
+        rel[:, j] = ident[side]["identification_spread_relative"].values
+        freq[:, j] = hz
+    if linearised is not None:
+        zeta[:, 1, 3] = np.asarray(linearised, float)
+    reason[:, 0, 3] = "a measurement has no linearised eigenvalue"
+    model_peak = protocol.peak_transmissibility(model_frf.sel(response=common), ident["model"]["band"].values)
+    s = np.nanargmax(model_peak, axis=1)
+    rows = np.arange(M)
+    test_peak = protocol.peak_transmissibility(test_frf.sel(response=common), ident["test"]["band"].values)
+    lo, hi = protocol.frf_band(bare_frf)
+    bare_peak = protocol.peak_transmissibility(bare_frf.sel(response=common), protocol.mode_bands(bare_hz, lo, hi))
+    peak_t[:, 0], peak_t[:, 1] = test_peak[rows, s], model_peak[rows, s]
+    tb = bare_peak[rows, s]
+    z_eq[:] = (np.asarray(zeta_bare, float) * tb)[:, None] / peak_t
+    return xr.Dataset(
+        {"damping_ratio": (("mode", "side", "estimator"), zeta, {"units": "1"}),
+         "reason": (("mode", "side", "estimator"), reason),
+         "identification_spread": (("mode", "side"), spread, {"units": "1"}),
+         "identification_spread_relative": (("mode", "side"), rel, {"units": "1"}),
+         "peak_T": (("mode", "side"), peak_t, {"units": "g/g"}),
+         "zeta_peak_equivalent": (("mode", "side"), z_eq, {"units": "1"}),
+         "frequency": (("mode", "side"), freq, {"units": "Hz", "long_name": "expected frequency"}),
+         "peak_T_bare": ("mode", tb, {"units": "g/g"}),
+         "zeta_bare": ("mode", np.asarray(zeta_bare, float), {"units": "1"}),
+         "sensor": ("mode", np.asarray([common[k] for k in s], dtype=object))},
+        coords={"mode": np.arange(M), "label": ("mode", labels), "side": ["test", "model"],
+                "estimator": list(ESTIMATORS)},
+        attrs=dict(protocol.PROTOCOL, kind="likeforlike"),
+    )

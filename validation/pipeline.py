@@ -391,6 +391,42 @@ def report_inputs(test, model, sensors, settings, *, expanded=None, correlation=
     )
 
 
+def like_for_like(test, model, scene, fidelity, table, n_bootstrap=40):
+    """Test and model damping through the one identification protocol, and the peak-equivalent comparison.
+
+    The modes are the scene's excited modes the model has; the model's expected frequencies
+    are its resonances, the test's those of its primary-method mode paired with them in the
+    mode table (the model's where none).  The bare plate is the scene without patches at
+    the same fidelity.  See :func:`hcdamp.validation.likeforlike.compare`.
+
+    Returns
+    -------
+    xarray.Dataset or None
+        None when the model has no FRFs (a FE model folder).
+    """
+    from hcdamp.validation.likeforlike import compare
+
+    if model.frf is None or scene is None:
+        return None
+    mm = model.modes
+    mlabels = [str(s) for s in mm["label"].values]
+    labels = [lab for lab in scene.excited_damping if lab in mlabels]
+    if not labels:
+        return None
+    pos = [mlabels.index(lab) for lab in labels]
+    bare = model_from_scene(dataclasses.replace(scene, patches=()), fidelity)
+    blabels = [str(s) for s in bare.modes["label"].values]
+    bpos = [blabels.index(lab) for lab in labels]
+    primary = table.attrs["primary_method"]
+    test_f = table["frequency"].sel(method=primary).values
+    rows = {str(lab): k for k, lab in enumerate(table["model_label"].values)}
+    model_hz = mm["frequency"].values[pos]
+    test_hz = [test_f[rows[lab]] if lab in rows and np.isfinite(test_f[rows[lab]]) else f
+               for lab, f in zip(labels, model_hz)]
+    return compare(test.frf, model.frf, bare.frf, labels, model_hz, test_hz, bare.modes["frequency"].values[bpos],
+                   bare.modes["damping_ratio"].values[bpos], mm["damping_ratio"].values[pos], n_bootstrap)
+
+
 def quiet(func, *args, **kwargs):
     """Call `func` and return ``(result, [warning messages])`` instead of printing warnings."""
     with warnings.catch_warnings(record=True) as caught:
@@ -530,6 +566,8 @@ def report_from_files(test_path, model_spec, out, settings=None, fidelity="L0", 
     fill_curve = None
     if scene is not None and is_paper_scene(scene):
         fill_curve = damping_by_fill(table, scene.patches[0].fill, f"this test vs {fidelity} model scene")
+    lfl, caught = quiet(like_for_like, test, model, scene, fidelity, table, settings.n_bootstrap)
+    notes += caught
     timings = speed_accuracy(test, extra={f"expansion ({settings.expansion})": cpu_exp, "model": model.cpu_s})
     commands = ([command] if command else []) + (settings.commands(str(test_path)) if kind == "recording"
                                                  else settings.commands(frf=str(test_path))[1:])
@@ -537,5 +575,6 @@ def report_from_files(test_path, model_spec, out, settings=None, fidelity="L0", 
                            fill_curve=fill_curve, commands=commands, warnings_=notes,
                            extra_settings={"test": str(test_path), "model spec": model_spec,
                                            "modes given": ", ".join(map(str, modes_paths)) or "none"})
+    inputs.likeforlike = lfl
     step("report")
     return write_report(inputs, out)

@@ -283,3 +283,23 @@ def test_modal_expect_refuses_a_modes_file_and_mismatched_labels(tmp_path, capsy
         err = capsys.readouterr().err.strip()
         assert len(err.splitlines()) == 1 and text in err
     assert not (tmp_path / "m.nc").exists()
+
+
+def test_l2_modes_have_no_linearised_value_and_the_interval_of_the_chosen_estimator():
+    """like_for_like on L2 terms (here fed L0's exact FRFs as if estimated from a recording): 'linearised' is
+    null with its reason, and damping_ratio_ci is the chosen estimator's interval, around its value."""
+    from hcdamp.dem.coupling.scene import read_scene_dict, scene_from_dict
+    from hcdamp.validation.commands.simulate import apply_overrides
+    from hcdamp.validation.likeforlike import like_for_like
+    from hcdamp.validation.simulate import run_fidelity
+
+    d = apply_overrides(read_scene_dict(), fill=0.0)
+    modes, frf, _ = run_fidelity(scene_from_dict(d), "L0")
+    l2 = [dict(m, damping_ratio_ci=[0.0, 1.0], reason="from the whole-band estimate") for m in modes]
+    out = like_for_like(l2, frf, modes, frf, "L2", "lscf")
+    for m in out:
+        assert m["damping_by_estimator"]["linearised"] is None
+        assert "no linearised" in m["damping_by_estimator_reason"]["linearised"]
+        lo, hi = m["damping_ratio_ci"]
+        assert lo < m["damping_ratio"] < hi and hi - lo < 0.5 * m["damping_ratio"]
+        assert "reason" not in m and m["damping_ratio"] == m["damping_by_estimator"]["lscf"]

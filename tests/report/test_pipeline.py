@@ -84,6 +84,38 @@ def test_cli_report_from_an_frf_file(tmp_path, capsys):
         assert found[label]["damping_ratio"] == pytest.approx(zeta, rel=1e-2)
     n, problems = check_images((tmp_path / "rep" / "report.html").read_text())
     assert problems == [] and n >= 7
+    # like for like: the bare-plate test through the model's protocol recovers Table 3 by every estimator
+    # (exact data: within 1%), with a small spread
+    lfl = {r["label"]: r for r in doc["likeforlike"]}
+    assert sorted(lfl) == sorted(bare)
+    html = (tmp_path / "rep" / "report.html").read_text()
+    assert "Damping like for like" in html
+    for label, (fn, zeta) in bare.items():
+        test = lfl[label]["test"]
+        for e in ("half-power", "circle", "lscf"):
+            assert test["damping_by_estimator"][e] == pytest.approx(zeta, rel=1e-2), (label, e)
+        assert test["identification_spread_relative"] < 0.02
+        model = lfl[label]["model"]
+        assert model["damping_by_estimator"]["linearised"] == pytest.approx(
+            next(m["model_damping_ratio"] for m in doc["modes"] if m["model_label"] == label), rel=1e-9)
+
+
+def test_peak_equivalent_damping_of_a_test_that_is_the_bare_model(tmp_path, capsys):
+    """The bare plate's own L0 FRFs as the test: T_test = T_bare at every sensor, so its peak-equivalent damping
+    is the bare damping (to 1e-9); the model (75% fill, particles as rigid mass) has lower peaks at the
+    centre sensor, and its linearised value stays the bare damping (L0 adds no damping)."""
+    frf = tmp_path / "bare.nc"
+    assert main(["simulate", "--fidelity", "L0", "--fill", "0", "-o", str(frf)]) == 0
+    capsys.readouterr()
+    status, _, stderr = _cli(capsys, "report", "--test", str(frf), "--methods", "lscf", "-o", str(tmp_path / "rep"))
+    assert status == 0, stderr
+    doc = json.loads((tmp_path / "rep" / "report.json").read_text())
+    for r in doc["likeforlike"]:
+        assert r["test"]["peak_transmissibility"] == pytest.approx(r["peak_transmissibility_bare"], rel=1e-9)
+        assert r["test"]["zeta_peak_equivalent"] == pytest.approx(r["damping_ratio_bare"], rel=1e-9)
+        assert r["model"]["damping_by_estimator"]["linearised"] == pytest.approx(r["damping_ratio_bare"], rel=1e-9)
+        for e in ("half-power", "circle", "lscf"):
+            assert r["test"]["damping_by_estimator"][e] == pytest.approx(r["damping_ratio_bare"], rel=0.025)
 
 
 @pytest.mark.slow

@@ -22,7 +22,7 @@ from hcdamp.validation.report.pdf import write_pdf
 #: Reports are documents to share: rw-r--r-- (the atomic temporary file is created 0600).
 READABLE = 0o644
 
-__all__ = ["ReportInputs", "Section", "sections", "write_report", "table_json"]
+__all__ = ["ReportInputs", "Section", "sections", "write_report", "table_json", "likeforlike_json"]
 
 
 def _num(v):
@@ -58,6 +58,30 @@ def table_json(table):
     return rows
 
 
+def likeforlike_json(ds):
+    """The like-for-like comparison as JSON-ready rows (NaN as null; reasons of failed estimates)."""
+    rows = []
+    for k in range(ds.sizes["mode"]):
+        r = ds.isel(mode=k)
+        row = {"label": str(r["label"].item()), "sensor": str(r["sensor"].item()),
+               "peak_transmissibility_bare": _num(r["peak_T_bare"]), "damping_ratio_bare": _num(r["zeta_bare"])}
+        for side in ("test", "model"):
+            est = [str(e) for e in ds["estimator"].values if not (side == "test" and str(e) == "linearised")]
+            rs = r.sel(side=side)
+            row[side] = {
+                "frequency_hz": _num(rs["frequency"]),
+                "damping_by_estimator": {e: _num(rs["damping_ratio"].sel(estimator=e)) for e in est},
+                "damping_by_estimator_reason": {e: str(rs["reason"].sel(estimator=e).item()) for e in est
+                                                if not np.isfinite(float(rs["damping_ratio"].sel(estimator=e)))},
+                "identification_spread": _num(rs["identification_spread"]),
+                "identification_spread_relative": _num(rs["identification_spread_relative"]),
+                "peak_transmissibility": _num(rs["peak_T"]),
+                "zeta_peak_equivalent": _num(rs["zeta_peak_equivalent"]),
+            }
+        rows.append(row)
+    return rows
+
+
 def write_report(inputs, out_dir):
     """Write ``report.html``, ``report.pdf`` and ``report.json`` into `out_dir`.
 
@@ -88,6 +112,8 @@ def write_report(inputs, out_dir):
     doc = {"title": inputs.title, "settings": {str(k): str(v) for k, v in inputs.settings.items()},
            "commands": list(inputs.commands), "warnings": list(inputs.warnings),
            "primary_method": table.attrs["primary_method"], "modes": table_json(table)}
+    if inputs.likeforlike is not None:
+        doc["likeforlike"] = likeforlike_json(inputs.likeforlike)
     with atomic_path(paths["json"]) as tmp:
         tmp.write_text(json.dumps(doc, indent=1), encoding="utf-8")
         tmp.chmod(READABLE)

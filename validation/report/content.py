@@ -42,6 +42,10 @@ class ReportInputs:
         This run's ``damping_ratio(fill_fraction, mode)`` in Table 5's mode numbering
         (and e.g. the model's curve over all fills); given only when the scene is the
         paper's (centre patch), then the Table 5 figure is drawn.
+    likeforlike : xarray.Dataset, optional
+        Test and model damping through the one identification protocol, per mode, side and
+        estimator, with the spread and the peak-equivalent comparison
+        (:func:`hcdamp.validation.likeforlike.compare`).
     timings : xarray.Dataset, optional
         ``cpu_s(method)`` (s) and ``damping_error(method)`` (relative; NaN = no reference).
     sensors : xarray.Dataset, optional
@@ -67,6 +71,7 @@ class ReportInputs:
     expanded: xr.Dataset | None = None
     correlation: xr.Dataset | None = None
     damping_by_fill: xr.DataArray | list | None = None
+    likeforlike: xr.Dataset | None = None
     timings: xr.Dataset | None = None
     sensors: xr.Dataset | None = None
     plate_size: tuple | None = None
@@ -191,6 +196,16 @@ def sections(inputs):
                            "displacement; dots are the sensors, the black line the nodal line.",
                            [("Expanded shapes", figures.mode_shape_contours(
                                inputs.expanded, inputs.sensors, plate_size=inputs.plate_size))]))
+
+    if inputs.likeforlike is not None:
+        out.append(Section("likeforlike", "Damping like for like: test and model through one protocol",
+                           "The test's and the model's FRFs through the same identification (one band per mode, "
+                           "half-power, circle fit and LSCF in it, the pole nearest the expected frequency; "
+                           "docs/theory.md). The spread (max - min of the three) is the identification uncertainty "
+                           "of the mode; 'linearised' is the model's own eigenvalue. Beside them, estimator-free: "
+                           "the peak transmissibility T at the model's strongest sensor and the peak-equivalent "
+                           "damping zeta_bare * T_bare / T, for test and model alike.",
+                           table=inputs.likeforlike))
 
     if inputs.damping_by_fill is not None:
         t5 = load_damping_table()

@@ -180,12 +180,58 @@ def _fmt(value, ci, scale, digits):
     return text
 
 
+def format_likeforlike(table):
+    """The like-for-like table (:func:`hcdamp.validation.likeforlike.compare`) as ``(headers, rows)``.
+
+    Per mode: damping in percent by estimator for test and model (a failed estimate is
+    "failed", its reason in the last column), the spread of each side, the peak
+    transmissibilities at the model's strongest sensor and the peak-equivalent damping.
+    """
+    est = [str(e) for e in table["estimator"].values]
+    headers = ["mode", "f test (Hz)", "f model (Hz)"]
+    headers += [f"ζ test {e} (%)" for e in est if e != "linearised"] + ["spread test (%)"]
+    headers += [f"ζ model {e} (%)" for e in est] + ["spread model (%)"]
+    headers += ["sensor", "T test", "T model", "T bare", "ζ_eq test (%)", "ζ_eq model (%)", "failed"]
+    rows = []
+    nan2 = (np.nan, np.nan)
+    for k in range(table.sizes["mode"]):
+        r = table.isel(mode=k)
+        cells = [(str(r["label"].item()), str(r["label"].item()))]
+        for side in ("test", "model"):
+            v = float(r["frequency"].sel(side=side))
+            cells.append((_fmt(v, nan2, 1, 1), v))
+        why = []
+        for side in ("test", "model"):
+            for e in est:
+                if side == "test" and e == "linearised":
+                    continue
+                z = float(r["damping_ratio"].sel(side=side, estimator=e))
+                reason = str(r["reason"].sel(side=side, estimator=e).item())
+                if not np.isfinite(z) and reason:
+                    why.append(f"{side} {e}: {reason}")
+                cells.append(("failed" if not np.isfinite(z) else _fmt(z, nan2, 100, 2), z))
+            sp, rel = float(r["identification_spread"].sel(side=side)), float(r["identification_spread_relative"].sel(side=side))
+            cells.append((_fmt(sp, nan2, 100, 2) + (f" ({100 * rel:.0f}%)" if np.isfinite(rel) else ""), sp))
+        cells.append((str(r["sensor"].item()), str(r["sensor"].item())))
+        for v in (float(r["peak_T"].sel(side="test")), float(r["peak_T"].sel(side="model")), float(r["peak_T_bare"])):
+            cells.append((_fmt(v, nan2, 1, 2), v))
+        for side in ("test", "model"):
+            v = float(r["zeta_peak_equivalent"].sel(side=side))
+            cells.append((_fmt(v, nan2, 100, 2), v))
+        cells.append(("; ".join(why), "; ".join(why)))
+        rows.append(cells)
+    return headers, rows
+
+
 def format_table(table):
     """Return the mode table as text for rendering: ``(headers, rows)``.
 
     Each row is a list of ``(text, sort_key)`` cells; ``sort_key`` is a float (NaN
-    sorts last) or the text itself.  Damping ratios are shown in percent.
+    sorts last) or the text itself.  Damping ratios are shown in percent.  The
+    like-for-like table (attrs ``kind``) has its own layout (:func:`format_likeforlike`).
     """
+    if table.attrs.get("kind") == "likeforlike":
+        return format_likeforlike(table)
     methods = [str(m) for m in table["method"].values]
     headers = ["#"]
     for m in methods:
