@@ -12,8 +12,8 @@ like with like:
   band; **each method** of :data:`METHODS` runs :func:`hcdamp.ema.modal.identify` on all
   responses in that band; **pole selection** (:func:`pick_mode`): the identified mode
   nearest the expected frequency inside the band, none there (or one whose damping is
-  only a starting guess, or whose 95% damping interval reaches zero) is no number with
-  its reason.  The **identification spread**
+  only a starting guess, or an LSCF pole whose 95% damping interval reaches zero) is no
+  number with its reason.  The **identification spread**
   of a mode is max - min over the finite values of the three methods (and relative to
   their median): the identification uncertainty of that mode.
 
@@ -44,7 +44,7 @@ PROTOCOL = {
     "bands": "per expected mode: edges at the geometric means of neighbouring expected frequencies, outer edges "
              "mirrored in log f, clipped to the FRF's band",
     "pole_selection": "per method, the identified mode nearest the expected frequency inside its band; none, a "
-                      "starting guess, or a pole whose 95% damping interval reaches zero is no number with its reason",
+                      "starting guess, or an LSCF pole whose 95% damping interval reaches zero is no number with its reason",
     "identification_spread": "max - min of the finite half-power, circle and LSCF damping ratios of the mode "
                              "(relative: over their median)",
 }
@@ -126,7 +126,10 @@ def _pick(modes, target_hz, band):
     if failed or not np.isfinite(z[i]):  # ema.modal names a failed estimate's cause in `reason`
         why = str(modes["reason"].values[i]) if "reason" in modes else ""
         return i, np.nan, np.nan, failed or why or "no finite damping ratio"
-    if "damping_ratio_ci" in modes:  # an interval reaching zero damping: the data do not hold this pole
+    # an LSCF interval reaching zero damping: the data do not hold this pole.  LSCF only: its interval is the
+    # refinement's covariance, the same for any bootstrap count, so a test (40 replicas) and a noise-free
+    # virtual test (1) select alike; the SDOF methods' intervals exist only with replicas
+    if modes.attrs.get("method") == "lscf" and "damping_ratio_ci" in modes:
         lo, hi = np.asarray(modes["damping_ratio_ci"].values[i], float).ravel()[:2]
         if np.isfinite(lo) and lo <= 0:
             return i, np.nan, np.nan, (f"the pole at {f[i]:.1f} Hz (zeta {z[i]:.3g}) is not identified: its 95% damping "
@@ -153,7 +156,7 @@ def pick_mode(modes, target_hz, band):
         estimate lies in the band, or when the nearest one's warning says that its
         damping is not an estimate (:data:`FAILED_WARNINGS`: e.g. the SDOF methods'
         starting guess reported after every iteration failed), or when its 95% damping
-        interval reaches zero (a pole the data do not hold: LSCF's looser fallback pole on a
+        interval reaches zero (LSCF only: its interval does not depend on the bootstrap replicas) (a pole the data do not hold: LSCF's looser fallback pole on a
         band without a resonance, measured on an analytic FRF at zeta 0.009 with interval
         -1.76..1.78).
     """

@@ -43,3 +43,18 @@ def test_cli_method_list_is_ema_modal_methods():
     assert EMA_METHODS == METHODS
     assert set(PARTS) == {"tradeoff", "stability", "representation", "hypotheses"}
     assert np.all([len(p) >= 1 for p in PARTS.values()])
+
+
+def test_hypotheses_cli_reaches_the_scoring(tmp_path, capsys, monkeypatch):
+    """`hcdamp study hypotheses` got as far as its progress bar and died there with a TypeError traceback
+    (the bar was built without the command's arguments); the scoring is replaced here by a stop."""
+    import hcdamp.validation.studies.hypotheses as H
+    from hcdamp.data.errors import InputError
+
+    def stop(*a, **k):
+        raise InputError("stopped by the test")
+
+    monkeypatch.setattr(H, "score_hypotheses", stop)
+    assert main(["study", "hypotheses", "--quick", "--no-progress", "-o", str(tmp_path)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.splitlines() == [err] and "stopped by the test" in err

@@ -349,7 +349,7 @@ def _hypotheses(args, methods):
     fills = EXPERIMENT_FILLS if args.quick else PAPER_FILLS
     runs = sum(len([f for f in fills if h.fills is None or any(abs(f - g) < 1e-6 for g in h.fills)])
                for h in hyps if h.contact == "shipped" or maps is not None)
-    bar, step = _bar(runs, "hypotheses")
+    bar, step = _bar(runs, "hypotheses", args)
     try:
         ds = score_hypotheses(setup, hyps, fills=fills, maps=maps, progress=step)
     finally:
