@@ -38,7 +38,7 @@ def _wilson(k, n, z=1.96):
 
 def _eight_modes():
     spec = importlib.util.spec_from_file_location(
-        "test_defaults", Path(__file__).resolve().parents[1] / "ema_modal" / "test_defaults.py")
+        "test_defaults", Path(__file__).resolve().parents[1] / "ema" / "test_defaults.py")
     mod = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(mod)
     return mod._eight_modes

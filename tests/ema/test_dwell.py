@@ -1,7 +1,7 @@
 """Sine-dwell FRFs against the exact steady state of a force-excited 2-DOF chain.
 
 The responses are the exact continuous solution of the chain (mass, stiffness and
-damping of :mod:`tests.ema_io.test_force_frf`) under a phase-continuous stepped sine,
+damping of :mod:`tests.ema.test_force_frf`) under a phase-continuous stepped sine,
 sampled: particular (steady-state) solution plus the homogeneous transient left by
 each step, both in closed form (eigen-decomposition of the state matrix).  After the
 transient the first harmonic ratio is the continuous accelerance
