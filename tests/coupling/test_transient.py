@@ -93,3 +93,40 @@ def test_resting_bed_acts_as_rigid_mass():
     ratio = _phasor(rec, "1Z", f, 0.1) / _phasor(rec, "base", f, 0.1)
     assert abs(ratio) < 1.0 / 0.05  # the cells stay below 1 g
     assert ratio == pytest.approx(H, rel=0.02)
+
+
+def test_l2_memory_is_checked_before_the_run_allocates(monkeypatch):
+    """A run sized beyond any machine is refused with the figure before its arrays exist, and the
+    estimate tracks what a run really allocates: the growth of the traced peak between two durations
+    is within a factor 2 of the growth of the estimate (measured 1.17 on a bare 14x13 plate)."""
+    import tracemalloc
+
+    import hcdamp.dem.coupling.transient as transient
+
+    def started(*args, **kwargs):
+        raise AssertionError("the run went past the memory check")
+
+    exc = {"kind": "random", "f0_hz": 50.0, "f1_hz": 250.0, "duration_s": 1e9}  # ~7e3 TB of recording arrays
+    with monkeypatch.context() as m:
+        m.setattr(transient, "propagator", started)  # the first step after the check
+        with pytest.raises(InputError, match=r"L2 run of 1e\+09 s \(.* time steps of 0 simulated cells\) needs "
+                                             r"~[0-9.e+]+ TB of memory, .* available; reduce the problem size"):
+            simulate_l2(_tiny([], exc), progress=False)
+
+    estimates = []
+    real = transient.check_memory
+    monkeypatch.setattr(transient, "check_memory",
+                        lambda need, what, available=None: estimates.append(need) or real(need, what, available))
+
+    def scene(dwell_s):
+        return _tiny([], {"kind": "stepped-sine", "frequencies_hz": [140.0], "dwell_s": dwell_s, "amplitude_g": 0.5})
+
+    simulate_l2(scene(0.05), progress=False)  # the modal plate and the kernels, outside the measurement
+    peaks = []
+    for dwell_s in (0.5, 2.0):
+        tracemalloc.start()
+        simulate_l2(scene(dwell_s), progress=False)
+        peaks.append(tracemalloc.get_traced_memory()[1])
+        tracemalloc.stop()
+    ratio = (peaks[1] - peaks[0]) / (estimates[-1] - estimates[-2])
+    assert 0.5 < ratio < 2.0, ratio
