@@ -101,9 +101,9 @@ def test_killed_during_a_checkpoint_write_resumes_to_the_identical_recording(tmp
 
 
 @pytest.mark.slow
-def test_killed_at_random_moments_resumes_to_the_identical_recording(tmp_path, reference):
+def test_killed_at_random_moments_resumes_to_the_identical_recording(tmp_path, reference, rng_seed):
     ckpt = tmp_path / "run.ckpt.npz"
-    rng = np.random.default_rng(7)
+    rng = np.random.default_rng(rng_seed(7))  # every draw of kill moments must resume to the identical recording
     # the wall-clock trigger (every chunk on any machine) and the chunk trigger every 3rd chunk.
     # The kill moments are drawn in chunks of progress (of the 12), not in seconds: a run that
     # finishes before a wall-clock kill would leave nothing to resume, on a fast or a slow machine.

@@ -8,7 +8,7 @@ from hcdamp.data.errors import InputError
 
 
 def _write(path, times, n_ch=2, fmt="{:.6f}"):
-    rows = np.random.default_rng(3).standard_normal((times.size, n_ch))
+    rows = np.random.default_rng(3).standard_normal((times.size, n_ch))  # filler: only the time column is checked
     lines = ["time [s],1Z [g],base [g]"]
     lines += [fmt.format(t) + "," + ",".join(f"{v:.5g}" for v in r) for t, r in zip(times, rows)]
     path.write_text("\n".join(lines) + "\n")

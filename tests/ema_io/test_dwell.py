@@ -110,14 +110,14 @@ def test_harmonic_distortion_of_a_cubic_response():
     assert float(ds["harmonic_distortion"].sel(channel="1Z").values[0]) == pytest.approx((eps / 4) / (1 + 3 * eps / 4), rel=1e-5)
 
 
-def test_short_dwells_are_refused_with_the_numbers(stepped):
+def test_short_dwells_are_refused_with_the_numbers(stepped, rng_seed):
     resp, force = stepped
     sched = dwell.schedule([30.0], [0.0], [0.5])
     with pytest.raises(InputError, match=r"dwell at 30 Hz of 0.5 s leaves 7 whole cycles after the first 50% "
                                          r"discarded as transient; the sine-dwell FRF needs 10 \(a dwell of at "
                                          r"least 0.667 s\)"):
         ema.estimate_frf(_rec(resp, force, attrs=False), dwells=sched)
-    noise = np.random.default_rng(1).standard_normal(force.size)
+    noise = np.random.default_rng(rng_seed(1)).standard_normal(force.size)  # no noise draw is a sine
     with pytest.raises(InputError, match=r"no dwell schedule, and .*; give the dwell schedule: --dwells FILE.csv"):
         ema.estimate_frf(_rec(resp, noise, attrs=False), method="sine-dwell")
     with pytest.raises(InputError, match="applies to the sine-dwell method, not to welch"):
@@ -194,10 +194,10 @@ def test_csv_round_trip_keeps_the_schedule(stepped, tmp_path):
 
 
 @pytest.mark.parametrize("noise", [0.0, 0.01, 0.03])
-def test_schedule_detected_from_the_reference(stepped, noise):
+def test_schedule_detected_from_the_reference(stepped, noise, rng_seed):
     """No schedule given: detected from the force's zero crossings, same FRF as with the schedule."""
     resp, force = stepped
-    rng = np.random.default_rng(8)
+    rng = np.random.default_rng(rng_seed(8))
     noisy = force + noise * np.std(force) * rng.standard_normal(force.size)
     ds = ema.estimate_frf(_rec(resp, noisy, attrs=False), method="sine-dwell")
     assert ds.attrs["dwell_schedule"].startswith("detected")

@@ -53,8 +53,8 @@ def _simulate(force):
 
 
 @pytest.fixture(scope="module")
-def force_test():
-    rng = np.random.default_rng(21)
+def force_test(rng_seed):
+    rng = np.random.default_rng(rng_seed(21))
     force = 10.0 * rng.standard_normal(int(100 * FS))  # N
     return force, _simulate(force)
 
@@ -115,10 +115,10 @@ def test_units_are_converted_with_their_si_factors(force_test):
     assert units.LBF == pytest.approx(0.45359237 * units.G, rel=1e-15)  # definition of the pound-force
 
 
-def test_noise_on_the_force_biases_h1_not_h2(force_test):
+def test_noise_on_the_force_biases_h1_not_h2(force_test, rng_seed):
     """Force-gauge noise: H1 low by S_ff/(S_ff + S_nn), H2 unbiased, within the random error of n averages."""
     force, resp = force_test
-    rng = np.random.default_rng(4)
+    rng = np.random.default_rng(rng_seed(4))
     noise = 5.0 * rng.standard_normal(force.size)  # N; S_nn/S_ff = 0.25
     ds = ema.estimate_frf(_rec(resp, force + noise), band=(20, 600))
     f = ds["frequency"].values

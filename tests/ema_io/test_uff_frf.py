@@ -61,10 +61,10 @@ def as_transmissibility(raw):
 # --- item 1: what `hcdamp frf -o X.uff` writes, `hcdamp modal` reads ----------------------------------
 
 @pytest.fixture
-def resonant_csv(tmp_path, simulate):
+def resonant_csv(tmp_path, simulate, rng_seed):
     """A base-excited 2-mode recording (120 Hz, ζ 2%; 260 Hz, ζ 1.5%) as CSV, 2048 Hz, 40 s."""
     fs = 2048.0
-    rng = np.random.default_rng(11)
+    rng = np.random.default_rng(rng_seed(11))
     base = rng.standard_normal(int(40 * fs))
     resp = simulate(base, fs, [120.0, 260.0], [0.02, 0.015], share=[1.0, -0.4])
     rec = ema.make_recording(np.stack([resp, base]), ["1Z", "base"], fs, is_reference=[False, True])

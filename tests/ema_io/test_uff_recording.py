@@ -34,9 +34,9 @@ def _write(path, rows, labels, specs, fs, extra=None):
             abscissa_spec_data_type=17, orddenom_spec_data_type=0), mode="add")
 
 
-def test_force_channel_is_the_reference_and_chain_runs(tmp_path, capsys):
+def test_force_channel_is_the_reference_and_chain_runs(tmp_path, capsys, rng_seed):
     fs = 1024.0
-    force, acc = _impact_like(fs)
+    force, acc = _impact_like(fs, seed=rng_seed(5))
     path = tmp_path / "hammer_time.uff"
     _write(path, [acc, force], ["m/s2", "N"], [12, 13], fs)
     rec = ema.read_recording(path)
@@ -57,7 +57,7 @@ def test_force_channel_is_the_reference_and_chain_runs(tmp_path, capsys):
 
 def test_time_units_from_164(tmp_path):
     fs = 256.0
-    rows = np.random.default_rng(1).standard_normal((2, 512))
+    rows = np.random.default_rng(1).standard_normal((2, 512))  # filler: only the units are checked
     path = tmp_path / "mm.uff"
     system = pyuff.prepare_164(units_code=9, units_description="mm_system", temp_mode=1, length=1000.0,
                                force=1.0, temp=1.0, temp_offset=273.15)

@@ -55,12 +55,12 @@ def _case(truth_a, xy, seed):
 
 @pytest.mark.slow
 @pytest.mark.parametrize("layout", ["default-9", "grid-9", "random-9-0"])
-def test_auto_with_nine_sensors_and_eight_modes_is_not_silently_wrong(truth_a, layout):
+def test_auto_with_nine_sensors_and_eight_modes_is_not_silently_wrong(truth_a, layout, rng_seed):
     """The reported failure: auto's SEREP returned other modes (MAC ~ 0) with no warning."""
     from hcdamp.validation.studies.expansion_aliasing import small_layouts
 
     nominal, truth, ft, St, fe = truth_a
-    sm, md = _case(truth_a, small_layouts(9, 1)[layout], seed=3)
+    sm, md = _case(truth_a, small_layouts(9, 1)[layout], seed=rng_seed(3))
     r = expand(nominal.fe, sm, md, method="auto", fe=fe)
     macs = np.diag(mac(r.shape.values, St, truth.fe.M))
     warned = np.array([bool(w) for w in r.warning.values])
@@ -74,13 +74,13 @@ def test_auto_with_nine_sensors_and_eight_modes_is_not_silently_wrong(truth_a, l
 
 
 @pytest.mark.slow
-def test_diagonal_layout_aliases_and_every_method_says_so(truth_a):
+def test_diagonal_layout_aliases_and_every_method_says_so(truth_a, rng_seed):
     """Sensors on x/L = y/W: (m,n) and (n,m) coincide at every sensor.  SEREP must not be chosen
     silently for them; forced SEREP warns; every result below MAC 0.9 is warned, whatever the method."""
     from hcdamp.validation.studies.expansion_aliasing import TARGETS8, small_layouts
 
     nominal, truth, ft, St, fe = truth_a
-    sm, md = _case(truth_a, small_layouts(9, 0)["diagonal-9"], seed=4)
+    sm, md = _case(truth_a, small_layouts(9, 0)["diagonal-9"], seed=rng_seed(4))
     pairs = [TARGETS8.index(t) for t in ("(3,1)", "(1,3)", "(2,1)", "(1,2)")]
     results = {m: expand(nominal.fe, sm, md, method=m, fe=fe) for m in ("auto", "serep", "ems")}
     for name, r in results.items():
@@ -110,7 +110,7 @@ def test_serep_basis_without_the_measured_mode_is_flagged(plate, scenario):
 
 def test_sensor_auto_mac_and_identification_known_answer():
     """Two FE modes equal at the sensors (auto-MAC 1): ambiguous inside the window, excluded outside it."""
-    rng = np.random.default_rng(0)
+    rng = np.random.default_rng(0)  # a fixed sensor matrix: the known answer is built into it, not drawn
     Phi_s = rng.standard_normal((6, 4))
     Phi_s[:, 2] = -2.0 * Phi_s[:, 0]  # mode 2 is mode 0 seen at the sensors (scaled, sign flipped)
     A = sensor_auto_mac(Phi_s)

@@ -7,7 +7,7 @@ from hcdamp.validation.pipeline import load_test
 
 
 def test_uff_frfs_and_uff_recordings(tmp_path):
-    rng = np.random.default_rng(4)
+    rng = np.random.default_rng(4)  # filler: the file kind and a bit-exact round trip are checked
     rec = ema.make_recording(rng.standard_normal((2, 8192)), ["1Z", "base"], 1024.0, is_reference=[False, True])
     time_file, frf_file = tmp_path / "rec.uff", tmp_path / "frf.unv"
     ema.write_recording_uff(rec, time_file)
