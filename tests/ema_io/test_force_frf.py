@@ -197,7 +197,8 @@ def test_cli_refuses_transmissibility_of_a_force_reference_in_one_line(force_tes
     out = tmp_path / "t.nc"
     assert main(["frf", str(nc), "-o", str(out), "--frf-type", "transmissibility"]) == 2
     err = capsys.readouterr().err.strip()
-    assert err.startswith("hcdamp: error: a transmissibility needs an acceleration reference") and "\n" not in err
+    assert err.startswith(f"hcdamp: error: {nc}: a transmissibility needs an acceleration reference")  # names it
+    assert "\n" not in err
     assert not out.exists()
 
 

@@ -318,3 +318,46 @@ def test_report_progress_only_on_a_terminal(files, tmp_path, monkeypatch, capsys
     assert capsys.readouterr().err == ""
     assert main(argv + ["--progress"]) == 0
     assert "report" in capsys.readouterr().err
+
+
+# --- found on the real-file corpus (docs/notes/2026-12-20-corpus.md): errors raised after reading --------------
+
+def _pyuff_58(path, rows, fs, func_type=1, names=None, units="m/s2", x=None, binary=1):
+    """Write `rows` as pyuff 58b sets the way DAQ exports come (no reference flagged, one node per channel)."""
+    import pyuff
+
+    uf = pyuff.UFF(str(path))
+    for i, row in enumerate(rows):
+        uf.write_sets(pyuff.prepare_58(
+            binary=binary, func_type=func_type, rsp_node=i + 1, rsp_dir=3, ref_node=0 if func_type == 1 else 1,
+            ref_dir=0 if func_type == 1 else 3, id1=(names or [f"Dof{k + 1}" for k in range(len(rows))])[i],
+            data=row, x=np.arange(row.size) / fs if x is None else x, abscissa_spacing=1,
+            ordinate_axis_units_lab=units, ordinate_spec_data_type=12, abscissa_spec_data_type=17 if x is None else 18,
+            orddenom_spec_data_type=0 if func_type == 1 else 13), mode="add")
+
+
+def test_errors_after_reading_name_the_file(tmp_path, capsys):
+    """Real exports failed with lines that named no file: an m+p-type 58b recording without a marked
+    reference ('no reference channel'), a six-line commercial FRF ('band ... holds only 5 usable lines'),
+    a geometry file whose nodes lie off the model ('sensor 1Z ... is outside the mesh')."""
+    rec = tmp_path / "daq export.uff"
+    _pyuff_58(rec, np.random.default_rng(0).standard_normal((2, 512)), 3200.0)  # filler values
+    line = _refused(capsys, ["frf", rec, "-o", tmp_path / "f.nc"], [rec], "no reference channel")
+    assert line.startswith(f"hcdamp: error: {rec}: ")
+    short = tmp_path / "short.uff"
+    _pyuff_58(short, [np.full(6, 1e-3 + 1e-4j)], 0.0, func_type=4, units="(1/N)*(m/s2)",
+              x=np.arange(6) * 0.1953125, binary=0)  # ASCII: no pyuff byte-count warning
+    line = _refused(capsys, ["modal", short], [short], "holds only 5 usable lines")
+    assert line.startswith(f"hcdamp: error: {short}: ")
+    modes = tmp_path / "one.csv"
+    modes.write_text("mode,frequency_hz,1Z\n1,100.0,1.0\n")
+    import pyuff
+
+    geometry = tmp_path / "geometry.unv"
+    pyuff.UFF(str(geometry)).write_sets(pyuff.prepare_164(units_code=1, units_description="SI", temp_mode=1, length=1.0,
+                                                            force=1.0, temp=1.0, temp_offset=273.15), mode="add")
+    pyuff.UFF(str(geometry)).write_sets(pyuff.prepare_15(node_nums=[1], def_cs=[0], disp_cs=[0], color=[1],
+                                                           x=[2.0], y=[0.0], z=[0.0]), mode="add")
+    line = _refused(capsys, ["expand", modes, "--model", "builtin", "--sensors", geometry], [geometry],
+                    "sensor 1Z at (2, 0) m is outside the mesh")
+    assert line.startswith(f"hcdamp: error: {geometry}: ")

@@ -4,7 +4,7 @@ import json
 import sys
 from pathlib import Path
 
-from hcdamp.data.errors import InputError
+from hcdamp.data.errors import InputError, about
 from hcdamp.validation.choices import EXPANSION_METHODS as METHODS
 from hcdamp.validation.outputs import check_output
 
@@ -132,7 +132,8 @@ def run(args):
         print(f"hcdamp: note: {args.modes}: {len(dropped)} in-plane or rotation DOF(s) of the shapes left out",
               file=sys.stderr)
     model, outline = read_model(args.model, args.mesh)
-    smap = map_sensors(model.dofs, sensors, outline=outline)
+    with about(sensors_path):  # "sensor 1Z at (2, 0) m is outside the mesh" names the sensor file
+        smap = map_sensors(model.dofs, sensors, outline=outline)
     result = expand(model, smap, modes, method=args.method, noise=args.noise)
     for i in range(result.sizes["mode"]):
         f, used = float(result["frequency"].values[i]), str(result["method_used"].values[i])

@@ -5,7 +5,7 @@ import json
 import sys
 import warnings
 
-from hcdamp.data.errors import InputError
+from hcdamp.data.errors import InputError, about
 from hcdamp.validation.choices import FRF_ESTIMATORS as ESTIMATORS
 from hcdamp.validation.choices import FRF_TYPES as TYPES
 from hcdamp.validation.outputs import check_output
@@ -71,7 +71,7 @@ def run(args):
         dwells = None
     rec = read_recording(args.recording)
     try:
-        with warnings.catch_warnings(record=True) as caught:
+        with warnings.catch_warnings(record=True) as caught, about(args.recording):  # the error line names it
             warnings.simplefilter("always")
             ds = estimate_frf(rec, reference, resolution=args.resolution, window=args.window,
                               overlap=args.overlap, estimator=args.estimator, band=args.band,

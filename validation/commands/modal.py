@@ -5,7 +5,7 @@ import sys
 import warnings
 from pathlib import Path
 
-from hcdamp.data.errors import InputError
+from hcdamp.data.errors import InputError, about
 from hcdamp.validation.choices import EMA_METHODS as METHODS
 from hcdamp.validation.outputs import check_output
 
@@ -45,7 +45,8 @@ def run(args):
         frf = reader(path)
     for w in caught:
         print(f"hcdamp: warning: {w.message}", file=sys.stderr)
-    modes = identify(frf, args.method, args.band)
+    with about(path):  # "band ... holds only 5 usable lines" names the file
+        modes = identify(frf, args.method, args.band)
     if out is not None:
         write(modes, out)
     doc = to_json(modes)
