@@ -113,7 +113,8 @@ def _band_lines(f, band, coh):
     divide by f, and an FRF has no resonance there.  Without a band given, the leading and
     trailing lines where no channel reaches :data:`EXCITED_COHERENCE` (unexcited by a sweep
     that starts above the first line, or stops below the last) are left out as well: their
-    H1 is noise, and its spurious peaks and poles are no modes.
+    H1 is noise, and its spurious peaks and poles are no modes.  An FRF without coherence
+    (most Universal Files, hcdamp's own ``.uff`` output included) keeps them, and the note says so.
 
     Returns
     -------
@@ -130,6 +131,9 @@ def _band_lines(f, band, coh):
     if np.any(sel & (f <= 0)):
         sel &= f > 0
         notes.append("the 0 Hz line is left out (no mode there; the estimators divide by f)")
+    if band is None and coh is None:
+        notes.append("the FRF carries no coherence, so lines its excitation did not reach cannot be told apart "
+                     "and are kept; give a band to leave them out")
     if band is None and coh is not None and sel.any():
         excited = np.nan_to_num(coh.reshape(coh.shape[0], -1)).max(axis=1) >= EXCITED_COHERENCE
         inside = np.flatnonzero(sel & excited)

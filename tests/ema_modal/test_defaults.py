@@ -68,6 +68,22 @@ def test_explicit_band_with_0hz_and_cli(from_zero, tmp_path, capsys):
     assert "0 Hz line" in captured.err
 
 
+def test_without_coherence_the_untrimmed_band_is_said(from_zero, tmp_path, capsys):
+    """Found on a real 4-channel 58b recording: `frf -o X.uff` keeps no coherence, so `modal X.uff`
+    keeps the unexcited lines the `.nc` route leaves out (its modes differed by 0.08% in f, 36% in
+    zeta) and said nothing of it.  The band note now says the ends could not be trimmed."""
+    from hcdamp.ema.uff import write_frf_uff
+
+    path = tmp_path / "frf.uff"
+    write_frf_uff(from_zero, path)
+    assert main(["modal", str(path), "--json"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert doc["band_hz"][0] < 2.0  # the sweep's 0-100 Hz are kept: nothing tells them apart ...
+    assert "no coherence" in doc["band_note"] and "give a band" in doc["band_note"]  # ... and that is said
+    md = modal.identify(from_zero, "lscf")
+    assert "no coherence" not in md.attrs["band_note"]  # with the coherence the ends are trimmed, as before
+
+
 def test_degenerate_band_is_input_error(from_zero):
     """A band where the FRF is zero, or holds no resonance, is one InputError line, never a LinAlgError."""
     zero = from_zero.copy(deep=True)
