@@ -15,17 +15,79 @@ applies to what it holds runs through the CLI with default settings:
 Each step must exit 0, or exit 2 with one ``hcdamp: error:`` line (other stderr lines
 only ``hcdamp: warning``/``note`` lines) and no traceback; a failed step ends the chain.
 ``HCDAMP_CORPUS_OUT`` (optional) names a file that receives one outcome line per file.
+
+The files of the corpus's manifest (``MANIFEST.md`` beside them) have their expected outcome
+in :data:`EXPECTED`: which step ends the chain and a phrase of its error line, and the error
+line must name the file it is about.  :data:`WITH_OPTIONS` runs chains a user would run next
+on files that need one choice (a DAQ export marks no reference channel), and the roving-hammer
+accelerances are identified beside sdypy-EMA's LSCF on the same data (:data:`PEER_SDYPY_EMA`).
 """
 
+import json
 import os
 import pathlib
 
+import numpy as np
 import pytest
 
 from hcdamp.validation.cli import main
 
 ROOT = os.environ.get("HCDAMP_CORPUS")
 SKIP_NAMES = {"LICENSE", "LICENCE", "MANIFEST.md", "README.md", "COPYING"}
+
+_GEOMETRY_OFF_PLATE = "is outside the mesh x in [-0.7, 0.7], y in [-0.65, 0.65] m"
+_NO_REFERENCE = "no reference channel: none is flagged is_reference or named 'base'/'ref*'; pick one with --reference"
+_NO_COORDINATES = "no node coordinates (dataset 15 or 2411)"
+_NOT_TIME = "no time-history dataset (58 with function type 1)"
+#: Expected outcome of the manifest's files: (the step that ends the chain, None if every step passes;
+#: a phrase of its error line).  The error line must also name the file (for expand, given as the sensors).
+EXPECTED = {
+    "derived/pyuff_showcase_roving_hammer_ascii.uff": (None, None),
+    "derived/pyuff_showcase_roving_hammer_58b.uff": (None, None),
+    "pyuff/data/1858.uff": ("frf", _NOT_TIME),
+    "pyuff/data/2411 and 2414.uff": ("expand", "sensor 1Z at (1, 0) m " + _GEOMETRY_OFF_PLATE),
+    "pyuff/data/Artemis export - Geometry RPBC_setup_05_14102016_105117.uff": ("expand", _GEOMETRY_OFF_PLATE),
+    "pyuff/data/MPSTD#Set001_2024_10_08_10_27_07.uff": ("frf", _NO_REFERENCE),
+    "pyuff/data/MPSTD#Set001_2024_10_08_10_27_07_fixed_test.uff": ("frf", _NO_REFERENCE),
+    "pyuff/data/NX simulation output.uff": ("expand", "coordinate system 1 of dataset 2420 is not the global frame"),
+    "pyuff/data/Sample_UFF58_ascii.uff": ("frf", "channel 'Mic 01.0Scalar' has unknown unit 'Pa'"),
+    "pyuff/data/Sample_UFF58b_bin.uff": ("frf", "channel 'Mic 01.0Scalar' has unknown unit 'Pa'"),
+    "pyuff/data/Simcenter_nxopen_thickness.uff": ("frf", _NOT_TIME),
+    "pyuff/data/TestLab 161 164 18 15 82.uff": ("expand", "sensor 1Z at (-2.4, -0.95) m " + _GEOMETRY_OFF_PLATE),
+    "pyuff/data/binary8byte.uff": ("frf", _NO_REFERENCE),
+    "pyuff/data/dataset_milestone_in_header.uff": ("frf", "has unknown unit 'Pa'"),
+    "pyuff/data/groups_test.uff": ("expand", "sensor 1Z at (200, 10) m " + _GEOMETRY_OFF_PLATE),
+    "pyuff/data/heat_engine_housing.uff": ("expand", "sensors 3Z and 5Z are duplicates (same place on the mesh)"),
+    "pyuff/data/meas_point_1.txt": ("frf", "unknown recording format '.txt'"),
+    "pyuff/data/meas_point_2.txt": ("frf", "unknown recording format '.txt'"),
+    "pyuff/data/meas_point_3.txt": ("frf", "unknown recording format '.txt'"),
+    "pyuff/data/mesh_Oros-modal_uff15_uff2412.uff": ("expand", "sensor 7Z at (-51.62, 51.62) m " + _GEOMETRY_OFF_PLATE),
+    "pyuff/data/mesh_set2412_to_convert.uff": ("expand", "sensor 7Z at (-51.62, 51.62) m " + _GEOMETRY_OFF_PLATE),
+    "pyuff/data/mesh_test_uff2412_mixed.uff": ("expand", "sensor 3Z at (1, 0) m " + _GEOMETRY_OFF_PLATE),
+    "pyuff/data/non_ascii_header.uff": ("modal", "holds only 5 usable lines; need at least 20"),
+    "pyuff/data/sample_dataset58_psd.uff": ("frf", _NOT_TIME),
+    "pyuff/data/simcenter_exported_result.uff": ("expand", "sensor 1Z at (500, 1.15e+04) m " + _GEOMETRY_OFF_PLATE),
+    "pyuff/data/time-history-not-all-columns-filled.uff": ("frf", _NO_REFERENCE),
+    "pyuff/data/uff55 sample_test record10.uff": ("expand", _NO_COORDINATES),
+    "pyuff/data/uff55_translation.uff": ("expand", _NO_COORDINATES),
+    "pyuff/data/uff55_translation_rotation.uff": ("expand", _NO_COORDINATES),
+}
+#: Chains a user runs next on files that need one choice: (file, [argv with FILE and TMP placeholders, ...]).
+#: The m+p-type export's four accelerometers mark no reference; with the first as the reference the
+#: chain runs through both output formats.
+WITH_OPTIONS = [
+    ("pyuff/data/MPSTD#Set001_2024_10_08_10_27_07.uff",
+     [["frf", "FILE", "--reference", "MPS set1 Dof1", "-o", "TMP/frf.nc"], ["modal", "TMP/frf.nc"]]),
+    ("pyuff/data/MPSTD#Set001_2024_10_08_10_27_07.uff",
+     [["frf", "FILE", "--reference", "MPS set1 Dof1", "-o", "TMP/frf.uff"], ["modal", "TMP/frf.uff"]]),
+]
+#: sdypy-EMA 0.31.0's LSCF on the roving-hammer accelerances (pyuff's showcase data, 3 locations, band
+#: 1-1000 Hz, highest order 60, poles picked with select_closest_poles at hcdamp's frequencies):
+#: natural frequencies (Hz) and damping ratios, from tests/bench/bench_corpus_peer.py.
+PEER_SDYPY_EMA = {
+    "frequency_hz": [51.5169, 142.1765, 278.6626, 460.395, 687.166, 958.531],
+    "damping_ratio": [0.0005862, 0.0003658, 0.0001915, 0.0001887, 0.0001652, 0.0001407],
+}
 
 
 def _files():
@@ -124,6 +186,17 @@ def test_file_processes_or_fails_in_one_line(path, tmp_path, capsys):
         else:
             assert code == 2 and len(errors) == 1 and not others, (command, code, lines)
             outcome.append(f"{command}: exit 2: {errors[0][len('hcdamp: error: '):]}")
+    rel = str(path.relative_to(ROOT))
+    if rel in EXPECTED:
+        step, phrase = EXPECTED[rel]
+        command, code, lines = done[-1]
+        if step is None:
+            assert code == 0, (rel, outcome)
+        else:
+            assert (command, code) == (step, 2), (rel, outcome)
+            line = next(ln for ln in lines if ln.startswith("hcdamp: error:"))
+            assert phrase in line, (rel, line)
+            assert str(path) in line, f"the error line does not name the file: {line}"
     out = os.environ.get("HCDAMP_CORPUS_OUT")
     if out:
         with open(out, "a", encoding="utf-8") as fh:
@@ -134,3 +207,45 @@ def test_corpus_folder_is_given_or_skipped():
     if not ROOT:
         pytest.skip("set HCDAMP_CORPUS to a folder of real measurement files")
     assert _files(), f"HCDAMP_CORPUS={ROOT} holds no files"
+
+
+def test_manifest_files_are_present():
+    """The corpus holds the manifest's files (a partial copy is said, not silently tested less)."""
+    if not ROOT:
+        pytest.skip("set HCDAMP_CORPUS to a folder of real measurement files")
+    missing = [rel for rel in EXPECTED if not (pathlib.Path(ROOT) / rel).is_file()]
+    assert not missing, f"HCDAMP_CORPUS={ROOT} lacks {missing}"
+
+
+@pytest.mark.skipif(not ROOT, reason="set HCDAMP_CORPUS to a folder of real measurement files")
+@pytest.mark.parametrize("rel, chain", WITH_OPTIONS, ids=[c[-2][-1].rsplit("/", 1)[-1] for _, c in WITH_OPTIONS])
+def test_chain_with_the_users_choice_runs(rel, chain, tmp_path, capsys):
+    path = pathlib.Path(ROOT) / rel
+    if not path.is_file():
+        pytest.skip(f"{rel} is not in this corpus")
+    for argv in chain:
+        argv = [str(path) if a == "FILE" else a.replace("TMP", str(tmp_path)) for a in argv]
+        code, err = _step(capsys, argv)
+        assert code == 0 and "Traceback" not in err, (argv, err)
+    # modes in the band the m+p export excites (its records show two resonances near 1.1 and 1.4 kHz)
+    assert main(["modal", argv[-1], "--json"]) == 0
+    freqs = [m["frequency_hz"] for m in json.loads(capsys.readouterr().out)["modes"]]
+    assert any(1050 < f < 1150 for f in freqs) and any(1350 < f < 1450 for f in freqs), freqs
+
+
+@pytest.mark.skipif(not ROOT, reason="set HCDAMP_CORPUS to a folder of real measurement files")
+@pytest.mark.parametrize("name", ["ascii", "58b"])
+def test_roving_hammer_lscf_beside_sdypy_ema(name, capsys):
+    """hcdamp's LSCF with defaults on the measured accelerances: frequencies within 0.1% and damping
+    within 25% of sdypy-EMA's LSCF on the same FRFs (the issue's targets)."""
+    path = pathlib.Path(ROOT) / "derived" / f"pyuff_showcase_roving_hammer_{name}.uff"
+    if not path.is_file():
+        pytest.skip(f"{path} is not in this corpus (tests/bench/bench_corpus_peer.py --derive writes it)")
+    assert main(["modal", str(path), "--json"]) == 0
+    modes = json.loads(capsys.readouterr().out)["modes"]
+    f = np.array([m["frequency_hz"] for m in modes])
+    z = np.array([np.nan if m["damping_ratio"] is None else m["damping_ratio"] for m in modes])
+    for f_peer, z_peer in zip(PEER_SDYPY_EMA["frequency_hz"], PEER_SDYPY_EMA["damping_ratio"]):
+        k = int(np.argmin(np.abs(f - f_peer)))
+        assert abs(f[k] / f_peer - 1) < 1e-3, (f_peer, f)
+        assert abs(z[k] / z_peer - 1) < 0.25, (f_peer, z[k], z_peer)
