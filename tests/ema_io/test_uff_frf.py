@@ -183,6 +183,18 @@ def test_cli_modal_reports_pyuff_bug_once(tmp_path, capsys):
     assert len(err) == 1 and err[0].startswith("hcdamp: warning:") and "2 dataset(s) 58b" in err[0]
 
 
+def test_cli_modal_error_is_the_only_line(tmp_path, capsys):
+    """Found on the corpus's pyuff-written 58b: a refused band printed the reader's warning and then the error
+    (two lines); on error only the error line is printed."""
+    path = tmp_path / "pyuff58b.uff"
+    write_pyuff(path, [(1, 3, 1, 3, accelerance(FREQS)), (2, 3, 1, 3, accelerance(FREQS))], binary=1)
+    if int(path.read_bytes().split(b"\n")[1][31:43]) == FREQS.size * 16:
+        pytest.skip(f"the installed pyuff {pyuff.__version__} writes correct 58b byte counts")
+    assert main(["modal", str(path), "--band", "100", "101"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith(f"hcdamp: error: {path}: band 100-101 Hz holds only"), err
+
+
 # --- item 6: units from the 58 header and UFF 164 -------------------------------------------------------
 
 @pytest.mark.parametrize("num, den, factor", [

@@ -43,10 +43,10 @@ def run(args):
     with warnings.catch_warnings(record=True) as caught:  # reader warnings (e.g. pyuff's 58b byte count)
         warnings.simplefilter("always")
         frf = reader(path)
-    for w in caught:
-        print(f"hcdamp: warning: {w.message}", file=sys.stderr)
     with about(path):  # "band ... holds only 5 usable lines" names the file
         modes = identify(frf, args.method, args.band)
+    for w in caught:  # after the identification: on error only the error line is printed
+        print(f"hcdamp: warning: {w.message}", file=sys.stderr)
     if out is not None:
         write(modes, out)
     doc = to_json(modes)
