@@ -7,7 +7,10 @@ Usage (from a clone, with the ``peers`` extra installed)::
 ``--derive`` first writes ``CORPUS_FOLDER/derived/pyuff_showcase_roving_hammer_{ascii,58b}.uff``
 from pyuff's measured accelerances ``CORPUS_FOLDER/pyuff/data/meas_point_{1,2,3}.txt`` the
 way pyuff's documented showcase does (roving hammer, 0-1000 Hz at 1 Hz), with the
-installed pyuff as the writer.
+installed pyuff as the writer, and ``derived/mpstd_set001_csv_export.csv``: the m+p-type
+58b recording ``MPSTD#Set001_2024_10_08_10_27_07.uff`` (4 accelerometers, 3200 Hz) as a
+DAQ's CSV export writes it (times with 6 decimals, values with 7 significant digits, the
+float32 samples' precision), no public CSV export with a permissive licence having been found.
 
 For every ``.uff``/``.unv`` file of the folder that holds FRFs (dataset 58, types 4/5)
 with at least 20 lines above 0 Hz, both tools fit the same band (first line above 0 Hz
@@ -94,6 +97,26 @@ def derive_showcase(root):
                 orddenom_spec_data_type=13), mode="add")
 
 
+def derive_csv_export(root):
+    """Write the m+p-type recording as a CSV export: header 'time [s],NAME [m/s2],...', 6-decimal times."""
+    from hcdamp.ema.io import read_recording
+
+    root = pathlib.Path(root)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        rec = read_recording(root / "pyuff" / "data" / "MPSTD#Set001_2024_10_08_10_27_07.uff")
+    names = [str(c) for c in rec["channel"].values]
+    units = [str(u) for u in rec["unit"].values]
+    t = rec["time"].values
+    x = rec["accel"].values
+    rec.close()
+    (root / "derived").mkdir(exist_ok=True)
+    with open(root / "derived" / "mpstd_set001_csv_export.csv", "w", encoding="ascii") as fh:
+        fh.write("time [s]," + ",".join(f"{n} [{u}]" for n, u in zip(names, units)) + "\n")
+        for k in range(t.size):
+            fh.write(f"{t[k]:.6f}," + ",".join(f"{v:.7g}" for v in x[:, k]) + "\n")
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("corpus")
@@ -102,6 +125,7 @@ def main(argv=None):
     args = parser.parse_args(argv)
     if args.derive:
         derive_showcase(args.corpus)
+        derive_csv_export(args.corpus)
     print("| file | f hcdamp (Hz) | f sdypy-EMA (Hz) | zeta hcdamp | zeta sdypy-EMA | df | dzeta | targets |")
     print("|---|---|---|---|---|---|---|---|")
     notes = []

@@ -44,6 +44,7 @@ _NOT_TIME = "no time-history dataset (58 with function type 1)"
 EXPECTED = {
     "derived/pyuff_showcase_roving_hammer_ascii.uff": (None, None),
     "derived/pyuff_showcase_roving_hammer_58b.uff": (None, None),
+    "derived/mpstd_set001_csv_export.csv": ("frf", _NO_REFERENCE),
     "pyuff/data/1858.uff": ("frf", _NOT_TIME),
     "pyuff/data/2411 and 2414.uff": ("expand", "sensor 1Z at (1, 0) m " + _GEOMETRY_OFF_PLATE),
     "pyuff/data/Artemis export - Geometry RPBC_setup_05_14102016_105117.uff": ("expand", _GEOMETRY_OFF_PLATE),
@@ -80,6 +81,8 @@ WITH_OPTIONS = [
      [["frf", "FILE", "--reference", "MPS set1 Dof1", "-o", "TMP/frf.nc"], ["modal", "TMP/frf.nc"]]),
     ("pyuff/data/MPSTD#Set001_2024_10_08_10_27_07.uff",
      [["frf", "FILE", "--reference", "MPS set1 Dof1", "-o", "TMP/frf.uff"], ["modal", "TMP/frf.uff"]]),
+    ("derived/mpstd_set001_csv_export.csv",
+     [["frf", "FILE", "--reference", "MPS set1 Dof1", "-o", "TMP/csv.nc"], ["modal", "TMP/csv.nc"]]),
 ]
 #: sdypy-EMA 0.31.0's LSCF on the roving-hammer accelerances (pyuff's showcase data, 3 locations, band
 #: 1-1000 Hz, highest order 60, poles picked with select_closest_poles at hcdamp's frequencies):
@@ -218,7 +221,7 @@ def test_manifest_files_are_present():
 
 
 @pytest.mark.skipif(not ROOT, reason="set HCDAMP_CORPUS to a folder of real measurement files")
-@pytest.mark.parametrize("rel, chain", WITH_OPTIONS, ids=[c[-2][-1].rsplit("/", 1)[-1] for _, c in WITH_OPTIONS])
+@pytest.mark.parametrize("rel, chain", WITH_OPTIONS, ids=[c[0][-1].rsplit("/", 1)[-1] for _, c in WITH_OPTIONS])
 def test_chain_with_the_users_choice_runs(rel, chain, tmp_path, capsys):
     path = pathlib.Path(ROOT) / rel
     if not path.is_file():
@@ -249,3 +252,24 @@ def test_roving_hammer_lscf_beside_sdypy_ema(name, capsys):
         k = int(np.argmin(np.abs(f - f_peer)))
         assert abs(f[k] / f_peer - 1) < 1e-3, (f_peer, f)
         assert abs(z[k] / z_peer - 1) < 0.25, (f_peer, z[k], z_peer)
+
+
+@pytest.mark.skipif(not ROOT, reason="set HCDAMP_CORPUS to a folder of real measurement files")
+def test_csv_export_gives_the_modes_of_the_uff_recording(tmp_path, capsys):
+    """The m+p-type recording as a CSV export (3200 Hz, times printed with 6 decimals: the case once
+    refused as non-uniform) gives the modes of the 58b file: the same samples to 7 digits."""
+    csv = pathlib.Path(ROOT) / "derived" / "mpstd_set001_csv_export.csv"
+    uff = pathlib.Path(ROOT) / "pyuff" / "data" / "MPSTD#Set001_2024_10_08_10_27_07.uff"
+    if not (csv.is_file() and uff.is_file()):
+        pytest.skip("the m+p-type recording or its CSV export (bench_corpus_peer.py --derive) is not in this corpus")
+    modes = []
+    for name, rec in (("csv", csv), ("uff", uff)):
+        out = tmp_path / f"{name}.nc"
+        assert main(["frf", str(rec), "--reference", "MPS set1 Dof1", "-o", str(out)]) == 0
+        capsys.readouterr()
+        assert main(["modal", str(out), "--json"]) == 0
+        modes.append(json.loads(capsys.readouterr().out)["modes"])
+    assert len(modes[0]) == len(modes[1]) > 0
+    for a, b in zip(*modes):
+        assert a["frequency_hz"] == pytest.approx(b["frequency_hz"], rel=1e-4)
+        assert a["damping_ratio"] == pytest.approx(b["damping_ratio"], rel=1e-2)
