@@ -61,10 +61,10 @@ def as_transmissibility(raw):
 # --- item 1: what `hcdamp frf -o X.uff` writes, `hcdamp modal` reads ----------------------------------
 
 @pytest.fixture
-def resonant_csv(tmp_path, simulate):
+def resonant_csv(tmp_path, simulate, rng_seed):
     """A base-excited 2-mode recording (120 Hz, ζ 2%; 260 Hz, ζ 1.5%) as CSV, 2048 Hz, 40 s."""
     fs = 2048.0
-    rng = np.random.default_rng(11)
+    rng = np.random.default_rng(rng_seed(11))
     base = rng.standard_normal(int(40 * fs))
     resp = simulate(base, fs, [120.0, 260.0], [0.02, 0.015], share=[1.0, -0.4])
     rec = ema.make_recording(np.stack([resp, base]), ["1Z", "base"], fs, is_reference=[False, True])
@@ -181,6 +181,18 @@ def test_cli_modal_reports_pyuff_bug_once(tmp_path, capsys):
     assert main(["modal", str(path), "--band", "60", "380"]) == 0
     err = [ln for ln in capsys.readouterr().err.splitlines() if "pyuff" in ln]
     assert len(err) == 1 and err[0].startswith("hcdamp: warning:") and "2 dataset(s) 58b" in err[0]
+
+
+def test_cli_modal_error_is_the_only_line(tmp_path, capsys):
+    """Found on the corpus's pyuff-written 58b: a refused band printed the reader's warning and then the error
+    (two lines); on error only the error line is printed."""
+    path = tmp_path / "pyuff58b.uff"
+    write_pyuff(path, [(1, 3, 1, 3, accelerance(FREQS)), (2, 3, 1, 3, accelerance(FREQS))], binary=1)
+    if int(path.read_bytes().split(b"\n")[1][31:43]) == FREQS.size * 16:
+        pytest.skip(f"the installed pyuff {pyuff.__version__} writes correct 58b byte counts")
+    assert main(["modal", str(path), "--band", "100", "101"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith(f"hcdamp: error: {path}: band 100-101 Hz holds only"), err
 
 
 # --- item 6: units from the 58 header and UFF 164 -------------------------------------------------------

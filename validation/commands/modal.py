@@ -12,7 +12,7 @@ import sys
 import warnings
 from pathlib import Path
 
-from hcdamp.data.errors import InputError
+from hcdamp.data.errors import InputError, about
 from hcdamp.validation.choices import EMA_METHODS as METHODS
 from hcdamp.validation.outputs import check_output
 
@@ -58,11 +58,15 @@ def run(args):
     with warnings.catch_warnings(record=True) as caught:  # reader warnings (e.g. pyuff's 58b byte count)
         warnings.simplefilter("always")
         frf = reader(path)
-    for w in caught:
+    with about(path):  # "band ... holds only 5 usable lines" names the file
+        if args.expect is not None:
+            status = _expected(frf, args)
+        else:
+            modes = identify_band(frf, args.method, args.band)
+    for w in caught:  # after the identification: on error only the error line is printed
         print(f"hcdamp: warning: {w.message}", file=sys.stderr)
     if args.expect is not None:
-        return _expected(frf, args)
-    modes = identify_band(frf, args.method, args.band)
+        return status
     if out is not None:
         write(modes, out)
     doc = to_json(modes)
