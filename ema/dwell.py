@@ -39,15 +39,16 @@ import warnings
 
 import numpy as np
 import scipy.signal
-import xarray as xr
 from threadpoolctl import threadpool_limits
 
+from hcdamp.data.datasets.frf import make_frf
+from hcdamp.data.datasets.recording import DWELL_ATTRS
 from hcdamp.data.errors import InputError
 from hcdamp.ema import frftype
 from hcdamp.ema import recording as _rec
 
 #: Recording attrs that carry a dwell schedule.
-ATTRS = ("dwell_frequencies_hz", "dwell_starts_s", "dwell_durations_s")
+ATTRS = DWELL_ATTRS
 
 #: CSV columns of a dwell schedule file.
 CSV_COLUMNS = ("frequency_hz", "start_s", "duration_s")
@@ -493,50 +494,36 @@ def estimate_dwell_frf(rec, reference=None, *, dwells=None, settle_fraction=None
                       f"changes {100 * unsteady[k, i]:+.1f}% between the halves of the fitted cycles at {freqs[k]:g} Hz "
                       f"(> {100 * STEADY_TOLERANCE:g}%); lengthen the dwells or discard more of each "
                       f"(--settle-fraction)", RuntimeWarning, stacklevel=2)
-    ds = xr.Dataset(
-        {
-            "frf": (("frequency", "response", "reference"), h[:, :, None],
-                    {"units": units["attrs"]["units"], "estimator": "sine-dwell",
-                     "long_name": units["attrs"]["function"]}),
-            "coherence": (("frequency", "response"), coherence_all[:, resp_i],
-                          {"units": "1", "long_name": "share of the response's AC power in the first harmonic"}),
-            "harmonic_distortion": (("frequency", "channel"), distortion,
-                                    {"units": "1", "long_name": f"harmonics 2..{harmonics} over the first"}),
-            "residual": (("frequency", "channel"), residual,
-                         {"units": "1", "long_name": "RMS left by the harmonic fit over the first harmonic's RMS"}),
-            "phasor": (("frequency", "channel"), phasor,
-                       {"units": "see coord unit", "long_name": "first-harmonic complex amplitude (peak)"}),
-            "unsteady": (("frequency", "response"), unsteady,
-                         {"units": "1", "long_name": "|FRF| of the second half of the fitted cycles over the first, - 1"}),
-            "n_cycles": ("frequency", cycles, {"long_name": "whole cycles fitted"}),
-            "fit_start_s": ("frequency", t0, {"units": "s"}),
-            "fit_duration_s": ("frequency", dur, {"units": "s"}),
-        },
-        coords={
-            "frequency": ("frequency", freqs, {"units": "Hz"}),
-            "channel": ("channel", np.asarray(names, dtype=object)),
-            "response": ("response", np.asarray(resp, dtype=object)),
-            "reference": ("reference", np.asarray(refs, dtype=object)),
-            **frftype.unit_coords(units),
-        },
-    )
-    meta = {k: ("response", rec[k].values[resp_i]) for k in ("x", "y", "direction", "node") if k in rec.coords}
-    ref_meta = {f"reference_{k}": ("reference", rec[k].values[[ref_i]]) for k in ("direction", "node")
-                if k in rec.coords}
-    ds = ds.assign_coords(**meta, **ref_meta)
-    ds.attrs = {
-        "schema": frftype.SCHEMA,
-        "schema_version": frftype.SCHEMA_VERSION,
-        "estimator": "sine-dwell",
-        "window": "none",
-        "n_averages": int(cycles.min()),
-        "fs": fs,
-        "settle_fraction": float(settle_fraction) if settle_cycles is None else float("nan"),
-        "settle_cycles": float(settle_cycles) if settle_cycles is not None else float("nan"),
-        "harmonics": int(harmonics),
-        "dwell_schedule": "detected from the reference's zero crossings" if detected else
-        ("given" if dwells is not None else "recording attrs"),
-        **units["attrs"],
-        "excitation": str(rec.attrs.get("excitation", "")),
+    data_vars = {
+        "harmonic_distortion": (("frequency", "channel"), distortion,
+                                {"units": "1", "long_name": f"harmonics 2..{harmonics} over the first"}),
+        "residual": (("frequency", "channel"), residual,
+                     {"units": "1", "long_name": "RMS left by the harmonic fit over the first harmonic's RMS"}),
+        "phasor": (("frequency", "channel"), phasor,
+                   {"units": "see coord unit", "long_name": "first-harmonic complex amplitude (peak)"}),
+        "unsteady": (("frequency", "response"), unsteady,
+                     {"units": "1", "long_name": "|FRF| of the second half of the fitted cycles over the first, - 1"}),
+        "n_cycles": ("frequency", cycles, {"long_name": "whole cycles fitted"}),
+        "fit_start_s": ("frequency", t0, {"units": "s"}),
+        "fit_duration_s": ("frequency", dur, {"units": "s"}),
     }
+    ds = make_frf(
+        h[:, :, None], freqs, resp, refs, function=units["attrs"]["function"], units=units["attrs"]["units"],
+        estimator="sine-dwell", coherence=coherence_all[:, resp_i], fs=fs, window="none",
+        n_averages=int(cycles.min()), excitation=str(rec.attrs.get("excitation", "")),
+        response_coords={k: (rec[k].values[resp_i], dict(rec[k].attrs)) for k in ("x", "y", "direction", "node")
+                         if k in rec.coords},
+        reference_coords={f"reference_{k}": rec[k].values[[ref_i]] for k in ("direction", "node")
+                          if k in rec.coords},
+        coords={"channel": ("channel", np.asarray(names, dtype=object)), **frftype.unit_coords(units)},
+        data_vars=data_vars, source="sine-dwell FRF",
+        attrs={
+            "settle_fraction": float(settle_fraction) if settle_cycles is None else float("nan"),
+            "settle_cycles": float(settle_cycles) if settle_cycles is not None else float("nan"),
+            "harmonics": int(harmonics),
+            "dwell_schedule": "detected from the reference's zero crossings" if detected else
+            ("given" if dwells is not None else "recording attrs"),
+            **{k: v for k, v in units["attrs"].items() if k not in ("function", "units")},
+        })
+    ds["coherence"].attrs["long_name"] = "share of the response's AC power in the first harmonic"
     return ds

@@ -28,6 +28,8 @@ import numpy as np
 import scipy.fft
 import xarray as xr
 
+from hcdamp.data.datasets import frf as _contract
+from hcdamp.data.datasets.frf import check_frf  # noqa: F401  (re-exported: the contract's validator)
 from hcdamp.data.errors import InputError
 from hcdamp.data.memory import check_memory
 from hcdamp.ema import dwell as _dwell
@@ -35,9 +37,9 @@ from hcdamp.ema import frftype
 from hcdamp.ema import recording as _rec
 from hcdamp.ema import spectra
 
-SCHEMA = frftype.SCHEMA
-SCHEMA_VERSION = frftype.SCHEMA_VERSION
-ESTIMATORS = ("H1", "H2", "Hv")
+SCHEMA = _contract.SCHEMA
+SCHEMA_VERSION = _contract.SCHEMA_VERSION
+ESTIMATORS = _contract.WELCH
 
 #: Condition number of the reference cross-spectral matrix above which H1/Hv warn.
 REFERENCE_CONDITION = 1e8
@@ -182,40 +184,40 @@ def estimate_frf(rec, reference=None, *, resolution=0.5, window="hann", overlap=
                             dims=("frequency", "channel", "reference"))
     psd_da = xr.DataArray((auto * (density / n_seg)).T, dims=("frequency", "channel"),
                           attrs={"units": "(unit)^2/Hz, unit in coord unit"})
-    ds = xr.Dataset({"cross": cross_da, "psd": psd_da})
-    ds = ds.assign_coords(
-        frequency=("frequency", freqs, {"units": "Hz"}),
-        channel=("channel", np.asarray(names, dtype=object)),
-        reference=("reference", np.asarray(refs, dtype=object)),
-        **frftype.unit_coords(units),
-    )
-    if keep_segments:
-        ds["segment_cross"] = (("segment", "frequency", "channel", "reference"), seg_cross)
-        ds["segment_auto"] = (("segment", "frequency", "channel"), seg_auto)
-    ds.attrs = {
-        "schema": SCHEMA,
-        "schema_version": SCHEMA_VERSION,
-        "estimator": estimator,
-        "window": window,
-        "nperseg": nperseg,
-        "noverlap": nperseg - step,
-        "overlap": (nperseg - step) / nperseg,
-        "n_averages": n_seg,
-        "fs": fs,
-        "resolution": fs / nperseg,
-        **units["attrs"],
-        "detrend": "constant",
-        "excitation": str(rec.attrs.get("excitation", "")),
-    }
     response_names = [names[i] for i in resp_idx]
-    meta = {k: ("response", rec[k].values[resp_idx]) for k in ("x", "y", "direction", "node") if k in rec.coords}
-    ref_meta = {f"reference_{k}": ("reference", rec[k].values[ref_idx])
-                for k in ("direction", "node") if k in rec.coords}
-    ds = ds.assign_coords(response=("response", np.asarray(response_names, dtype=object)), **meta, **ref_meta)
-    frf, coh = frf_from_spectra(ds, estimator)
-    ds["frf"] = frf
-    ds["coherence"] = coh
-    return ds
+    coords = {"channel": ("channel", np.asarray(names, dtype=object)), **frftype.unit_coords(units)}
+    spectra_ds = xr.Dataset({"cross": cross_da, "psd": psd_da}, attrs=units["attrs"]).assign_coords(
+        frequency=("frequency", freqs, {"units": "Hz"}),
+        response=("response", np.asarray(response_names, dtype=object)),
+        reference=("reference", np.asarray(refs, dtype=object)), **coords)
+    frf, coh = frf_from_spectra(spectra_ds, estimator)
+    data_vars = {"cross": cross_da, "psd": psd_da}
+    if keep_segments:
+        data_vars["segment_cross"] = (("segment", "frequency", "channel", "reference"), seg_cross)
+        data_vars["segment_auto"] = (("segment", "frequency", "channel"), seg_auto)
+    return _contract.make_frf(
+        frf.values, freqs, response_names, refs, function=units["attrs"]["function"],
+        units=units["attrs"]["units"], estimator=estimator, coherence=coh.values, fs=fs, window=window,
+        nperseg=nperseg, noverlap=nperseg - step, overlap=(nperseg - step) / nperseg, n_averages=n_seg,
+        resolution=fs / nperseg, excitation=str(rec.attrs.get("excitation", "")),
+        response_coords=_response_coords(rec, resp_idx), reference_coords=_reference_coords(rec, ref_idx),
+        coords=coords, data_vars=data_vars, attrs={**_unit_attrs(units), "detrend": "constant"},
+        source="FRF estimate")
+
+
+def _unit_attrs(units):
+    """The unit attrs of a :func:`hcdamp.ema.frftype.plan` besides ``function`` and ``units``."""
+    return {k: v for k, v in units["attrs"].items() if k not in ("function", "units")}
+
+
+def _response_coords(rec, idx):
+    """Coords x, y, direction, node of the response channels at positions `idx` of `rec`."""
+    return {k: (rec[k].values[idx], dict(rec[k].attrs)) for k in ("x", "y", "direction", "node") if k in rec.coords}
+
+
+def _reference_coords(rec, idx):
+    """Coords reference_direction, reference_node of the reference channels at positions `idx`."""
+    return {f"reference_{k}": rec[k].values[idx] for k in ("direction", "node") if k in rec.coords}
 
 
 def _check_estimator(estimator):
@@ -351,17 +353,3 @@ def frf_from_segments(ds, weights=None, estimator=None):
     cross = (ds["segment_cross"] * w).sum("segment")
     psd = (ds["segment_auto"] * w).sum("segment")
     return frf_from_spectra(ds, estimator or ds.attrs["estimator"], cross=cross, psd=psd)
-
-
-def check_frf(ds, source="frf"):
-    """Check that a Dataset follows the FRF schema (metadata only).
-
-    Raises
-    ------
-    InputError
-        If the schema name or the ``frf`` variable is wrong.
-    """
-    if ds.attrs.get("schema") != SCHEMA:
-        raise InputError(f"{source}: not an FRF dataset (attribute schema = {ds.attrs.get('schema')!r})")
-    if "frf" not in ds or ds["frf"].dims != ("frequency", "response", "reference"):
-        raise InputError(f"{source}: FRF dataset needs a variable frf(frequency, response, reference)")

@@ -18,12 +18,9 @@ force-referenced types line by line.
 
 import numpy as np
 
+from hcdamp.data import units as _units
+from hcdamp.data.datasets.frf import SCHEMA, SCHEMA_VERSION  # noqa: F401  (the FRF contract's)
 from hcdamp.data.errors import InputError
-from hcdamp.ema import units as _units
-
-#: Schema name and version of FRF datasets (:func:`hcdamp.ema.frf.check_frf`).
-SCHEMA = "frf"
-SCHEMA_VERSION = 1
 
 #: FRF type -> (reference quantity, numerator unit, denominator unit).
 TYPES = {

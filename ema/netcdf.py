@@ -10,9 +10,9 @@ import numpy as np
 import xarray as xr
 
 from hcdamp.data.atomic import write_netcdf
+from hcdamp.data.datasets.frf import check_frf, upgrade_frf
+from hcdamp.data.datasets.recording import check_recording
 from hcdamp.data.errors import InputError
-from hcdamp.ema import frf as _frf
-from hcdamp.ema import recording as _rec
 
 #: Samples per chunk along time in written recordings.
 TIME_CHUNK = 65536
@@ -48,7 +48,7 @@ def open_recording(path):
     """
     ds = _open(path)
     try:
-        _rec.check_recording(ds, source=str(path))
+        check_recording(ds, source=str(path))
     except InputError:
         ds.close()
         raise
@@ -57,7 +57,7 @@ def open_recording(path):
 
 def write_recording(rec, path):
     """Write a recording to NetCDF4/HDF5, chunked along time, atomically."""
-    _rec.check_recording(rec)
+    check_recording(rec)
     out = rec.copy()
     n_ch, n_t = rec["accel"].shape
     out["accel"].encoding = {"chunksizes": (n_ch, min(n_t, TIME_CHUNK)), "dtype": np.float32}
@@ -66,7 +66,7 @@ def write_recording(rec, path):
 
 def write_frf(ds, path):
     """Write an FRF dataset (complex128 ``frf``) to NetCDF4/HDF5, atomically."""
-    _frf.check_frf(ds)
+    check_frf(ds)
     write_netcdf(ds, path)
 
 
@@ -76,9 +76,12 @@ def read_frf(path):
     Raises
     ------
     InputError
-        Unreadable file or not the FRF schema.
+        Unreadable file or not the FRF schema (:func:`hcdamp.data.datasets.frf.check_frf`;
+        files of older hcdamp versions are first completed by
+        :func:`hcdamp.data.datasets.frf.upgrade_frf`).
     """
     ds = _open(path)
     with ds:
-        _frf.check_frf(ds, source=str(path))
+        ds = upgrade_frf(ds)
+        check_frf(ds, source=str(path))
         return ds.load()

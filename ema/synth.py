@@ -29,7 +29,8 @@ from scipy.signal import lfilter
 
 from hcdamp.data import load_bare_modes, load_plate, load_sensors
 from hcdamp.data.errors import InputError
-from hcdamp.ema.recording import make_recording
+from hcdamp.data.datasets.frf import make_frf
+from hcdamp.data.datasets.recording import make_recording
 
 #: Effective-mass fractions Γ²/M of the four excited modes (docs/theory.md).
 PARTICIPATION = (0.50, 0.084, 0.111, 0.011)
@@ -182,6 +183,33 @@ def transmissibility(modes, frequency):
         name="frf",
         attrs={"units": "g/g", "form": "transmissibility"},
     )
+
+
+def exact_frf(modes, frequency):
+    """The exact transmissibility of a modal model as an FRF Dataset (the FRF contract).
+
+    Parameters
+    ----------
+    modes : xarray.Dataset
+        As returned by :func:`default_modes`.
+    frequency : array_like
+        Lines (Hz), increasing.
+
+    Returns
+    -------
+    xarray.Dataset
+        :func:`hcdamp.data.datasets.frf.make_frf` with ``estimator="exact"`` (no sampling:
+        window "none", no ``fs``), ``function="transmissibility"``, units "g/g",
+        coherence 1, response coords ``x``, ``y`` (m) and ``direction`` of the channels.
+    """
+    t = transmissibility(modes, frequency)
+    return make_frf(t.values, t["frequency"].values, [str(c) for c in modes["channel"].values], ["base"],
+                    function="transmissibility", units="g/g", estimator="exact",
+                    coherence=np.ones(t.shape[:2]),
+                    response_coords={"x": (modes["x"].values, {"units": "m"}),
+                                     "y": (modes["y"].values, {"units": "m"}),
+                                     "direction": [str(d) for d in modes["direction"].values]},
+                    source="ema.synth")
 
 
 def sweep_phase(t, f0, f1, duration):

@@ -37,7 +37,6 @@ from contextlib import contextmanager
 from datetime import datetime
 
 import numpy as np
-import xarray as xr
 
 # pyuff's per-dataset extractors parse one block's bytes; its UFF class would load the
 # whole file first (see the module docstring), so the blocks are located here.
@@ -46,9 +45,10 @@ from pyuff.datasets.dataset_151 import _extract151
 from pyuff.datasets.dataset_164 import _extract164
 
 from hcdamp.data.atomic import atomic_path
+from hcdamp.data.datasets.frf import make_frf
 from hcdamp.data.errors import InputError
 from hcdamp.ema import recording as _rec
-from hcdamp.ema import units as _units
+from hcdamp.data import units as _units
 
 _DELIM = re.compile(rb"(?m)^ {4}-1[ \t]*\r?$")
 _DIRECTIONS = {1: "X", 2: "Y", 3: "Z", 4: "RX", 5: "RY", 6: "RZ"}
@@ -282,7 +282,7 @@ def _unit(header, system, source, name):
             if quantity == q and np.isclose(size, factor, rtol=1e-9):
                 return _rec.canonical_unit(unit, name)
         raise InputError(f"{source}: channel {name!r} is in the 164 unit system {system[2]!r} "
-                         f"({1 / factor:g} units per {si}), which has no unit of the table of ema.units")
+                         f"({1 / factor:g} units per {si}), which has no unit of the table of hcdamp.data.units")
     raise InputError(f"{source}: channel {name!r} has no ordinate unit label and no units dataset 164")
 
 
@@ -376,6 +376,11 @@ def read_recording_uff(path):
                 incs.append(float(np.median(dt)))
             rows.append(values.astype(np.float32, copy=False))
         timestamp = _timestamp(sets[0][1].get("id3", ""))
+        first = sets[0][1]
+        if not str(description).strip() and str(first.get("id5", "")).strip() == "hcdamp recording":
+            # write_recording_uff keeps the excitation in ID line 2 ("NONE" when there is none)
+            text = str(first.get("id2", "")).strip()
+            description = "" if text == "NONE" else text
         blocks_seen = blocks
     pyuff_half_count_warning(blocks_seen, source)
     if not any(refs):  # no channel marked by hcdamp's convention: the force gauges are the references
@@ -392,7 +397,7 @@ FUNCTION_NAMES = {0: "general", 1: "time response", 2: "auto spectrum", 3: "cros
                   12: "spectrum", 18: "mode indicator function", 26: "multiple coherence"}
 FUNC_COHERENCE = 6
 
-#: Specific data types of records 8-10 (abscissa, ordinate, denominator) -> quantity of ema.units.
+#: Specific data types of records 8-10 (abscissa, ordinate, denominator) -> quantity of hcdamp.data.units.
 SPEC_QUANTITY = {8: "displacement", 9: "force", 11: "velocity", 12: "acceleration", 13: "force"}
 
 
@@ -477,6 +482,8 @@ def _hcdamp_settings(h):
                 out["n_averages" if key == "n_avg" else key] = int(value)
             elif key in ("fs", "overlap"):
                 out[key] = float(value)
+                if key == "fs" and not (np.isfinite(out[key]) and out[key] > 0):
+                    del out[key]  # older writers printed fs=nan for FRFs of no sampled signal
         except ValueError:
             pass
     return out
@@ -559,8 +566,8 @@ def read_frf_uff(path, reciprocity=True):
         ``reference_direction`` per reference.  Estimator attrs: files written by
         hcdamp keep theirs (``window``, ``nperseg``, ``fs``: the resolution correction
         of :mod:`hcdamp.ema.resolution` applies); for other writers ``estimator`` is
-        "unknown" and ``window``/``nperseg``/``fs`` are absent (the window is not in
-        dataset 58, so no resolution correction is made).
+        "unknown", ``window`` "unknown", ``nperseg`` 0 and ``fs`` absent (the window is
+        not in dataset 58, so no resolution correction is made).
 
     Raises
     ------
@@ -618,31 +625,25 @@ def read_frf_uff(path, reciprocity=True):
         coherence = None if coherence is None else coherence.transpose(0, 2, 1)
         responses, references, resp_dof, ref_dof = references, responses, ref_dof, resp_dof
     freqs = exact
-    data = {"frf": (("frequency", "response", "reference"), frf)}
-    if coherence is not None:
-        data["coherence"] = (("frequency", "response", "reference"), coherence)
-    attrs = {"schema": "frf", "schema_version": 1, "estimator": "unknown", "overlap": 0.0, "n_averages": 0,
-             "units": unit, "unit_factor": factor, "units_source": note, "function": function,
-             "resolution": float(np.median(np.diff(freqs))) if freqs.size > 1 else 0.0,
-             "source": source, "source_format": "UFF 58b" if any(b["binary"] for b in blocks) else "UFF 58"}
-    attrs.update(hcdamp)
+    settings = dict(hcdamp)
+    attrs = {"unit_factor": factor, "units_source": note, "source": source,
+             "source_format": "UFF 58b" if any(b["binary"] for b in blocks) else "UFF 58"}
     if swapped:
         attrs["reciprocity"] = ("roving hammer: the file's references are the responses here and its one "
                                 "response the reference (Maxwell reciprocity H_ij = H_ji)")
     xy = _response_xy(path, [resp_dof[r][0] for r in responses], attrs)
-    ds = xr.Dataset(
-        data,
-        coords={**xy, "frequency": ("frequency", freqs, {"units": "Hz"}),
-                "response": ("response", np.asarray(responses, dtype=object)),
-                "reference": ("reference", np.asarray(references, dtype=object)),
-                "node": ("response", np.array([resp_dof[r][0] for r in responses])),
-                "direction": ("response", np.array([resp_dof[r][1] for r in responses], dtype=object)),
-                "reference_node": ("reference", np.array([ref_dof[q][0] for q in references])),
-                "reference_direction": ("reference",
-                                        np.array([ref_dof[q][1] for q in references], dtype=object))},
-        attrs=attrs,
-    )
-    return ds
+    return make_frf(
+        frf, freqs, responses, references, function=function, units=unit,
+        estimator=settings.get("estimator", "unknown"), coherence=coherence, fs=settings.get("fs"),
+        window=settings.get("window"), nperseg=settings.get("nperseg"),
+        overlap=settings.get("overlap", 0.0), n_averages=settings.get("n_averages", 0),
+        resolution=float(np.median(np.diff(freqs))) if freqs.size > 1 else 0.0,
+        response_coords={**{k: (v[1], v[2]) for k, v in xy.items()},
+                         "node": np.array([resp_dof[r][0] for r in responses]),
+                         "direction": np.array([resp_dof[r][1] for r in responses], dtype=object)},
+        reference_coords={"reference_node": np.array([ref_dof[q][0] for q in references]),
+                          "reference_direction": np.array([ref_dof[q][1] for q in references], dtype=object)},
+        attrs=attrs, source=source)
 
 
 def _response_xy(path, nodes, attrs):

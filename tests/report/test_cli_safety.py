@@ -14,14 +14,13 @@ from importlib import resources
 
 import numpy as np
 import pytest
-import xarray as xr
 
 from hcdamp import ema
 from hcdamp.data import load_sensors, read_sensors_csv, to_sensors_csv
 from hcdamp.data.atomic import atomic_path
 from hcdamp.data.errors import InputError
 from hcdamp.data.memory import check_memory
-from hcdamp.ema.synth import default_modes, transmissibility
+from hcdamp.ema.synth import default_modes, exact_frf
 from hcdamp.validation.cli import main
 from hcdamp.validation.errors import run_guarded
 
@@ -60,8 +59,7 @@ def files(tmp_path_factory):
     ema.write_recording_uff(rec, root / "rec.uff")
     truth = default_modes(load_sensors())
     f = np.arange(10.0, 1000.0, 0.5)
-    frf = xr.Dataset({"frf": transmissibility(truth, f)},
-                     attrs={"schema": "frf", "schema_version": 1, "units": "g/g", "estimator": "exact"})
+    frf = exact_frf(truth, f)
     ema.write_frf(frf, root / "frf.nc")
     return root
 

@@ -4,12 +4,11 @@ import json
 
 import numpy as np
 import pytest
-import xarray as xr
 
 from hcdamp.data import load_sensors
 from hcdamp.data.errors import InputError
 from hcdamp.ema.netcdf import write_frf
-from hcdamp.ema.synth import default_modes, transmissibility
+from hcdamp.ema.synth import default_modes, exact_frf
 from hcdamp.validation.cli import main
 from hcdamp.validation.demo import run_demo
 from hcdamp.validation.pipeline import Settings, cache_key
@@ -22,8 +21,7 @@ def _exact_frf():
     """Exact transmissibility of the synth's modal model (Table 3 frequencies and damping), 0.5 Hz lines."""
     truth = default_modes(load_sensors())
     f = np.arange(10.0, 1000.0, 0.5)
-    return xr.Dataset({"frf": transmissibility(truth, f)},
-                      attrs={"schema": "frf", "schema_version": 1, "units": "g/g", "estimator": "exact"})
+    return exact_frf(truth, f)
 
 
 def _cli(capsys, *argv):
