@@ -58,7 +58,7 @@ from threadpoolctl import threadpool_limits
 
 from hcdamp.data.errors import InputError
 from hcdamp.ema import circlefit, halfpower, lscf, lsfd, peaks, resolution, stabilization
-from hcdamp.ema.modes import make_modes
+from hcdamp.data.datasets.modes import make_modes
 
 METHODS = ("lscf", "half-power", "circle")
 #: Largest Δf/(ζf) each method accepts without a warning: DESIGN's ζf/2 for half-power (its

@@ -1,11 +1,9 @@
-"""The modes schema, and modes to/from NetCDF, UFF 55 and CSV.
+"""Modes to and from NetCDF, UFF 55 and CSV, and the CLI's JSON of modes.
 
-A modes Dataset holds, over ``mode``: ``frequency`` (Hz, undamped natural frequency),
-``damping_ratio``, ``frequency_ci(mode, bound)`` and ``damping_ratio_ci(mode, bound)``
-(bound = "lo", "hi"; 95 %), ``warning`` (str, "" when none), ``reason`` (str: why the damping
-ratio could not be estimated, then NaN with NaN intervals; "" when it was) and ``shape(mode, dof)``
-complex with dof coords ``channel``, ``x``, ``y`` (m), ``direction``; attrs ``schema``,
-``schema_version``, ``method`` and the settings used.
+The modes schema (``frequency``, ``damping_ratio``, their 95 % intervals, ``warning``,
+``reason`` and ``shape(mode, dof)``), its constructor :func:`make_modes` and its validator
+:func:`check_modes` live in the data contract :mod:`hcdamp.data.datasets.modes`
+(re-exported here).  Every reader here ends in :func:`make_modes`.
 """
 
 import csv
@@ -15,62 +13,14 @@ import numpy as np
 import xarray as xr
 
 from hcdamp.data.atomic import atomic_path, write_netcdf
+from hcdamp.data.datasets.modes import SCHEMA, SCHEMA_VERSION, check_modes, make_modes, upgrade_modes  # noqa: F401
 from hcdamp.data.errors import InputError
 
-SCHEMA = "modes"
-SCHEMA_VERSION = 1
+#: ``reason`` of a mode read from a file that does not hold its damping ratio.
+NO_DAMPING = "damping ratio not in the file"
 
-
-def make_modes(frequency, damping_ratio, frequency_ci, damping_ratio_ci, shape, dofs, warning, method, reason=None,
-               **settings):
-    """Build a modes Dataset.
-
-    Parameters
-    ----------
-    frequency, damping_ratio : array_like, shape (n_modes,)
-    frequency_ci, damping_ratio_ci : array_like, shape (n_modes, 2)
-        95 % intervals (lo, hi).
-    shape : array_like, shape (n_modes, n_dof), complex
-    dofs : dict
-        ``channel`` (names) and optionally ``x``, ``y`` (m), ``direction`` per DOF.
-    warning : sequence of str
-        Per mode, "" when none.
-    method : str
-        Identification method.
-    reason : sequence of str, optional
-        Per mode, why its damping ratio could not be estimated ("" when it was; then the
-        damping ratio and both intervals are NaN).  Default: "" for every mode.
-    **settings
-        Stored as attrs (numbers, strings or lists of them).
-    """
-    names = [str(c) for c in dofs["channel"]]
-    n = len(names)
-    coords = {
-        "mode": np.arange(1, len(frequency) + 1),
-        "bound": ["lo", "hi"],
-        "channel": ("dof", names),
-        "x": ("dof", np.asarray(dofs.get("x", np.full(n, np.nan)), dtype=float), {"units": "m"}),
-        "y": ("dof", np.asarray(dofs.get("y", np.full(n, np.nan)), dtype=float), {"units": "m"}),
-        "direction": ("dof", [str(d) for d in dofs.get("direction", ["+Z"] * n)]),
-    }
-    ds = xr.Dataset(
-        {
-            "frequency": ("mode", np.asarray(frequency, dtype=float), {"units": "Hz"}),
-            "damping_ratio": ("mode", np.asarray(damping_ratio, dtype=float), {"units": "1"}),
-            "frequency_ci": (("mode", "bound"), np.asarray(frequency_ci, dtype=float).reshape(-1, 2),
-                             {"units": "Hz", "level": 0.95}),
-            "damping_ratio_ci": (("mode", "bound"), np.asarray(damping_ratio_ci, dtype=float).reshape(-1, 2),
-                                 {"units": "1", "level": 0.95}),
-            "warning": ("mode", np.asarray([str(w) for w in warning], dtype=object)),
-            "reason": ("mode", np.asarray([str(w) for w in (reason if reason is not None else [""] * len(frequency))],
-                                          dtype=object)),
-            "shape": (("mode", "dof"), np.asarray(shape, dtype=complex).reshape(len(frequency), n)),
-        },
-        coords=coords,
-        attrs={"schema": SCHEMA, "schema_version": SCHEMA_VERSION, "method": method,
-               **{k: v for k, v in settings.items() if v is not None}},
-    )
-    return ds
+#: Prefix of the UFF 55 ID line (record 3) that carries the reason of a failed damping ratio.
+DAMPING_UNKNOWN = "damping unknown: "
 
 
 def _number(value):
@@ -109,6 +59,40 @@ def to_json(modes):
         doc["band_hz"] = [float(v) for v in np.atleast_1d(modes.attrs["band"])]
         doc["band_note"] = str(modes.attrs.get("band_note", "")) or None
     return doc
+
+
+def read(path):
+    """Read modes from ``.nc``/``.h5`` (NetCDF), ``.uff``/``.unv`` (dataset 55) or ``.csv``, validated.
+
+    Raises
+    ------
+    FileNotFoundError
+        Missing file.
+    InputError
+        Unknown extension, unreadable file, or not the modes schema
+        (:func:`hcdamp.data.datasets.modes.check_modes`; one line naming the file).
+    """
+    from pathlib import Path
+
+    path = Path(path)
+    if not path.is_file():
+        raise FileNotFoundError(2, "No such file or directory", str(path))
+    suffix = path.suffix.lower()
+    if suffix in (".nc", ".h5"):
+        try:
+            with xr.open_dataset(path, engine="h5netcdf") as ds:
+                ds = ds.load()
+        except (OSError, ValueError) as exc:
+            text = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+            raise InputError(f"{path}: not a readable NetCDF/HDF5 file ({text})") from None
+        ds = upgrade_modes(ds)
+        check_modes(ds, str(path))
+        return ds
+    if suffix in (".uff", ".unv"):
+        return read_uff55(path)
+    if suffix == ".csv":
+        return read_csv(path.read_text(), source=str(path))
+    raise InputError(f"unknown modes file type {path.name!r}; use .nc, .h5, .uff, .unv or .csv")
 
 
 def write(modes, path):
@@ -156,7 +140,9 @@ def _node_components(modes):
 def write_uff55(modes, path):
     """Write modes as UFF dataset 55 (complex eigenvalue, first order), all components.
 
-    Each mode stores its pole λ = −ζΩ + iΩ√(1−ζ²) (rad/s) and its complex shape; a DOF
+    Each mode stores its pole λ = −ζΩ + iΩ√(1−ζ²) (rad/s) and its complex shape; a mode whose
+    damping ratio failed (NaN) stores λ = NaN + iΩ (its frequency kept, its damping not
+    invented) and its reason in ID line 3 (``"damping unknown: <reason>"``).  A DOF
     named ``<node><X|Y|Z|RX|RY|RZ>`` goes to that node and component (3 translations, or
     6 values per node when any rotation is present), other names to nodes 1..n, Z.  When
     every DOF has a position (coords ``x``, ``y``), a dataset 2411 with the nodes comes
@@ -170,14 +156,18 @@ def write_uff55(modes, path):
     with atomic_path(path, suffix=".uff") as tmp, open(tmp, "w", encoding="ascii") as fh:
         if xy is not None:  # the DOFs' positions as nodes (2411, metres), so the file also serves as geometry
             fh.write(_block2411(nodes, xy))
+        reasons = modes["reason"].values if "reason" in modes else [""] * modes.sizes["mode"]
         for i in range(modes.sizes["mode"]):
             om = 2 * np.pi * float(modes["frequency"].values[i])
             z = float(modes["damping_ratio"].values[i])
             comps = np.zeros((nodes.size, per_node), dtype=complex)
             for (n, c), v in zip(dofs, modes["shape"].values[i]):
                 comps[row[n], c] = v
-            fh.write(_block55(comps, nodes, i + 1, complex(-z * om, om * np.sqrt(1 - z * z)),
-                              f"method {modes.attrs['method']}"))
+            if np.isfinite(z):
+                pole, note = complex(-z * om, om * np.sqrt(1 - z * z)), "NONE"
+            else:  # a failed damping ratio: the pole's real part is unknown (NaN), its frequency is not
+                pole, note = complex(np.nan, om), DAMPING_UNKNOWN + (str(reasons[i]).strip() or "not estimated")
+            fh.write(_block55(comps, nodes, i + 1, pole, f"method {modes.attrs['method']}", note))
 
 
 def _node_positions(modes, dofs, nodes):
@@ -201,14 +191,14 @@ def _block2411(nodes, xy):
     return "\n".join(lines + ["    -1"]) + "\n"
 
 
-def _block55(values, nodes, mode_n, eig, id2):
+def _block55(values, nodes, mode_n, eig, id2, id3="NONE"):
     """Dataset 55 text, complex eigenvalue (analysis type 3), complex data, 3 or 6 values per node.
 
     Written here because pyuff's writer keeps only the first three complex values per
     node (the rotations are lost).
     """
     per_node = values.shape[1]
-    lines = ["    -1", "    55", "%-80s" % "hcdamp modes", "%-80s" % id2, "NONE", "NONE", "NONE",
+    lines = ["    -1", "    55", "%-80s" % "hcdamp modes", "%-80s" % id2, "%-.80s" % id3, "NONE", "NONE",
              "%10i%10i%10i%10i%10i%10i" % (1, 3, 3 if per_node == 6 else 2, 12, 5, per_node),
              "%10i%10i%10i%10i" % (2, 6, 1, mode_n),
              "%13.5E%13.5E%13.5E%13.5E%13.5E%13.5E" % (eig.real, eig.imag, 0.0, 0.0, 0.0, 0.0)]
@@ -234,15 +224,21 @@ def read_uff55(path):
     sets = _read_55_sets(path)
     if not sets:
         raise InputError(f"{path}: no dataset 55 (modes) in the file")
-    freq, zeta, shapes, nodes = [], [], [], None
+    freq, zeta, reason, shapes, nodes = [], [], [], [], None
     for d in sets:
-        if d["eig"] is not None:
+        if d["eig"] is not None and not np.isfinite(d["eig"].real) and np.isfinite(d["eig"].imag):
+            freq.append(abs(d["eig"].imag) / (2 * np.pi))  # damping unknown: Ω from the imaginary part
+            zeta.append(np.nan)
+        elif d["eig"] is not None:
             lam = d["eig"]
             freq.append(abs(lam) / (2 * np.pi))
             zeta.append(-lam.real / abs(lam))
         else:
             freq.append(d["freq"])
             zeta.append(d["damping"])
+        note = d["id3"].strip()
+        reason.append("" if np.isfinite(zeta[-1]) else
+                      note[len(DAMPING_UNKNOWN):].strip() if note.startswith(DAMPING_UNKNOWN) else NO_DAMPING)
         if nodes is not None and not np.array_equal(d["nodes"], nodes):
             raise InputError(f"{path}: the datasets 55 are on different node sets")
         nodes = d["nodes"]
@@ -264,7 +260,7 @@ def read_uff55(path):
         dofs["x"], dofs["y"] = xy
     n = len(freq)
     nan2 = np.full((n, 2), np.nan)
-    return make_modes(freq, zeta, nan2, nan2, shape, dofs, [""] * n, "uff55", source=str(path),
+    return make_modes(freq, zeta, nan2, nan2, shape, dofs, [""] * n, "uff55", reason=reason, source=str(path),
                       components=[COMPONENTS[k] for k in kept])
 
 
@@ -321,7 +317,7 @@ def _read_55_sets(path):
         else:
             eig, f, damping = complex(reals[0], reals[1]), None, None
         out.append({"eig": eig, "freq": f, "damping": damping, "nodes": np.asarray(nodes, dtype=int),
-                    "values": v.astype(complex)})
+                    "values": v.astype(complex), "id3": lines[4] if len(lines) > 4 else ""})
     return out
 
 
@@ -386,4 +382,5 @@ def read_csv(text, source="modes.csv"):
     n = data.shape[0]
     nan2 = np.full((n, 2), np.nan)
     return make_modes(data[:, 0], np.full(n, np.nan), nan2, nan2, data[:, 1:], {"channel": names},
-                      [""] * n, "csv", source=source)
+                      [""] * n, "csv", reason=[NO_DAMPING + " (a modes CSV holds frequencies and shapes)"] * n,
+                      source=source)

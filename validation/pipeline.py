@@ -90,13 +90,10 @@ def _cached(path, compute, read, write):
 
 
 def _read_modes(path):
-    try:
-        with xr.open_dataset(path, engine="h5netcdf") as ds:
-            return ds.load()
-    except FileNotFoundError:
-        raise
-    except (OSError, ValueError) as exc:
-        raise InputError(f"{path}: not a readable NetCDF/HDF5 file ({one_line(exc)})") from None
+    """Modes from a NetCDF/UFF 55/CSV file, validated by the modes contract (:func:`hcdamp.ema.modes.read`)."""
+    from hcdamp.ema.modes import read
+
+    return read(path)
 
 
 def stabilization_diagram(frf, band_hz, max_order):

@@ -12,6 +12,13 @@ import numpy as np
 from hcdamp.data.errors import InputError
 
 
+def _show(v):
+    """A value for a message: strings quoted, numpy scalars as plain numbers."""
+    if isinstance(v, np.generic):
+        v = v.item()
+    return repr(v)
+
+
 def fail(source, cause):
     """Raise the contract's one-line error ``"<source>: <cause>"``."""
     raise InputError(f"{source}: {cause}")
@@ -50,7 +57,7 @@ def schema(ds, name, version, source, kind):
         return 0
     v = ds.attrs["schema_version"]
     if isinstance(v, (bool, np.bool_)) or not isinstance(v, (numbers.Integral, np.integer)) or int(v) < 0:
-        fail(source, f"attribute schema_version must be a non-negative integer, got {v!r}")
+        fail(source, f"attribute schema_version must be a non-negative integer, got {_show(v)}")
     if int(v) > version:
         fail(source, f"{name} schema version {int(v)} is newer than this hcdamp reads ({version}); "
                      f"upgrade hcdamp")
@@ -153,7 +160,7 @@ def attr_str(attrs, key, source, required=True, allowed=None, nonempty=False):
         return None
     v = attrs[key]
     if not isinstance(v, str):
-        fail(source, f"attribute {key} must be text, got {type(v).__name__} {v!r}")
+        fail(source, f"attribute {key} must be text, got {type(v).__name__} {_show(v)}")
     if nonempty and not v.strip():
         fail(source, f"attribute {key} is empty")
     if allowed is not None and v not in allowed:
@@ -174,7 +181,7 @@ def attr_number(attrs, key, source, required=True, integer=False, positive=False
     ok_type = (isinstance(v, (numbers.Integral, np.integer)) if integer
                else isinstance(v, (numbers.Real, np.floating, np.integer)))
     if isinstance(v, (bool, np.bool_)) or not ok_type:
-        fail(source, f"attribute {key} must be {'an integer' if integer else 'a number'}, got {v!r}")
+        fail(source, f"attribute {key} must be {'an integer' if integer else 'a number'}, got {_show(v)}")
     v = int(v) if integer else float(v)
     if not np.isfinite(v):
         fail(source, f"attribute {key} must be finite, got {v!r}")

@@ -31,7 +31,8 @@ Attributes: ``schema = "modes"``, ``schema_version`` (int), ``method`` (text: "l
 "circle-fit", "half-power", "uff55", "csv", ...), and the settings of the producer
 (numbers, text, lists of them: ``band``, ``band_note``, ``source``, ...).
 
-Version 0 (files without ``schema_version``): same layout; ``reason`` may be missing.
+Version 0 (files without ``schema_version``): same layout.  Files of older hcdamp versions
+have no ``reason``; readers complete them with :func:`upgrade_modes`.
 """
 
 import numpy as np
@@ -155,8 +156,7 @@ def check_modes(ds, source="modes"):
     for name in ("frequency_ci", "damping_ratio_ci"):
         _checks.variable(ds, name, ("mode", "bound"), source, "float")
     _checks.variable(ds, "warning", ("mode",), source, "str")
-    if version >= 1 or "reason" in ds:
-        _checks.variable(ds, "reason", ("mode",), source, "str")
+    _checks.variable(ds, "reason", ("mode",), source, "str")
     _checks.variable(ds, "shape", ("mode", "dof"), source, "complex")
     _checks.units_attr(ds, "frequency", "Hz", source, required=version >= 1)
     if ds.sizes.get("bound", 2) != 2:
@@ -169,16 +169,32 @@ def check_modes(ds, source="modes"):
     _checks.attr_str(ds.attrs, "method", source, required=True, nonempty=True)
     f = ds["frequency"].values
     z = ds["damping_ratio"].values
-    reason = ds["reason"].values if "reason" in ds else np.full(f.shape, "", dtype=object)
+    reason = ds["reason"].values
     explained = np.array([bool(str(r).strip()) for r in reason], dtype=bool)
     bad = ~(np.isfinite(f) & (f > 0))
     if bad.any():
         k = int(np.argmax(bad))
-        _checks.fail(source, f"mode {k + 1} has frequency {f[k]!r} Hz; a mode's frequency must be finite and "
+        _checks.fail(source, f"mode {k + 1} has frequency {float(f[k])!r} Hz; a mode's frequency must be finite and "
                              f"positive (also when its damping ratio failed)")
     silent = ~np.isfinite(z) & ~explained
     if silent.any():
         k = int(np.argmax(silent))
-        _checks.fail(source, f"mode {k + 1} has damping ratio {z[k]!r} without a reason (variable reason)")
+        _checks.fail(source, f"mode {k + 1} has damping ratio {float(z[k])!r} without a reason (variable reason)")
     return version
 
+
+
+def upgrade_modes(ds, note="damping ratio not in the file"):
+    """Return `ds` with a ``reason`` variable when a file of an older hcdamp has none.
+
+    Readers call it before :func:`check_modes`.  The reason is "" where the damping ratio is
+    a number and `note` (plus the mode's warning, which older versions used) where it is
+    NaN; nothing else is changed.  `ds` itself is returned when it has ``reason``.
+    """
+    if ds.attrs.get("schema") != SCHEMA or "reason" in ds or "damping_ratio" not in ds.variables:
+        return ds
+    z = np.asarray(ds["damping_ratio"].values, dtype=float)
+    warning = ds["warning"].values if "warning" in ds.variables else [""] * z.size
+    reason = ["" if np.isfinite(v) else f"{note}{f' ({w})' if str(w).strip() else ''}"
+              for v, w in zip(z, warning)]
+    return ds.assign(reason=("mode", np.asarray(reason, dtype=object)))

@@ -326,3 +326,76 @@ def test_frf_files_of_older_simulators_are_read_with_only_unambiguous_repairs(tm
     write_netcdf(bad, tmp_path / "h1.nc")
     with pytest.raises(InputError, match="h1.nc: attribute fs must be finite"):
         read_frf(tmp_path / "h1.nc")
+
+
+# --- modes -----------------------------------------------------------------------------------
+
+def _modes(**kw):
+    args = dict(frequency_ci=[[99.0, 101.0], [np.nan, np.nan]], damping_ratio_ci=[[0.009, 0.011], [np.nan, np.nan]],
+                shape=np.array([[1.0, 0.5, -0.2], [0.3, -1.0, 0.8]]) + 0.1j,
+                dofs={"channel": ["1Z", "2Z", "3Z"], "x": [0.0, 0.1, 0.2], "y": [0.0, 0.0, 0.0]},
+                warning=["", "failed: no -3 dB points"], method="half-power", reason=["", "no -3 dB points"],
+                band=[50.0, 300.0])
+    args.update(kw)
+    return make_modes([100.0, 230.0], [0.01, np.nan], **args)
+
+
+def test_make_modes_passes_its_validator():
+    ds = _modes()
+    assert check_modes(ds, SOURCE) == 1 and ds.attrs["schema_version"] == 1 and ds.attrs["method"] == "half-power"
+    assert ds["shape"].dtype == np.complex128 and ds["frequency"].attrs["units"] == "Hz"
+
+
+MODES_DEFECTS = {
+    "schema": (_set_attr("schema", "frf"), "not a modes dataset"),
+    "no frequency": (lambda ds: ds.drop_vars("frequency"), "missing variable frequency(mode)"),
+    "frequency nan": (lambda ds: ds.assign(frequency=("mode", [100.0, np.nan], {"units": "Hz"})),
+                      "mode 2 has frequency nan Hz"),
+    "frequency in rad/s": (lambda ds: ds.assign(frequency=("mode", [100.0, 230.0], {"units": "rad/s"})),
+                           "frequency has units 'rad/s'"),
+    "silent nan damping": (lambda ds: ds.assign(reason=("mode", ["", ""])),
+                           "mode 2 has damping ratio nan without a reason"),
+    "no reason": (lambda ds: ds.drop_vars("reason"), "missing variable reason(mode)"),
+    "real shape": (lambda ds: ds.assign(shape=np.abs(ds["shape"])), "shape must be complex"),
+    "shape transposed": (lambda ds: ds.assign(shape=ds["shape"].T), "shape has dims (dof, mode)"),
+    "duplicate channel": (lambda ds: ds.assign_coords(channel=("dof", ["1Z", "1Z", "3Z"])), "duplicate channel"),
+    "no method": (_del_attr("method"), "missing attribute method"),
+    "ci over three bounds": (lambda ds: ds.isel(bound=[0, 1, 1]), "bound must have 2 entries"),
+}
+
+
+@pytest.mark.parametrize("defect", sorted(MODES_DEFECTS))
+def test_check_modes_rejects_each_defect_with_one_line(defect):
+    change, cause = MODES_DEFECTS[defect]
+    with pytest.raises(InputError) as excinfo:
+        check_modes(change(_modes()), SOURCE)
+    assert cause in _one_line(excinfo)
+
+
+@pytest.mark.parametrize("suffix", ["nc", "uff"])
+def test_modes_round_trip_keeps_schema_version_frequency_and_failed_damping(tmp_path, suffix):
+    from hcdamp.ema import modes as emodes
+
+    ds = _modes()
+    path = tmp_path / f"modes.{suffix}"
+    emodes.write(ds, path)
+    back = emodes.read(path)
+    assert check_modes(back, str(path)) == 1
+    np.testing.assert_allclose(back["frequency"].values, ds["frequency"].values, rtol=2e-5)
+    assert back["damping_ratio"].values[0] == pytest.approx(0.01, rel=1e-3) and np.isnan(back["damping_ratio"][1])
+    assert str(back["reason"].values[1]) == "no -3 dB points"
+    if suffix == "nc":
+        assert {k: back.attrs[k] for k in ("method", "schema", "schema_version")} == \
+            {"method": "half-power", "schema": "modes", "schema_version": 1}
+        np.testing.assert_array_equal(back.attrs["band"], [50.0, 300.0])
+
+
+def test_modes_files_of_older_hcdamp_without_reason_are_read(tmp_path):
+    from hcdamp.data.atomic import write_netcdf
+    from hcdamp.ema import modes as emodes
+
+    old = _modes().drop_vars("reason")
+    old["warning"] = old["warning"].astype(str)
+    write_netcdf(old, tmp_path / "old.nc")
+    back = emodes.read(tmp_path / "old.nc")
+    assert str(back["reason"].values[0]) == "" and "failed: no -3 dB points" in str(back["reason"].values[1])

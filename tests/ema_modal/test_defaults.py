@@ -16,8 +16,8 @@ import json
 
 import numpy as np
 import pytest
-import xarray as xr
 
+from hcdamp.data.datasets.frf import make_frf
 from hcdamp.data.errors import InputError
 from hcdamp.ema import modal, resolution, synth
 from hcdamp.ema.frf import estimate_frf
@@ -95,10 +95,8 @@ def _accelerance(f, fn, zeta, a):
     """Exact accelerance columns Σ_r A_r ω²/(Ω_r² − ω² + 2iζ_rΩ_rω) (window "none")."""
     w, om = 2 * np.pi * f[:, None], 2 * np.pi * np.asarray(fn)[None]
     h = (w**2 / (om**2 - w**2 + 2j * np.asarray(zeta)[None] * om * w)) @ np.asarray(a)
-    return xr.Dataset({"frf": (("frequency", "response", "reference"), h[:, :, None])},
-                      coords={"frequency": f, "response": [f"{i + 1}Z" for i in range(h.shape[1])],
-                              "reference": ["1Z"]},
-                      attrs={"window": "none", "units": "g/N"})
+    return make_frf(h[:, :, None], f, [f"{i + 1}Z" for i in range(h.shape[1])], ["1Z"], function="frf",
+                    units="g/N", estimator="exact")
 
 
 @pytest.mark.parametrize("method", ["half-power", "circle"])

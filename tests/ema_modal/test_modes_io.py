@@ -102,3 +102,22 @@ class _nothing:
 
     def __exit__(self, *exc):
         return False
+
+
+def test_uff55_keeps_the_frequency_of_a_mode_whose_damping_failed(tmp_path):
+    """A failed damping estimate (NaN + reason) must not drop the mode's frequency in UFF 55."""
+    from hcdamp.data.datasets.modes import make_modes
+
+    f = np.array([101.5, 230.25])
+    shape = np.array([[1.0, 0.5, -0.2], [0.3, -1.0, 0.8]]) + 0j
+    modes = make_modes(f, [0.012, np.nan], np.full((2, 2), np.nan), np.full((2, 2), np.nan), shape,
+                       {"channel": ["1Z", "2Z", "3Z"]}, ["", "failed: no half-power points"], "half-power",
+                       reason=["", "no half-power points"])
+    path = tmp_path / "modes.uff"
+    emodes.write(modes, path)
+    back = emodes.read_uff55(path)
+    np.testing.assert_allclose(back["frequency"].values, f, rtol=2e-5)  # 6 significant digits in 55
+    assert back["damping_ratio"].values[0] == pytest.approx(0.012, rel=1e-3)
+    assert np.isnan(back["damping_ratio"].values[1])  # still no number, never 0
+    assert "no half-power points" in str(back["reason"].values[1]) and str(back["reason"].values[0]) == ""
+    np.testing.assert_allclose(back["shape"].values, shape, rtol=1e-5, atol=1e-6)

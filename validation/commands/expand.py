@@ -30,26 +30,13 @@ def register(subparsers):
 
 
 def read_modes(path):
-    """Read measured modes from NetCDF, UFF 55 or CSV (by extension)."""
-    import xarray as xr
-
-    from hcdamp.ema.modes import read_csv, read_uff55
+    """Read measured modes from NetCDF, UFF 55 or CSV (by extension), validated (:func:`hcdamp.ema.modes.read`)."""
+    from hcdamp.ema.modes import read
 
     path = Path(path)
     if not path.is_file():
         raise InputError(f"modes file {path} not found")
-    suffix = path.suffix.lower()
-    if suffix in (".nc", ".h5"):
-        try:
-            with xr.open_dataset(path, engine="h5netcdf") as ds:
-                return ds.load()
-        except (OSError, ValueError) as exc:
-            raise InputError(f"{path}: not a readable modes NetCDF file ({exc})") from None
-    if suffix in (".uff", ".unv"):
-        return read_uff55(path)
-    if suffix == ".csv":
-        return read_csv(path.read_text(), source=str(path))
-    raise InputError(f"unknown modes file type {path.name!r}; use .nc, .h5, .uff, .unv or .csv")
+    return read(path)
 
 
 def read_model(spec, mesh=None):
