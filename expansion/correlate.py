@@ -1,14 +1,23 @@
 """Test-FE correlation: MAC, one-to-one pairing, frequency error, COMAC, orthogonality.
 
-All shapes are (mode, dof) arrays over the same DOFs (sensor channels, or a model's DOFs
+All shapes here are (mode, dof) arrays over the same DOFs (sensor channels, or a model's DOFs
 for expanded shapes).  :func:`correlate` returns one xarray Dataset ready for a report.
+
+The arithmetic of MAC, pairing and COMAC is :mod:`hcdamp.data.correlation` (one
+implementation for ``ema`` and ``expansion``), whose convention is (dof, mode): the
+functions below are adaptors that transpose their (mode, dof) arguments explicitly.
 """
 
 import numpy as np
 import xarray as xr
-from scipy.optimize import linear_sum_assignment
 
+from hcdamp.data import correlation as _correlation
 from hcdamp.data.errors import InputError
+
+
+def _columns(a):
+    """(mode, dof) rows -> the (dof, mode) columns of :mod:`hcdamp.data.correlation` (1-D: one mode)."""
+    return np.atleast_2d(np.asarray(a)).T
 
 
 def mac(a, b, M=None):
@@ -21,19 +30,13 @@ def mac(a, b, M=None):
     M : scipy.sparse matrix, optional
         Weighting (mass) matrix; MAC is then |a^H M b|^2 / (a^H M a)(b^H M b).
     """
-    a, b = np.atleast_2d(a), np.atleast_2d(b)
-    if a.shape[1] != b.shape[1]:
-        raise InputError(f"MAC needs shapes over the same DOFs, got {a.shape[1]} and {b.shape[1]}")
-    Mb = b.T if M is None else M @ b.T
-    Ma = a.T if M is None else M @ a.T
-    cross = np.abs(a.conj() @ Mb) ** 2
-    na = np.real(np.sum(a.conj() * Ma.T, axis=1))
-    nb = np.real(np.sum(b.conj() * Mb.T, axis=1))
-    return cross / np.maximum(np.outer(na, nb), 1e-300)
+    return _correlation.mac(_columns(a), _columns(b), weight=M)
 
 
 def pair_modes(mac_matrix, f_test, f_fe, window=0.2, min_mac=0.5):
     """One-to-one pairing of test and FE modes maximising total MAC within a frequency window.
+
+    :func:`hcdamp.data.correlation.pair` (Hungarian assignment), as one index per test mode.
 
     Parameters
     ----------
@@ -51,20 +54,24 @@ def pair_modes(mac_matrix, f_test, f_fe, window=0.2, min_mac=0.5):
     numpy.ndarray
         (n_test,) index of the paired FE mode, -1 where none.
     """
-    f_test, f_fe = np.asarray(f_test, float), np.asarray(f_fe, float)
-    ok = np.abs(f_fe[None, :] - f_test[:, None]) <= window * f_test[:, None]
-    score = np.where(ok, mac_matrix, -1.0)
-    r, c = linear_sum_assignment(-score)
+    f_test = np.asarray(f_test, float)
+    pairs = _correlation.pair(mac_matrix, min_mac=min_mac, frequency=(f_test, f_fe), window=window)
     out = np.full(f_test.size, -1)
-    good = score[r, c] >= min_mac
-    out[r[good]] = c[good]
+    out[pairs[:, 0]] = pairs[:, 1]
     return out
 
 
-def comac(a, b):
-    """COMAC per DOF of paired shape sets a, b (n_pairs, n_dof), in [0, 1]."""
-    a, b = np.real(np.atleast_2d(a)), np.real(np.atleast_2d(b))
-    return np.sum(a * b, axis=0) ** 2 / np.maximum(np.sum(a * a, axis=0) * np.sum(b * b, axis=0), 1e-300)
+def comac(a, b, scale=False):
+    """COMAC per DOF of paired shape sets a, b (n_pairs, n_dof), in [0, 1].
+
+    Row r of `a` is paired with row r of `b`.  :func:`hcdamp.data.correlation.comac`;
+    `scale` (default False here: the rows are taken as they are) first scales each row of
+    `b` onto `a` by its modal scale factor — :func:`correlate` does, because test and FE
+    shapes are normalised differently.
+    """
+    a, b = _columns(a), _columns(b)
+    n = min(a.shape[1], b.shape[1])
+    return _correlation.comac(a, b, pairs=np.stack([np.arange(n)] * 2, axis=1), scale=scale)
 
 
 def orthogonality(shapes, M):
@@ -125,7 +132,7 @@ def correlate(test_f, test_shape, fe_f, fe_shape_sensors, channels, expanded=Non
         attrs={"pairing_window": window, "pairing_min_mac": min_mac},
     )
     fs = np.asarray(fe_shape_sensors)
-    cm = comac(np.asarray(test_shape)[ok], fs[pair[ok]]) if ok.any() else np.full(len(channels), np.nan)
+    cm = comac(np.asarray(test_shape)[ok], fs[pair[ok]], scale=True) if ok.any() else np.full(len(channels), np.nan)
     ds["comac"] = ("channel", cm, {"units": "1"})
     if expanded is not None:
         if fe_shape_full is None:

@@ -75,3 +75,19 @@ def test_layout_on_a_nodal_line_is_flagged(plate, scenario, labels_of):
     sm2 = map_sensors(plate.dofs, load_sensors(), outline=plate.meta["outline_m"])
     good = check_layout((sm2.C @ fe.shape.values[pick].T).T, rms)
     assert good.attrs["ok"] == 1 and good.attrs["rank"] == 3
+
+
+def test_correlate_comac_ignores_each_modes_normalisation_and_sign(rng_seed):
+    """Test shapes are scaled to unit maximum, FE shapes mass-normalised, signs arbitrary: the COMAC of
+    correlate() must not depend on that (it was 0.003-0.93 over the channels of this case with seed 3, no bad sensor)."""
+    rng = np.random.default_rng(rng_seed(3))
+    fe = rng.standard_normal((4, 9))  # (mode, sensor)
+    test = fe * np.array([[-2.0], [0.5], [-7.0], [1.3]])  # the same shapes, other scale and sign per mode
+    f = np.array([100.0, 200.0, 300.0, 400.0])
+    ds = correlate(f, test, f, fe, [f"{i}Z" for i in range(9)])
+    assert ds.pair.values.tolist() == [0, 1, 2, 3]
+    np.testing.assert_allclose(ds.comac, 1.0, rtol=1e-12)
+    bad = test.copy()
+    bad[:, 4] = rng.standard_normal(4)  # one sensor gives nonsense
+    c = correlate(f, bad, f, fe, [f"{i}Z" for i in range(9)]).comac.values
+    assert np.argmin(c) == 4 and np.delete(c, 4).min() > 0.8 > c[4]
