@@ -27,6 +27,7 @@ import xarray as xr
 from hcdamp.data import load_bare_modes, load_damping_table
 from hcdamp.data.atomic import write_netcdf
 from hcdamp.data.errors import InputError
+from hcdamp.data.jsonio import dumps as _json_dumps
 
 #: Levels of a sweep: the simulator's, and "L1-2h", L1 with the cells' second harmonic
 #: (two-harmonic maps needed for every fill).
@@ -163,7 +164,7 @@ def run_case(scene, fidelity, path):
     ds.attrs.update(
         schema=CASE_SCHEMA, schema_version=1, case_id=_case_id(scene, fidelity), complete=1,
         fill_fraction=float(scene.patches[0].fill) if scene.patches else 0.0,
-        patches=json.dumps([list(p.centre) for p in scene.patches]),
+        patches=_json_dumps([list(p.centre) for p in scene.patches]),
     )
     write_netcdf(ds, path)
     return str(path)
@@ -376,7 +377,7 @@ def table5_study(fills, mesh=None, n_side=None, two_patch=False, ci=False, ema_m
         ds["error_exp"] = ("mode", ds["damping_ratio"].values / exp - 1.0)
         ds["error_exp_hb"] = ("mode", ds["damping_ratio_hb"].values / exp - 1.0)
         ds = ds.drop_vars("ema_note").expand_dims(case=[len(rows)])
-        ds = ds.assign_coords(fill_fraction=("case", [fill]), layout=("case", [json.dumps(layout)]),
+        ds = ds.assign_coords(fill_fraction=("case", [fill]), layout=("case", [_json_dumps(layout)]),
                               particle_mass_kg=("case", [ds.attrs["particle_mass_kg"]]))
         rows.append(ds)
     out = xr.concat(rows, dim="case", combine_attrs="drop_conflicts")
@@ -420,13 +421,4 @@ def _summaries(ds):
             lines.append(f"mean |error| vs experiment at 50/75/86.1% ({name}): {np.mean(errs):.1%} "
                          f"(max {np.max(errs):.1%}; {len(errs)} of {total} modes identified)")
     lines.append(f"wall time {ds.attrs['wall_s']:.1f} s")
-    return "\n".join(lines), json.dumps(_finite(doc))
-
-
-def _finite(obj):
-    """`obj` with NaN floats replaced by None (strict JSON)."""
-    if isinstance(obj, dict):
-        return {k: _finite(v) for k, v in obj.items()}
-    if isinstance(obj, list):
-        return [_finite(v) for v in obj]
-    return None if isinstance(obj, float) and not math.isfinite(obj) else obj
+    return "\n".join(lines), _json_dumps(doc)

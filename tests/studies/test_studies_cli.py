@@ -43,3 +43,33 @@ def test_cli_method_list_is_ema_modal_methods():
     assert EMA_METHODS == METHODS
     assert set(PARTS) == {"tradeoff", "stability", "representation", "hypotheses"}
     assert np.all([len(p) >= 1 for p in PARTS.values()])
+
+
+def _strict(text):
+    """json.loads that refuses NaN/Infinity (not JSON; many parsers reject them)."""
+    def refuse(name):
+        raise ValueError(f"non-JSON constant {name}")
+    return json.loads(text, parse_constant=refuse)
+
+
+def test_study_json_has_null_not_nan(tmp_path, capsys, monkeypatch):
+    """A failed estimate in a study's document (NaN) is written and printed as null: both outputs stay JSON."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from hcdamp.validation.commands import study
+
+    def runner(args, methods):
+        doc = {"cases": [{"damping_ratio": float("nan"), "error": np.float64(np.inf), "cpu_s": 1.5,
+                          "ci": [np.nan, 0.02]}]}
+        study._publish(args, "representation_l1", doc, plt.figure(), ["one case"])
+        return doc
+
+    monkeypatch.setitem(study._RUNNERS, ("representation", "l1"), runner)
+    assert main(["study", "representation", "--quick", "--json", "-o", str(tmp_path)]) == 0
+    printed = _strict(capsys.readouterr().out)
+    written = _strict((tmp_path / "representation_l1.json").read_text())
+    for doc in (printed, written):
+        assert doc["cases"][0] == {"damping_ratio": None, "error": None, "cpu_s": 1.5, "ci": [None, 0.02]}

@@ -1,9 +1,9 @@
 """``hcdamp cell``: honeycomb cells of damping particles under harmonic vertical motion."""
 
-import json
 import math
 
 from hcdamp.data.errors import InputError
+from hcdamp.data.jsonio import dumps as _json_dumps
 from hcdamp.validation.choices import CONTACT_MODELS
 from hcdamp.validation.progress import add_progress_options, wanted
 
@@ -48,7 +48,7 @@ def run(args):
               "dt_s", "contact", "frequency_hz", "accel_g", "threads"):
         out[k] = ds.attrs[k]
     if args.json:
-        print(json.dumps(out))
+        print(_json_dumps(out))
     else:
         lo, hi = out["power_ci_w"]
         print(f"{out['particles_per_cell']} particles/cell, {out['cells']} cells x {out['cycles']} cycles: "

@@ -1,8 +1,8 @@
 """``hcdamp demo``: the paper's test simulated, processed, correlated and reported, end to end."""
 
-import json
 import sys
 
+from hcdamp.data.jsonio import dumps as _json_dumps
 from hcdamp.validation.choices import DEMO_NOISE as NOISE
 from hcdamp.validation.outputs import check_output_folder
 from hcdamp.validation.progress import add_progress_options, wanted
@@ -32,7 +32,7 @@ def run(args):
     table = res["table"]
     primary = table.attrs["primary_method"]
     if args.json:
-        print(json.dumps({
+        print(_json_dumps({
             "report": str(res["report"]), "pdf": str(res["pdf"]), "fidelity": res["fidelity"],
             "recording": [str(res["recording_nc"]), str(res["recording_uff"])], "reused": res["reused"],
             "wall_s": round(res["wall_s"], 2),

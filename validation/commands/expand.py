@@ -1,10 +1,10 @@
 """``hcdamp expand``: measured mode shapes at the sensors onto every DOF of an FE model."""
 
-import json
 import sys
 from pathlib import Path
 
 from hcdamp.data.errors import InputError
+from hcdamp.data.jsonio import dumps as _json_dumps
 from hcdamp.validation.choices import EXPANSION_METHODS as METHODS
 from hcdamp.validation.outputs import check_output
 
@@ -130,7 +130,7 @@ def run(args):
     if args.output:
         write_netcdf(result, args.output)
     if args.json:
-        print(json.dumps(to_json(result)))
+        print(_json_dumps(to_json(result)))
     else:
         for m in to_json(result)["modes"]:
             print(f"{m['frequency_hz']:10.2f} Hz  {m['method_used']:<12} noise gain {m['noise_gain'] or float('nan'):.3g}"

@@ -1,11 +1,11 @@
 """``hcdamp frf``: FRFs of a recording: transmissibilities (base-acceleration reference) or
 accelerance / mobility / receptance (force reference), by Welch averaging or per sine dwell."""
 
-import json
 import sys
 import warnings
 
 from hcdamp.data.errors import InputError
+from hcdamp.data.jsonio import dumps as _json_dumps
 from hcdamp.validation.choices import FRF_ESTIMATORS as ESTIMATORS
 from hcdamp.validation.choices import FRF_TYPES as TYPES
 from hcdamp.validation.outputs import check_output
@@ -95,7 +95,7 @@ def run(args):
         "unit_conversion": ds.attrs.get("unit_conversion", ""),
     }
     if args.json:
-        print(json.dumps(summary))
+        print(_json_dumps(summary))
     elif summary["resolution_hz"] is None:
         print(f"wrote {out}: {summary['function']} ({summary['units']}) of {len(summary['responses'])} responses "
               f"to {', '.join(summary['references'])}, {summary['lines']} sine dwells, at least "

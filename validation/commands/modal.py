@@ -1,11 +1,11 @@
 """``hcdamp modal``: natural frequencies and damping ratios of an FRF file (LSCF, half-power, circle fit)."""
 
-import json
 import sys
 import warnings
 from pathlib import Path
 
 from hcdamp.data.errors import InputError
+from hcdamp.data.jsonio import dumps as _json_dumps
 from hcdamp.validation.choices import EMA_METHODS as METHODS
 from hcdamp.validation.outputs import check_output
 
@@ -50,7 +50,7 @@ def run(args):
         write(modes, out)
     doc = to_json(modes)
     if args.json:
-        print(json.dumps(doc))
+        print(_json_dumps(doc))
     else:
         for m in doc["modes"]:
             if m["damping_ratio"] is None:  # a failed estimate is no number

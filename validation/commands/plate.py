@@ -4,12 +4,12 @@
 """
 
 import contextlib
-import json
 import re
 import sys
 import warnings
 
 from hcdamp.data.errors import InputError
+from hcdamp.data.jsonio import dumps as _json_dumps
 from hcdamp.validation.outputs import check_output_folder
 
 _LABEL = re.compile(r"\(\s*(\d+)\s*,\s*(\d+)\s*\)")
@@ -117,7 +117,7 @@ def run_modes(args):
         "modes": modes,
     }
     if args.json:
-        print(json.dumps(out))
+        print(_json_dumps(out))
         return 0
     print(f"plate {out['mesh']} MITC4, {out['boundary']}: mass {out['mass_kg']:.4f} kg, {out['dofs']} free DOFs")
     print(" mode  frequency_hz  label   Gamma^2/M")
@@ -179,7 +179,7 @@ def run_update(args):
         ],
     }
     if args.json:
-        print(json.dumps(out))
+        print(_json_dumps(out))
         return 0
     print(" label   measured   initial    fitted  residual")
     for m in out["modes"]:
@@ -208,7 +208,7 @@ def run_export(args):
         "mesh": plate.mesh.spec,
     }
     if args.json:
-        print(json.dumps(out))
+        print(_json_dumps(out))
     else:
         print(f"wrote {folder}/M.mtx, K.mtx, dofs.csv ({out['dofs']} free DOFs, mesh {out['mesh']})")
     return 0

@@ -1,7 +1,8 @@
 """``hcdamp reproduce table4|table5``: our numbers beside the paper's, with errors."""
 
-import json
 import math
+
+from hcdamp.data.jsonio import dumps as _json_dumps
 
 
 def register(subparsers):
@@ -42,7 +43,7 @@ def run(args):
                "unpaired_labels": [str(u) for u in ds.attrs["unpaired"]], "cpu_s": round(ds.attrs["cpu_s"], 3),
                "modes": rows}
         if args.json:
-            print(json.dumps(doc))
+            print(_json_dumps(doc))
             return 0
         print(f"Table 4: built-in plate ({doc['mesh']}) vs ANSYS and test, paired by shape label")
         print(f"{'mode':>4} {'label':>6} {'ANSYS Hz':>9} {'test Hz':>8} {'ours Hz':>8} {'vs ANSYS %':>10} "
@@ -66,7 +67,7 @@ def run(args):
            "notes": {str(f): str(n) for f, n in zip(ds["fill_fraction"].values, ds["note"].values) if n},
            "rows": rows}
     if args.json:
-        print(json.dumps(doc))
+        print(_json_dumps(doc))
         return 0
     print(f"Table 5: damping ratios, {doc['source']}")
     print(f"{'fill':>6} {'mode':>6} {'exp':>7} {'comp':>7} {'ours':>7} {'vs exp %':>9} {'vs comp %':>9}")

@@ -11,11 +11,11 @@ the scene's first patch or the paper's 250 x 250 mm, 2400 cells), ``--n-rep``,
 ``kind=stepped-sine,frequencies_hz=150/160/170,dwell_s=0.5``).
 """
 
-import json
 import sys
 import time
 
 from hcdamp.data.errors import InputError
+from hcdamp.data.jsonio import dumps as _json_dumps
 from hcdamp.validation.choices import SIMULATE_FIDELITIES as FIDELITIES
 from hcdamp.validation.outputs import check_output
 from hcdamp.validation.progress import add_progress_options, wanted
@@ -138,7 +138,7 @@ def run(args):
                                   source=args.scene or "default scene", checkpoint_every_s=args.checkpoint_every)
     out = {"fidelity": args.fidelity, "modes": modes, "cpu_s": time.process_time() - t0, **info}
     if args.json:
-        print(json.dumps(out))
+        print(_json_dumps(out))
     else:
         for m in modes:
             print(f"{m.get('label', '?'):>6}  {m['frequency_hz']:9.2f} Hz  zeta = {m['damping_ratio']:.4f}")

@@ -19,12 +19,12 @@ when several parts run.  Heavy
 modules are imported inside :func:`run` so that ``hcdamp --help`` stays fast.
 """
 
-import json
 import sys
 from pathlib import Path
 
 from hcdamp.data.atomic import atomic_path
 from hcdamp.data.errors import InputError
+from hcdamp.data.jsonio import dumps as _json_dumps
 from hcdamp.validation.choices import EMA_METHODS as _EMA_METHODS
 from hcdamp.validation.outputs import check_output_folder
 from hcdamp.validation.progress import add_progress_options, wanted
@@ -82,14 +82,14 @@ def run(args):
     for part in parts:
         docs[part] = _RUNNERS[args.study, part](args, methods)
     if args.json:
-        print(json.dumps(docs if len(docs) > 1 else next(iter(docs.values()))))
+        print(_json_dumps(docs if len(docs) > 1 else next(iter(docs.values()))))
     return 0
 
 
 def _write(out, name, doc, fig):
     """Write name.json and name.png into `out` atomically; return their paths."""
     with atomic_path(out / f"{name}.json") as tmp:
-        tmp.write_text(json.dumps(doc, indent=1))
+        tmp.write_text(_json_dumps(doc, indent=1))
     with atomic_path(out / f"{name}.png") as tmp:
         fig.savefig(tmp, format="png", dpi=110)
     return out / f"{name}.json", out / f"{name}.png"

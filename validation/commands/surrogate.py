@@ -8,12 +8,12 @@ paper's centre patch for the six fill fractions (and the two-patch case) and pri
 comparison with Tables 3 and 5.
 """
 
-import json
 import sys
 import time
 from pathlib import Path
 
 from hcdamp.data.errors import InputError
+from hcdamp.data.jsonio import dumps as _json_dumps
 from hcdamp.validation.choices import CONTACT_MODELS, PAPER_FILLS
 from hcdamp.validation.outputs import check_output
 from hcdamp.validation.progress import add_progress_options, wanted
@@ -106,7 +106,7 @@ def run_build(args):
                      "particle_steps": ds.attrs.get("particle_steps")})
     summary = {"maps": done, "wall_time_s": time.perf_counter() - t0, "grid": "quick" if args.quick else "default"}
     if args.json:
-        print(json.dumps(summary))
+        print(_json_dumps(summary))
     else:
         for d in done:
             print(f"F = {d['fill_fraction']:g}: {d['path']} ({d['wall_time_s']:.1f} s)")

@@ -4,6 +4,7 @@ import json
 import sys
 
 from hcdamp.data.errors import InputError
+from hcdamp.data.jsonio import dumps as _json_dumps
 from hcdamp.validation.choices import SWEEP_FIDELITIES as FIDELITIES
 from hcdamp.validation.outputs import check_output_folder
 from hcdamp.validation.progress import add_progress_options, wanted
@@ -75,7 +76,7 @@ def run(args):
                 "particle_mass_kg": float(r.particle_mass_kg), "cpu_s": float(r.cpu_s),
                 "modes": [_mode(r, k) for k in range(r.sizes["mode"])],
             })
-        print(json.dumps({"cases": cases, "ran": int(ds.attrs["ran"]), "skipped": int(ds.attrs["skipped"]),
+        print(_json_dumps({"cases": cases, "ran": int(ds.attrs["ran"]), "skipped": int(ds.attrs["skipped"]),
                           "output": f"{args.output}/sweep.nc"}))
     else:
         print(f"{ds.sizes['case']} cases ({ds.attrs['ran']} run, {ds.attrs['skipped']} resumed) -> "

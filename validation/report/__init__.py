@@ -9,12 +9,12 @@ The HTML embeds every figure as a base64 PNG and needs no network; the PDF has t
 same sections.  ``report.json`` beside them holds the mode table's numbers.
 """
 
-import json
 from pathlib import Path
 
 import numpy as np
 
 from hcdamp.data.atomic import atomic_path
+from hcdamp.data.jsonio import dumps as _json_dumps
 from hcdamp.validation.report.content import ReportInputs, Section, rasterize, sections
 from hcdamp.validation.report.html import render_html
 from hcdamp.validation.report.pdf import write_pdf
@@ -89,6 +89,6 @@ def write_report(inputs, out_dir):
            "commands": list(inputs.commands), "warnings": list(inputs.warnings),
            "primary_method": table.attrs["primary_method"], "modes": table_json(table)}
     with atomic_path(paths["json"]) as tmp:
-        tmp.write_text(json.dumps(doc, indent=1), encoding="utf-8")
+        tmp.write_text(_json_dumps(doc, indent=1), encoding="utf-8")
         tmp.chmod(READABLE)
     return dict(paths, pdf_pages=n_pages, figures=sum(len(s.figures) for s in secs), table=table)

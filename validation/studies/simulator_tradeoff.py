@@ -30,6 +30,7 @@ from scipy.optimize import least_squares
 from hcdamp.data import load_damping_table
 from hcdamp.data.atomic import atomic_path
 from hcdamp.data.errors import InputError
+from hcdamp.data.jsonio import dumps as _json_dumps
 from hcdamp.validation.report.figures import mark_pareto, pareto_front
 
 
@@ -309,7 +310,7 @@ def l2_case(n_rep, dt_us, dwell_s, cache_dir=None, progress=False):
            "cells_per_representative": float(scene.cells_per_representative(scene.patches[0]))}
     if path is not None:
         with atomic_path(path, suffix=".json") as tmp:
-            Path(tmp).write_text(json.dumps(out, indent=1))
+            Path(tmp).write_text(_json_dumps(out, indent=1))
     return out
 
 
