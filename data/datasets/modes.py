@@ -175,7 +175,7 @@ def check_modes(ds, source="modes"):
     if bad.any():
         k = int(np.argmax(bad))
         _checks.fail(source, f"mode {k + 1} has frequency {float(f[k])!r} Hz; a mode's frequency must be finite and "
-                             f"positive (also when its damping ratio failed)")
+                             f"> 0 Hz (also when its damping ratio failed)")
     silent = ~np.isfinite(z) & ~explained
     if silent.any():
         k = int(np.argmax(silent))
