@@ -10,7 +10,8 @@ files; it also turns numpy scalars and arrays into plain numbers and lists.
 import json
 import math
 
-import numpy as np
+# numpy is not imported here: the CLI's command modules import this one, and ``hcdamp --help``
+# must not pay for numpy.  numpy values are recognised by their module and converted by tolist().
 
 __all__ = ["dumps", "finite"]
 
@@ -32,10 +33,14 @@ def finite(obj):
         return {k: finite(v) for k, v in obj.items()}
     if isinstance(obj, (list, tuple)):
         return [finite(v) for v in obj]
-    if isinstance(obj, np.ndarray):
-        return finite(obj.tolist())
-    if isinstance(obj, np.generic):
-        obj = obj.item()
+    if type(obj).__module__ == "numpy" and hasattr(obj, "tolist"):  # ndarray or numpy scalar
+        value = obj.tolist()
+        return finite(value) if isinstance(value, list) else _number(value)
+    return _number(obj)
+
+
+def _number(obj):
+    """None for a non-finite float, else `obj`."""
     if isinstance(obj, float) and not math.isfinite(obj):
         return None
     return obj

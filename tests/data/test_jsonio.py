@@ -28,3 +28,12 @@ def test_finite_values_and_kwargs_pass_through_unchanged():
     assert dumps(doc, sort_keys=True, indent=1) == json.dumps(doc, sort_keys=True, indent=1)
     with pytest.raises(TypeError):
         dumps({"x": object()})  # not JSON-able stays an error, as with json.dumps
+
+
+def test_jsonio_does_not_import_numpy():
+    """The CLI's command modules import jsonio: `hcdamp --help` must stay free of numpy."""
+    import subprocess
+    import sys
+
+    code = "import sys, hcdamp.data.jsonio; print('numpy' in sys.modules)"
+    assert subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.strip() == "False"
