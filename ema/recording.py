@@ -12,6 +12,7 @@ import xarray as xr
 
 from hcdamp.data import units as _units
 from hcdamp.data.datasets.recording import (  # noqa: F401  (re-exported: the contract's names)
+    DWELL_ATTRS,
     QUANTITIES,
     SCHEMA,
     SCHEMA_VERSION,

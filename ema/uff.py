@@ -349,6 +349,7 @@ def read_recording_uff(path):
         system = _unit_system(headers)
         description = next((h.get("description", "") for h in headers if h["type"] == 151), "")
         sets = [(b, h) for b, h in zip(blocks, headers) if h["type"] == 58 and int(h["func_type"]) == FUNC_TIME]
+        extra = _read_schedule(blocks, headers, mm, source)
         if not sets:
             raise InputError(f"{source}: no time-history dataset (58 with function type 1)")
         names, units, nodes, dirs, refs, forces, incs, rows = [], [], [], [], [], [], [], []
@@ -387,7 +388,31 @@ def read_recording_uff(path):
         refs = forces
     fs = _fs(incs, source)
     return _rec.make_recording(rows, names, fs, unit=units, node=nodes, direction=dirs, is_reference=refs,
-                               excitation=str(description).strip(), start_timestamp=timestamp, source=source)
+                               excitation=str(description).strip(), start_timestamp=timestamp, source=source,
+                               attrs=extra)
+
+
+#: ID line 1 of the dataset 58 (function type 0, "general") in which hcdamp keeps a recording's
+#: sine-dwell schedule: the dwell frequencies (Hz), then the starts (s), then the durations (s).
+SCHEDULE_ID = "hcdamp dwell schedule"
+
+
+def _read_schedule(blocks, headers, mm, source):
+    """The recording attrs of hcdamp's dwell-schedule dataset (:data:`SCHEDULE_ID`), or {}."""
+    found = [(b, h) for b, h in zip(blocks, headers) if h["type"] == 58 and int(h["func_type"]) == 0
+             and str(h.get("id1", "")).strip() == SCHEDULE_ID]
+    if not found:
+        return {}
+    b, h = found[0]
+    if b["binary"]:
+        _, values = _binary_values(b, h, mm, source)
+    else:
+        values = np.asarray(_parse(b, mm, source, header_only=False)["data"])
+    values = np.asarray(values, dtype=float)
+    if values.size == 0 or values.size % 3:
+        raise InputError(f"{source}: dwell schedule dataset at byte {b['start']} holds {values.size} values, "
+                         f"not three per dwell")
+    return dict(zip(_rec.DWELL_ATTRS, np.split(values, 3)))
 
 
 #: Function types of dataset 58 (record 6 field 1), for messages.
@@ -721,6 +746,10 @@ def _ascii_values(values):
 def write_recording_uff(rec, path):
     """Write a recording as UFF dataset 58b time histories (float32), atomically.
 
+    A sine-dwell schedule (recording attrs ``dwell_frequencies_hz``, ``dwell_starts_s``,
+    ``dwell_durations_s``) follows as one dataset 58b of function type 0 ("general", float64)
+    whose ID line 1 is :data:`SCHEDULE_ID`; :func:`read_recording_uff` reads it back.
+
     Parameters
     ----------
     rec : xarray.Dataset
@@ -744,6 +773,17 @@ def write_recording_uff(rec, path):
                 abscissa=(17, 0, "Time", "s"), ordinate=_channel_axis(rec["unit"].values[i]),
                 denominator=(0, 0, "NONE", "NONE"), binary_bytes=data.nbytes))
             fh.write(data.tobytes())
+            fh.write(b"    -1\n")
+        if all(k in rec.attrs for k in _rec.DWELL_ATTRS):  # the schedule the sine-dwell estimator needs
+            values = np.concatenate([np.atleast_1d(np.asarray(rec.attrs[k], dtype="<f8"))
+                                     for k in _rec.DWELL_ATTRS])
+            fh.write(_header58(
+                ids=(SCHEDULE_ID, "frequency_hz, start_s, duration_s of each dwell, in turn", "NONE", "NONE",
+                     "hcdamp recording"), func_type=0, rsp_node=0, rsp_dir=0, ref_node=0, ref_dir=0,
+                ord_data_type=4, num_pts=values.size, x_min=0.0, dx=1.0, abscissa=(0, 0, "NONE", "NONE"),
+                ordinate=(0, 0, "NONE", "NONE"), denominator=(0, 0, "NONE", "NONE"),
+                binary_bytes=values.nbytes))
+            fh.write(values.tobytes())
             fh.write(b"    -1\n")
 
 

@@ -399,3 +399,27 @@ def test_modes_files_of_older_hcdamp_without_reason_are_read(tmp_path):
     write_netcdf(old, tmp_path / "old.nc")
     back = emodes.read(tmp_path / "old.nc")
     assert str(back["reason"].values[0]) == "" and "failed: no -3 dB points" in str(back["reason"].values[1])
+
+
+def test_uff_round_trip_keeps_the_dwell_schedule(tmp_path):
+    """A stepped-sine recording written as UFF must come back with its schedule (else Welch is used on it)."""
+    from hcdamp.ema import dwell
+    from hcdamp.ema.frf import estimate_frf
+    from hcdamp.ema.uff import read_recording_uff, write_recording_uff
+
+    fs, f = 2048.0, np.array([40.0, 80.0, 120.0])
+    t = np.arange(int(3 * fs)) / fs
+    x = np.select([t < 1, t < 2], [np.sin(2 * np.pi * f[0] * t), np.sin(2 * np.pi * f[1] * t)],
+                  np.sin(2 * np.pi * f[2] * t))
+    sched = dwell.schedule(f, [0.0, 1.0, 2.0], [1.0, 1.0, 1.0])
+    rec = make_recording(np.vstack([3 * x, x]), ["1Z", "base"], fs, is_reference=[False, True],
+                         attrs=dwell.schedule_attrs(sched))
+    write_recording_uff(rec, tmp_path / "dwell.uff")
+    back = read_recording_uff(tmp_path / "dwell.uff")
+    check_recording(back)
+    for key in rec_contract.DWELL_ATTRS:
+        np.testing.assert_allclose(back.attrs[key], rec.attrs[key], rtol=1e-12)
+    assert list(back["channel"].values) == ["1Z", "base"]
+    ds = estimate_frf(back)
+    assert ds.attrs["estimator"] == "sine-dwell"
+    np.testing.assert_allclose(np.abs(ds["frf"].values[:, 0, 0]), 3.0, rtol=1e-5)
