@@ -4,7 +4,9 @@ SEP005 (``sdypy_sep005``) describes one channel per dict with the compulsory key
 ``data``, ``name``, ``unit_str`` and ``fs`` (or ``time``), and optional
 ``quantity`` ("a" for acceleration), ``start_timestamp``, ``group``; extra keys are
 allowed.  We add ``x``, ``y`` (m), ``direction``, ``node``, ``is_reference`` and
-``sensitivity`` as extra keys so a round trip keeps the recording's metadata.
+``sensitivity`` as extra keys, and on every channel the recording's ``excitation`` and its
+sine-dwell schedule (``dwell_frequencies_hz``, ``dwell_starts_s``, ``dwell_durations_s`` as
+lists), so a round trip keeps the recording's metadata.
 """
 
 import numpy as np
@@ -43,6 +45,10 @@ def to_sep005(rec):
         }
         if stamp:
             ch["start_timestamp"] = stamp
+        ch["excitation"] = str(rec.attrs.get("excitation", ""))
+        for key in _rec.DWELL_ATTRS:
+            if key in rec.attrs:
+                ch[key] = [float(v) for v in np.atleast_1d(rec.attrs[key])]
         for key in _EXTRA:
             if key in rec.coords:
                 value = rec[key].values[i]
@@ -52,15 +58,16 @@ def to_sep005(rec):
     return out
 
 
-def from_sep005(channels, excitation=""):
+def from_sep005(channels, excitation=None):
     """Build a recording from SEP005 channel dicts.
 
     Parameters
     ----------
     channels : list of dict
         SEP005 channels (acceleration, all with the same rate and length).
-    excitation : str
-        Recording attr ``excitation``.
+    excitation : str, optional
+        Recording attr ``excitation``; default the channels' ``excitation`` key (as
+        :func:`to_sep005` writes it), else "".
 
     Raises
     ------
@@ -91,8 +98,12 @@ def from_sep005(channels, excitation=""):
     kwargs = {key: value for key, value in meta.items() if all(v is not None for v in value)}
     if "is_reference" not in kwargs:
         kwargs["is_reference"] = [ch.get("group") == "reference" for ch in channels]
+    if excitation is None:
+        excitation = str(channels[0].get("excitation", "") or "")
+    dwell = {key: channels[0][key] for key in _rec.DWELL_ATTRS if channels[0].get(key) is not None}
     return _rec.make_recording(
         [np.asarray(ch["data"], dtype=float) for ch in channels], [ch["name"] for ch in channels],
         None if time is not None else rates[0], time=time, unit=[ch["unit_str"] for ch in channels],
-        excitation=excitation, start_timestamp=stamps.pop() or "", source="SEP005 data", **kwargs,
+        excitation=excitation, start_timestamp=stamps.pop() or "", source="SEP005 data",
+        attrs={k: np.asarray(v, dtype=float) for k, v in dwell.items()}, **kwargs,
     )

@@ -401,6 +401,21 @@ def test_modes_files_of_older_hcdamp_without_reason_are_read(tmp_path):
     assert str(back["reason"].values[0]) == "" and "failed: no -3 dB points" in str(back["reason"].values[1])
 
 
+def test_sep005_round_trip_keeps_the_recording_attrs():
+    from hcdamp.ema import dwell
+    from hcdamp.ema.sep005 import from_sep005, to_sep005
+
+    rec = _recording(excitation="stepped sine 10, 20 Hz", start_timestamp="2026-12-20T10:00:00",
+                     attrs=dwell.schedule_attrs(dwell.schedule([10.0, 20.0], [0.0, 1.0], [1.0, 0.99])))
+    back = from_sep005(to_sep005(rec))
+    assert check_recording(back, "SEP005") == rec_contract.SCHEMA_VERSION
+    for key in ("excitation", "start_timestamp"):
+        assert back.attrs[key] == rec.attrs[key]
+    for key in rec_contract.DWELL_ATTRS:
+        np.testing.assert_array_equal(back.attrs[key], rec.attrs[key])
+    assert back["is_reference"].values.tolist() == [False, True]
+
+
 def test_uff_round_trip_keeps_the_dwell_schedule(tmp_path):
     """A stepped-sine recording written as UFF must come back with its schedule (else Welch is used on it)."""
     from hcdamp.ema import dwell
