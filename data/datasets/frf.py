@@ -94,7 +94,7 @@ FUNCTIONS = ("transmissibility", "accelerance", "mobility", "receptance", "frf")
 #: Welch-averaged estimators (need fs, nperseg, n_averages, a window).
 WELCH = ("H1", "H2", "Hv")
 
-#: Estimators of no sampled signal: no ``fs``, window "none", nperseg and n_averages 0.
+#: Estimators of no sampled signal: no ``fs``, window "none", no ``nperseg``, n_averages 0.
 EXACT = ("exact", "model", "harmonic-balance")
 
 #: Estimators from sampled signals (need ``fs``).
