@@ -7,12 +7,12 @@ one band per expected mode, every method in it, the pole nearest the expected fr
 and the spread between the methods (:func:`hcdamp.ema.protocol.identify_expected`).
 """
 
-import json
 import sys
 import warnings
 from pathlib import Path
 
 from hcdamp.data.errors import InputError, about
+from hcdamp.data.jsonio import dumps as _json_dumps
 from hcdamp.validation.choices import EMA_METHODS as METHODS
 from hcdamp.validation.outputs import check_output
 
@@ -71,7 +71,7 @@ def run(args):
         write(modes, out)
     doc = to_json(modes)
     if args.json:
-        print(json.dumps(doc))
+        print(_json_dumps(doc))
     else:
         for m in doc["modes"]:
             if m["damping_ratio"] is None:  # a failed estimate is no number
@@ -104,7 +104,7 @@ def _expected(frf, args):
                       "estimator": args.method, **rec,
                       **({"reason": rec["damping_by_estimator_reason"][args.method]} if z is None else {})})
     if args.json:
-        print(json.dumps({"protocol": PROTOCOL, "method": args.method, "modes": modes}))
+        print(_json_dumps({"protocol": PROTOCOL, "method": args.method, "modes": modes}))
         return 0
     for m in modes:
         by = "  ".join(f"{e} {'failed' if v is None else f'{v:.5f}'}" for e, v in m["damping_by_estimator"].items())

@@ -19,12 +19,12 @@ L0 for L0 and L2, at L1 for L1).  ``damping_ratio`` is the ``--estimator``'s val
 (default half-power; for L2 an explicit ``--method`` is the default estimator).
 """
 
-import json
 import sys
 import time
 
 from hcdamp.data.errors import InputError
 from hcdamp.validation.choices import SIMULATE_ESTIMATORS as ESTIMATORS
+from hcdamp.data.jsonio import dumps as _json_dumps
 from hcdamp.validation.choices import SIMULATE_FIDELITIES as FIDELITIES
 from hcdamp.validation.outputs import check_output
 from hcdamp.validation.progress import add_progress_options, wanted
@@ -177,7 +177,7 @@ def run(args):
     out = {"fidelity": args.fidelity, "modes": modes, "cpu_s": time.process_time() - t0, **info,
            "protocol": protocol_json(estimator)}
     if args.json:
-        print(json.dumps(out))
+        print(_json_dumps(out))
     else:
         for m in modes:
             z = "failed: " + m.get("reason", "") if m["damping_ratio"] is None else f"{m['damping_ratio']:.4f}"
