@@ -83,6 +83,12 @@ def _one_circle(graph, component):
     return " -> ".join(best or component)
 
 
+#: Circles outside ``dem`` that another change removes (``ema`` is not edited with the simulator's
+#: layering).  Each must still be a circle (the test fails when it is gone, so the entry is
+#: removed with it) and no other circle is tolerated.
+KNOWN_CIRCLES = [["hcdamp.ema.uff", "hcdamp.ema.uff_geometry"]]
+
+
 @pytest.fixture(scope="module")
 def graph():
     return grimp.build_graph("hcdamp", cache_dir=None)
@@ -99,8 +105,14 @@ def test_cycle_finder_finds_a_known_circle():
 
 
 def test_no_import_circle(graph):
-    cycles = module_cycles(graph)
+    cycles = [c for c in module_cycles(graph) if c not in KNOWN_CIRCLES]
     assert not cycles, "import circles in hcdamp:\n" + "\n".join(_one_circle(graph, c) for c in cycles)
+
+
+def test_known_circles_are_still_there(graph):
+    """An entry of :data:`KNOWN_CIRCLES` whose circle is gone must be removed from the list."""
+    gone = [c for c in KNOWN_CIRCLES if c not in module_cycles(graph)]
+    assert not gone, f"no longer circles, remove from KNOWN_CIRCLES: {gone}"
 
 
 def _lint_imports(config):

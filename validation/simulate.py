@@ -84,9 +84,9 @@ def representation(scene, fidelity, data=None):
         "particles_per_cell": [p.particles_per_cell for p in scene.patches],
         "particle_mass_kg": float(sum(scene.particle_mass_kg(p) for p in scene.patches)),
     }
-    if fidelity == "L2":
-        out["n_rep"] = [scene.n_rep(p) for p in scene.patches]
-        out["cells_per_representative"] = [scene.cells_per_representative(p) for p in scene.patches]
+    if fidelity == "L2":  # the counts the run resolved (recording attrs), not a second resolution
+        out["n_rep"] = [int(n) for n in np.atleast_1d(data.attrs["n_rep"])]
+        out["cells_per_representative"] = [float(c) for c in np.atleast_1d(data.attrs["cells_per_representative"])]
     elif data is not None:  # L0 mass lumps or L1 harmonic-balance points, each for its share of the cells
         points = np.broadcast_to(np.asarray(data.attrs["points_per_patch"]), (len(scene.patches),))
         out["points_per_patch"] = [int(n) for n in points]

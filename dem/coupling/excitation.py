@@ -20,7 +20,7 @@ the duration.  Units: m/s^2.
 
 import numpy as np
 
-from hcdamp.dem.coupling.scene import G
+from hcdamp.data.constants import G
 
 #: Cycles of the first frequency over which sines and sweeps ramp up.
 ONSET_CYCLES = 3.0

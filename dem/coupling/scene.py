@@ -1,5 +1,9 @@
 """The scene of a virtual shaker test: plate, patches of particles, excitation, output.
 
+A pure description: parsing and validation only.  Nothing here solves the plate or caches
+a result; every ``auto`` choice (``n_rep``, the fidelity) is resolved by
+:func:`hcdamp.dem.coupling.plan.plan`.
+
 A scene is read from TOML (``data/scenes/*.toml``; :func:`load_scene`) or built from a
 dict (:func:`scene_from_dict`) and validated as a whole: every impossible choice is an
 :class:`~hcdamp.data.errors.InputError` with one sentence.  Units are SI unless a key says
@@ -30,14 +34,13 @@ import math
 from pathlib import Path
 import tomllib
 
+from hcdamp.data.constants import G
 from hcdamp.data import load_bare_modes, load_contact_pair, load_materials, load_plate, load_sensors, read_sensors_csv
 from hcdamp.data.errors import InputError
 from hcdamp.dem.particles.contact import CONTACT_MODELS, ContactModel
 from hcdamp.dem.particles.packing import FULL_CELL_PARTICLES as FULL_CELL, particles_for_fill
 from hcdamp.dem.particles.runin import RUN_IN_CYCLES, RUN_IN_G, RUN_IN_HZ, check_run_in
 
-#: Standard gravity, m/s^2.
-G = 9.80665
 #: The paper's patch: 250 x 250 mm with 2400 cells (427 g of acrylic at F = 1).
 PAPER_PATCH_SIZE_M = (0.25, 0.25)
 PAPER_PATCH_CELLS = 2400
@@ -78,7 +81,8 @@ class Patch:
     cells : int
         Honeycomb cells in the patch (2400 for the paper's 250 x 250 mm).
     n_rep : int or "auto"
-        Representative (simulated) cells of the patch.
+        Representative (simulated) cells of the patch; ``"auto"`` is resolved by the plan
+        (:func:`hcdamp.dem.coupling.plan.plan`), never by the scene.
     """
 
     centre: tuple
@@ -145,10 +149,6 @@ class Excitation:
         )
 
 
-#: ``auto`` representative-cell counts already resolved, by (scene identity, patch).
-_AUTO_N_REP = {}
-
-
 @dataclass(frozen=True)
 class Scene:
     """A complete virtual test. Build with :func:`scene_from_dict` / :func:`load_scene`.
@@ -212,28 +212,6 @@ class Scene:
             return load_sensors()
         path = Path(self.sensors)
         return read_sensors_csv(path.read_text(), source=str(path))
-
-    def n_rep(self, patch):
-        """Return the representative cells of `patch` (resolving ``"auto"``).
-
-        ``auto``: the smallest symmetric count from which on the representative cells sample
-        every excited mode within ``target_accuracy`` of the patch's full set of cells - the
-        mean of ``phi^2`` (the particle mass, added mass and dissipation the mode sees) and of
-        ``phi`` (the force of the bed's weight and inertia on it);
-        :func:`hcdamp.dem.coupling.transient.auto_n_rep`.  It needs the scene's modal plate, so it
-        is computed once per scene and patch and remembered.
-        """
-        if patch.n_rep == "auto":
-            key = (self.identity(), patch)
-            if key not in _AUTO_N_REP:
-                from hcdamp.dem.coupling.transient import auto_n_rep  # transient imports this module
-
-                _AUTO_N_REP[key] = auto_n_rep(self, patch)
-            return _AUTO_N_REP[key]
-        return int(patch.n_rep)
-
-    def cells_per_representative(self, patch):
-        return patch.cells / self.n_rep(patch)
 
     def particle_mass_kg(self, patch):
         """Total particle mass of `patch` acting on the plate, kg."""

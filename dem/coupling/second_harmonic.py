@@ -39,7 +39,8 @@ import xarray as xr
 
 from hcdamp.data.atomic import write_netcdf
 from hcdamp.data.errors import InputError
-from hcdamp.dem.coupling.scene import G, particles_per_cell
+from hcdamp.data.constants import G
+from hcdamp.dem.coupling.scene import particles_per_cell
 from hcdamp.dem.coupling.surrogate import (_check_contact, _settled_cells, check_axes, map_filename, open_map,
                                     particle_mass_kg, run_points, shipped_map_path, user_cache_dir)
 from hcdamp.dem.particles.runin import RUN_IN_CYCLES, RUN_IN_G, RUN_IN_HZ, check_run_in

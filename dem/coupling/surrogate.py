@@ -56,7 +56,8 @@ import xarray as xr
 from hcdamp.data import load_materials
 from hcdamp.data.atomic import write_netcdf
 from hcdamp.data.errors import InputError
-from hcdamp.dem.coupling.scene import CONTACT_MODELS, FULL_CELL, G, particles_per_cell
+from hcdamp.data.constants import G
+from hcdamp.dem.coupling.scene import CONTACT_MODELS, FULL_CELL, particles_per_cell
 from hcdamp.dem.particles.runin import RUN_IN_CYCLES, RUN_IN_G, RUN_IN_HZ, check_run_in
 
 SCHEMA = "describing_function"

@@ -38,7 +38,8 @@ from hcdamp.dem.coupling._coupled_kernel import coupled_chunk
 from hcdamp.dem.coupling.checkpoint import fingerprint, load_checkpoint, remove_checkpoint, save_checkpoint
 from hcdamp.dem.coupling.excitation import base_acceleration, random_grid
 from hcdamp.dem.coupling.modal import modal_plate, point_rows, propagator, sensor_rows
-from hcdamp.dem.coupling.scene import G, contact_model, impact_speed_estimate
+from hcdamp.data.constants import G
+from hcdamp.dem.coupling.scene import contact_model, impact_speed_estimate
 from hcdamp.dem.coupling.virtual import virtual_recording
 from hcdamp.dem.particles import kernels as K
 from hcdamp.dem.particles.engine import CellEnsemble
@@ -184,8 +185,40 @@ def auto_n_rep(scene, patch, plate=None, modes=None):
     return int(patch.cells)
 
 
-def cell_layout(scene):
+def resolve_n_rep(scene, plate=None, modes=None):
+    """Representative cells of every patch of `scene`: integers as given, ``"auto"`` by :func:`auto_n_rep`.
+
+    Parameters
+    ----------
+    scene : dem.coupling.scene.Scene
+    plate, modes : dem.plate.Plate, xarray.Dataset, optional
+        The scene's modal plate (:func:`hcdamp.dem.coupling.modal.modal_plate`); solved here,
+        once for all patches, only if some patch has ``n_rep = "auto"`` and none is given.
+
+    Returns
+    -------
+    tuple of int
+        One count per patch.
+    """
+    out = []
+    for p in scene.patches:
+        if p.n_rep == "auto":
+            if modes is None:
+                plate, modes = modal_plate(scene)
+            out.append(int(auto_n_rep(scene, p, plate, modes)))
+        else:
+            out.append(int(p.n_rep))
+    return tuple(out)
+
+
+def cell_layout(scene, n_rep=None):
     """Representative cells of every filled patch.
+
+    Parameters
+    ----------
+    scene : dem.coupling.scene.Scene
+    n_rep : sequence of int, optional
+        Representative cells per patch (default: :func:`resolve_n_rep`).
 
     Returns
     -------
@@ -196,9 +229,11 @@ def cell_layout(scene):
     """
     xs, ys, scale, which, counts = [], [], [], [], []
     per_rep, mass, nrep = [], [], []
-    for k, p in enumerate(scene.patches):
-        n = scene.n_rep(p)
-        per_rep.append(scene.cells_per_representative(p))
+    counts_per_patch = resolve_n_rep(scene) if n_rep is None else tuple(int(n) for n in n_rep)
+    if len(counts_per_patch) != len(scene.patches):
+        raise InputError(f"n_rep needs one count per patch ({len(scene.patches)}), got {len(counts_per_patch)}")
+    for k, (p, n) in enumerate(zip(scene.patches, counts_per_patch)):
+        per_rep.append(p.cells / n)
         mass.append(scene.particle_mass_kg(p))
         nrep.append(n)
         if p.particles_per_cell == 0:
@@ -294,7 +329,8 @@ CHECKPOINT_EVERY_S = 180.0
 
 
 def simulate_l2(scene, checkpoint=None, resume=False, checkpoint_every_s=CHECKPOINT_EVERY_S, progress=True,
-                stop_after_chunks=None, checkpoint_every_chunks=None, keep_checkpoint=False):
+                stop_after_chunks=None, checkpoint_every_chunks=None, keep_checkpoint=False, n_rep=None,
+                plate_and_modes=None):
     """Run the coupled transient of `scene` and return its virtual recording.
 
     Parameters
@@ -324,6 +360,12 @@ def simulate_l2(scene, checkpoint=None, resume=False, checkpoint_every_s=CHECKPO
     stop_after_chunks : int, optional
         Stop (returning None) after this many chunks, having checkpointed: the state a
         killed run leaves (for testing resumption).
+    n_rep : sequence of int, optional
+        Representative cells per patch, resolved (a plan's ``n_rep``; default:
+        :func:`resolve_n_rep`).
+    plate_and_modes : tuple, optional
+        ``(plate, modes)`` of :func:`hcdamp.dem.coupling.modal.modal_plate` for `scene`, to reuse
+        (a plan's); solved here if not given.
 
     Returns
     -------
@@ -343,9 +385,9 @@ def simulate_l2(scene, checkpoint=None, resume=False, checkpoint_every_s=CHECKPO
     if checkpoint_every_chunks is not None and not (isinstance(checkpoint_every_chunks, (int, np.integer))
                                                     and checkpoint_every_chunks >= 1):
         raise InputError(f"checkpoint_every_chunks must be a positive integer, got {checkpoint_every_chunks!r}")
-    plate, modes = modal_plate(scene)
+    plate, modes = modal_plate(scene) if plate_and_modes is None else plate_and_modes
     sensors = scene.sensor_table()
-    layout = cell_layout(scene)
+    layout = cell_layout(scene, resolve_n_rep(scene, plate, modes) if n_rep is None else n_rep)
     nm = modes.sizes["mode"]
     sps = scene.steps_per_sample
     dt = scene.dt
@@ -465,5 +507,5 @@ def _empty_dem():
 
 
 __all__ = ["simulate_l2", "cell_layout", "representative_points", "patch_cells", "excited_mode_rows", "sampling_error",
-           "auto_n_rep", "predeflect", "CHUNK_SAMPLES", "MAX_BLOCK", "CHECKPOINT_EVERY_S",
+           "auto_n_rep", "resolve_n_rep", "predeflect", "CHUNK_SAMPLES", "MAX_BLOCK", "CHECKPOINT_EVERY_S",
            "run_steps", "run_fingerprint"]

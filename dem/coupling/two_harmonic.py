@@ -26,8 +26,8 @@ import warnings
 
 import numpy as np
 
-from hcdamp.dem.coupling.harmonic import linear_points, plate_receptance, plate_response
-from hcdamp.dem.coupling.scene import G
+from hcdamp.dem.coupling.receptance import linear_points, plate_receptance, plate_response
+from hcdamp.data.constants import G
 
 
 class _System:

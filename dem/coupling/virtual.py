@@ -13,7 +13,7 @@ import numpy as np
 import xarray as xr
 
 from hcdamp.dem.coupling.excitation import dwell_schedule
-from hcdamp.dem.coupling.scene import G
+from hcdamp.data.constants import G
 
 SCHEMA_VERSION = 1
 

@@ -26,6 +26,7 @@ from hcdamp.dem.coupling import harmonic
 from hcdamp.dem.coupling.modal import modal_plate, point_rows, sensor_rows
 from hcdamp.dem.coupling.scene import G, load_scene
 from hcdamp.dem.coupling.surrogate import DescribingFunction, load_map
+from hcdamp.dem.coupling.transient import resolve_n_rep
 
 
 def setup(fill=0.75):
@@ -107,7 +108,7 @@ def bench_l1_vs_l2(sim_s=0.004):
     l2_short = time.process_time() - t
     rate = float(rec.attrs.get("particle_steps_per_s", np.nan))
     steps = full_s / scene.dt
-    n_particles = sum(scene.n_rep(p) * p.particles_per_cell for p in scene.patches)
+    n_particles = sum(n * p.particles_per_cell for n, p in zip(resolve_n_rep(scene), scene.patches))
     l2_full = steps * n_particles / rate
     t = time.process_time()
     harmonic.solve_scene(scene)

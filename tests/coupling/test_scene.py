@@ -6,6 +6,7 @@ import pytest
 
 from hcdamp.data.errors import InputError
 from hcdamp.dem.coupling.scene import load_scene, particles_per_cell, scene_from_dict
+from hcdamp.dem.coupling.transient import resolve_n_rep
 
 BASE = {
     "plate": {"mesh": "14x13"},
@@ -31,7 +32,7 @@ def test_paper_scene_counts_the_paper_mass():
     assert p.particles_per_cell == 27
     # paper: 86400 particles = 427 g per 2400-cell patch at 100%
     assert s.with_fill(1.0).particle_mass_kg(s.with_fill(1.0).patches[0]) == pytest.approx(0.427, rel=2e-3)
-    assert s.cells_per_representative(p) == pytest.approx(24.0)
+    assert p.cells / resolve_n_rep(s)[0] == pytest.approx(24.0)  # the paper's n_rep = 100 of 2400 cells
     assert s.steps_per_sample * s.dt == pytest.approx(1 / 12800, rel=1e-12)
     assert s.dt <= 1e-6
     assert s.max_mode_hz == 2000.0
@@ -46,7 +47,9 @@ def test_auto_n_rep_resolves_once_from_the_modal_sampling():
     # 14x13 mesh, sweep to 300 Hz: only mode (1,1) is excited; its phi^2 mean is within 20% from the
     # centre cell alone (the mode is flat over the patch), so 'auto' at 0.2 needs a single cell.
     s = _scene(patch=[{"centre_m": [0, 0], "n_rep": "auto"}], particles={"target_accuracy": 0.2})
-    assert s.n_rep(s.patches[0]) == 1 and s.cells_per_representative(s.patches[0]) == 2400
+    assert s.patches[0].n_rep == "auto"  # the scene itself resolves nothing
+    (n,) = resolve_n_rep(s)
+    assert n == 1 and s.patches[0].cells / n == 2400
 
 
 @pytest.mark.parametrize(

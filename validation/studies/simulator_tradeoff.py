@@ -306,7 +306,7 @@ def l2_case(n_rep, dt_us, dwell_s, cache_dir=None, progress=False):
            "fn_hz": fn, "zeta": zeta, "zeta_sigma": sigma, "rms": rms, "unsteady": float(np.max(np.abs(unsteady))),
            "unsteady_per_line": [float(v) for v in unsteady],
            "abs_T": [float(v) for v in np.abs(T)], "lines_hz": lines,
-           "cells_per_representative": float(scene.cells_per_representative(scene.patches[0]))}
+           "cells_per_representative": float(scene.patches[0].cells / int(n_rep))}
     if path is not None:
         with atomic_path(path, suffix=".json") as tmp:
             Path(tmp).write_text(json.dumps(out, indent=1))
