@@ -124,7 +124,7 @@ def frf_dataset(H, frequency, sensors, attrs):
     )
 
 
-def simulate_l0(scene, resolution_hz=0.5):
+def simulate_l0(scene, resolution_hz=0.5, plate=None):
     """Run fidelity L0 on `scene`.
 
     Parameters
@@ -133,6 +133,8 @@ def simulate_l0(scene, resolution_hz=0.5):
     resolution_hz : float
         Frequency spacing of the FRFs, Hz, over the excitation band (a stepped sine:
         its own frequencies).
+    plate : dem.plate.Plate, optional
+        The scene's bare plate to reuse (built here otherwise).
 
     Returns
     -------
@@ -142,7 +144,7 @@ def simulate_l0(scene, resolution_hz=0.5):
         Transmissibility at the scene's sensors, ``frf`` schema; attrs ``fidelity="L0"``,
         ``particle_mass_kg`` and ``points_per_patch`` (mass lumps per patch).
     """
-    plate, modes = loaded_modes(scene)
+    plate, modes = loaded_modes(scene, plate)
     sensors = scene.sensor_table()
     exc = scene.excitation
     if exc.kind == "stepped-sine":
