@@ -14,14 +14,8 @@ force).  A hand-kept table is smaller than the adapter a general library would n
 
 import re
 
+from hcdamp.data.constants import G, INCH, LBF  # noqa: F401  (defined once there; re-exported)
 from hcdamp.data.errors import InputError
-
-#: Standard gravity (m/s²), the factor between "g" and "m/s2".
-G = 9.80665
-
-#: One inch (m) and one pound-force (N), exact by definition.
-INCH = 0.0254
-LBF = 4.4482216152605
 
 #: Canonical unit -> (quantity, size in the quantity's SI unit).
 UNITS = {

@@ -17,7 +17,7 @@ EXPANSION_METHODS = ("auto", "ems", "serep", "static")
 #: dem.particles.contact.CONTACT_MODELS (= dem.coupling.scene.CONTACT_MODELS)
 CONTACT_MODELS = ("coulomb", "mindlin")
 #: validation.simulate.FIDELITIES
-SIMULATE_FIDELITIES = ("L0", "L1", "L2")
+SIMULATE_FIDELITIES = ("auto", "L0", "L1", "L2")
 #: validation.sweep.FIDELITIES
 SWEEP_FIDELITIES = ("L0", "L1", "L1-2h", "L2")
 #: dem.coupling.surrogate.PAPER_FILLS

@@ -210,7 +210,9 @@ def model_from_scene(scene, fidelity="L0"):
     Parameters
     ----------
     scene : dem.coupling.scene.Scene
-    fidelity : {"L0", "L1"}
+    fidelity : {"L0", "L1", "auto"}
+        auto: the plan's choice (:func:`hcdamp.dem.coupling.plan.plan`; its reason in the FRF's attr
+        ``plan_reason``, shown by the report), refused where it needs L2;
         L0: bare plate + rigidly attached particle mass (:func:`hcdamp.dem.coupling.lumped.simulate_l0`);
         L1: harmonic balance with the describing-function maps
         (:func:`hcdamp.dem.coupling.harmonic.solve_scene`); its excited modes' frequency and
@@ -233,13 +235,21 @@ def model_from_scene(scene, fidelity="L0"):
     t = time.process_time()
     props = scene.plate_properties()
     outline = (-props.length_m / 2, props.length_m / 2, -props.width_m / 2, props.width_m / 2)
+    reason, harmonics, pm = "", 1, None
+    if fidelity == "auto":  # the plan's choice, limited to the levels with model modes (L0, L1)
+        from hcdamp.dem.coupling.plan import plan
+
+        p = plan(scene, "auto")
+        if p.fidelity not in ("L0", "L1"):
+            raise InputError(f"the report's model is L0 or L1; for this scene fidelity auto needs {p.fidelity}: {p.reason}")
+        fidelity, reason, harmonics, pm = p.fidelity, p.reason, p.harmonics, p.plate_and_modes
     if fidelity == "L0":
         modes, frf = simulate_l0(scene, resolution_hz=0.5)
         plate = build_plate(props, mesh=scene.mesh)
         label = "L0: bare plate + rigidly attached particle mass"
     elif fidelity == "L1":
-        plate, modes = modal_plate(scene)
-        frf, l1 = solve_scene(scene, plate_and_modes=(plate, modes))
+        plate, modes = modal_plate(scene) if pm is None else pm
+        frf, l1 = solve_scene(scene, plate_and_modes=(plate, modes), harmonics=harmonics)
         f, z = modes["frequency"].values.copy(), modes["damping_ratio"].values.copy()
         pos = {int(m): k for k, m in enumerate(modes["mode"].values)}
         for m, fl, zl in zip(l1["mode"].values, l1["frequency"].values, l1["damping_ratio"].values):
@@ -250,6 +260,8 @@ def model_from_scene(scene, fidelity="L0"):
     else:
         raise InputError(f"unknown fidelity {fidelity!r} for the report model; use L0 or L1")
     frf.attrs["label"] = fidelity
+    if reason:
+        frf.attrs["plan_reason"] = f"{fidelity} ({reason})"
     return ModelSide(fe=plate.fe, modes=modes, frf=frf, label=label, cpu_s=time.process_time() - t, outline=outline)
 
 

@@ -20,8 +20,10 @@ import numpy as np
 
 from hcdamp.data.atomic import write_netcdf
 from hcdamp.data.errors import InputError
+from hcdamp.dem.coupling.simulate import excited_modes  # noqa: F401  (re-exported: its home is dem.coupling.simulate)
 
-FIDELITIES = ("L0", "L1", "L2")
+#: Levels of :func:`run_fidelity`; "auto" is the plan's choice (:func:`hcdamp.dem.coupling.plan.choose_fidelity`).
+FIDELITIES = ("auto", "L0", "L1", "L2")
 #: Welch overlap of the L2 identification (``ema.frf.estimate_frf``'s default).
 L2_OVERLAP = 2 / 3
 #: Output suffixes written as Universal File dataset 58b (the rest: NetCDF).
@@ -43,24 +45,6 @@ def write_output(data, output):
         from hcdamp.ema.uff import write_frf_uff
 
         write_frf_uff(data, output, binary=True)
-
-
-def excited_modes(modes, labels):
-    """The rows of a modes Dataset whose label is in `labels` (lowest frequency per label).
-
-    Returns
-    -------
-    list of dict
-        ``frequency_hz``, ``damping_ratio``, ``label``, ascending in frequency.
-    """
-    out = []
-    for label in labels:
-        hits = np.flatnonzero(modes.label.values == label)
-        if hits.size:
-            k = int(hits[0])
-            out.append({"frequency_hz": float(modes.frequency.values[k]),
-                        "damping_ratio": float(modes.damping_ratio.values[k]), "label": label})
-    return sorted(out, key=lambda m: m["frequency_hz"])
 
 
 def representation(scene, fidelity, data=None):
@@ -152,13 +136,18 @@ def l2_identification_problem(scene, resolution_hz):
 
 
 def run_fidelity(scene, fidelity, *, resolution_hz=0.5, method="lscf", output=None, checkpoint=None,
-                 resume=False, progress=True, harmonics=1, source="scene", checkpoint_every_s=None):
+                 resume=False, progress=True, harmonics=None, source="scene", checkpoint_every_s=None):
     """Simulate `scene` at `fidelity` and return its excited modes.
+
+    A thin wrapper over the plan and the one simulator interface
+    (:func:`hcdamp.dem.coupling.plan.plan`, :func:`hcdamp.dem.coupling.simulate.run_plan`): it adds
+    the test-like identification of an L2 recording and the output file.
 
     Parameters
     ----------
     scene : dem.coupling.scene.Scene
-    fidelity : {"L0", "L1", "L2"}
+    fidelity : {"auto", "L0", "L1", "L2"}
+        ``"auto"``: the cheapest level whose validity limits hold (``info["plan"]`` says why).
     resolution_hz : float
         FRF line spacing, Hz.
     method : {"lscf", "half-power", "circle"}
@@ -175,8 +164,9 @@ def run_fidelity(scene, fidelity, *, resolution_hz=0.5, method="lscf", output=No
         :data:`hcdamp.dem.coupling.transient.CHECKPOINT_EVERY_S`).
     progress : bool
         L2: tqdm progress bar on stderr.
-    harmonics : {1, 2}
-        L1 only: 2 adds the cells' second harmonic (two-harmonic maps needed).
+    harmonics : {None, 1, 2}
+        L1 only: 2 adds the cells' second harmonic (two-harmonic maps needed); None: 1 at L1,
+        and as the plan decides with ``"auto"``.
     source : str
         The scene file, named in messages.
 
@@ -194,66 +184,108 @@ def run_fidelity(scene, fidelity, *, resolution_hz=0.5, method="lscf", output=No
     data : xarray.Dataset
         The recording (L2) or the FRFs (L0, L1).
     info : dict
-        :func:`representation` of the run.
+        :func:`representation` of the run, and ``plan``
+        (:meth:`hcdamp.dem.coupling.plan.Plan.to_dict`: the fidelity run and why).
     """
+    from hcdamp.dem.coupling.plan import plan as make_plan
+    from hcdamp.dem.coupling.simulate import run_plan
+
     if fidelity not in FIDELITIES:
         raise InputError(f"fidelity must be one of {', '.join(FIDELITIES)}, got {fidelity!r}")
     if resolution_hz <= 0:
         raise InputError(f"the FRF resolution must be positive, got {resolution_hz} Hz")
-    if resume and fidelity != "L2":
+    if resume and fidelity not in ("L2", "auto"):
         raise InputError("resume applies to fidelity L2 only")
-    if checkpoint_every_s is not None and fidelity != "L2":
+    if checkpoint_every_s is not None and fidelity not in ("L2", "auto"):
         raise InputError("the checkpoint interval applies to fidelity L2 only")
-    if harmonics != 1 and fidelity != "L1":
+    if harmonics not in (1, None) and fidelity not in ("L1", "auto"):
         raise InputError("harmonics applies to fidelity L1 only")
-    labels = list(scene.excited_damping)
-    if fidelity == "L0":
-        from hcdamp.dem.coupling.lumped import simulate_l0
+    p = make_plan(scene, fidelity, harmonics=harmonics if fidelity in ("L1", "auto") else None)
+    level = p.fidelity
+    if resume and level != "L2":
+        raise InputError(f"resume applies to fidelity L2 only (the plan chose {level}: {p.reason})")
+    if checkpoint_every_s is not None and level != "L2":
+        raise InputError(f"the checkpoint interval applies to fidelity L2 only (the plan chose {level}: {p.reason})")
+    if level != "L2":
+        result, data = run_plan(p, resolution_hz=resolution_hz)
+        modes = modes_of(result)
+        if output is not None:
+            write_output(data, output)
+        return modes, data, dict(representation(scene, level, data), plan=p.to_dict())
+    problem = l2_identification_problem(scene, resolution_hz)
+    if problem and output is None:
+        raise InputError(f"{source}: {problem}; nothing simulated")
+    if problem:
+        warnings.warn(f"{source}: {problem}; the recording is written to {output} but its identification "
+                      f"will fail", RuntimeWarning, stacklevel=2)
+    checkpoint = _l2_checkpoint(output, checkpoint, resume)
+    found = {}
 
-        model, data = simulate_l0(scene, resolution_hz=resolution_hz)
-        modes = excited_modes(model, labels)
-    elif fidelity == "L1":
-        from hcdamp.dem.coupling.harmonic import solve_scene
+    def identify(rec):  # the recording first: it is the test's raw data, whatever the identification says
+        _store_l2(rec, output, checkpoint)
+        found["modes"], frf = _identify_l2_frf(scene, rec, resolution_hz, method)
+        return found["modes"], frf
 
-        data, model = solve_scene(scene, resolution_hz=resolution_hz, harmonics=harmonics)
-        modes = excited_modes(model, labels)
-    else:
-        problem = l2_identification_problem(scene, resolution_hz)
-        if problem and output is None:
-            raise InputError(f"{source}: {problem}; nothing simulated")
-        if problem:
-            warnings.warn(f"{source}: {problem}; the recording is written to {output} but its identification "
-                          f"will fail", RuntimeWarning, stacklevel=2)
-        data = _simulate_l2(scene, output, checkpoint, resume, progress, checkpoint_every_s)
-        modes = _identify_l2(scene, data, resolution_hz, method)
-    if output is not None and fidelity != "L2":
-        write_output(data, output)
-    return modes, data, representation(scene, fidelity, data)
+    from hcdamp.dem.coupling.transient import CHECKPOINT_EVERY_S
+
+    every = CHECKPOINT_EVERY_S if checkpoint_every_s is None else checkpoint_every_s
+    _, data = run_plan(p, resolution_hz=resolution_hz, identify=identify, checkpoint=checkpoint, resume=resume,
+                       progress=progress, keep_checkpoint=True, checkpoint_every_s=every)
+    return found["modes"], data, dict(representation(scene, "L2", data), plan=p.to_dict())
 
 
-def _simulate_l2(scene, output, checkpoint, resume, progress, checkpoint_every_s=None):
-    from hcdamp.dem.coupling.transient import CHECKPOINT_EVERY_S, simulate_l2
+def modes_of(result):
+    """The excited modes of a simulation result as the list of dicts :func:`run_fidelity` returns."""
+    out = []
+    for k in range(result.sizes["mode"]):
+        z = float(result["mode_damping_ratio"].values[k])
+        entry = {"frequency_hz": float(result["mode_frequency"].values[k]),
+                 "damping_ratio": z if np.isfinite(z) else None, "label": str(result["label"].values[k])}
+        if str(result["mode_reason"].values[k]):
+            entry["reason"] = str(result["mode_reason"].values[k])
+        out.append(entry)
+    return out
 
+
+def _l2_checkpoint(output, checkpoint, resume):
+    """The L2 checkpoint path (default ``OUTPUT.ckpt.npz``), checked for a resume."""
     if checkpoint is None and output is not None:
         checkpoint = str(output) + ".ckpt.npz"
     if resume and checkpoint is None:
         raise InputError("resuming needs a checkpoint path or an output path (checkpoint OUT.ckpt.npz)")
     if resume and not Path(checkpoint).exists():
         raise InputError(f"no checkpoint to resume at {checkpoint}")
-    every = CHECKPOINT_EVERY_S if checkpoint_every_s is None else checkpoint_every_s
-    rec = simulate_l2(scene, checkpoint=checkpoint, resume=resume, progress=progress, checkpoint_every_s=every,
-                      keep_checkpoint=True)
-    if output is not None:  # the recording first: it is the test's raw data, whatever the identification says
+    return checkpoint
+
+
+def _store_l2(rec, output, checkpoint):
+    """Write the recording (if `output`), then remove the checkpoint: a kill before the write still resumes."""
+    if output is not None:
         write_output(rec, output)
-    if checkpoint is not None:  # only now: a kill before the recording is stored still resumes
+    if checkpoint is not None:
         from hcdamp.dem.coupling.checkpoint import remove_checkpoint
 
         remove_checkpoint(checkpoint)
+
+
+def _simulate_l2(scene, output, checkpoint, resume, progress, checkpoint_every_s=None):
+    from hcdamp.dem.coupling.transient import CHECKPOINT_EVERY_S, simulate_l2
+
+    checkpoint = _l2_checkpoint(output, checkpoint, resume)
+    every = CHECKPOINT_EVERY_S if checkpoint_every_s is None else checkpoint_every_s
+    rec = simulate_l2(scene, checkpoint=checkpoint, resume=resume, progress=progress, checkpoint_every_s=every,
+                      keep_checkpoint=True)
+    _store_l2(rec, output, checkpoint)
     return rec
 
 
 def _identify_l2(scene, rec, resolution_hz, method):
-    """Modes of a virtual recording, each named by shape after the loaded plate's (L0) mode it matches.
+    """Modes of a virtual recording (:func:`_identify_l2_frf` without its FRFs)."""
+    return _identify_l2_frf(scene, rec, resolution_hz, method)[0]
+
+
+def _identify_l2_frf(scene, rec, resolution_hz, method):
+    """Modes of a virtual recording, each named by shape after the loaded plate's (L0) mode it matches, and its FRFs.
 
     The label is that of the retained L0 mode with the largest MAC at the sensors (a shape
     match, not the nearest frequency: a heavily damped bed shifts the frequencies by more
@@ -289,4 +321,4 @@ def _identify_l2(scene, rec, resolution_hz, method):
         entry["label"] = str(l0.label.values[best])
         entry["mac"] = float(match[k, best])
         modes.append(entry)
-    return modes
+    return modes, frf

@@ -40,6 +40,7 @@ import warnings
 import numpy as np
 import xarray as xr
 
+from hcdamp.data.datasets.frf import make_frf
 from hcdamp.data.errors import InputError
 from hcdamp.data.constants import G
 from hcdamp.dem.coupling.receptance import linear_points, plate_receptance, plate_response
@@ -188,8 +189,9 @@ def harmonic_balance(modes, phi_points, phi_sensors, points, maps, frequency_hz,
         transmissibility (g/g), ``coherence`` (1); plus ``cell_accel(frequency, point)``
         (g, amplitude), ``modal(frequency, mode)`` complex modal amplitude per unit
         base acceleration, ``dynamic_mass(frequency, point)`` (kg), ``converged``,
-        ``iterations``, ``branches`` over frequency; attrs with the particle mass and
-        cells per point, the assumptions and the cost.
+        ``iterations``, ``branches`` over frequency; point coords ``point_x``, ``point_y`` (m),
+        ``patch``, ``cells``, ``particle_mass_kg``; attrs with the particle mass and cells per
+        point, the assumptions and the cost.  Built by :func:`hcdamp.data.datasets.frf.make_frf`.
 
     Warns
     -----
@@ -225,11 +227,11 @@ def harmonic_balance(modes, phi_points, phi_sensors, points, maps, frequency_hz,
     Q, a_s = plate_response(modes, Hinv, w, Ab, D * a, phi_p, phi_s)
     _warn(f, conv, u, functions, group)
     names = list(sensor_names) if sensor_names is not None else [f"s{i}" for i in range(phi_s.shape[0])]
-    ds = xr.Dataset(
-        {
-            "frf": (("frequency", "response", "reference"), (a_s / Ab)[:, :, None],
-                    {"units": "g/g", "long_name": "transmissibility"}),
-            "coherence": (("frequency", "response", "reference"), np.ones(a_s.shape + (1,))),
+    H = (a_s / Ab)[:, :, None]
+    ds = make_frf(
+        H, f, names, ["base"], function="transmissibility", units="g/g", estimator="harmonic-balance",
+        coherence=np.ones(H.shape), resolution=float(np.median(np.diff(f))) if f.size > 1 else None,
+        data_vars={
             "cell_accel": (("frequency", "point"), u, {"units": "g", "long_name": "peak cell acceleration"}),
             "dynamic_mass": (("frequency", "point"), D,
                              {"units": "kg", "long_name": "m_eq - i c_eq / omega of the point's cells"}),
@@ -239,21 +241,14 @@ def harmonic_balance(modes, phi_points, phi_sensors, points, maps, frequency_hz,
             "branches": ("frequency", branches.astype(int)),
         },
         coords={
-            "frequency": ("frequency", f, {"units": "Hz"}),
-            "response": ("response", np.array(names, dtype=object)),
-            "reference": ("reference", np.array(["base"], dtype=object)),
             "mode": modes["mode"].values,
             "label": ("mode", modes["label"].values),
-            **{k: points[k] for k in ("point", "x", "y", "patch", "cells", "particle_mass_kg")},
+            # the points' positions are point_x, point_y: x, y of an FRF are the responses' (the contract)
+            "point_x": ("point", points["x"].values, points["x"].attrs),
+            "point_y": ("point", points["y"].values, points["y"].attrs),
+            **{k: ("point", points[k].values, points[k].attrs) for k in ("point", "patch", "cells", "particle_mass_kg")},
         },
         attrs={
-            "schema": "frf",
-            "schema_version": 1,
-            "estimator": "harmonic-balance",
-            "window": "none",
-            "function": "transmissibility",
-            "units": "g/g",
-            "resolution": float(np.median(np.diff(f))) if f.size > 1 else 0.0,
             "fidelity": "L1",
             "base_accel_g": float(base_accel_g),
             "map_bound": bound,
@@ -269,7 +264,9 @@ def harmonic_balance(modes, phi_points, phi_sensors, points, maps, frequency_hz,
                 "each point's cells move with the point's amplitude; maps: " + (maps[0].attrs.get("assumptions", "") if maps else "none")
             ),
         },
+        source="L1 harmonic balance",
     )
+    ds["frf"].attrs.update(units="g/g", long_name="transmissibility")
     return ds
 
 

@@ -19,8 +19,7 @@ from dataclasses import replace
 
 import numpy as np
 import scipy.sparse as sp
-import xarray as xr
-
+from hcdamp.data.datasets.frf import make_frf
 from hcdamp.data.femodel import FEModel
 from hcdamp.dem.coupling.modal import retained_modes, sensor_rows
 from hcdamp.dem.plate import build_plate, point_operator
@@ -102,25 +101,17 @@ def transmissibility(modes, rows, frequency):
 
 
 def frf_dataset(H, frequency, sensors, attrs):
-    """An ``frf`` schema Dataset of model transmissibilities (reference = base, coherence 1)."""
-    frequency = np.asarray(frequency, dtype=float)
-    H = np.asarray(H)[:, :, None]
-    coords = {
-        "frequency": ("frequency", frequency, {"units": "Hz"}),
-        "response": ("response", np.asarray([str(c) for c in sensors.channel.values], dtype=object)),
-        "reference": ("reference", np.asarray(["base"], dtype=object)),
-        "x": ("response", sensors.x.values, {"units": "m"}),
-        "y": ("response", sensors.y.values, {"units": "m"}),
-        "direction": ("response", np.asarray([str(d) for d in sensors.direction.values], dtype=object)),
-    }
-    base = {"schema": "frf", "schema_version": 1, "estimator": "model", "window": "none", "nperseg": 0,
-            "overlap": 0.0, "n_averages": 0, "fs": np.nan, "units": "g/g"}
-    base.update(attrs)
-    return xr.Dataset(
-        {"frf": (("frequency", "response", "reference"), H.astype(np.complex128)),
-         "coherence": (("frequency", "response", "reference"), np.ones(H.shape))},
-        coords=coords,
-        attrs=base,
+    """An ``frf`` contract Dataset of model transmissibilities (reference = base, coherence 1).
+
+    Built by :func:`hcdamp.data.datasets.frf.make_frf` (``estimator="model"``: no sampled signal).
+    """
+    H = np.asarray(H, dtype=np.complex128)
+    return make_frf(
+        H, np.asarray(frequency, dtype=float), [str(c) for c in sensors.channel.values], ["base"],
+        function="transmissibility", units="g/g", estimator="model", coherence=np.ones(H.shape), nperseg=0,
+        response_coords={"x": (sensors.x.values, {"units": "m"}), "y": (sensors.y.values, {"units": "m"}),
+                         "direction": [str(d) for d in sensors.direction.values]},
+        attrs=attrs, source="L0 FRF",
     )
 
 

@@ -121,7 +121,7 @@ def run_plan(p, *, resolution_hz=0.5, identify=None, **l2):
         native = recording = simulate_l2(scene, n_rep=p.n_rep, plate_and_modes=p.plate_and_modes, **l2)
         if native is None:  # stopped early (stop_after_chunks): nothing to report
             return None, None
-        mass = native.attrs["particle_mass_kg"]
+        mass = native.attrs.get("particle_mass_kg", sum(scene.particle_mass_kg(q) for q in scene.patches))
         if identify is None:
             freq = band(scene, resolution_hz)
             H = np.full((freq.size, sensors.sizes["channel"]), np.nan + 0j)

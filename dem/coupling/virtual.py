@@ -1,4 +1,5 @@
-"""The virtual recording of a simulated shaker test, in the recording schema of docs/formats.md.
+"""The virtual recording of a simulated shaker test, built by the recording contract
+(:func:`hcdamp.data.datasets.recording.make_recording`; docs/formats.md).
 
 ``dem`` must not import ``ema``; this module writes the same schema ``ema.recording``
 reads: ``accel(channel, time)`` float32 in g, per-channel coords ``x``, ``y`` (m),
@@ -10,12 +11,10 @@ channel (the shaker table, the reference) is last.
 """
 
 import numpy as np
-import xarray as xr
 
-from hcdamp.dem.coupling.excitation import dwell_schedule
 from hcdamp.data.constants import G
-
-SCHEMA_VERSION = 1
+from hcdamp.data.datasets.recording import SCHEMA_VERSION, make_recording
+from hcdamp.dem.coupling.excitation import dwell_schedule
 
 
 def virtual_recording(accel_sensors, accel_base, sensors, fs, excitation, attrs=None):
@@ -42,32 +41,16 @@ def virtual_recording(accel_sensors, accel_base, sensors, fs, excitation, attrs=
     xarray.Dataset
         Recording schema, unit "g".
     """
-    accel = np.vstack([np.asarray(accel_sensors), np.asarray(accel_base)[None, :]]) / G
-    names = [str(c) for c in sensors.channel.values] + ["base"]
-    n = len(names)
-    coords = {
-        "channel": ("channel", np.asarray(names, dtype=object)),
-        "time": ("time", np.arange(accel.shape[1]) / fs, {"units": "s"}),
-        "x": ("channel", np.append(sensors.x.values, np.nan), {"units": "m"}),
-        "y": ("channel", np.append(sensors.y.values, np.nan), {"units": "m"}),
-        "direction": ("channel", np.asarray([str(d) for d in sensors.direction.values] + ["+Z"], dtype=object)),
-        "unit": ("channel", np.asarray(["g"] * n, dtype=object)),
-        "is_reference": ("channel", np.arange(n) == n - 1),
-        "node": ("channel", np.full(n, -1, dtype=np.int64)),
-        "sensitivity": ("channel", np.full(n, np.nan), {"units": "mV/unit"}),
-    }
     described = excitation.describe() if hasattr(excitation, "describe") else str(excitation)
-    base_attrs = {
-        "schema": "recording",
-        "schema_version": SCHEMA_VERSION,
-        "fs": float(fs),
-        "excitation": described,
-        "start_timestamp": "",
-        "source": "hcdamp simulate (virtual shaker test)",
-    }
+    extra = {"source": "hcdamp simulate (virtual shaker test)"}
     if hasattr(excitation, "kind"):
-        base_attrs.update(dwell_schedule(excitation))
-    base_attrs.update(attrs or {})
-    da = xr.DataArray(accel.astype(np.float32), dims=("channel", "time"),
-                      attrs={"long_name": "absolute acceleration", "units": "see coord unit"})
-    return xr.Dataset({"accel": da}, coords=coords, attrs=base_attrs)
+        extra.update(dwell_schedule(excitation))
+    extra.update(attrs or {})
+    n = sensors.sizes["channel"] + 1
+    return make_recording(
+        np.vstack([np.asarray(accel_sensors), np.asarray(accel_base)[None, :]]) / G,
+        [str(c) for c in sensors.channel.values] + ["base"], fs, unit="g",
+        x=np.append(sensors.x.values, np.nan), y=np.append(sensors.y.values, np.nan),
+        direction=[str(d) for d in sensors.direction.values] + ["+Z"],
+        is_reference=[False] * (n - 1) + [True], excitation=described, attrs=extra, source="virtual recording",
+    )

@@ -33,6 +33,18 @@ def test_l0_particles_lower_the_frequencies(capsys):
     assert f11 < 0.9 * 162.7
 
 
+def test_fidelity_auto_records_the_plan_in_json(capsys):
+    """--fidelity auto at 0.01 g: the beds stay below lift-off, so the plan runs L0 and says why."""
+    argv = ["simulate", "--fidelity", "auto", "--excitation", "amplitude_g=0.01", "--json"]
+    assert main(argv) == 0
+    res = json.loads(capsys.readouterr().out)
+    assert res["fidelity"] == "L0" and res["plan"]["fidelity"] == "L0" and res["plan"]["requested"] == "auto"
+    assert "below lift-off" in res["plan"]["reason"] and res["plan"]["checks"]["peak_cell_accel_g"] < 0.8
+    assert main(["simulate", "--fidelity", "L0", "--excitation", "amplitude_g=0.01", "--json"]) == 0
+    same = json.loads(capsys.readouterr().out)
+    assert same["plan"]["reason"] == "requested" and same["modes"] == res["modes"]
+
+
 @pytest.mark.parametrize(
     "argv, message",
     [

@@ -15,7 +15,8 @@ def register(subparsers):
                    help="recording (.uff/.unv 58/58b, .nc/.h5, .csv) or FRF dataset (.nc/.h5, .uff/.unv 58/58b)")
     p.add_argument("--model", default="builtin", metavar="SCENE_OR_FE",
                    help="'builtin' (the paper's scene), a scene .toml, or a folder with M.mtx, K.mtx, dofs.csv")
-    p.add_argument("--fidelity", default="L0", choices=("L0", "L1"), help="scene model fidelity (default L0)")
+    p.add_argument("--fidelity", default="L0", choices=("L0", "L1", "auto"),
+                   help="scene model fidelity (default L0; auto: the plan's choice of L0/L1, its reason in the report)")
     p.add_argument("--modes", nargs="+", default=(), metavar="MODES",
                    help="identified modes files (modes.nc) to use instead of identifying")
     p.add_argument("--methods", default=",".join(METHODS),

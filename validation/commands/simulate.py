@@ -31,12 +31,13 @@ def register(subparsers):
     p.add_argument("scene", nargs="?", help="scene TOML (default: data/scenes/paper_centre.toml)")
     p.add_argument("--fill", type=float, help="fill fraction of every patch in [0, 1] (0 = bare plate)")
     p.add_argument("--patch", action="append", metavar="X,Y", help="patch centre in m (repeatable; write --patch=X,Y)")
-    p.add_argument("--fidelity", choices=FIDELITIES, default="L0")
+    p.add_argument("--fidelity", choices=FIDELITIES, default="L0",
+                   help="L0 | L1 | L2, or auto: the cheapest level whose validity limits hold (JSON 'plan' says why)")
     p.add_argument("--excitation", metavar="KEY=VALUE,...", help="override [excitation] keys")
     p.add_argument("--duration", type=float, help="simulated seconds of excitation (settling excluded)")
     p.add_argument("--n-rep", help="representative cells per patch (an integer or 'auto')")
     p.add_argument("--resolution", type=float, default=0.5, help="FRF line spacing, Hz (default 0.5)")
-    p.add_argument("--harmonics", type=int, choices=(1, 2), default=1,
+    p.add_argument("--harmonics", type=int, choices=(1, 2), default=None,
                    help="L1: 2 adds the cells' second harmonic (two-harmonic maps; shipped for 50, 75 and 86.1%% fill)")
     p.add_argument("--method", choices=("lscf", "half-power", "circle"), default="lscf",
                    help="L2 modal identification method (default lscf)")
@@ -136,7 +137,7 @@ def run(args):
                                   output=args.output, checkpoint=args.checkpoint, resume=args.resume,
                                   progress=wanted(args), harmonics=args.harmonics,
                                   source=args.scene or "default scene", checkpoint_every_s=args.checkpoint_every)
-    out = {"fidelity": args.fidelity, "modes": modes, "cpu_s": time.process_time() - t0, **info}
+    out = {"fidelity": info["plan"]["fidelity"], "modes": modes, "cpu_s": time.process_time() - t0, **info}
     if args.json:
         print(json.dumps(out))
     else:

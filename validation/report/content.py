@@ -154,6 +154,8 @@ def sections(inputs):
     frf = Section("frf", "FRF overlays: test vs model",
                   "Log magnitude, phase and coherence of the measured FRF"
                   + (f" beside the model ({inputs.model_frf.attrs.get('label', 'model')})" if inputs.model_frf is not None else "")
+                  + (f"; fidelity chosen by the plan: {inputs.model_frf.attrs['plan_reason']}"
+                     if inputs.model_frf is not None and inputs.model_frf.attrs.get("plan_reason") else "")
                   + (f". Channels not in the test: {', '.join(missing)}." if missing else "."))
     for c in present:
         frf.figures.append((f"FRF at {c}", figures.frf_overlay(inputs.test_frf, inputs.model_frf, c)))
