@@ -126,7 +126,7 @@ def _lint_imports(config):
 def test_import_linter_contracts():
     """The ``[tool.importlinter]`` contracts of ``pyproject.toml`` (layers, independence) are kept."""
     status, text = _lint_imports(ROOT / "pyproject.toml")
-    assert "Contracts: 2 kept" in text or "kept, 0 broken" in text, text
+    assert "kept, 0 broken" in text, text
     assert status == 0, text
 
 

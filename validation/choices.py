@@ -19,7 +19,7 @@ CONTACT_MODELS = ("coulomb", "mindlin")
 #: validation.simulate.FIDELITIES
 SIMULATE_FIDELITIES = ("auto", "L0", "L1", "L2")
 #: validation.sweep.FIDELITIES
-SWEEP_FIDELITIES = ("L0", "L1", "L1-2h", "L2")
+SWEEP_FIDELITIES = ("L0", "L1", "L1-2h", "L2", "auto")
 #: dem.coupling.surrogate.PAPER_FILLS
 PAPER_FILLS = (0.5, 0.639, 0.75, 0.861, 0.944, 1.0)
 #: validation.demo.NOISE

@@ -28,30 +28,26 @@ from hcdamp.data import load_bare_modes, load_damping_table
 from hcdamp.data.atomic import write_netcdf
 from hcdamp.data.errors import InputError
 
-#: Levels of a sweep: the simulator's, and "L1-2h", L1 with the cells' second harmonic
-#: (two-harmonic maps needed for every fill).
-FIDELITIES = ("L0", "L1", "L1-2h", "L2")
+#: Levels of a sweep: the simulator's, "L1-2h", L1 with the cells' second harmonic
+#: (two-harmonic maps needed for every fill), and "auto": per case the plan's choice
+#: (:func:`hcdamp.dem.coupling.plan.plan`; case attrs ``planned_fidelity``, ``plan_reason``).
+FIDELITIES = ("L0", "L1", "L1-2h", "L2", "auto")
 CASE_SCHEMA = "sweep_case"
 
 
-_MODES_CACHE = {}
+#: This process's solved modal plates (a dask worker keeps its own): an explicit, bounded cache object
+#: (:class:`hcdamp.dem.coupling.modal.ModalCache`), shared by the cases of a sweep on one plate.
+MODAL_CACHE = None
 
 
 def _plate_and_modes(scene):
-    """The scene's plate and retained modes, cached per process (a dask worker keeps its own)."""
-    from hcdamp.dem.coupling.modal import modal_plate
+    """The scene's plate and retained modes from this process's :data:`MODAL_CACHE`."""
+    global MODAL_CACHE
+    if MODAL_CACHE is None:
+        from hcdamp.dem.coupling.modal import ModalCache
 
-    key = _plate_key(scene)
-    if key not in _MODES_CACHE:
-        if len(_MODES_CACHE) >= 4:
-            _MODES_CACHE.clear()
-        _MODES_CACHE[key] = modal_plate(scene)
-    return _MODES_CACHE[key]
-
-
-def _plate_key(scene):
-    return repr((sorted(scene.plate_overrides.items()), scene.mesh, sorted(scene.excited_damping.items()),
-                 scene.other_damping, scene.max_mode_hz))
+        MODAL_CACHE = ModalCache(size=4)
+    return MODAL_CACHE.get(scene)
 
 
 def ema_modes(frf, modes_l1, method="half-power", tol=0.05):
@@ -156,10 +152,20 @@ def run_case(scene, fidelity, path):
     L1 runs here; L0 and L2 run through ``hcdamp simulate``'s runners (L2: virtual
     recording -> FRF -> LSCF, like a test).
     """
-    if fidelity in ("L1", "L1-2h"):
-        ds, _ = l1_case(scene, harmonics=2 if fidelity == "L1-2h" else 1)
+    planned = {}
+    if fidelity == "auto":  # the plan's choice (dem.coupling.plan.choose_fidelity), recorded with its reason
+        from hcdamp.dem.coupling.plan import plan
+
+        p = plan(scene, "auto", plate_and_modes=_plate_and_modes(scene))
+        level = {"L1": "L1" if p.harmonics == 1 else "L1-2h"}.get(p.fidelity, p.fidelity)
+        planned = {"planned_fidelity": level, "plan_reason": p.reason}
     else:
-        ds = _other_fidelity(scene, fidelity)
+        level = fidelity
+    if level in ("L1", "L1-2h"):
+        ds, _ = l1_case(scene, harmonics=2 if level == "L1-2h" else 1)
+    else:
+        ds = _other_fidelity(scene, level)
+    ds.attrs.update(planned)
     ds.attrs.update(
         schema=CASE_SCHEMA, schema_version=1, case_id=_case_id(scene, fidelity), complete=1,
         fill_fraction=float(scene.patches[0].fill) if scene.patches else 0.0,

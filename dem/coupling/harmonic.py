@@ -473,8 +473,8 @@ def solve_scene(scene, maps=None, frequency_hz=None, n_side=DEFAULT_POINTS_PER_S
     modes_l1 : xarray.Dataset
         :func:`equivalent_modes` of the scene's excited-mode labels.
     """
+    from hcdamp.dem.coupling.maps import load_map
     from hcdamp.dem.coupling.modal import modal_plate, point_rows, sensor_rows
-    from hcdamp.dem.coupling.surrogate import load_map
 
     exc = scene.excitation
     if exc.kind == "random":
@@ -489,7 +489,7 @@ def solve_scene(scene, maps=None, frequency_hz=None, n_side=DEFAULT_POINTS_PER_S
             frequency_hz = np.arange(lo, hi + 1e-9, resolution_hz)
     patches = [p for p in scene.patches if p.particles_per_cell > 0]
     if maps is None:
-        maps = [load_map(p.fill, p.material, scene.contact, build=build) for p in patches]
+        maps = [load_map(p.fill, p.material, scene.contact, kind="one", build=build) for p in patches]
     if len(maps) != len(patches):
         raise InputError(f"{len(patches)} patches with particles need as many maps, got {len(maps)}")
     plate, modes = plate_and_modes if plate_and_modes is not None else modal_plate(scene)
@@ -500,10 +500,10 @@ def solve_scene(scene, maps=None, frequency_hz=None, n_side=DEFAULT_POINTS_PER_S
     sol = harmonic_balance(modes, phi_p, phi_s, points, maps, frequency_hz, base_accel_g=exc.amplitude_g,
                            bound=bound, sensor_names=list(sensors["channel"].values))
     if harmonics == 2 and patches:
-        from hcdamp.dem.coupling import second_harmonic, two_harmonic
+        from hcdamp.dem.coupling import two_harmonic
 
         if maps_2h is None:
-            maps_2h = [second_harmonic.load_map(p.fill, p.material, scene.contact) for p in patches]
+            maps_2h = [load_map(p.fill, p.material, scene.contact, kind="two") for p in patches]
         if len(maps_2h) != len(patches):
             raise InputError(f"{len(patches)} patches with particles need as many two-harmonic maps, got {len(maps_2h)}")
         sol = two_harmonic.refine(sol, modes, phi_p, phi_s, maps, maps_2h, bound=bound, modes_up_to_hz=scene.max_mode_hz)

@@ -99,6 +99,45 @@ def modal_plate(scene):
     return plate, retained_modes(plate, scene.max_mode_hz, scene.excited_damping, scene.other_damping)
 
 
+class ModalCache:
+    """An explicit, bounded store of solved modal plates (:func:`modal_plate`), by what decides them.
+
+    Nothing in hcdamp caches modal solves behind the caller's back; a caller that runs many scenes
+    on one plate (a parameter sweep) holds one of these and passes ``cache.get(scene)`` on as
+    ``plate_and_modes``.
+
+    Parameters
+    ----------
+    size : int
+        Plates kept; the store is emptied when a new one would exceed it.
+    """
+
+    def __init__(self, size=4):
+        self.size = int(size)
+        self._store = {}
+
+    @staticmethod
+    def key(scene):
+        """What decides a scene's modal plate: plate properties, mesh, modal damping, retained range."""
+        return repr((sorted(scene.plate_overrides.items()), scene.mesh, sorted(scene.excited_damping.items()),
+                     scene.other_damping, scene.max_mode_hz))
+
+    def get(self, scene):
+        """``(plate, modes)`` of `scene`, solved on the first request for its :meth:`key`."""
+        k = self.key(scene)
+        if k not in self._store:
+            if len(self._store) >= self.size:
+                self._store.clear()
+            self._store[k] = modal_plate(scene)
+        return self._store[k]
+
+    def clear(self):
+        self._store.clear()
+
+    def __len__(self):
+        return len(self._store)
+
+
 def propagator(omega, zeta, dt):
     """Exact zero-order-hold step of damped oscillators.
 

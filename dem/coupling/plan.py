@@ -300,17 +300,14 @@ def second_harmonic_modes(scene, modes, phi_points, frequency, accel_g):
 
 def _maps_available(scene, patches, harmonics):
     """None if every patch has a map of that kind (shipped or cached), else the reason; and the maps."""
-    from hcdamp.dem.coupling import second_harmonic, surrogate
+    from hcdamp.dem.coupling.maps import load_map
 
     maps = []
     for p in patches:
         try:
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore")
-                if harmonics == 1:
-                    maps.append(surrogate.load_map(p.fill, p.material, scene.contact, build=False))
-                else:
-                    maps.append(second_harmonic.load_map(p.fill, p.material, scene.contact))
+                maps.append(load_map(p.fill, p.material, scene.contact, kind="one" if harmonics == 1 else "two"))
         except InputError as error:
             return str(error), None
     return None, maps
@@ -350,10 +347,10 @@ def choose_fidelity(scene, solved, harmonics=None):
     if problem:
         checks["maps"] = problem
         return "L2", f"{where} >= {L0_LIFT_OFF_MARGIN:g} g and L1 has no map: {problem}", None, checks
-    from hcdamp.dem.coupling.surrogate import DescribingFunction
+    from hcdamp.dem.coupling.maps import describing_function
 
     for m in maps:
-        fn = DescribingFunction(m)
+        fn = describing_function(m)
         top_g, top_hz = fn.accel_range_g[1], fn.frequency_range_hz[1]
         if peak > top_g:
             checks["maps"] = f"cells reach {peak:.3g} g, beyond the map's {top_g:g} g"

@@ -41,12 +41,12 @@ from hcdamp.data.atomic import write_netcdf
 from hcdamp.data.errors import InputError
 from hcdamp.data.constants import G
 from hcdamp.dem.coupling.scene import particles_per_cell
-from hcdamp.dem.coupling.surrogate import (_check_contact, _settled_cells, check_axes, map_filename, open_map,
-                                    particle_mass_kg, run_points, shipped_map_path, user_cache_dir)
+from hcdamp.data.datasets.dfmap import SCHEMA_VERSION, SCHEMAS, check_dfmap
+from hcdamp.dem.coupling.mapstore import (check_axes, check_contact, map_filename, open_map, particle_mass_kg,
+                                          run_points, settled_cells, shipped_map_path, user_cache_dir)
 from hcdamp.dem.particles.runin import RUN_IN_CYCLES, RUN_IN_G, RUN_IN_HZ, check_run_in
 
-SCHEMA = "describing_function_2h"
-SCHEMA_VERSION = 1
+SCHEMA = SCHEMAS["two"]
 
 ASSUMPTIONS = (
     "vertical wall motion with two harmonics (wall tilt and moments neglected); third and higher "
@@ -183,7 +183,7 @@ def build_map(fill, material="acrylic", contact="coulomb", grid=DEFAULT_GRID, wo
     n = particles_per_cell(fill)
     if n == 0:
         raise InputError("fill fraction 0 has no particles: the bare plate needs no describing function")
-    _check_contact(contact)
+    check_contact(contact)
     if not (isinstance(workers, int) and workers >= 1):
         raise InputError(f"workers must be a positive integer, got {workers!r}")
     m_cell = n * particle_mass_kg(material)
@@ -193,7 +193,7 @@ def build_map(fill, material="acrylic", contact="coulomb", grid=DEFAULT_GRID, wo
     phase = grid.phase_rad
     wall0, cpu0 = time.perf_counter(), time.process_time()
     peak = accel[:, None] * (1.0 + ratio.max()) * G / (2 * np.pi * freq[None, :])
-    ens = _settled_cells(n, material, contact, grid, impact_speed=2.0 * float(peak.max()))
+    ens = settled_cells(n, material, contact, grid, impact_speed=2.0 * float(peak.max()))
     keys = [(a, f, r, p) for a in accel for f in freq for r in ratio for p in (phase if r > 0 else phase[:1])]
     tasks = [(ens, float(f), float(a), complex(r * np.exp(1j * p)), grid, m_cell) for a, f, r, p in keys]
     results = run_points(_point, tasks, workers, progress, f"2-harmonic map N={n}")
@@ -250,15 +250,8 @@ def map_filename_2h(n_particles, material="acrylic", contact="coulomb"):
 
 
 def _validate(ds, source):
-    if ds.attrs.get("schema") != SCHEMA or int(ds.attrs.get("schema_version", -1)) != SCHEMA_VERSION:
-        raise InputError(f"{source} is not a two-harmonic describing-function map "
-                         f"(schema {ds.attrs.get('schema')!r} v{ds.attrs.get('schema_version')})")
-    for name in ("mass_ratio", "damping_ratio", "nu_real", "nu_imag"):
-        if name not in ds or ds[name].dims != ("accel", "frequency", "ratio", "phase"):
-            raise InputError(f"{source}: map lacks the variable {name} over (accel, frequency, ratio, phase)")
-        if not np.all(np.isfinite(ds[name].values)):
-            raise InputError(f"{source}: map variable {name} holds non-finite values")
-    return ds
+    """The two-harmonic map contract (:func:`hcdamp.data.datasets.dfmap.check_dfmap`, kind "two")."""
+    return check_dfmap(ds, source, "two")
 
 
 def write_map(ds, path):

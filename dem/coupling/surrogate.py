@@ -41,11 +41,8 @@ fills of Table 5, the default grid :data:`DEFAULT_GRID`) with::
     hcdamp surrogate build --ship --workers 2
 """
 
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import asdict, dataclass
 from importlib import resources
-import os
-from pathlib import Path
 import time
 import warnings
 
@@ -53,15 +50,25 @@ import numpy as np
 from scipy.interpolate import PchipInterpolator
 import xarray as xr
 
-from hcdamp.data import load_materials
+from hcdamp.data import load_materials  # noqa: F401  (kept importable here)
 from hcdamp.data.atomic import write_netcdf
+from hcdamp.data.constants import G  # noqa: F401
+from hcdamp.data.datasets.dfmap import SCHEMA_VERSION, SCHEMAS, check_dfmap
 from hcdamp.data.errors import InputError
-from hcdamp.data.constants import G
-from hcdamp.dem.coupling.scene import CONTACT_MODELS, FULL_CELL, particles_per_cell
+from hcdamp.dem.coupling.mapstore import (check_axes, check_contact, map_filename, open_map,  # noqa: F401
+                                          particle_mass_kg, run_points, settled_cells, shipped_map_path,
+                                          user_cache_dir)
+from hcdamp.dem.coupling.scene import CONTACT_MODELS, FULL_CELL, particles_per_cell  # noqa: F401
 from hcdamp.dem.particles.runin import RUN_IN_CYCLES, RUN_IN_G, RUN_IN_HZ, check_run_in
 
-SCHEMA = "describing_function"
-SCHEMA_VERSION = 1
+SCHEMA = SCHEMAS["one"]
+#: Former private names of the shared helpers (now :mod:`hcdamp.dem.coupling.mapstore`).
+_check_contact, _settled_cells = check_contact, settled_cells
+
+
+def _validate(ds, source):
+    """The one-harmonic map contract (:func:`hcdamp.data.datasets.dfmap.check_dfmap`, kind "one")."""
+    return check_dfmap(ds, source, "one")
 #: The paper's fill fractions of Table 5.
 PAPER_FILLS = (0.5, 0.639, 0.75, 0.861, 0.944, 1.0)
 
@@ -70,14 +77,6 @@ ASSUMPTIONS = (
     "single harmonic (higher harmonics of the wall force dropped); gravity along -Z; "
     "held at the edge values outside the grid"
 )
-
-
-def check_axes(grid, names, where):
-    """Raise InputError unless each attribute `names` of `grid` holds >= 2 positive ascending numbers."""
-    for name in names:
-        v = np.asarray(getattr(grid, name), dtype=float)
-        if v.ndim != 1 or v.size < 2 or not np.all(np.isfinite(v)) or np.any(v <= 0) or np.any(np.diff(v) <= 0):
-            raise InputError(f"{where} {name} must hold at least two positive ascending numbers, got {v.tolist()}")
 
 
 @dataclass(frozen=True)
@@ -162,39 +161,6 @@ class MapGrid:
 
 DEFAULT_GRID = MapGrid()
 
-
-
-def particle_mass_kg(material):
-    """Mass of one particle of `material` (Table 2), kg."""
-    mats = load_materials()
-    if material not in mats or mats[material].radius_m is None:
-        known = ", ".join(k for k, v in mats.items() if v.radius_m is not None)
-        raise InputError(f"unknown particle material {material!r}; known: {known}")
-    return mats[material].sphere_mass_kg
-
-
-def _check_contact(contact):
-    if contact not in CONTACT_MODELS:
-        raise InputError(f"contact model must be one of {', '.join(CONTACT_MODELS)}, got {contact!r}")
-
-
-def _settled_cells(n, material, contact, grid, impact_speed, modulus_scale=1.0):
-    """The map's initial state: ``grid.cells`` cells of `n` spheres poured, settled, run in
-    (``grid.run_in_*``) and settled again (the spheres' Young's modulus times `modulus_scale`)."""
-    from dataclasses import replace
-
-    from hcdamp.dem.particles.engine import CellEnsemble, default_contact
-
-    mats = load_materials()
-    particle = mats[material]
-    if modulus_scale != 1.0:
-        particle = replace(particle, youngs_modulus_pa=particle.youngs_modulus_pa * modulus_scale)
-    model = default_contact(contact, particle=particle)
-    ens = CellEnsemble(n, cells=grid.cells, contact=model, dt=grid.dt_s, impact_speed=impact_speed,
-                       gravity=G, seed=grid.seed)
-    ens.settle()
-    ens.run_in(grid.run_in_g, grid.run_in_hz, grid.run_in_cycles)
-    return ens
 
 
 def _point(task):
@@ -341,78 +307,10 @@ def build_map(fill, material="acrylic", contact="coulomb", grid=DEFAULT_GRID, wo
     )
 
 
-def run_points(point, tasks, workers, progress, desc):
-    """``[point(t) for t in tasks]`` on `workers` processes, with a tqdm bar labelled `desc` if `progress`."""
-    def collect(results):
-        if not progress:
-            return list(results)
-        from tqdm import tqdm
-
-        return list(tqdm(results, total=len(tasks), desc=desc, unit="point"))
-
-    if workers > 1:
-        with ProcessPoolExecutor(max_workers=workers) as pool:
-            return collect(pool.map(point, tasks))
-    return collect(map(point, tasks))
-
-
-def map_filename(n_particles, material="acrylic", contact="coulomb"):
-    """File name of the map for `n_particles` per cell, e.g. ``acrylic_coulomb_n27.h5``."""
-    return f"{material}_{contact}_n{int(n_particles):02d}.h5"
-
-
-def user_cache_dir():
-    """Folder of the user's map cache (``$HCDAMP_CACHE`` or platformdirs' cache)/maps."""
-    root = os.environ.get("HCDAMP_CACHE")
-    if not root:
-        import platformdirs
-
-        root = platformdirs.user_cache_dir("hcdamp")
-    return Path(root) / "maps"
-
-
 def write_map(ds, path):
     """Write a map atomically (HDF5 through h5netcdf)."""
     _validate(ds, str(path))
     write_netcdf(ds, path)
-
-
-def _validate(ds, source):
-    if ds.attrs.get("schema") != SCHEMA:
-        raise InputError(f"{source} is not a describing-function map (schema {ds.attrs.get('schema')!r})")
-    if int(ds.attrs.get("schema_version", -1)) != SCHEMA_VERSION:
-        raise InputError(f"{source}: map schema version {ds.attrs.get('schema_version')} is not {SCHEMA_VERSION}")
-    for name in ("mass_ratio", "damping_ratio", "mass_ratio_ci", "damping_ratio_ci"):
-        if name not in ds:
-            raise InputError(f"{source}: map lacks the variable {name}")
-        if not np.all(np.isfinite(ds[name].values)):
-            raise InputError(f"{source}: map variable {name} holds non-finite values")
-    for dim in ("accel", "frequency"):
-        v = ds[dim].values
-        if v.size < 2 or np.any(v <= 0) or np.any(np.diff(v) <= 0):
-            raise InputError(f"{source}: map coordinate {dim} must be positive and ascending")
-    return ds
-
-
-def open_map(path, validate=None):
-    """Read an HDF5 map file into memory, checked by ``validate(ds, source)`` (default: this schema's).
-
-    Raises
-    ------
-    FileNotFoundError
-        If there is no such file.
-    InputError
-        If the file is not readable HDF5, or not a map of the expected schema version.
-    """
-    path = Path(path)
-    if not path.is_file():
-        raise FileNotFoundError(2, "No such file", str(path))
-    try:
-        with xr.open_dataset(path, engine="h5netcdf") as ds:
-            ds = ds.load()
-    except (OSError, ValueError) as exc:
-        raise InputError(f"{path} is not a readable HDF5 map ({exc.__class__.__name__})") from None
-    return (validate or _validate)(ds, str(path))
 
 
 def read_map(path):
@@ -423,13 +321,7 @@ def read_map(path):
     InputError
         If the file is not a describing-function map of this schema version.
     """
-    return open_map(path)
-
-
-def shipped_map_path(n_particles, material="acrylic", contact="coulomb", filename=map_filename):
-    """The shipped map's resource (a Traversable; `filename` names it) or None if none is shipped."""
-    res = resources.files("hcdamp.data").joinpath("maps", filename(n_particles, material, contact))
-    return res if res.is_file() else None
+    return open_map(path, _validate)
 
 
 def load_map(fill, material="acrylic", contact="coulomb", path=None, build=False, grid=DEFAULT_GRID, workers=1):

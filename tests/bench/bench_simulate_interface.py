@@ -5,6 +5,8 @@ so two trees can be compared (``compare``)::
 
     python tests/bench/bench_simulate_interface.py run out/after.npz
     python tests/bench/bench_simulate_interface.py compare out/before.npz out/after.npz
+    python tests/bench/bench_simulate_interface.py plan      # fidelity="auto" on paper-scene variants, CPU
+
 
 L0 and L1: the paper's centre scene (``data/scenes/paper_centre.toml``), its four excited modes.  L2: a
 small scene (14x13 mesh, one 250 mm patch at 75 % fill with ``n_rep = "auto"``, 16 run-in cycles,
@@ -61,8 +63,32 @@ def compare(a, b):
             print(f"{k}: max relative difference {rel:.3g}")
 
 
+def plans():
+    """What fidelity="auto" chooses on variants of the paper's scene, and the plan's CPU beside L1's."""
+    from hcdamp.dem.coupling.plan import plan
+    from hcdamp.dem.coupling.scene import read_scene_dict
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        for label, amp, fill in (("0.01 g, 75 %", 0.01, 0.75), ("0.1 g, 75 %", 0.1, 0.75), ("0.5 g, 75 %", 0.5, 0.75),
+                                 ("0.5 g, 63.9 %", 0.5, 0.639), ("0.5 g, bare", 0.5, 0.0)):
+            d = read_scene_dict()
+            d["excitation"] = dict(d["excitation"], amplitude_g=amp)
+            d["patch"][0]["fill"] = fill
+            scene = scene_from_dict(d)
+            t0 = time.process_time()
+            p = plan(scene, "auto")
+            cpu = time.process_time() - t0
+            print(f"{label}: {p.fidelity} (harmonics {p.harmonics}), plan {cpu:.2f} CPU-s: {p.reason}")
+        t0 = time.process_time()
+        run_fidelity(load_scene(), "L1")
+        print(f"L1 of the paper's scene for comparison: {time.process_time() - t0:.2f} CPU-s")
+
+
 if __name__ == "__main__":
-    if sys.argv[1] == "run":
+    if sys.argv[1] == "plan":
+        plans()
+    elif sys.argv[1] == "run":
         run(sys.argv[2])
     else:
         compare(sys.argv[2], sys.argv[3])

@@ -118,11 +118,12 @@ def bench_l1_vs_l2(sim_s=0.004):
 
 
 def bench_table5():
-    from hcdamp.validation.sweep import _MODES_CACHE, table5_study
+    from hcdamp.validation import sweep
+    from hcdamp.validation.sweep import table5_study
 
     out = {}
     for ema in ("half-power", None):
-        _MODES_CACHE.clear()
+        sweep.MODAL_CACHE is not None and sweep.MODAL_CACHE.clear()
         t = time.perf_counter()
         ds = table5_study([0.5, 0.639, 0.75, 0.861, 0.944, 1.0], ema_method=ema)
         out[f"wall_s_ema_{ema}"] = time.perf_counter() - t

@@ -72,3 +72,21 @@ def test_sweep_bad_input(sweep_setup, extra, capsys):
     err = capsys.readouterr().err.strip().splitlines()
     assert status == 2 and len(err) == 1 and err[0].startswith("hcdamp: error:")
     assert not (out / "sweep.nc").exists()
+
+
+def test_auto_case_runs_the_planned_level_and_records_why(tmp_path):
+    """A case at fidelity 'auto' below lift-off (0.01 g) runs L0 and keeps the plan's reason."""
+    import warnings
+
+    from hcdamp.dem.coupling.scene import scene_from_dict
+    from hcdamp.validation.sweep import run_case
+
+    scene = scene_from_dict({"plate": {"mesh": "10x10"}, "patch": [{"centre_m": [0.0, 0.0], "fill": 0.75}],
+                             "excitation": {"kind": "linear-sweep", "amplitude_g": 0.01, "f0_hz": 120.0,
+                                            "f1_hz": 260.0, "duration_s": 1.0}})
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # 10x10 to 520 Hz: not every Table 3 label is retained
+        path = run_case(scene, "auto", tmp_path / "case.nc")
+    ds = xr.load_dataset(path, engine="h5netcdf")
+    assert ds.attrs["fidelity"] == "L0" and ds.attrs["planned_fidelity"] == "L0"
+    assert "below lift-off" in ds.attrs["plan_reason"]
