@@ -20,9 +20,12 @@ visibly, what the simulators would otherwise decide inside themselves:
     maps (then ``harmonics = 2``, within 10 % of L2 on the four excited modes).
   - **L2** (coupled DEM-plate transient) otherwise.
 
-  The limits are the ones measured in ``docs/notes/2026-12-14-l1-vs-l2-mode-31.md`` (tilt
-  0.0295 for (3,1) on the paper's patch, shown not to matter) and
-  ``docs/notes/2026-12-15-second-harmonic-l1.md`` (the second harmonic).
+  The limits are the ones measured in ``docs/notes/2026-12-14-l1-vs-l2-mode-31.md`` (tilt on the
+  paper's patch shown not to matter) and ``docs/notes/2026-12-15-second-harmonic-l1.md`` (the
+  second harmonic); ``docs/notes/2026-12-20-simulator-interface.md`` lists them with what
+  ``auto`` chooses on the paper's scene.  The cell accelerations are those of the particles held
+  rigid, an upper bound (the beds' damping only lowers them), so the checks err towards the more
+  expensive level, never the cheaper.
 * the **representative cells** ``n_rep`` of each patch (L2 only;
   :func:`hcdamp.dem.coupling.transient.resolve_n_rep`);
 * the **retained modes** (every plate mode up to ``scene.max_mode_hz``; solved once here and

@@ -172,7 +172,7 @@ def run_case(out_dir, label, lines, n_rep, guess_hz, damping=None, harmonics=1, 
            "L2_unsteady": float(unsteady), "L2_second_harmonic_1Z": second_harmonic_ratio(rec, lines), **l1_second,
            "harmonics": harmonics,
            "excited_damping": scene.excited_damping, "l2_cpu_s": l2_cpu, "l1_cpu_s": l1_cpu, "fit": fits,
-           "cells_per_representative": float(scene.cells_per_representative(scene.patches[0])),
+           "cells_per_representative": float(scene.patches[0].cells / n_rep),
            "layout": [list(p.centre) for p in scene.patches]}
     with atomic_path(path, suffix=".json") as tmp:
         Path(tmp).write_text(json.dumps(out, indent=1))

@@ -144,4 +144,6 @@ def run(args):
         for m in modes:
             print(f"{m.get('label', '?'):>6}  {m['frequency_hz']:9.2f} Hz  zeta = {m['damping_ratio']:.4f}")
         print(f"particle mass {out['particle_mass_kg']:.4f} kg, cpu {out['cpu_s']:.1f} s", file=sys.stderr)
+        if info["plan"]["requested"] == "auto":
+            print(f"fidelity {info['plan']['fidelity']} (auto): {info['plan']['reason']}", file=sys.stderr)
     return 0
