@@ -200,6 +200,8 @@ def run_fidelity(scene, fidelity, *, resolution_hz=0.5, method="lscf", output=No
         raise InputError("the checkpoint interval applies to fidelity L2 only")
     if harmonics not in (1, None) and fidelity not in ("L1", "auto"):
         raise InputError("harmonics applies to fidelity L1 only")
+    if fidelity == "L2":  # refuse an unidentifiable run before anything is solved
+        _l2_precheck(scene, resolution_hz, output, source)
     p = make_plan(scene, fidelity, harmonics=harmonics if fidelity in ("L1", "auto") else None)
     level = p.fidelity
     if resume and level != "L2":
@@ -212,12 +214,8 @@ def run_fidelity(scene, fidelity, *, resolution_hz=0.5, method="lscf", output=No
         if output is not None:
             write_output(data, output)
         return modes, data, dict(representation(scene, level, data), plan=p.to_dict())
-    problem = l2_identification_problem(scene, resolution_hz)
-    if problem and output is None:
-        raise InputError(f"{source}: {problem}; nothing simulated")
-    if problem:
-        warnings.warn(f"{source}: {problem}; the recording is written to {output} but its identification "
-                      f"will fail", RuntimeWarning, stacklevel=2)
+    if fidelity == "auto":
+        _l2_precheck(scene, resolution_hz, output, source)
     checkpoint = _l2_checkpoint(output, checkpoint, resume)
     found = {}
 
@@ -232,6 +230,16 @@ def run_fidelity(scene, fidelity, *, resolution_hz=0.5, method="lscf", output=No
     _, data = run_plan(p, resolution_hz=resolution_hz, identify=identify, checkpoint=checkpoint, resume=resume,
                        progress=progress, keep_checkpoint=True, checkpoint_every_s=every)
     return found["modes"], data, dict(representation(scene, "L2", data), plan=p.to_dict())
+
+
+def _l2_precheck(scene, resolution_hz, output, source):
+    """Refuse (no `output`) or warn about (with it) an L2 run whose recording could not be identified."""
+    problem = l2_identification_problem(scene, resolution_hz)
+    if problem and output is None:
+        raise InputError(f"{source}: {problem}; nothing simulated")
+    if problem:
+        warnings.warn(f"{source}: {problem}; the recording is written to {output} but its identification "
+                      f"will fail", RuntimeWarning, stacklevel=3)
 
 
 def modes_of(result):
