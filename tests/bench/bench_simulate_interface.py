@@ -6,6 +6,7 @@ so two trees can be compared (``compare``)::
     python tests/bench/bench_simulate_interface.py run out/after.npz
     python tests/bench/bench_simulate_interface.py compare out/before.npz out/after.npz
     python tests/bench/bench_simulate_interface.py plan      # fidelity="auto" on paper-scene variants, CPU
+    python tests/bench/bench_simulate_interface.py l2modes out/l2_after.json   # run_fidelity L2 (EMA) -> JSON
 
 
 L0 and L1: the paper's centre scene (``data/scenes/paper_centre.toml``), its four excited modes.  L2: a
@@ -63,6 +64,26 @@ def compare(a, b):
             print(f"{k}: max relative difference {rel:.3g}")
 
 
+L2_IDENT_SCENE = {
+    "plate": {"mesh": "14x13"},
+    "patch": [{"centre_m": [0.0, 0.0], "fill": 0.75, "n_rep": 1}],
+    "particles": {"run_in_cycles": 0, "settle_s": 0.01},
+    "excitation": {"kind": "linear-sweep", "amplitude_g": 0.5, "f0_hz": 100.0, "f1_hz": 200.0, "duration_s": 2.0},
+}
+
+
+def l2_modes(path):
+    """run_fidelity at L2 with its EMA (modes and the run's representation, without the new 'plan' key) as JSON."""
+    import json
+    from pathlib import Path
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        modes, _, info = run_fidelity(scene_from_dict(L2_IDENT_SCENE), "L2", progress=False)
+    info.pop("plan", None)
+    Path(path).write_text(json.dumps({"modes": modes, "info": info}, sort_keys=True))
+
+
 def plans():
     """What fidelity="auto" chooses on variants of the paper's scene, and the plan's CPU beside L1's."""
     from hcdamp.dem.coupling.plan import plan
@@ -88,6 +109,8 @@ def plans():
 if __name__ == "__main__":
     if sys.argv[1] == "plan":
         plans()
+    elif sys.argv[1] == "l2modes":
+        l2_modes(sys.argv[2])
     elif sys.argv[1] == "run":
         run(sys.argv[2])
     else:
