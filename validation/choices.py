@@ -17,11 +17,11 @@ EXPANSION_METHODS = ("auto", "ems", "serep", "static")
 #: dem.particles.contact.CONTACT_MODELS (= dem.coupling.scene.CONTACT_MODELS)
 CONTACT_MODELS = ("coulomb", "mindlin")
 #: validation.simulate.FIDELITIES
-SIMULATE_FIDELITIES = ("L0", "L1", "L2")
+SIMULATE_FIDELITIES = ("auto", "L0", "L1", "L2")
 #: validation.likeforlike.ESTIMATORS
 SIMULATE_ESTIMATORS = ("half-power", "circle", "lscf", "linearised")
 #: validation.sweep.FIDELITIES
-SWEEP_FIDELITIES = ("L0", "L1", "L1-2h", "L2")
+SWEEP_FIDELITIES = ("L0", "L1", "L1-2h", "L2", "auto")
 #: dem.coupling.surrogate.PAPER_FILLS
 PAPER_FILLS = (0.5, 0.639, 0.75, 0.861, 0.944, 1.0)
 #: validation.demo.NOISE

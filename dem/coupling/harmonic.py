@@ -40,8 +40,10 @@ import warnings
 import numpy as np
 import xarray as xr
 
+from hcdamp.data.datasets.frf import make_frf
 from hcdamp.data.errors import InputError
-from hcdamp.dem.coupling.scene import G
+from hcdamp.data.constants import G
+from hcdamp.dem.coupling.receptance import linear_points, plate_receptance, plate_response
 from hcdamp.dem.coupling.surrogate import DescribingFunction
 
 #: Default representative points per patch side (n_side^2 points per patch).
@@ -88,42 +90,6 @@ def patch_points(patches, n_side=DEFAULT_POINTS_PER_SIDE):
             "particle_mass_kg": ("point", np.array(mass), {"units": "kg"}),
         }
     )
-
-
-def plate_receptance(modes, phi_points, w, base_accel=1.0):
-    """The modal plate seen from the points at angular frequencies `w` (rad/s).
-
-    Returns
-    -------
-    Hinv : numpy.ndarray
-        ``(F, K)`` modal receptances ``1 / (Omega^2 - w^2 + 2 i zeta Omega w)``.
-    Gm : numpy.ndarray
-        ``(F, P, P)`` point receptance ``w^2 Phi_P H^-1 Phi_P^T`` (1/kg): ``a = a0 + Gm (D a)``
-        with ``D a`` the points' inertial loads (N).
-    a0 : numpy.ndarray
-        ``(F, P)`` point accelerations of the bare plate under the base acceleration
-        `base_accel` (m/s^2).
-    """
-    Om = 2 * np.pi * modes["frequency"].values
-    zeta = modes["damping_ratio"].values
-    Hinv = 1.0 / (Om[None] ** 2 - w[:, None] ** 2 + 2j * zeta[None] * Om[None] * w[:, None])
-    a0 = base_accel * (1.0 + w[:, None] ** 2 * ((Hinv * modes["participation"].values[None]) @ phi_points.T))
-    Gm = w[:, None, None] ** 2 * ((phi_points[None] * Hinv[:, None, :]) @ phi_points.T)
-    return Hinv, Gm, a0
-
-
-def plate_response(modes, Hinv, w, base_accel, loads, phi_points, phi_sensors):
-    """Modal amplitudes ``Q`` (F, K) and sensor accelerations (F, S) under the base acceleration
-    `base_accel` (m/s^2; 0 for a harmonic the base does not carry) and the points' inertial
-    loads ``D a`` (F, P; N): ``H Q = -Gamma A_b - Phi_P^T (D a)``, ``a_s = A_b - w^2 Phi_S Q``."""
-    Q = -Hinv * (modes["participation"].values[None] * base_accel + loads @ phi_points)
-    return Q, base_accel - w[:, None] ** 2 * (Q @ phi_sensors.T)
-
-
-def linear_points(Gm, D, a0):
-    """Point accelerations (F, P) with the dynamic masses `D` (F, P; kg) frozen: ``(I - Gm D) a = a0``."""
-    eye = np.eye(a0.shape[1])
-    return np.linalg.solve(eye[None] - Gm * D[:, None, :], a0[:, :, None])[:, :, 0]
 
 
 def _dynamic_mass(functions, group, mass, u, freq):
@@ -223,8 +189,9 @@ def harmonic_balance(modes, phi_points, phi_sensors, points, maps, frequency_hz,
         transmissibility (g/g), ``coherence`` (1); plus ``cell_accel(frequency, point)``
         (g, amplitude), ``modal(frequency, mode)`` complex modal amplitude per unit
         base acceleration, ``dynamic_mass(frequency, point)`` (kg), ``converged``,
-        ``iterations``, ``branches`` over frequency; attrs with the particle mass and
-        cells per point, the assumptions and the cost.
+        ``iterations``, ``branches`` over frequency; point coords ``point_x``, ``point_y`` (m),
+        ``patch``, ``cells``, ``particle_mass_kg``; attrs with the particle mass and cells per
+        point, the assumptions and the cost.  Built by :func:`hcdamp.data.datasets.frf.make_frf`.
 
     Warns
     -----
@@ -260,11 +227,11 @@ def harmonic_balance(modes, phi_points, phi_sensors, points, maps, frequency_hz,
     Q, a_s = plate_response(modes, Hinv, w, Ab, D * a, phi_p, phi_s)
     _warn(f, conv, u, functions, group)
     names = list(sensor_names) if sensor_names is not None else [f"s{i}" for i in range(phi_s.shape[0])]
-    ds = xr.Dataset(
-        {
-            "frf": (("frequency", "response", "reference"), (a_s / Ab)[:, :, None],
-                    {"units": "g/g", "long_name": "transmissibility"}),
-            "coherence": (("frequency", "response", "reference"), np.ones(a_s.shape + (1,))),
+    H = (a_s / Ab)[:, :, None]
+    ds = make_frf(
+        H, f, names, ["base"], function="transmissibility", units="g/g", estimator="harmonic-balance",
+        coherence=np.ones(H.shape), resolution=float(np.median(np.diff(f))) if f.size > 1 else None,
+        data_vars={
             "cell_accel": (("frequency", "point"), u, {"units": "g", "long_name": "peak cell acceleration"}),
             "dynamic_mass": (("frequency", "point"), D,
                              {"units": "kg", "long_name": "m_eq - i c_eq / omega of the point's cells"}),
@@ -274,21 +241,14 @@ def harmonic_balance(modes, phi_points, phi_sensors, points, maps, frequency_hz,
             "branches": ("frequency", branches.astype(int)),
         },
         coords={
-            "frequency": ("frequency", f, {"units": "Hz"}),
-            "response": ("response", np.array(names, dtype=object)),
-            "reference": ("reference", np.array(["base"], dtype=object)),
             "mode": modes["mode"].values,
             "label": ("mode", modes["label"].values),
-            **{k: points[k] for k in ("point", "x", "y", "patch", "cells", "particle_mass_kg")},
+            # the points' positions are point_x, point_y: x, y of an FRF are the responses' (the contract)
+            "point_x": ("point", points["x"].values, points["x"].attrs),
+            "point_y": ("point", points["y"].values, points["y"].attrs),
+            **{k: ("point", points[k].values, points[k].attrs) for k in ("point", "patch", "cells", "particle_mass_kg")},
         },
         attrs={
-            "schema": "frf",
-            "schema_version": 1,
-            "estimator": "harmonic-balance",
-            "window": "none",
-            "function": "transmissibility",
-            "units": "g/g",
-            "resolution": float(np.median(np.diff(f))) if f.size > 1 else 0.0,
             "fidelity": "L1",
             "base_accel_g": float(base_accel_g),
             "map_bound": bound,
@@ -304,7 +264,9 @@ def harmonic_balance(modes, phi_points, phi_sensors, points, maps, frequency_hz,
                 "each point's cells move with the point's amplitude; maps: " + (maps[0].attrs.get("assumptions", "") if maps else "none")
             ),
         },
+        source="L1 harmonic balance",
     )
+    ds["frf"].attrs.update(units="g/g", long_name="transmissibility")
     return ds
 
 
@@ -511,8 +473,8 @@ def solve_scene(scene, maps=None, frequency_hz=None, n_side=DEFAULT_POINTS_PER_S
     modes_l1 : xarray.Dataset
         :func:`equivalent_modes` of the scene's excited-mode labels.
     """
+    from hcdamp.dem.coupling.maps import load_map
     from hcdamp.dem.coupling.modal import modal_plate, point_rows, sensor_rows
-    from hcdamp.dem.coupling.surrogate import load_map
 
     exc = scene.excitation
     if exc.kind == "random":
@@ -527,7 +489,7 @@ def solve_scene(scene, maps=None, frequency_hz=None, n_side=DEFAULT_POINTS_PER_S
             frequency_hz = np.arange(lo, hi + 1e-9, resolution_hz)
     patches = [p for p in scene.patches if p.particles_per_cell > 0]
     if maps is None:
-        maps = [load_map(p.fill, p.material, scene.contact, build=build) for p in patches]
+        maps = [load_map(p.fill, p.material, scene.contact, kind="one", build=build) for p in patches]
     if len(maps) != len(patches):
         raise InputError(f"{len(patches)} patches with particles need as many maps, got {len(maps)}")
     plate, modes = plate_and_modes if plate_and_modes is not None else modal_plate(scene)
@@ -538,10 +500,10 @@ def solve_scene(scene, maps=None, frequency_hz=None, n_side=DEFAULT_POINTS_PER_S
     sol = harmonic_balance(modes, phi_p, phi_s, points, maps, frequency_hz, base_accel_g=exc.amplitude_g,
                            bound=bound, sensor_names=list(sensors["channel"].values))
     if harmonics == 2 and patches:
-        from hcdamp.dem.coupling import second_harmonic, two_harmonic
+        from hcdamp.dem.coupling import two_harmonic
 
         if maps_2h is None:
-            maps_2h = [second_harmonic.load_map(p.fill, p.material, scene.contact) for p in patches]
+            maps_2h = [load_map(p.fill, p.material, scene.contact, kind="two") for p in patches]
         if len(maps_2h) != len(patches):
             raise InputError(f"{len(patches)} patches with particles need as many two-harmonic maps, got {len(maps_2h)}")
         sol = two_harmonic.refine(sol, modes, phi_p, phi_s, maps, maps_2h, bound=bound, modes_up_to_hz=scene.max_mode_hz)

@@ -40,12 +40,13 @@ def register(subparsers):
     p.add_argument("scene", nargs="?", help="scene TOML (default: data/scenes/paper_centre.toml)")
     p.add_argument("--fill", type=float, help="fill fraction of every patch in [0, 1] (0 = bare plate)")
     p.add_argument("--patch", action="append", metavar="X,Y", help="patch centre in m (repeatable; write --patch=X,Y)")
-    p.add_argument("--fidelity", choices=FIDELITIES, default="L0")
+    p.add_argument("--fidelity", choices=FIDELITIES, default="L0",
+                   help="L0 | L1 | L2, or auto: the cheapest level whose validity limits hold (JSON 'plan' says why)")
     p.add_argument("--excitation", metavar="KEY=VALUE,...", help="override [excitation] keys")
     p.add_argument("--duration", type=float, help="simulated seconds of excitation (settling excluded)")
     p.add_argument("--n-rep", help="representative cells per patch (an integer or 'auto')")
     p.add_argument("--resolution", type=float, default=0.5, help="FRF line spacing, Hz (default 0.5)")
-    p.add_argument("--harmonics", type=int, choices=(1, 2), default=1,
+    p.add_argument("--harmonics", type=int, choices=(1, 2), default=None,
                    help="L1: 2 adds the cells' second harmonic (two-harmonic maps; shipped for 50, 75 and 86.1%% fill)")
     p.add_argument("--method", choices=("lscf", "half-power", "circle"), default=None,
                    help="L2 modal identification method that finds the modes (default lscf); given, it is also "
@@ -170,11 +171,12 @@ def run(args):
                                      method=args.method or "lscf", output=args.output, checkpoint=args.checkpoint,
                                      resume=args.resume, progress=wanted(args), harmonics=args.harmonics,
                                      source=args.scene or "default scene", checkpoint_every_s=args.checkpoint_every)
-    estimator = args.estimator or (args.method if args.fidelity == "L2" else None)
-    modes = damping_like_for_like(d, scene, args.fidelity, modes, data, args.resolution, estimator)
+    fidelity = info["plan"]["fidelity"]  # the level run (`auto` resolved by the plan)
+    estimator = args.estimator or (args.method if fidelity == "L2" else None)
+    modes = damping_like_for_like(d, scene, fidelity, modes, data, args.resolution, estimator)
     from hcdamp.validation.likeforlike import protocol_json
 
-    out = {"fidelity": args.fidelity, "modes": modes, "cpu_s": time.process_time() - t0, **info,
+    out = {"fidelity": fidelity, "modes": modes, "cpu_s": time.process_time() - t0, **info,
            "protocol": protocol_json(estimator)}
     if args.json:
         print(_json_dumps(out))
@@ -183,4 +185,6 @@ def run(args):
             z = "failed: " + m.get("reason", "") if m["damping_ratio"] is None else f"{m['damping_ratio']:.4f}"
             print(f"{m.get('label', '?'):>6}  {m['frequency_hz']:9.2f} Hz  zeta ({m['estimator']}) = {z}")
         print(f"particle mass {out['particle_mass_kg']:.4f} kg, cpu {out['cpu_s']:.1f} s", file=sys.stderr)
+        if info["plan"]["requested"] == "auto":
+            print(f"fidelity {info['plan']['fidelity']} (auto): {info['plan']['reason']}", file=sys.stderr)
     return 0
