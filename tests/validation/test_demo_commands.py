@@ -12,6 +12,7 @@ from hcdamp.validation.demo import run_demo
 
 
 @pytest.mark.slow
+@pytest.mark.long
 def test_every_reproduce_command_of_the_demo_runs(tmp_path, monkeypatch, capsys):
     monkeypatch.chdir(tmp_path)
     res = run_demo(tmp_path / "demo out", duration_s=25.0, progress=False)  # a space in the folder name, on purpose

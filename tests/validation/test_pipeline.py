@@ -117,6 +117,7 @@ def test_peak_equivalent_damping_of_a_test_that_is_the_bare_model(tmp_path, caps
 
 
 @pytest.mark.slow
+@pytest.mark.long
 def test_demo_end_to_end_and_cache_reuse(tmp_path, rng_seed):
     res = run_demo(tmp_path / "out", duration_s=25.0, seed=rng_seed(0), progress=False)
     assert res["report"].is_file() and res["pdf"].is_file()
@@ -134,6 +135,7 @@ def test_demo_end_to_end_and_cache_reuse(tmp_path, rng_seed):
 
 
 @pytest.mark.slow
+@pytest.mark.long
 def test_report_of_the_demo_recording_against_its_own_model(tmp_path, capsys, rng_seed):
     """UFF 58b recording of an L1 virtual test, reported against the L1 model: the correlation must close."""
     res = run_demo(tmp_path / "demo", duration_s=40.0, seed=rng_seed(0), progress=False)

@@ -83,6 +83,7 @@ def _first_departure(a, b):
 
 
 @pytest.mark.slow
+@pytest.mark.long
 def test_killed_during_a_checkpoint_write_resumes_to_the_identical_recording(tmp_path, reference):
     ckpt = tmp_path / "run.ckpt.npz"
     # every chunk checkpoints; each finished temporary file is held 1 s before its rename
@@ -101,6 +102,7 @@ def test_killed_during_a_checkpoint_write_resumes_to_the_identical_recording(tmp
 
 
 @pytest.mark.slow
+@pytest.mark.long
 def test_killed_at_random_moments_resumes_to_the_identical_recording(tmp_path, reference, rng_seed):
     ckpt = tmp_path / "run.ckpt.npz"
     rng = np.random.default_rng(rng_seed(7))  # every draw of kill moments must resume to the identical recording

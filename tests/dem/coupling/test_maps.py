@@ -140,6 +140,7 @@ def kappa_drift_per_cell(grid, frequency_hz=500.0, accel_g=1.3, early=16, late=1
 
 
 @pytest.mark.slow
+@pytest.mark.long
 def test_run_in_makes_the_bed_stationary(rng_seed):
     """Near lift-off (500 Hz, 1.3 g) a run-in bed's mean kappa stays put: an equivalence test on
     the mean over 16 packings of each packing's drift from cycles 16-32 to 112-128 (the cells

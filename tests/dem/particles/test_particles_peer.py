@@ -44,6 +44,7 @@ def _check_against(power_uw, se_uw, ref_uw, ref_se_uw):
 
 
 @pytest.mark.slow
+@pytest.mark.long
 @pytest.mark.parametrize("accel_g, references, cells", [
     (5.0, ((44.9, 0.72), (42.8, 3.5)), 16),
     (2.0, ((21.0, 0.2),), 4),
