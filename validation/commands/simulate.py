@@ -47,6 +47,8 @@ def register(subparsers):
     p.add_argument("-o", "--output", help="write the recording (L2) or FRFs (L0, L1): .uff/.unv as UFF 58b, "
                                           "else NetCDF (.nc)")
     p.add_argument("--json", action="store_true", help="print one JSON document on stdout")
+    p.add_argument("--calibration", metavar="CAL.json",
+                   help="L1: calibrated damping (posterior-predictive median and 90%% interval) from hcdamp calibrate")
     add_progress_options(p)
     p.set_defaults(func=run)
 
@@ -120,6 +122,17 @@ def apply_overrides(d, fill=None, patches=None, n_rep=None, excitation=None, dur
     return d
 
 
+def _read_calibration(args):
+    """The validated ``--calibration`` file (before any work), or None."""
+    if not args.calibration:
+        return None
+    if args.fidelity != "L1":
+        raise InputError(f"--calibration applies to --fidelity L1 (the calibrated forward model), not {args.fidelity}")
+    from hcdamp.validation.calibration.calfile import read_calibration
+
+    return read_calibration(args.calibration)
+
+
 def run(args):
     if args.output:
         check_output(args.output, [args.scene, args.checkpoint], _OUTPUTS, "simulate output")
@@ -128,6 +141,7 @@ def run(args):
     from hcdamp.dem.coupling.scene import read_scene_dict, scene_from_dict
     from hcdamp.validation.simulate import run_fidelity
 
+    cal = _read_calibration(args)
     t0 = time.process_time()
     d = apply_overrides(read_scene_dict(args.scene), fill=args.fill, patches=args.patch, n_rep=args.n_rep,
                         excitation=args.excitation, duration=args.duration)
@@ -136,11 +150,18 @@ def run(args):
                                   output=args.output, checkpoint=args.checkpoint, resume=args.resume,
                                   progress=wanted(args), harmonics=args.harmonics,
                                   source=args.scene or "default scene", checkpoint_every_s=args.checkpoint_every)
+    if cal is not None:
+        from hcdamp.validation.calibration.run import apply_to_modes
+
+        info["calibration"] = apply_to_modes(modes, scene, cal, args.calibration)
     out = {"fidelity": args.fidelity, "modes": modes, "cpu_s": time.process_time() - t0, **info}
     if args.json:
         print(json.dumps(out))
     else:
         for m in modes:
-            print(f"{m.get('label', '?'):>6}  {m['frequency_hz']:9.2f} Hz  zeta = {m['damping_ratio']:.4f}")
+            z = m["damping_ratio"]
+            ci = m.get("damping_ratio_interval")
+            print(f"{m.get('label', '?'):>6}  {m['frequency_hz']:9.2f} Hz  zeta = "
+                  + ("  none" if z is None else f"{z:.4f}") + (f" [{ci[0]:.4f}, {ci[1]:.4f}]" if ci else ""))
         print(f"particle mass {out['particle_mass_kg']:.4f} kg, cpu {out['cpu_s']:.1f} s", file=sys.stderr)
     return 0
