@@ -45,6 +45,7 @@ def noise_free(truth):
     return run.calibrate(_test_dict(FILLS, truth), ("acting_mass_fraction",))
 
 
+@pytest.mark.slow
 def test_map_factor_is_the_acting_mass(truth):
     """The map transform a (mu - i kappa) is exactly a particle mass a m_p: the same L1 as acting cells."""
     from hcdamp.dem.coupling.surrogate import load_map
@@ -70,6 +71,7 @@ def test_noise_free_posterior_recovers_the_fraction(noise_free):
     assert noise_free["candidates"][0]["cv"]["mean_abs_error"] < 0.05
 
 
+@pytest.mark.slow
 def test_noisy_posterior_covers_the_truth(truth, rng_seed):
     """5% log-normal scatter: the truth lies within 3 posterior s.d. (fails ~0.3% of seeds, not 10%)."""
     rng = np.random.default_rng(rng_seed(16))
@@ -99,6 +101,7 @@ def test_simulate_with_calibration_round_trip(noise_free, tmp_path, capsys):
     assert z["(1,1)"] < 0.5 * prior["(1,1)"]
 
 
+@pytest.mark.slow
 def test_prediction_outside_the_calibrated_range_warns(noise_free):
     from hcdamp.dem.coupling.scene import load_scene
     from dataclasses import replace
@@ -107,6 +110,9 @@ def test_prediction_outside_the_calibrated_range_warns(noise_free):
     scene = replace(scene, excitation=replace(scene.excitation, amplitude_g=1.0))
     with pytest.warns(RuntimeWarning, match="outside the calibrated amplitudes"):
         run.predict(noise_free, scene)
+    with pytest.warns(RuntimeWarning, match="outside the calibrated fills"):
+        run.predict(noise_free, run.configuration_scene(_test_dict([1.0], [[0.03] * 4]),
+                                                         {"fill": 1.0, "patches": None}))
 
 
 # ------------------------------------------------------------------------------------------------

@@ -20,8 +20,12 @@ from hcdamp.validation.calibration.parameters import PARAMETERS, candidates, nod
 
 #: Forward-evaluation nodes per parameter (cubic interpolation between them).
 N_NODES = 6
-#: Representative posterior points a prediction evaluates (systematic resampling).
-N_POINTS = 8
+#: Representative posterior points a prediction evaluates (systematic resampling).  Each costs one
+#: L1 solve at 1 Hz lines; 4 keep a calibrated prediction within 2x an uncalibrated one (8 took 2.4x).
+N_POINTS = 4
+#: A predicted mode frequency within this relative margin of the calibrated range does not warn
+#: (the resonances move a few % with fill and parameters between the calibrated configurations).
+FREQUENCY_MARGIN = 0.1
 #: Candidates whose cross-validation errors differ by less than this (absolute, 0.005 = 0.5
 #: points) are tied; the one with fewer parameters wins.
 TIE = 0.005
@@ -386,9 +390,9 @@ def _range_warnings(scene, on, labels, freq):
         if label not in on["modes"]:
             warnings.warn(f"mode {label} was not among the calibrated modes ({', '.join(on['modes'])})",
                           RuntimeWarning, stacklevel=3)
-        elif np.isfinite(f) and not flo <= f <= fhi:
+        elif np.isfinite(f) and not flo * (1 - FREQUENCY_MARGIN) <= f <= fhi * (1 + FREQUENCY_MARGIN):
             warnings.warn(f"mode {label} at {f:.0f} Hz lies outside the calibrated frequencies "
-                          f"{flo:.0f}-{fhi:.0f} Hz", RuntimeWarning, stacklevel=3)
+                          f"{flo:.0f}-{fhi:.0f} Hz (+-{FREQUENCY_MARGIN:.0%})", RuntimeWarning, stacklevel=3)
 
 
 def apply_to_modes(modes, scene, cal, source):
@@ -400,7 +404,9 @@ def apply_to_modes(modes, scene, cal, source):
         :func:`hcdamp.validation.simulate.run_fidelity` modes (L1), changed in place: the
         a-priori value moves to ``damping_ratio_a_priori``; ``damping_ratio`` becomes the
         posterior-predictive median and ``damping_ratio_interval`` its 90% interval
-        (None, with ``calibration_reason``, where the calibrated model gives no number).
+        (None, with ``calibration_reason``, where the calibrated model gives no number);
+        ``frequency_hz_calibrated`` is the calibrated model's resonance (median over the
+        representative points; ``frequency_hz`` stays the a-priori one).
     scene : dem.coupling.scene.Scene
     cal : dict
         Validated calibration.
@@ -422,6 +428,7 @@ def apply_to_modes(modes, scene, cal, source):
             m["calibration_reason"] = "the calibrated forward model does not report this mode"
             continue
         m["damping_ratio"], m["damping_ratio_interval"] = p["damping_ratio"], p["damping_ratio_interval"]
+        m["frequency_hz_calibrated"] = p["frequency_hz"]
         if "reason" in p:
             m["calibration_reason"] = p["reason"]
     on = cal["calibrated_on"]
