@@ -369,7 +369,7 @@ def speed_accuracy(test, reference=None, band_hz=None, extra=None):
 
 
 def report_inputs(test, model, sensors, settings, *, expanded=None, correlation=None, timings=None,
-                  fill_curve=None, commands=(), warnings_=(), title=None, extra_settings=None):
+                  fill_curve=None, commands=(), warnings_=(), title=None, extra_settings=None, calibration=None):
     """Assemble :class:`hcdamp.validation.report.ReportInputs` from the stages' outputs."""
     props = load_plate()
     run_warnings = list(warnings_)
@@ -387,7 +387,7 @@ def report_inputs(test, model, sensors, settings, *, expanded=None, correlation=
         stabilization=test.stabilization, expanded=expanded, correlation=correlation,
         damping_by_fill=fill_curve, timings=timings, sensors=sensors,
         plate_size=(props.length_m, props.width_m), settings=all_settings, commands=list(commands),
-        warnings=run_warnings, title=title or "hcdamp test-vs-model correlation report",
+        warnings=run_warnings, title=title or "hcdamp test-vs-model correlation report", calibration=calibration,
     )
 
 
@@ -469,7 +469,7 @@ def load_test(path):
 
 
 def report_from_files(test_path, model_spec, out, settings=None, fidelity="L0", modes_paths=(), sensors=None,
-                      command="", progress=None):
+                      command="", progress=None, calibration=None):
     """``hcdamp report``: process a test file, correlate it with a model, write the report.
 
     Parameters
@@ -491,6 +491,9 @@ def report_from_files(test_path, model_spec, out, settings=None, fidelity="L0", 
     command : str
         The command line, printed in the report.
     progress : callable, optional
+    calibration : dict, optional
+        A validated CAL.json (:func:`hcdamp.validation.calibration.calfile.read_calibration`):
+        the report adds the calibrated damping of the model scene beside the test's.
 
     Returns
     -------
@@ -530,11 +533,21 @@ def report_from_files(test_path, model_spec, out, settings=None, fidelity="L0", 
     fill_curve = None
     if scene is not None and is_paper_scene(scene):
         fill_curve = damping_by_fill(table, scene.patches[0].fill, f"this test vs {fidelity} model scene")
+    cal_table = None
+    if calibration is not None:
+        if scene is None:
+            raise InputError("--calibration needs a scene model (the calibrated L1 forward model runs on it)")
+        from hcdamp.validation.calibration.run import predict
+        from hcdamp.validation.report.tables import calibration_table
+
+        predicted, caught = quiet(predict, calibration, scene)
+        notes += caught
+        cal_table = calibration_table(table, predicted, calibration)
     timings = speed_accuracy(test, extra={f"expansion ({settings.expansion})": cpu_exp, "model": model.cpu_s})
     commands = ([command] if command else []) + (settings.commands(str(test_path)) if kind == "recording"
                                                  else settings.commands(frf=str(test_path))[1:])
     inputs = report_inputs(test, model, sensors, settings, expanded=expanded, correlation=corr, timings=timings,
-                           fill_curve=fill_curve, commands=commands, warnings_=notes,
+                           fill_curve=fill_curve, commands=commands, warnings_=notes, calibration=cal_table,
                            extra_settings={"test": str(test_path), "model spec": model_spec,
                                            "modes given": ", ".join(map(str, modes_paths)) or "none"})
     step("report")

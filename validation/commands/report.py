@@ -28,6 +28,8 @@ def register(subparsers):
     p.add_argument("--sensors", default=None, metavar="CSV",
                    help="sensor table name,x,y, or .uff/.unv geometry (default: the scene's)")
     p.add_argument("-o", "--output", default="report", metavar="DIR", help="report folder (default ./report)")
+    p.add_argument("--calibration", metavar="CAL.json",
+                   help="add the calibrated damping (hcdamp calibrate) of the scene model beside the test's")
     add_progress_options(p)
     p.set_defaults(func=run)
 
@@ -35,9 +37,15 @@ def register(subparsers):
 def run(args):
     """Write the report; print the HTML path."""
     check_output_folder(args.output, names=("report.html", "report.pdf", "report.json"),
-                        inputs=[args.test, args.model, args.sensors, *args.modes], what="report folder")
+                        inputs=[args.test, args.model, args.sensors, args.calibration, *args.modes], what="report folder")
     from hcdamp.data import read_sensors_csv
     from hcdamp.validation.pipeline import Settings, report_from_files
+
+    cal = None
+    if args.calibration:
+        from hcdamp.validation.calibration.calfile import read_calibration
+
+        cal = read_calibration(args.calibration)
 
     show = wanted(args)
     settings = Settings(resolution_hz=args.resolution, band_hz=tuple(args.band),
@@ -70,7 +78,7 @@ def run(args):
                                 command="hcdamp " + shlex.join(sys.argv[1:]) if sys.argv[1:2] == ["report"]
                                 else "hcdamp report " + shlex.join(["--test", args.test, "--model", args.model,
                                                                     "-o", args.output]),
-                                progress=step)
+                                progress=step, calibration=cal)
     finally:
         for bar in bars:
             bar.close()

@@ -42,6 +42,9 @@ class ReportInputs:
         This run's ``damping_ratio(fill_fraction, mode)`` in Table 5's mode numbering
         (and e.g. the model's curve over all fills); given only when the scene is the
         paper's (centre patch), then the Table 5 figure is drawn.
+    calibration : xarray.Dataset, optional
+        :func:`hcdamp.validation.report.tables.calibration_table`: test, a-priori and
+        calibrated damping side by side (``hcdamp report --calibration``).
     timings : xarray.Dataset, optional
         ``cpu_s(method)`` (s) and ``damping_error(method)`` (relative; NaN = no reference).
     sensors : xarray.Dataset, optional
@@ -75,6 +78,7 @@ class ReportInputs:
     warnings: list = field(default_factory=list)
     title: str = "hcdamp test-vs-model correlation report"
     channels: tuple = figures.PAPER_CHANNELS
+    calibration: xr.Dataset | None = None
 
 
 @dataclass
@@ -170,6 +174,10 @@ def sections(inputs):
                        f"{100 * table.attrs['match_tolerance']:.0f}% in frequency. Intervals are the methods' own "
                        "confidence intervals. Δf = (test − model)/model of the primary method.",
                        table=table))
+
+    if inputs.calibration is not None:
+        out.append(Section("calibration", "Damping: test, a-priori model and calibrated model",
+                           inputs.calibration.attrs["calibrated_on"], table=inputs.calibration))
 
     if inputs.correlation is not None and inputs.model_modes is not None:
         mm = inputs.model_modes

@@ -180,12 +180,72 @@ def _fmt(value, ci, scale, digits):
     return text
 
 
+def calibration_table(table, predicted, cal):
+    """Damping per excited mode: test, a-priori model and calibrated model (with interval).
+
+    Parameters
+    ----------
+    table : xarray.Dataset
+        :func:`mode_table` (test damping of the primary method, paired model mode and its
+        a-priori damping).
+    predicted : dict
+        :func:`hcdamp.validation.calibration.run.predict` output, by mode label.
+    cal : dict
+        The calibration (CAL.json).
+
+    Returns
+    -------
+    xarray.Dataset
+        Over ``row`` (one per calibrated mode): ``label``, ``test``, ``a_priori``,
+        ``calibrated``, ``calibrated_lo``, ``calibrated_hi`` (damping ratios); attrs
+        ``kind = "calibration"`` and ``calibrated_on`` (which parameters, on what).
+    """
+    primary = table.attrs["primary_method"]
+    labels = [str(v) for v in table["model_label"].values]
+    rows = {k: [] for k in ("label", "test", "a_priori", "calibrated", "calibrated_lo", "calibrated_hi")}
+    for label, p in predicted.items():
+        i = labels.index(label) if label in labels else None
+        rows["label"].append(label)
+        rows["test"].append(float(table["damping_ratio"].sel({"method": primary}).values[i]) if i is not None else np.nan)
+        rows["a_priori"].append(float(table["model_damping_ratio"].values[i]) if i is not None else np.nan)
+        ci = p["damping_ratio_interval"] or (np.nan, np.nan)
+        rows["calibrated"].append(np.nan if p["damping_ratio"] is None else p["damping_ratio"])
+        rows["calibrated_lo"].append(ci[0])
+        rows["calibrated_hi"].append(ci[1])
+    on = cal["calibrated_on"]
+    pars = "; ".join(f"{q['name']} = {q['median']:.3g} [{q['interval_90'][0]:.3g}, {q['interval_90'][1]:.3g}]"
+                     for q in cal["parameters"])
+    text = (f"Calibrated {pars} (posterior median [90%]) on {on['source']}: {on['n_values']} damping ratios "
+            f"at fills {', '.join(f'{f:g}' for f in on['fills'])}, {', '.join(f'{a:g}' for a in on['amplitudes_g'])} g, "
+            f"{on['frequency_hz'][0]:.0f}-{on['frequency_hz'][1]:.0f} Hz; chosen by leave-one-configuration-out "
+            f"cross-validation; estimator {cal['forward_model']['estimator']}. Calibrated: posterior-predictive "
+            f"median [90% interval, scatter included]; test: the {primary} estimate.")
+    return xr.Dataset({k: ("row", v) for k, v in rows.items()}, coords={"row": np.arange(1, len(rows["label"]) + 1)},
+                      attrs={"kind": "calibration", "calibrated_on": text})
+
+
+def _format_calibration(table):
+    headers = ["mode", "ζ test (%)", "ζ a-priori (%)", "ζ calibrated (%) [90%]"]
+    rows = []
+    for i in range(table.sizes["row"]):
+        r = table.isel(row=i)
+        z = float(r["calibrated"])
+        rows.append([(str(r["label"].item()), str(r["label"].item())),
+                     (_fmt(float(r["test"]), (np.nan, np.nan), 100, 2), float(r["test"])),
+                     (_fmt(float(r["a_priori"]), (np.nan, np.nan), 100, 2), float(r["a_priori"])),
+                     (_fmt(z, (float(r["calibrated_lo"]), float(r["calibrated_hi"])), 100, 2), z)])
+    return headers, rows
+
+
 def format_table(table):
     """Return the mode table as text for rendering: ``(headers, rows)``.
 
     Each row is a list of ``(text, sort_key)`` cells; ``sort_key`` is a float (NaN
-    sorts last) or the text itself.  Damping ratios are shown in percent.
+    sorts last) or the text itself.  Damping ratios are shown in percent.  A
+    :func:`calibration_table` is formatted as its own four columns.
     """
+    if table.attrs.get("kind") == "calibration":
+        return _format_calibration(table)
     methods = [str(m) for m in table["method"].values]
     headers = ["#"]
     for m in methods:
