@@ -59,8 +59,10 @@ def interpolate(log_nodes, table, log_axes):
     Returns
     -------
     numpy.ndarray
-        ``(G, D)`` with ``G`` the flattened grid (C order); NaN wherever a NaN node is within
-        the cubic stencil (such grid points cannot explain that datum: zero likelihood).
+        ``(G, D)`` with ``G`` the flattened grid (C order).  A NaN node (no estimator gave a
+        number there) spreads through that datum's cubic spline, so the datum is NaN on much
+        of the grid: those points get zero likelihood, and if none is left the calibration
+        stops with an error (:func:`posterior`) - never a silent number.
     """
     from scipy.interpolate import RegularGridInterpolator
 

@@ -266,8 +266,9 @@ def calibrate(test, parameters=None, estimator=forward.ESTIMATORS[0], n_nodes=N_
     y, where, labels = _data(configs, rig_labels)
     points = [values(names, pt) for names in cands
               for pt in np.array(np.meshgrid(*[nodes(n, n_nodes) for n in names], indexing="ij")).reshape(len(names), -1).T]
-    cache = evaluate_all(rigs, points, workers, progress)
-    cache.update(probe)
+    neutral = _key(values((), ()))
+    cache = evaluate_all(rigs, [p for p in points if _key(p) != neutral], workers, progress)
+    cache.update(probe)  # the neutral point is a node of every candidate: evaluated once, by the probe
     fills = [c["fill"] for c in configs]
     fits = [_fit_candidate(cache, names, y, where, labels, fills, estimator, n_nodes) for names in cands]
     chosen, why = _choose(fits)
