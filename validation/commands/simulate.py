@@ -27,11 +27,11 @@ from hcdamp.validation.choices import SIMULATE_ESTIMATORS as ESTIMATORS
 from hcdamp.data.jsonio import dumps as _json_dumps
 from hcdamp.validation.choices import SIMULATE_FIDELITIES as FIDELITIES
 from hcdamp.validation.outputs import check_output
+from hcdamp.validation.overrides import apply_overrides  # noqa: F401  (re-exported: its home is validation.overrides)
 from hcdamp.validation.progress import add_progress_options, wanted
 
 #: Suffixes of ``-o``: UFF 58b (validation.simulate.UFF_SUFFIXES) or NetCDF.
 _OUTPUTS = (".uff", ".unv", ".nc", ".nc4", ".h5", ".hdf5")
-_TIMING_KEYS = ("rate_hz_per_s", "rate_oct_per_min", "duration_s")
 
 
 def register(subparsers):
@@ -61,77 +61,10 @@ def register(subparsers):
     p.add_argument("-o", "--output", help="write the recording (L2) or FRFs (L0, L1): .uff/.unv as UFF 58b, "
                                           "else NetCDF (.nc)")
     p.add_argument("--json", action="store_true", help="print one JSON document on stdout")
+    p.add_argument("--calibration", metavar="CAL.json",
+                   help="L1: calibrated damping (posterior-predictive median and 90%% interval) from hcdamp calibrate")
     add_progress_options(p)
     p.set_defaults(func=run)
-
-
-def _value(text):
-    if "/" in text:
-        return [_value(t) for t in text.split("/") if t]
-    for cast in (int, float):
-        try:
-            return cast(text)
-        except ValueError:
-            pass
-    return text
-
-
-def _parse_excitation(spec):
-    out = {}
-    for item in filter(None, (s.strip() for s in spec.split(","))):
-        key, sep, value = item.partition("=")
-        if not sep or not key.strip():
-            raise InputError(f"--excitation expects KEY=VALUE pairs separated by commas, got {item!r}")
-        out[key.strip()] = _value(value.strip())
-    return out
-
-
-def _centre(text):
-    try:
-        x, y = (float(v) for v in text.split(","))
-    except ValueError:
-        raise InputError(f"--patch expects X,Y in metres (e.g. --patch=0.47,0), got {text!r}") from None
-    return [x, y]
-
-
-def apply_overrides(d, fill=None, patches=None, n_rep=None, excitation=None, duration=None):
-    """Apply command-line overrides to a scene dict (TOML layout of :mod:`hcdamp.dem.coupling.scene`)."""
-    d = dict(d)
-    plist = [dict(p) for p in d.get("patch", [])]
-    if patches is not None:
-        template = dict(plist[0]) if plist else {}
-        plist = [dict(template, centre_m=_centre(c)) for c in patches]
-    if fill is not None:
-        if not plist:
-            plist = [{"centre_m": [0.0, 0.0]}]
-        for p in plist:
-            p["fill"] = fill
-    if n_rep is not None:
-        value = n_rep if n_rep == "auto" else _value(n_rep)
-        if not (value == "auto" or isinstance(value, int)):
-            raise InputError(f"--n-rep must be an integer or 'auto', got {n_rep!r}")
-        for p in plist:
-            p["n_rep"] = value
-    d["patch"] = plist
-    exc = dict(d.get("excitation", {}))
-    if excitation is not None:
-        new = _parse_excitation(excitation)
-        if "kind" in new and new["kind"] != exc.get("kind"):
-            exc = {k: v for k, v in exc.items() if k in ("amplitude_g",)}
-        if any(k in new for k in _TIMING_KEYS):
-            exc = {k: v for k, v in exc.items() if k not in _TIMING_KEYS}
-        exc.update(new)
-    if duration is not None:
-        if exc.get("kind") == "stepped-sine":
-            n = len(exc.get("frequencies_hz", [])) or 1
-            exc["dwell_s"] = duration / n
-        else:
-            exc = {k: v for k, v in exc.items() if k not in _TIMING_KEYS}
-            exc["duration_s"] = duration
-    d["excitation"] = exc
-    if "modes" in d and excitation is not None:
-        d["modes"] = {k: v for k, v in d["modes"].items() if k != "max_frequency_hz"}
-    return d
 
 
 def damping_like_for_like(d, scene, fidelity, modes, data, resolution_hz, estimator=None):
@@ -155,6 +88,17 @@ def damping_like_for_like(d, scene, fidelity, modes, data, resolution_hz, estima
     return like_for_like(modes, frf, bare_modes, bare_frf, fidelity, estimator)
 
 
+def _read_calibration(args):
+    """The validated ``--calibration`` file (before any work), or None."""
+    if not args.calibration:
+        return None
+    if args.fidelity != "L1":
+        raise InputError(f"--calibration applies to --fidelity L1 (the calibrated forward model), not {args.fidelity}")
+    from hcdamp.validation.calibration.calfile import read_calibration
+
+    return read_calibration(args.calibration)
+
+
 def run(args):
     if args.output:
         check_output(args.output, [args.scene, args.checkpoint], _OUTPUTS, "simulate output")
@@ -163,6 +107,7 @@ def run(args):
     from hcdamp.dem.coupling.scene import read_scene_dict, scene_from_dict
     from hcdamp.validation.simulate import run_fidelity
 
+    cal = _read_calibration(args)
     t0 = time.process_time()
     d = apply_overrides(read_scene_dict(args.scene), fill=args.fill, patches=args.patch, n_rep=args.n_rep,
                         excitation=args.excitation, duration=args.duration)
@@ -176,14 +121,21 @@ def run(args):
     modes = damping_like_for_like(d, scene, fidelity, modes, data, args.resolution, estimator)
     from hcdamp.validation.likeforlike import protocol_json
 
+    if cal is not None:
+        from hcdamp.validation.calibration.run import apply_to_modes
+
+        info["calibration"] = apply_to_modes(modes, scene, cal, args.calibration)
     out = {"fidelity": fidelity, "modes": modes, "cpu_s": time.process_time() - t0, **info,
            "protocol": protocol_json(estimator)}
     if args.json:
         print(_json_dumps(out))
     else:
         for m in modes:
-            z = "failed: " + m.get("reason", "") if m["damping_ratio"] is None else f"{m['damping_ratio']:.4f}"
-            print(f"{m.get('label', '?'):>6}  {m['frequency_hz']:9.2f} Hz  zeta ({m['estimator']}) = {z}")
+            z = m["damping_ratio"]
+            ci = m.get("damping_ratio_interval")
+            z = ("failed: " + m.get("reason", "")) if z is None else f"{z:.4f}"
+            print(f"{m.get('label', '?'):>6}  {m['frequency_hz']:9.2f} Hz  zeta ({m.get('estimator', '?')}) = {z}"
+                  + (f" [{ci[0]:.4f}, {ci[1]:.4f}]" if ci else ""))
         print(f"particle mass {out['particle_mass_kg']:.4f} kg, cpu {out['cpu_s']:.1f} s", file=sys.stderr)
         if info["plan"]["requested"] == "auto":
             print(f"fidelity {info['plan']['fidelity']} (auto): {info['plan']['reason']}", file=sys.stderr)

@@ -46,6 +46,9 @@ class ReportInputs:
         Test and model damping through the one identification protocol, per mode, side and
         estimator, with the spread and the peak-equivalent comparison
         (:func:`hcdamp.validation.likeforlike.compare`).
+    calibration : xarray.Dataset, optional
+        :func:`hcdamp.validation.report.tables.calibration_table`: test, a-priori and
+        calibrated damping side by side (``hcdamp report --calibration``).
     timings : xarray.Dataset, optional
         ``cpu_s(method)`` (s) and ``damping_error(method)`` (relative; NaN = no reference).
     sensors : xarray.Dataset, optional
@@ -80,6 +83,7 @@ class ReportInputs:
     warnings: list = field(default_factory=list)
     title: str = "hcdamp test-vs-model correlation report"
     channels: tuple = figures.PAPER_CHANNELS
+    calibration: xr.Dataset | None = None
 
 
 @dataclass
@@ -177,6 +181,10 @@ def sections(inputs):
                        f"{100 * table.attrs['match_tolerance']:.0f}% in frequency. Intervals are the methods' own "
                        "confidence intervals. Δf = (test − model)/model of the primary method.",
                        table=table))
+
+    if inputs.calibration is not None:
+        out.append(Section("calibration", "Damping: test, a-priori model and calibrated model",
+                           inputs.calibration.attrs["calibrated_on"], table=inputs.calibration))
 
     if inputs.correlation is not None and inputs.model_modes is not None:
         mm = inputs.model_modes
