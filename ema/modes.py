@@ -271,11 +271,11 @@ def _read_55_sets(path):
     per node (translations and rotations), which hcdamp writes.  Fixed-width fields
     (records 6-7: I10, record 8 and the values: E13.5) as in the dataset's description.
     """
-    from hcdamp.ema.uff import _mapped, scan_blocks  # the file scanner of ema.uff
+    from hcdamp.ema.uff_blocks import mapped, scan_blocks  # the file scanner of the UFF readers
 
     out = []
     source = str(path)
-    with _mapped(path) as mm:
+    with mapped(path) as mm:
         blocks = [b for b in scan_blocks(mm, source) if b["type"] == 55]
         texts = [bytes(mm[b["start"]:b["end"]]).decode("latin-1") for b in blocks]
     for b, text in zip(blocks, texts):

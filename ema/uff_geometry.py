@@ -34,7 +34,7 @@ from pyuff.datasets.dataset_2411 import _extract2411
 from pyuff.datasets.dataset_2420 import _extract2420
 
 from hcdamp.data.errors import InputError
-from hcdamp.ema import uff as _uff
+from hcdamp.ema.uff_blocks import direction_name, mapped, parse_block, read_uff_headers, scan_blocks, unit_system
 
 _EXTRACT = {15: _extract15, 18: _extract18, 2411: _extract2411, 2420: _extract2420}
 _AXES = {"X": 0, "Y": 1, "Z": 2}
@@ -43,7 +43,7 @@ _AXES = {"X": 0, "Y": 1, "Z": 2}
 def _blocks(mm, source, kinds):
     """Parsed datasets of the given types, in file order."""
     out = []
-    for b in _uff.scan_blocks(mm, source):
+    for b in scan_blocks(mm, source):
         if b["type"] not in kinds:
             continue
         text = bytes(mm[b["start"]:b["end"]]).decode("utf-8", errors="replace")
@@ -121,10 +121,10 @@ def read_nodes_uff(path):
         No dataset 15 or 2411, or a coordinate system that is not supported.
     """
     source = str(path)
-    with _uff._mapped(path) as mm:
+    with mapped(path) as mm:
         sets = _blocks(mm, source, set(_EXTRACT))
-        headers = [_uff._parse(b, mm, source) for b in _uff.scan_blocks(mm, source) if b["type"] == 164]
-    system = _uff._unit_system(headers)
+        headers = [parse_block(b, mm, source) for b in scan_blocks(mm, source) if b["type"] == 164]
+    system = unit_system(headers)
     nodes = [d for d in sets if d["type"] in (15, 2411)]
     if not nodes:
         raise InputError(f"{source}: no node coordinates (dataset 15 or 2411)")
@@ -145,7 +145,7 @@ def read_nodes_uff(path):
 
 def _global_direction(rotation, code):
     """Global name ("+Z", "-X", "skew") of a 58 direction code in a node's displacement system."""
-    name = _uff._direction(code)
+    name = direction_name(code)
     if not name:
         return ""
     sign = -1.0 if name.startswith("-") else 1.0
@@ -181,7 +181,7 @@ def read_sensors_uff(path):
     geo = read_nodes_uff(path)
     index = {int(n): i for i, n in enumerate(geo["node"])}
     dofs = []
-    for h in _uff.read_uff_headers(path):
+    for h in read_uff_headers(path):
         if h["type"] == 58:
             key = (int(h["rsp_node"]), int(h["rsp_dir"]))
             if key not in dofs:
@@ -195,7 +195,7 @@ def read_sensors_uff(path):
     names, rows, dirs = [], [], []
     for node, code in dofs:
         i = index[node]
-        names.append(f"{node}{_uff._direction(code).lstrip('+')}")
+        names.append(f"{node}{direction_name(code).lstrip('+')}")
         rows.append(i)
         dirs.append(_global_direction(geo["rotation"][i], code))
     xyz = geo["xyz"][rows]

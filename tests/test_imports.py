@@ -81,10 +81,10 @@ def _one_circle(graph, component):
     return " -> ".join(best or component)
 
 
-#: Circles outside ``dem`` that another change removes (``ema`` is not edited with the simulator's
-#: layering).  Each must still be a circle (the test fails when it is gone, so the entry is
-#: removed with it) and no other circle is tolerated.
-KNOWN_CIRCLES = [["hcdamp.ema.uff", "hcdamp.ema.uff_geometry"]]
+#: Circles tolerated for now, each with the change that removes it (empty: none is).  Each entry
+#: must still be a circle (the test fails when it is gone, so the entry is removed with it) and
+#: no other circle is tolerated.
+KNOWN_CIRCLES = []
 
 
 @pytest.fixture(scope="module")
