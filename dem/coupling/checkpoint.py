@@ -17,7 +17,6 @@ is complete.  A killed writer leaves at most its temporary file, which
 import hashlib
 import os
 from pathlib import Path
-import time
 import zipfile
 
 import numpy as np
@@ -26,9 +25,6 @@ from hcdamp.data.atomic import atomic_path
 from hcdamp.data.errors import InputError
 
 FORMAT = "hcdamp-checkpoint-1"
-#: Environment variable (seconds) that holds a written temporary file before its rename:
-#: the window in which a test kills the writer (never set in production).
-TEST_WRITE_DELAY_ENV = "HCDAMP_TEST_CHECKPOINT_DELAY_S"
 
 
 def fingerprint(text):
@@ -53,9 +49,6 @@ def save_checkpoint(path, fingerprint_hex, arrays):
             np.savez(fh, _format=np.array(FORMAT), _fingerprint=np.array(fingerprint_hex), **arrays)
             fh.flush()
             os.fsync(fh.fileno())
-        delay = float(os.environ.get(TEST_WRITE_DELAY_ENV, 0) or 0)
-        if delay > 0:
-            time.sleep(delay)
     _fsync_folder(Path(path).parent)
 
 

@@ -11,7 +11,6 @@ triggered by chunk count and by wall time.
 """
 
 import json
-import os
 import signal
 import subprocess
 import sys
@@ -21,7 +20,7 @@ import numpy as np
 import pytest
 
 from hcdamp.data.errors import InputError
-from hcdamp.dem.coupling.checkpoint import TEST_WRITE_DELAY_ENV, load_checkpoint, save_checkpoint, stale_temporaries
+from hcdamp.dem.coupling.checkpoint import load_checkpoint, save_checkpoint, stale_temporaries
 from hcdamp.dem.coupling.scene import scene_from_dict
 from hcdamp.dem.coupling.transient import run_fingerprint, simulate_l2
 
@@ -34,26 +33,40 @@ SCENE = {
     "particles": {"settle_s": 0.002, "run_in_cycles": 2},
 }
 
+#: The run in its own process.  With a hold (argument 4, seconds > 0) every checkpoint write
+#: sleeps inside ``np.savez`` (which :func:`~hcdamp.dem.coupling.checkpoint.save_checkpoint`
+#: calls), after the state went into the temporary file and before its flush and rename: the
+#: window in which a test kills the writer mid-write (patched here, in the driver process: the
+#: package has no test hook).
 DRIVER = """
-import json, sys, warnings
+import json, sys, time, warnings
 import numpy as np
 warnings.simplefilter("ignore")
 from hcdamp.dem.coupling.scene import scene_from_dict
 from hcdamp.dem.coupling.transient import run_fingerprint, simulate_l2
-scene, out, kw = json.loads(sys.argv[1]), sys.argv[2], json.loads(sys.argv[3])
+scene, out, kw, hold_s = json.loads(sys.argv[1]), sys.argv[2], json.loads(sys.argv[3]), float(sys.argv[4])
+if hold_s > 0:
+    savez = np.savez
+    def held_savez(*args, **kwargs):
+        savez(*args, **kwargs)
+        time.sleep(hold_s)
+    np.savez = held_savez  # only save_checkpoint calls np.savez in a run
 rec = simulate_l2(scene_from_dict(scene), progress=False, **kw)
 if rec is not None:
     np.save(out, rec.accel.values)
 """
 
 
-def _start(tmp_path, name, env=None, **kw):
-    """A simulate_l2 run of SCENE in its own process; its recording goes to tmp_path/name.npy."""
+def _start(tmp_path, name, hold_s=0.0, **kw):
+    """A simulate_l2 run of SCENE in its own process; its recording goes to tmp_path/name.npy.
+
+    `hold_s` (s) holds every checkpoint write that long inside the write (see :data:`DRIVER`).
+    """
     script = tmp_path / "driver.py"
     script.write_text(DRIVER)
     out = tmp_path / f"{name}.npy"
-    return subprocess.Popen([sys.executable, str(script), json.dumps(SCENE), str(out), json.dumps(kw)],
-                            env=dict(os.environ, **(env or {})), stderr=subprocess.PIPE, text=True), out
+    return subprocess.Popen([sys.executable, str(script), json.dumps(SCENE), str(out), json.dumps(kw),
+                             str(hold_s)], stderr=subprocess.PIPE, text=True), out
 
 
 def _run(tmp_path, name, **kw):
@@ -85,8 +98,8 @@ def _first_departure(a, b):
 @pytest.mark.slow
 def test_killed_during_a_checkpoint_write_resumes_to_the_identical_recording(tmp_path, reference):
     ckpt = tmp_path / "run.ckpt.npz"
-    # every chunk checkpoints; each finished temporary file is held 1 s before its rename
-    proc, _ = _start(tmp_path, "killed", env={TEST_WRITE_DELAY_ENV: "1.0"}, checkpoint=str(ckpt),
+    # every chunk checkpoints; each write is held 1 s after the state went into its temporary file
+    proc, _ = _start(tmp_path, "killed", hold_s=1.0, checkpoint=str(ckpt),
                      checkpoint_every_chunks=1, checkpoint_every_s=1e9)
     _wait_for(ckpt.exists, proc)  # the first checkpoint is in place
     _wait_for(lambda: bool(stale_temporaries(ckpt)), proc)  # the second is being written
