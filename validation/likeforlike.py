@@ -42,11 +42,10 @@ BOOTSTRAP = {"L0": protocol.N_BOOTSTRAP, "L1": protocol.N_BOOTSTRAP, "L2": 40}
 def l2_frf(scene, recording, resolution_hz):
     """The virtual recording's FRFs, estimated as :func:`hcdamp.validation.simulate.run_fidelity` does for L2."""
     from hcdamp.ema.frf import estimate_frf
-    from hcdamp.validation.simulate import _band, _dwells
+    from hcdamp.dem.coupling.excitation import band, dwell_table
 
     exc = scene.excitation
-    dwells = _dwells(exc) if exc.kind == "stepped-sine" else None
-    return estimate_frf(recording, reference="base", resolution=resolution_hz, band=_band(exc), dwells=dwells)
+    return estimate_frf(recording, reference="base", resolution=resolution_hz, band=band(exc), dwells=dwell_table(exc))
 
 
 def like_for_like(modes, frf, bare_modes, bare_frf, fidelity, estimator=None):

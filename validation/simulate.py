@@ -20,6 +20,7 @@ import numpy as np
 
 from hcdamp.data.atomic import write_netcdf
 from hcdamp.data.errors import InputError
+from hcdamp.dem.coupling.excitation import band, dwell_table
 from hcdamp.dem.coupling.simulate import excited_modes  # noqa: F401  (re-exported: its home is dem.coupling.simulate)
 
 #: Levels of :func:`run_fidelity`; "auto" is the plan's choice (:func:`hcdamp.dem.coupling.plan.choose_fidelity`).
@@ -79,22 +80,6 @@ def representation(scene, fidelity, data=None):
     return out
 
 
-def _band(exc):
-    """The identification band of an excitation, Hz."""
-    if exc.kind == "stepped-sine":
-        return min(exc.frequencies_hz), max(exc.frequencies_hz)
-    return tuple(sorted((exc.f0_hz, exc.f1_hz)))
-
-
-def _dwells(exc):
-    """The dwell schedule of a stepped-sine excitation in ema's form (times from the recording's start)."""
-    from hcdamp.dem.coupling.excitation import dwell_schedule
-
-    d = dwell_schedule(exc)
-    return {"frequency_hz": d["dwell_frequencies_hz"], "start_s": d["dwell_starts_s"],
-            "duration_s": d["dwell_durations_s"]}
-
-
 def l2_identification_problem(scene, resolution_hz):
     """Why the virtual recording of an L2 run of `scene` could not be identified, before simulating it.
 
@@ -113,10 +98,10 @@ def l2_identification_problem(scene, resolution_hz):
     from hcdamp.ema.modal import MIN_LINES
 
     exc = scene.excitation
-    lo, hi = _band(exc)
+    lo, hi = band(exc)
     if exc.kind == "stepped-sine":
         try:
-            dwell.check_schedule(_dwells(exc), scene.fs, where="stepped-sine excitation")
+            dwell.check_schedule(dwell_table(exc), scene.fs, where="stepped-sine excitation")
         except InputError as error:
             return str(error)
         n_lines = len(set(exc.frequencies_hz))
@@ -307,8 +292,7 @@ def _identify_l2_frf(scene, rec, resolution_hz, method):
 
     exc = scene.excitation
     # a stepped sine is estimated per dwell (the scene's schedule: the recording starts with the excitation)
-    dwells = _dwells(exc) if exc.kind == "stepped-sine" else None
-    frf = estimate_frf(rec, reference="base", resolution=resolution_hz, band=_band(exc), dwells=dwells)
+    frf = estimate_frf(rec, reference="base", resolution=resolution_hz, band=band(exc), dwells=dwell_table(exc))
     found = identify(frf, method=method)
     plate, l0 = loaded_modes(scene)
     sensors = scene.sensor_table()

@@ -110,6 +110,35 @@ def dwell_schedule(exc):
             "dwell_durations_s": np.full(n, float(exc.dwell_s))}
 
 
+def band(exc):
+    """The excitation's frequency band ``(low, high)``, Hz: a stepped sine's lowest and highest dwell
+    frequency, a sweep's or a random band's ends (in either order of ``f0_hz``, ``f1_hz``)."""
+    if exc.kind == "stepped-sine":
+        return float(min(exc.frequencies_hz)), float(max(exc.frequencies_hz))
+    lo, hi = sorted((exc.f0_hz, exc.f1_hz))
+    return float(lo), float(hi)
+
+
+def band_lines(exc, resolution_hz):
+    """The FRF lines of the excitation's band, Hz: a stepped sine's own frequencies (sorted, once
+    each), else ``low, low + resolution_hz, ...`` up to ``high`` (:func:`band`)."""
+    if exc.kind == "stepped-sine":
+        return np.unique(np.asarray(exc.frequencies_hz, float))
+    lo, hi = band(exc)
+    return np.arange(lo, hi + resolution_hz / 2, resolution_hz)
+
+
+def dwell_table(exc):
+    """The dwell schedule of a stepped sine in the form the EMA's sine-dwell FRF takes (``dwells=`` of
+    :func:`hcdamp.ema.frf.estimate_frf`): ``frequency_hz`` (Hz), ``start_s`` and ``duration_s`` (s, from
+    the recording's start), as :func:`dwell_schedule`; None for the other kinds."""
+    if exc.kind != "stepped-sine":
+        return None
+    d = dwell_schedule(exc)
+    return {"frequency_hz": d["dwell_frequencies_hz"], "start_s": d["dwell_starts_s"],
+            "duration_s": d["dwell_durations_s"]}
+
+
 def instantaneous_frequency(exc, t):
     """Excitation frequency at times `t`, Hz (NaN for random excitation)."""
     t = np.clip(np.asarray(t, dtype=float), 0.0, exc.duration_s)

@@ -43,6 +43,7 @@ import numpy as np
 
 from hcdamp.data.constants import G
 from hcdamp.data.errors import InputError
+from hcdamp.dem.coupling.excitation import band_lines
 from hcdamp.dem.coupling.modal import modal_plate, point_rows
 
 #: Fidelities :func:`plan` accepts (``"auto"``: :func:`choose_fidelity`).
@@ -221,14 +222,6 @@ class _Modal:
         return self.plate
 
 
-def _band(scene):
-    exc = scene.excitation
-    if exc.kind == "stepped-sine":
-        return np.unique(np.asarray(exc.frequencies_hz, float))
-    lo, hi = sorted((exc.f0_hz, exc.f1_hz))
-    return np.arange(lo, hi + CHECK_RESOLUTION_HZ / 2, CHECK_RESOLUTION_HZ)
-
-
 def cell_acceleration(scene, plate, points):
     """Peak cell acceleration (g) at `points` over the excitation band, particles rigidly attached (L0).
 
@@ -242,7 +235,7 @@ def cell_acceleration(scene, plate, points):
     from hcdamp.dem.coupling.lumped import loaded_modes, transmissibility
 
     _, l0 = loaded_modes(scene, plate)
-    f = _band(scene)
+    f = band_lines(scene.excitation, CHECK_RESOLUTION_HZ)
     rows = point_rows(plate, l0, points["x"].values, points["y"].values)[:, 0, :]
     amp = scene.excitation.amplitude_g * (RANDOM_PEAK_FACTOR if scene.excitation.kind == "random" else 1.0)
     return f, np.abs(transmissibility(l0, rows, f)) * amp

@@ -21,6 +21,7 @@ import numpy as np
 
 from hcdamp.data.datasets.simulation import make_simulation
 from hcdamp.data.errors import InputError
+from hcdamp.dem.coupling.excitation import band_lines
 from hcdamp.dem.coupling.plan import plan as make_plan
 
 #: Why an L2 result without an identification has no modes or FRFs.
@@ -44,15 +45,6 @@ def excited_modes(modes, labels):
             out.append({"frequency_hz": float(modes.frequency.values[k]),
                         "damping_ratio": float(modes.damping_ratio.values[k]), "label": label})
     return sorted(out, key=lambda m: m["frequency_hz"])
-
-
-def band(scene, resolution_hz):
-    """The FRF lines of `scene`'s excitation band, Hz (a stepped sine: its own frequencies)."""
-    exc = scene.excitation
-    if exc.kind == "stepped-sine":
-        return np.unique(np.asarray(exc.frequencies_hz, float))
-    lo, hi = sorted((exc.f0_hz, exc.f1_hz))
-    return np.arange(lo, hi + resolution_hz / 2, resolution_hz)
 
 
 def simulate(scene, fidelity="auto", *, harmonics=None, resolution_hz=0.5, plan=None, identify=None, **l2):
@@ -123,7 +115,7 @@ def run_plan(p, *, resolution_hz=0.5, identify=None, **l2):
             return None, None
         mass = native.attrs.get("particle_mass_kg", sum(scene.particle_mass_kg(q) for q in scene.patches))
         if identify is None:
-            freq = band(scene, resolution_hz)
+            freq = band_lines(scene.excitation, resolution_hz)
             H = np.full((freq.size, sensors.sizes["channel"]), np.nan + 0j)
             modes = [{"label": lab, "frequency_hz": None, "damping_ratio": None, "reason": L2_NOT_IDENTIFIED}
                      for lab in labels]

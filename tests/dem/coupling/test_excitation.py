@@ -3,7 +3,8 @@
 import numpy as np
 import pytest
 
-from hcdamp.dem.coupling.excitation import base_acceleration, instantaneous_frequency, onset_time, random_grid
+from hcdamp.dem.coupling.excitation import (band, band_lines, base_acceleration, dwell_table, instantaneous_frequency,
+                                            onset_time, random_grid)
 from hcdamp.dem.coupling.scene import G, Excitation
 
 
@@ -42,3 +43,21 @@ def test_random_is_band_limited_with_rms(rng_seed):
     assert spec[(f < 95) | (f > 505)].sum() < 1e-20 * spec.sum()
     t = np.arange(1000) / 12800.0
     assert np.allclose(base_acceleration(exc, t, grid, 12800.0), grid[:1000], rtol=1e-9, atol=1e-12)
+
+
+def test_band_lines_and_dwell_table_follow_the_signal():
+    """One band for the simulator's lines and the EMA's identification: the frequencies the signal runs at."""
+    down = Excitation(kind="linear-sweep", amplitude_g=0.5, f0_hz=400.0, f1_hz=100.0, duration_s=2.0)
+    t = np.linspace(0.0, 2.0, 201)
+    assert band(down) == (100.0, 400.0) == (instantaneous_frequency(down, t).min(), instantaneous_frequency(down, t).max())
+    lines = band_lines(down, 0.5)
+    assert lines[0] == 100.0 and lines[-1] == pytest.approx(400.0) and np.allclose(np.diff(lines), 0.5)
+    assert dwell_table(down) is None
+    steps = Excitation(kind="stepped-sine", amplitude_g=1.0, frequencies_hz=(150.0, 100.0, 150.0), dwell_s=0.5,
+                       duration_s=1.5)
+    assert band(steps) == (100.0, 150.0)
+    assert list(band_lines(steps, 0.5)) == [100.0, 150.0]  # its own frequencies, once each
+    d = dwell_table(steps)
+    mid = d["start_s"] + d["duration_s"] / 2
+    assert np.array_equal(instantaneous_frequency(steps, mid), d["frequency_hz"])
+    assert d["start_s"][-1] + d["duration_s"][-1] == pytest.approx(steps.duration_s)
