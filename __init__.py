@@ -15,10 +15,15 @@ top-level folders (a setuptools ``package-dir`` mapping, see ``pyproject.toml``)
 ``hcdamp.validation``
     the command line, the report, studies (top layer).
 
-``ema``, ``expansion`` and ``dem`` never import one another. Importing ``hcdamp`` loads none
-of them (the command line starts fast); import the subpackage you use.
+``ema``, ``expansion`` and ``dem`` never import one another.  Each subpackage offers a curated
+namespace (its ``__all__``: ``hcdamp.ema.estimate_frf``, ``hcdamp.dem.coupling.simulate``, ...), and
+every name, subpackages included, is loaded on first use (:mod:`hcdamp.data._lazy`): importing
+``hcdamp`` loads none of numpy, scipy or xarray (the command line starts fast).
 """
+
+from hcdamp.data._lazy import attach
 
 __version__ = "0.1.0"
 
-__all__ = ["__version__"]
+__getattr__, __dir__, __all__ = attach(__name__, {"": ["data", "dem", "ema", "expansion", "validation"]})
+__all__ = ["__version__", *__all__]

@@ -3,7 +3,7 @@
 Takes any :class:`hcdamp.data.femodel.FEModel` (M, K over the free DOFs + DOF table) -- the
 built-in plate, MatrixMarket, ANSYS -- never builds one (no import of dem or ema).
 
-Public API (SI units):
+Public API (SI units; loaded on first use, :mod:`hcdamp.data._lazy`):
 
 ``map_sensors(dofs, sensors, outline=None) -> SensorMap``  (expansion.sensors)
     Sensor rows C (phi_sensor = C phi) through bilinear (tensor grid) or Delaunay-linear
@@ -22,30 +22,14 @@ Lower level: ``eliminate(K, M, C)`` (expansion.constraint), ``ems``/``transfer``
 (expansion.ems), ``serep``/``auto_basis``/``mdre`` (expansion.serep), ``static``.
 """
 
-from hcdamp.expansion.correlate import comac, correlate, mac, orthogonality, pair_modes
-from hcdamp.expansion.diagnostics import noise_gain, pinned_modes
-from hcdamp.expansion.expand import METHODS, expand
-from hcdamp.expansion.femodes import fe_modes
-from hcdamp.expansion.measured import measured_modes, real_shapes
-from hcdamp.expansion.placement import check_layout, effective_independence
-from hcdamp.expansion.sensors import SensorMap, map_sensors, read_sensor_table
+from hcdamp.data._lazy import attach
 
-__all__ = [
-    "METHODS",
-    "SensorMap",
-    "check_layout",
-    "comac",
-    "correlate",
-    "effective_independence",
-    "expand",
-    "fe_modes",
-    "mac",
-    "map_sensors",
-    "measured_modes",
-    "noise_gain",
-    "orthogonality",
-    "pair_modes",
-    "pinned_modes",
-    "read_sensor_table",
-    "real_shapes",
-]
+__getattr__, __dir__, __all__ = attach(__name__, {
+    "correlate": ["comac", "correlate", "mac", "orthogonality", "pair_modes"],
+    "diagnostics": ["noise_gain", "pinned_modes"],
+    "expand": ["METHODS", "expand"],
+    "femodes": ["fe_modes"],
+    "measured": ["measured_modes", "real_shapes"],
+    "placement": ["check_layout", "effective_independence"],
+    "sensors": ["SensorMap", "map_sensors", "read_sensor_table"],
+})

@@ -28,6 +28,7 @@ from hcdamp.expansion.aliasing import basis_aliasing, identify, shape_check
 from hcdamp.expansion.serep import auto_basis, mdre, serep
 from hcdamp.expansion.static import static
 
+#: Expansion methods of :func:`expand` ("auto" chooses per mode and says why).
 METHODS = ("auto", "ems", "serep", "static")
 SEREP_REDUNDANCY = 2  # sensors per SEREP basis mode (auto basis)
 PINNED_BAND = 1.5  # pinned spectrum computed up to this x the highest measured frequency

@@ -1,6 +1,6 @@
 """The honeycomb sandwich plate: MITC4 Mindlin-Reissner FE model, modes, updating, FE I/O.
 
-Public API (SI units; plate frame with origin at the centre, X along L, Y along W;
+Public API (SI units, loaded on first use, :mod:`hcdamp.data._lazy`; plate frame with origin at the centre, X along L, Y along W;
 DOFs UZ, ROTX, ROTY per node, right-handed, thin limit ROTX = +dw/dy, ROTY = -dw/dx;
 nodes numbered from 0 row by row, global DOF ``3 * node + (0, 1, 2)``):
 
@@ -31,32 +31,14 @@ edge_rotational_stiffness=None, bounds_factor=4.0) -> UpdateResult``
     FE model exchange (``M.mtx``, ``K.mtx``, ``dofs.csv``; ANSYS ``.full``).
 """
 
-from hcdamp.dem.plate.feio import read_ansys_full, read_matrix_market, write_matrix_market
-from hcdamp.dem.plate.interp import PointOperator, point_operator
-from hcdamp.dem.plate.mesh import Mesh, parse_mesh_spec, rectangular_mesh
-from hcdamp.dem.plate.model import DEFAULT_MESH, SCALED_PARTS, Plate, box_scale, build_plate
-from hcdamp.dem.plate.modes import solve_eigen, solve_modes
-from hcdamp.dem.plate.section import Section, sandwich_section
-from hcdamp.dem.plate.update import UpdateResult, update_plate
+from hcdamp.data._lazy import attach
 
-__all__ = [
-    "DEFAULT_MESH",
-    "Mesh",
-    "Plate",
-    "PointOperator",
-    "SCALED_PARTS",
-    "Section",
-    "UpdateResult",
-    "box_scale",
-    "build_plate",
-    "parse_mesh_spec",
-    "point_operator",
-    "read_ansys_full",
-    "read_matrix_market",
-    "rectangular_mesh",
-    "sandwich_section",
-    "solve_eigen",
-    "solve_modes",
-    "update_plate",
-    "write_matrix_market",
-]
+__getattr__, __dir__, __all__ = attach(__name__, {
+    "feio": ["read_ansys_full", "read_matrix_market", "write_matrix_market"],
+    "interp": ["PointOperator", "point_operator"],
+    "mesh": ["Mesh", "parse_mesh_spec", "rectangular_mesh"],
+    "model": ["DEFAULT_MESH", "SCALED_PARTS", "Plate", "box_scale", "build_plate"],
+    "modes": ["solve_eigen", "solve_modes"],
+    "section": ["Section", "sandwich_section"],
+    "update": ["UpdateResult", "update_plate"],
+})

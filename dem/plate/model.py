@@ -42,8 +42,10 @@ from hcdamp.dem.plate.mesh import Mesh, model_bytes, parse_mesh_spec, rectangula
 from hcdamp.dem.plate.mitc4 import DOFS_PER_NODE, ROTX, ROTY, UZ, Assembler, element_matrices
 from hcdamp.dem.plate.section import Section, sandwich_section
 
+#: Default mesh of :func:`build_plate`: first 12 frequencies within 0.17% of converged.
 DEFAULT_MESH = "112x104"
-SCALED_PARTS = ("bending", "shear_x", "shear_y", "mass")  # keys of build_plate's element_scale
+#: Parts of the section :func:`build_plate`'s ``element_scale`` scales (its keys).
+SCALED_PARTS = ("bending", "shear_x", "shear_y", "mass")
 
 
 @dataclass
