@@ -49,6 +49,47 @@ def l2_frf(scene, recording, resolution_hz):
     return estimate_frf(recording, reference="base", resolution=resolution_hz, band=_band(exc), dwells=dwells)
 
 
+def like_for_like_run(scene, fidelity, modes, data, resolution_hz, estimator=None, bare_scene=None):
+    """:func:`like_for_like` of one run, with its bare plate run here (what ``hcdamp simulate`` and ``hcdamp sweep`` do).
+
+    The bare plate is `bare_scene` (default: `scene` with every patch at fill 0), run at L1
+    for an L1 run and at L0 otherwise (linear either way; L0 takes any excitation); a run
+    with no particles at L0 or L1 is its own bare plate.
+
+    Parameters
+    ----------
+    scene : dem.coupling.scene.Scene
+        The scene that was run.
+    fidelity : {"L0", "L1", "L2"}
+        The level that was run (``auto`` resolved; L1 with the second harmonic is ``"L1"``).
+    modes : list of dict
+        The run's modes (``frequency_hz``, ``damping_ratio``, ``label``).
+    data : xarray.Dataset
+        The run's FRFs (L0, L1) or its recording (L2).
+    resolution_hz : float
+        FRF line spacing of the run and of the bare plate's run, Hz.
+    estimator : str, optional
+        Of :data:`ESTIMATORS`: what ``damping_ratio`` reports (default :data:`DEFAULT_ESTIMATOR`).
+    bare_scene : dem.coupling.scene.Scene, optional
+        The bare plate's scene.
+
+    Returns
+    -------
+    list of dict
+        :func:`like_for_like`'s.
+    """
+    from hcdamp.validation.simulate import run_fidelity
+
+    frf = l2_frf(scene, data, resolution_hz) if fidelity == "L2" else data
+    if fidelity != "L2" and not any(p.particles_per_cell > 0 for p in scene.patches):
+        bare_modes, bare_frf = modes, data
+    else:
+        bare_scene = scene.with_fill(0.0) if bare_scene is None else bare_scene
+        bare_modes, bare_frf, _ = run_fidelity(bare_scene, "L1" if fidelity == "L1" else "L0",
+                                               resolution_hz=resolution_hz, progress=False)
+    return like_for_like(modes, frf, bare_modes, bare_frf, fidelity, estimator)
+
+
 def like_for_like(modes, frf, bare_modes, bare_frf, fidelity, estimator=None):
     """Per mode: the damping by every estimator, the spread, the peak transmissibilities; `damping_ratio` chosen.
 

@@ -8,9 +8,16 @@ is skipped, so a killed sweep resumes where it stopped.  The case files are comb
 into one xarray Dataset over ``case`` (modal frequency and damping of the excited
 modes, the particle mass acting on the plate, cost).
 
-L1 cases identify damping from their FRFs like a test (:func:`hcdamp.ema.modal.identify`,
-half-power by default), beside the harmonic-balance solution's own linearised value
-(``damping_ratio_hb``); the level ``L1-2h`` is L1 with the cells' second harmonic.
+Every case's damping is like for like, as ``hcdamp simulate --json``'s
+(:func:`hcdamp.validation.likeforlike.like_for_like_run`: the one identification protocol
+of :mod:`hcdamp.ema.protocol` on the case's FRFs at the sensors, and the bare plate for the
+peak-equivalent damping): per mode ``damping_by_estimator`` (mode x estimator: half-power,
+circle, LSCF, linearised), ``identification_spread`` (and relative), ``zeta_peak_equivalent``
+at the ``peak_sensor``, and the case attr ``likeforlike_json`` with every key of
+``hcdamp simulate --json``'s modes.  ``damping_ratio`` is the half-power value (the source
+paper's method; NaN when it failed, with ``ema_note``); L1 keeps the harmonic-balance
+solution's own linearised value as ``damping_ratio_hb``.  The level ``L1-2h`` is L1 with
+the cells' second harmonic.
 """
 
 import hashlib
@@ -34,6 +41,10 @@ from hcdamp.data.jsonio import dumps as _json_dumps
 #: (:func:`hcdamp.dem.coupling.plan.plan`; case attrs ``planned_fidelity``, ``plan_reason``).
 FIDELITIES = ("L0", "L1", "L1-2h", "L2", "auto")
 CASE_SCHEMA = "sweep_case"
+#: Version of the case files; 2 adds the like-for-like damping (a version-1 file is run again, not resumed).
+CASE_SCHEMA_VERSION = 2
+#: FRF line spacing of the cases and of their bare plates, Hz (the simulator's default).
+RESOLUTION_HZ = 0.5
 
 
 #: This process's solved modal plates (a dask worker keeps its own): an explicit, bounded cache object
@@ -163,12 +174,13 @@ def run_case(scene, fidelity, path):
     else:
         level = fidelity
     if level in ("L1", "L1-2h"):
-        ds, _ = l1_case(scene, harmonics=2 if level == "L1-2h" else 1)
+        ds, data = l1_case(scene, ema_method=None, harmonics=2 if level == "L1-2h" else 1)
     else:
-        ds = _other_fidelity(scene, level)
+        ds, data = _other_fidelity(scene, level)
+    ds = add_like_for_like(ds, scene, "L1" if level == "L1-2h" else level, data)
     ds.attrs.update(planned)
     ds.attrs.update(
-        schema=CASE_SCHEMA, schema_version=1, case_id=_case_id(scene, fidelity), complete=1,
+        schema=CASE_SCHEMA, schema_version=CASE_SCHEMA_VERSION, case_id=_case_id(scene, fidelity), complete=1,
         fill_fraction=float(scene.patches[0].fill) if scene.patches else 0.0,
         patches=_json_dumps([list(p.centre) for p in scene.patches]),
     )
@@ -176,12 +188,92 @@ def run_case(scene, fidelity, path):
     return str(path)
 
 
+def add_like_for_like(ds, scene, fidelity, data):
+    """The case `ds` with the like-for-like damping of its modes (module docstring).
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A case over ``mode`` (``frequency``, ``damping_ratio`` - the model's own value -
+        ``label``), from :func:`l1_case` or :func:`_other_fidelity`.
+    scene : dem.coupling.scene.Scene
+    fidelity : {"L0", "L1", "L2"}
+        The level run (L1 with the second harmonic is ``"L1"``).
+    data : xarray.Dataset
+        The case's FRFs (L0, L1) or recording (L2).
+
+    Returns
+    -------
+    xarray.Dataset
+        `ds` with ``damping_by_estimator``, ``damping_by_estimator_reason`` (mode x
+        estimator), ``frequency_ema``, ``ema_note``, ``identification_spread``,
+        ``identification_spread_relative``, ``zeta_peak_equivalent``, ``peak_sensor`` (mode),
+        ``damping_ratio`` the half-power value, attr ``likeforlike_json``.
+    """
+    from hcdamp.validation.likeforlike import DEFAULT_ESTIMATOR, ESTIMATORS, like_for_like_run, protocol_json
+
+    cpu0 = time.process_time()
+    labels = [str(v) for v in ds["label"].values]
+    freq, own = ds["frequency"].values, ds["damping_ratio"].values
+    rows = [k for k in range(len(labels)) if np.isfinite(freq[k])]  # a mode the run did not find has no band
+    modes = [{"frequency_hz": float(freq[k]), "label": labels[k],
+              "damping_ratio": float(own[k]) if np.isfinite(own[k]) else None} for k in rows]
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        found = like_for_like_run(scene, fidelity, modes, data, RESOLUTION_HZ)
+    M, E = len(labels), len(ESTIMATORS)
+    zeta, why = np.full((M, E), np.nan), np.full((M, E), "the run found no mode with this label", dtype=object)
+    f_ema, note = np.full(M, np.nan), np.full(M, "the run found no mode with this label", dtype=object)
+    spread, rel, z_eq = np.full(M, np.nan), np.full(M, np.nan), np.full(M, np.nan)
+    sensor = np.full(M, "", dtype=object)
+    for k, m in zip(rows, found):
+        for j, est in enumerate(ESTIMATORS):
+            v = m["damping_by_estimator"][est]
+            zeta[k, j] = np.nan if v is None else v
+            why[k, j] = m["damping_by_estimator_reason"].get(est, "") if v is None else ""
+        f = m["frequency_by_estimator"].get(DEFAULT_ESTIMATOR)
+        f_ema[k] = np.nan if f is None else f
+        note[k] = m["damping_by_estimator_reason"].get(DEFAULT_ESTIMATOR, "")
+        spread[k] = np.nan if m["identification_spread"] is None else m["identification_spread"]
+        rel[k] = np.nan if m["identification_spread_relative"] is None else m["identification_spread_relative"]
+        sensor[k] = m["peak_sensor"] or ""
+        z = m["zeta_peak_equivalent"].get(m["peak_sensor"]) if m["peak_sensor"] else None
+        z_eq[k] = np.nan if z is None else z
+    ds = ds.assign_coords(estimator=list(ESTIMATORS))
+    ds["damping_by_estimator"] = (("mode", "estimator"), zeta,
+                                  {"units": "1", "method": "hcdamp.ema.protocol on the case's FRFs; linearised: "
+                                                           "the model's own value"})
+    ds["damping_by_estimator_reason"] = (("mode", "estimator"), why)
+    ds["damping_ratio"] = ("mode", zeta[:, ESTIMATORS.index(DEFAULT_ESTIMATOR)],
+                           {"units": "1", "method": f"{DEFAULT_ESTIMATOR} (hcdamp.ema.protocol) of the case's FRFs"})
+    ds["frequency_ema"] = ("mode", f_ema, {"units": "Hz", "method": f"{DEFAULT_ESTIMATOR} (hcdamp.ema.protocol)"})
+    ds["ema_note"] = ("mode", note)
+    ds["identification_spread"] = ("mode", spread, {"units": "1", "long_name": "max - min of half-power, circle, "
+                                                                                "LSCF"})
+    ds["identification_spread_relative"] = ("mode", rel, {"units": "1", "long_name": "spread over the median"})
+    ds["zeta_peak_equivalent"] = ("mode", z_eq, {"units": "1", "long_name": "zeta_bare T_bare / T at peak_sensor"})
+    ds["peak_sensor"] = ("mode", sensor)
+    ds.attrs["likeforlike_json"] = _json_dumps({"modes": found, "protocol": protocol_json()})
+    ds.attrs["cpu_likeforlike_s"] = time.process_time() - cpu0
+    ds.attrs["cpu_s"] = float(ds.attrs.get("cpu_s", 0.0)) + ds.attrs["cpu_likeforlike_s"]
+    for w in caught:
+        warnings.warn(str(w.message), w.category, stacklevel=2)
+    if caught:
+        text = " | ".join(str(w.message) for w in caught)
+        ds.attrs["warnings"] = " | ".join(t for t in (ds.attrs.get("warnings", ""), text) if t)
+        ds.attrs["n_warnings"] = int(ds.attrs.get("n_warnings", 0)) + len(caught)
+    return ds
+
+
 def _other_fidelity(scene, fidelity):
-    """L0 or L2 through :func:`hcdamp.validation.simulate.run_fidelity`, as a per-mode Dataset like :func:`l1_case`'s."""
+    """L0 or L2 through :func:`hcdamp.validation.simulate.run_fidelity`, as a per-mode Dataset like :func:`l1_case`'s.
+
+    Returns the Dataset and the run's FRFs (L0) or recording (L2).
+    """
     from hcdamp.validation.simulate import run_fidelity
 
     t0 = time.process_time()
-    found, _, info = run_fidelity(scene, fidelity, progress=False)
+    found, data, info = run_fidelity(scene, fidelity, resolution_hz=RESOLUTION_HZ, progress=False)
     labels = list(scene.excited_damping)
     freq = np.full(len(labels), np.nan)
     zeta = np.full(len(labels), np.nan)
@@ -194,7 +286,7 @@ def _other_fidelity(scene, fidelity):
         coords={"mode": np.arange(1, len(labels) + 1), "label": ("mode", labels)},
         attrs={"fidelity": fidelity, "particle_mass_kg": info["particle_mass_kg"],
                "cpu_s": time.process_time() - t0},
-    )
+    ), data
 
 
 def case_complete(path, scene, fidelity):
@@ -204,7 +296,8 @@ def case_complete(path, scene, fidelity):
         return False
     try:
         with xr.open_dataset(path, engine="h5netcdf") as ds:
-            return ds.attrs.get("complete") == 1 and ds.attrs.get("case_id") == _case_id(scene, fidelity)
+            return (ds.attrs.get("complete") == 1 and ds.attrs.get("case_id") == _case_id(scene, fidelity)
+                    and ds.attrs.get("schema_version") == CASE_SCHEMA_VERSION)
     except (OSError, ValueError):
         return False
 
@@ -302,9 +395,10 @@ def combine_cases(paths):
     for p in paths:
         with xr.open_dataset(p, engine="h5netcdf") as ds:
             ds = ds.load()
-        keep = [v for v in ds.data_vars if ds[v].dims == ("mode",) and ds[v].dtype.kind == "f"]
+        keep = [v for v in ds.data_vars if ds[v].dims in (("mode",), ("mode", "estimator")) and ds[v].dtype.kind == "f"]
         part = ds[keep].expand_dims(case=[Path(p).stem])
         part = part.assign_coords(
+            likeforlike=("case", [ds.attrs.get("likeforlike_json", "")]),
             fill_fraction=("case", [ds.attrs["fill_fraction"]]),
             layout=("case", [ds.attrs["patches"]]),
             fidelity=("case", [ds.attrs["fidelity"]]),

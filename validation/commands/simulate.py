@@ -142,17 +142,10 @@ def damping_like_for_like(d, scene, fidelity, modes, data, resolution_hz, estima
     no particles is its own bare plate.  See :func:`hcdamp.validation.likeforlike.like_for_like`.
     """
     from hcdamp.dem.coupling.scene import scene_from_dict
-    from hcdamp.validation.likeforlike import l2_frf, like_for_like
-    from hcdamp.validation.simulate import run_fidelity
+    from hcdamp.validation.likeforlike import like_for_like_run
 
-    frf = l2_frf(scene, data, resolution_hz) if fidelity == "L2" else data
-    level = "L1" if fidelity == "L1" else "L0"
-    if fidelity != "L2" and not any(p.particles_per_cell > 0 for p in scene.patches):
-        bare_modes, bare_frf = modes, data
-    else:
-        bare_modes, bare_frf, _ = run_fidelity(scene_from_dict(apply_overrides(d, fill=0.0)), level,
-                                               resolution_hz=resolution_hz, progress=False)
-    return like_for_like(modes, frf, bare_modes, bare_frf, fidelity, estimator)
+    return like_for_like_run(scene, fidelity, modes, data, resolution_hz, estimator,
+                             bare_scene=scene_from_dict(apply_overrides(d, fill=0.0)))
 
 
 def run(args):

@@ -23,13 +23,29 @@ def _layout(text):
 
 
 def _mode(r, k):
-    """One mode of a combined case as JSON (NaN -> null); L1 adds its linearised damping."""
-    out = {"label": str(r.label.values[k])}
+    """One mode of a combined case as JSON (NaN -> null); L1 adds its linearised damping.
+
+    The like-for-like keys of ``hcdamp simulate --json``'s modes (``damping_by_estimator``, the
+    spread, the peak transmissibilities, ...: :mod:`hcdamp.validation.likeforlike`) come from the
+    case's ``likeforlike`` record; a mode the run did not find has its estimators null.
+    """
+    label = str(r.label.values[k])
+    out = {"label": label}
     for key, name in (("frequency", "frequency_hz"), ("damping_ratio", "damping_ratio"),
                       ("damping_ratio_hb", "damping_ratio_hb")):
         if key in r:
             v = float(r[key].values[k])
             out[name] = v if v == v else None
+    record = json.loads(str(r.likeforlike.values)) if "likeforlike" in r.coords and str(r.likeforlike.values) else {}
+    lfl = next((m for m in record.get("modes", []) if m.get("label") == label), None)
+    if lfl is not None:
+        out.update({key: v for key, v in lfl.items() if key not in ("label", "frequency_hz", "damping_ratio")})
+    elif "damping_by_estimator" in r:
+        why = "the run found no mode with this label"
+        out["damping_by_estimator"] = {str(e): None for e in r.estimator.values}
+        out["damping_by_estimator_reason"] = {str(e): why for e in r.estimator.values}
+    if out.get("damping_ratio") is None and lfl is not None and "reason" in lfl:
+        out["reason"] = lfl["reason"]
     return out
 
 
@@ -76,8 +92,10 @@ def run(args):
                 "particle_mass_kg": float(r.particle_mass_kg), "cpu_s": float(r.cpu_s),
                 "modes": [_mode(r, k) for k in range(r.sizes["mode"])],
             })
+        from hcdamp.validation.likeforlike import protocol_json
+
         print(_json_dumps({"cases": cases, "ran": int(ds.attrs["ran"]), "skipped": int(ds.attrs["skipped"]),
-                          "output": f"{args.output}/sweep.nc"}))
+                          "output": f"{args.output}/sweep.nc", "protocol": protocol_json()}))
     else:
         print(f"{ds.sizes['case']} cases ({ds.attrs['ran']} run, {ds.attrs['skipped']} resumed) -> "
               f"{args.output}/sweep.nc", file=sys.stderr)

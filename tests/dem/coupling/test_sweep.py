@@ -55,6 +55,19 @@ def test_small_sweep_runs_resumes_and_combines(sweep_setup, capsys):
         zeta[fid] = float(treated.damping_ratio_hb[m11])
     assert zeta["L1-2h"] != zeta["L1"] and abs(zeta["L1-2h"] / zeta["L1"] - 1) < 0.2  # (1,1): small correction
     assert len(list(out.glob("L1_*.nc"))) == 2 and len(list(out.glob("L1-2h_*.nc"))) == 2
+    for case in doc["cases"]:  # like for like, as `hcdamp simulate --json` (hcdamp.validation.likeforlike)
+        for m in case["modes"]:
+            assert set(m["damping_by_estimator"]) == {"half-power", "circle", "lscf", "linearised"}
+            assert m["estimator"] == "half-power" and m["damping_ratio"] == m["damping_by_estimator"]["half-power"]
+            assert m["damping_by_estimator"]["linearised"] == pytest.approx(m["damping_ratio_hb"], rel=1e-12)
+            assert {"identification_spread", "peak_transmissibility", "zeta_peak_equivalent", "peak_sensor",
+                    "band_hz"} <= set(m)
+    bare11 = next(m for c in doc["cases"] if c["fill_fraction"] == 0 and c["fidelity"] == "L1"
+                  for m in c["modes"] if m["label"] == "(1,1)")
+    for est in ("half-power", "circle", "lscf"):  # a linear plate's FRF: every estimator gives its damping
+        assert bare11["damping_by_estimator"][est] == pytest.approx(0.0227, rel=0.02), est
+    assert bare11["zeta_peak_equivalent"][bare11["peak_sensor"]] == pytest.approx(0.0227, rel=1e-9)  # T = T_bare
+    assert ds["damping_by_estimator"].dims == ("case", "mode", "estimator")
     assert main(argv) == 0  # resumed: every case file is complete
     doc = json.loads(capsys.readouterr().out)
     assert doc["ran"] == 0 and doc["skipped"] == 4
@@ -90,3 +103,27 @@ def test_auto_case_runs_the_planned_level_and_records_why(tmp_path):
     ds = xr.load_dataset(path, engine="h5netcdf")
     assert ds.attrs["fidelity"] == "L0" and ds.attrs["planned_fidelity"] == "L0"
     assert "below lift-off" in ds.attrs["plan_reason"]
+
+
+def test_l0_case_carries_the_like_for_like_damping(tmp_path):
+    """An L0 case (linear: rigid added mass) through the one protocol: every estimator gives the modal damping."""
+    import warnings
+
+    from hcdamp.dem.coupling.scene import scene_from_dict
+    from hcdamp.validation.sweep import combine_cases, run_case
+
+    scene = scene_from_dict({"plate": {"mesh": "10x10"}, "patch": [{"centre_m": [0.0, 0.0], "fill": 0.75}],
+                             "excitation": {"kind": "linear-sweep", "amplitude_g": 0.5, "f0_hz": 100.0,
+                                            "f1_hz": 1100.0, "duration_s": 1.0}})
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # 10x10 to 1100 Hz: not every Table 3 label is retained
+        path = run_case(scene, "L0", tmp_path / "case.nc")
+    ds = combine_cases([path]).isel(case=0)
+    z = ds["damping_by_estimator"]
+    lin = z.sel(estimator="linearised").values
+    assert np.isfinite(lin).all()
+    ident = z.sel(estimator=["half-power", "circle", "lscf"]).values
+    assert np.isfinite(ident).all()  # the four excited modes lie in the 100-1100 Hz band
+    np.testing.assert_allclose(ident, np.broadcast_to(lin[:, None], ident.shape), rtol=0.03)
+    np.testing.assert_array_equal(ds["damping_ratio"].values, z.sel(estimator="half-power").values)
+    assert (ds["identification_spread_relative"].values < 0.05).all()
