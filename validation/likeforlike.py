@@ -204,8 +204,8 @@ def compare(test_frf, model_frf, bare_frf, labels, model_hz, test_hz, bare_hz, z
     xarray.Dataset
         Over ``mode`` x ``side`` (test, model) x ``estimator`` (half-power, circle, lscf,
         linearised): ``damping_ratio``, ``reason``; over ``mode`` x ``side``:
-        ``identification_spread``, ``identification_spread_relative``, ``peak_T``,
-        ``zeta_peak_equivalent``; over ``mode``: ``peak_T_bare``, ``sensor`` (the model's
+        ``identification_spread``, ``identification_spread_relative``, ``spread_reason``
+        ("" or why there is no spread), ``peak_T``, ``zeta_peak_equivalent``; over ``mode``: ``peak_T_bare``, ``sensor`` (the model's
         strongest sensor among the test's, where both sides are read), ``frequency``
         (side).  Attrs ``kind = "likeforlike"`` and the protocol.
     """
@@ -221,6 +221,7 @@ def compare(test_frf, model_frf, bare_frf, labels, model_hz, test_hz, bare_hz, z
     zeta = np.full((M, 2, E), np.nan)
     reason = np.full((M, 2, E), "", dtype=object)
     spread, rel, peak_t, z_eq = (np.full((M, 2), np.nan) for _ in range(4))
+    spread_why = np.full((M, 2), "", dtype=object)
     freq = np.full((M, 2), np.nan)
     ident = {}
     for j, (side, (frf, hz, nb)) in enumerate(sides.items()):
@@ -230,6 +231,7 @@ def compare(test_frf, model_frf, bare_frf, labels, model_hz, test_hz, bare_hz, z
         reason[:, j, :3] = ident[side]["reason"].values
         spread[:, j] = ident[side]["identification_spread"].values
         rel[:, j] = ident[side]["identification_spread_relative"].values
+        spread_why[:, j] = ident[side]["spread_reason"].values
         freq[:, j] = hz
     if linearised is not None:
         zeta[:, 1, 3] = np.asarray(linearised, float)
@@ -248,6 +250,7 @@ def compare(test_frf, model_frf, bare_frf, labels, model_hz, test_hz, bare_hz, z
          "reason": (("mode", "side", "estimator"), reason),
          "identification_spread": (("mode", "side"), spread, {"units": "1"}),
          "identification_spread_relative": (("mode", "side"), rel, {"units": "1"}),
+         "spread_reason": (("mode", "side"), spread_why),
          "peak_T": (("mode", "side"), peak_t, {"units": "g/g"}),
          "zeta_peak_equivalent": (("mode", "side"), z_eq, {"units": "1"}),
          "frequency": (("mode", "side"), freq, {"units": "Hz", "long_name": "expected frequency"}),

@@ -75,6 +75,8 @@ def likeforlike_json(ds):
                                                 if not np.isfinite(float(rs["damping_ratio"].sel(estimator=e)))},
                 "identification_spread": _num(rs["identification_spread"]),
                 "identification_spread_relative": _num(rs["identification_spread_relative"]),
+                **({"identification_spread_reason": str(rs["spread_reason"].item())}
+                   if "spread_reason" in rs and not np.isfinite(float(rs["identification_spread"])) else {}),
                 "peak_transmissibility": _num(rs["peak_T"]),
                 "zeta_peak_equivalent": _num(rs["zeta_peak_equivalent"]),
             }

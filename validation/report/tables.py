@@ -185,7 +185,8 @@ def format_likeforlike(table):
 
     Per mode: damping in percent by estimator for test and model (a failed estimate is
     "failed", its reason in the last column), the spread of each side, the peak
-    transmissibilities at the model's strongest sensor and the peak-equivalent damping.
+    transmissibilities at the model's strongest sensor and the peak-equivalent damping.  A side
+    without a spread (fewer than two estimates) says why in the last column.
     """
     est = [str(e) for e in table["estimator"].values]
     headers = ["mode", "f test (Hz)", "f model (Hz)"]
@@ -212,6 +213,8 @@ def format_likeforlike(table):
                 cells.append(("failed" if not np.isfinite(z) else _fmt(z, nan2, 100, 2), z))
             sp, rel = float(r["identification_spread"].sel(side=side)), float(r["identification_spread_relative"].sel(side=side))
             cells.append((_fmt(sp, nan2, 100, 2) + (f" ({100 * rel:.0f}%)" if np.isfinite(rel) else ""), sp))
+            if not np.isfinite(sp) and "spread_reason" in r:  # no identification uncertainty: say why
+                why.append(f"{side} spread: {r['spread_reason'].sel(side=side).item()}")
         cells.append((str(r["sensor"].item()), str(r["sensor"].item())))
         for v in (float(r["peak_T"].sel(side="test")), float(r["peak_T"].sel(side="model")), float(r["peak_T_bare"])):
             cells.append((_fmt(v, nan2, 1, 2), v))
