@@ -36,7 +36,7 @@ from dataclasses import dataclass
 # protocol ``hcdamp modal`` and ``hcdamp simulate`` apply too; their names stay importable from here.
 from hcdamp.ema.protocol import (  # noqa: F401
     FAILED_WARNINGS, N_BOOTSTRAP, ema_damping, half_power_peak, mode_bands, peak_equivalent, peak_transmissibility,
-    pick_mode)
+    pick_mode, spread)
 
 #: Table 5's drive level as printed, g ("0.5 g" base sine sweep).
 PAPER_DRIVE_G = 0.5
@@ -173,6 +173,8 @@ CONTACT_VARIANTS = {"stiffness-floor": "a map built by build_h3_maps (tests/benc
                     "control": "a map built by build_h3_maps (tests/bench/bench_hypotheses_h3.py)"}
 #: Estimators of the damping of each mode.
 ESTIMATORS = ("linearised", "half-power-peak", "half-power", "circle", "lscf", "peak-equivalent")
+#: The identification estimators whose spread is a value's identification uncertainty (hcdamp.ema.protocol's).
+IDENTIFIERS = ("half-power", "circle", "lscf")
 
 
 def check_hypothesis(h):
@@ -211,7 +213,10 @@ def l1_virtual_test(setup, hypothesis, map_ds, fill, estimators=ESTIMATORS, bare
     xarray.Dataset
         Over ``mode`` x ``estimator``: ``damping_ratio`` and ``reason`` (str, "" when a
         number); over ``mode``: ``frequency`` (L1 linearised, Hz), ``band`` (mode, edge),
-        ``peak_T``, ``peak_T_bare`` (g/g) and ``sensor`` of the peak-equivalent estimate;
+        ``peak_T``, ``peak_T_bare`` (g/g) and ``sensor`` of the peak-equivalent estimate,
+        ``identification_spread`` and ``identification_spread_relative`` (max - min of the
+        finite :data:`IDENTIFIERS` values, and over their median: the identification
+        uncertainty, :func:`hcdamp.ema.protocol.spread`) with ``spread_reason`` where none;
         attrs ``acting_cells``, ``acting_mass_kg``, ``base_accel_g``.
     """
     import numpy as np
@@ -252,6 +257,9 @@ def l1_virtual_test(setup, hypothesis, map_ds, fill, estimators=ESTIMATORS, bare
     reason[bad] = "no finite estimate"
     zeta[reason != ""] = np.nan
     names = sol["response"].values
+    ident = [j for j, est in enumerate(estimators) if est in IDENTIFIERS]
+    sp = [spread(zeta[k, ident]) if ident else (np.nan, np.nan, "no identification estimator scored")
+          for k in range(M)]
     return xr.Dataset(
         {"damping_ratio": (("mode", "estimator"), zeta, {"units": "1"}),
          "reason": (("mode", "estimator"), reason),
@@ -259,7 +267,10 @@ def l1_virtual_test(setup, hypothesis, map_ds, fill, estimators=ESTIMATORS, bare
          "band": (("mode", "edge"), bands, {"units": "Hz"}),
          "peak_T": ("mode", peak[np.arange(M), sensor], {"units": "g/g"}),
          "peak_T_bare": ("mode", peak_bare[np.arange(M), sensor], {"units": "g/g"}),
-         "sensor": ("mode", np.asarray(names[sensor], dtype=object))},
+         "sensor": ("mode", np.asarray(names[sensor], dtype=object)),
+         "identification_spread": ("mode", [s[0] for s in sp], {"units": "1"}),
+         "identification_spread_relative": ("mode", [s[1] for s in sp], {"units": "1"}),
+         "spread_reason": ("mode", np.array([s[2] for s in sp], dtype=object))},
         coords={"mode": modes["mode"].values, "label": ("mode", modes["label"].values),
                 "estimator": list(estimators), "edge": ["lo", "hi"]},
         attrs={"acting_cells": float(cells), "acting_mass_kg": modes.attrs["acting_mass_kg"],
@@ -313,7 +324,8 @@ def score_hypotheses(setup, hypotheses=None, fills=None, estimators=ESTIMATORS, 
         Over ``hypothesis`` x ``fill`` x ``mode`` x ``estimator``: ``damping_ratio``,
         ``reason``, ``error_exp`` and ``error_comp`` (relative; NaN where no paper value
         or no estimate); over ``hypothesis`` x ``fill`` x ``mode``: ``frequency``,
-        ``peak_T``, ``peak_T_bare``; ``exp``, ``comp`` (fill, mode); ``acting_cells``,
+        ``peak_T``, ``peak_T_bare``, ``identification_spread`` (and ``_relative``,
+        ``spread_reason``: :func:`l1_virtual_test`); ``exp``, ``comp`` (fill, mode); ``acting_cells``,
         ``base_accel_g`` (hypothesis); ``applies`` (hypothesis, fill: the fills it is
         defined at); attrs the protocol.
     """
@@ -344,7 +356,8 @@ def score_hypotheses(setup, hypotheses=None, fills=None, estimators=ESTIMATORS, 
 
         raise InputError("no hypothesis could be computed: " + "; ".join(sorted({r for row in rows for r in row})))
     blank = template.copy(deep=True)
-    for name in ("damping_ratio", "frequency", "peak_T", "peak_T_bare"):
+    for name in ("damping_ratio", "frequency", "peak_T", "peak_T_bare", "identification_spread",
+                 "identification_spread_relative"):
         blank[name][:] = np.nan
     filled = []
     for row in rows:
@@ -353,6 +366,7 @@ def score_hypotheses(setup, hypotheses=None, fills=None, estimators=ESTIMATORS, 
             if isinstance(r, str):
                 b = blank.copy(deep=True)
                 b["reason"][:] = r
+                b["spread_reason"][:] = r
                 b["sensor"][:] = ""
                 b.attrs = {}
                 cols.append(b)

@@ -44,6 +44,11 @@ def hypotheses_doc(ds, table, hypotheses):
                                "reason": {str(e): str(cell["reason"].sel(estimator=e).values)
                                           for e in ds["estimator"].values
                                           if str(cell["reason"].sel(estimator=e).values)}})
+                if "identification_spread" in cell:  # the identification uncertainty of the value
+                    values[-1]["identification_spread"] = _num(cell["identification_spread"])
+                    values[-1]["identification_spread_relative"] = _num(cell["identification_spread_relative"])
+                    if values[-1]["identification_spread"] is None:
+                        values[-1]["identification_spread_reason"] = str(cell["spread_reason"].values)
     return {"study": "hypotheses", "part": "l1", "protocol": dict(ds.attrs), "hypotheses": hyps, "table": rows,
             "values": values}
 
@@ -63,6 +68,15 @@ def hypotheses_lines(doc):
                          and x["target"] == target)
                 cells.append(f"{pct(r['mean_abs_error'])}/{pct(r['max_abs_error'])} ({r['count']:2d},{r['missing']:2d})")
             lines.append(f"{h['name']:>11} " + " ".join(f"{c:>22}" for c in cells))
+    spreads = [v for v in doc["values"] if v.get("identification_spread_relative") is not None]
+    if spreads:
+        lines.append("largest identification spread (max - min of half-power, circle, LSCF; over their median):")
+        for h in doc["hypotheses"]:
+            own = [v for v in spreads if v["hypothesis"] == h["name"]]
+            if own:
+                v = max(own, key=lambda v: v["identification_spread_relative"])
+                lines.append(f"{h['name']:>11} {v['identification_spread']:.4f} "
+                             f"({100 * v['identification_spread_relative']:.0f}%) at fill {v['fill']:g} {v['label']}")
     return lines
 
 

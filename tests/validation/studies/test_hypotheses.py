@@ -121,3 +121,29 @@ def test_build_map_refuses_a_non_positive_modulus_scale():
 
     with pytest.raises(InputError, match="modulus scale"):
         build_map(0.75, modulus_scale=0.0)
+
+
+@pytest.fixture(scope="module")
+def identified():
+    from hcdamp.validation.studies.representation import paper_setup
+
+    return H.score_hypotheses(paper_setup(resolution_hz=1.0), [H.H0, H.H2], fills=(0.75,),
+                              estimators=("linearised", "half-power", "circle", "lscf"))
+
+
+def test_each_value_carries_its_identification_spread(identified):
+    """The spread (max - min of half-power, circle, LSCF) is each value's identification uncertainty: small for
+    H2's nearly linear modes; none, with the reason, for H0's (3,1), whose band has no resonance peak."""
+    from hcdamp.validation.studies.hypotheses_report import hypotheses_doc
+
+    ds = identified
+    h2 = ds.sel(hypothesis="H2", fill=0.75)
+    assert (h2["identification_spread_relative"] < 0.25).all()
+    z = h2["damping_ratio"].sel(estimator=["half-power", "circle", "lscf"]).values
+    np.testing.assert_allclose(h2["identification_spread"].values, z.max(axis=1) - z.min(axis=1), rtol=1e-12)
+    h0 = ds.sel(hypothesis="H0", fill=0.75, mode=int(np.flatnonzero(ds["label"].values == "(3,1)")[0]))
+    assert np.isnan(float(h0["identification_spread"]))
+    assert "a spread needs two" in str(h0["spread_reason"].values)
+    doc = hypotheses_doc(ds, H.hypothesis_table(ds), [H.H0, H.H2])
+    row = next(v for v in doc["values"] if v["hypothesis"] == "H0" and v["label"] == "(3,1)")
+    assert row["identification_spread"] is None and "a spread needs two" in row["identification_spread_reason"]
