@@ -44,8 +44,7 @@ def _mode(r, k):
         why = "the run found no mode with this label"
         out["damping_by_estimator"] = {str(e): None for e in r.estimator.values}
         out["damping_by_estimator_reason"] = {str(e): why for e in r.estimator.values}
-    if out.get("damping_ratio") is None and lfl is not None and "reason" in lfl:
-        out["reason"] = lfl["reason"]
+        out["reason"] = why
     return out
 
 
