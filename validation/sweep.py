@@ -15,7 +15,8 @@ peak-equivalent damping): per mode ``damping_by_estimator`` (mode x estimator: h
 circle, LSCF, linearised), ``identification_spread`` (and relative), ``zeta_peak_equivalent``
 at the ``peak_sensor``, and the case attr ``likeforlike_json`` with every key of
 ``hcdamp simulate --json``'s modes.  ``damping_ratio`` is the half-power value (the source
-paper's method; NaN when it failed, with ``ema_note``); L1 keeps the harmonic-balance
+paper's method; NaN when it failed, with ``ema_note``), or in ``sweep.nc`` the estimator that
+:func:`combine_cases` is asked for (``hcdamp sweep --estimator``); L1 keeps the harmonic-balance
 solution's own linearised value as ``damping_ratio_hb``.  The level ``L1-2h`` is L1 with
 the cells' second harmonic.
 """
@@ -326,7 +327,8 @@ def sweep_cases(scene, fills, layouts, fidelities=("L1",)):
     return cases
 
 
-def run_sweep(scene, fills, layouts, out_dir, fidelities=("L1",), scheduler=None, n_workers=2, progress=True):
+def run_sweep(scene, fills, layouts, out_dir, fidelities=("L1",), scheduler=None, n_workers=2, progress=True,
+              estimator=None):
     """Run a parameter study on dask.distributed and combine it.
 
     Parameters
@@ -345,6 +347,8 @@ def run_sweep(scene, fills, layouts, out_dir, fidelities=("L1",), scheduler=None
     n_workers : int
     progress : bool
         Report finished cases on stderr.
+    estimator : str, optional
+        What ``damping_ratio`` reports (:func:`combine_cases`).
 
     Returns
     -------
@@ -383,14 +387,30 @@ def run_sweep(scene, fills, layouts, out_dir, fidelities=("L1",), scheduler=None
             client.close()
             if cluster is not None:
                 cluster.close()
-    combined = combine_cases([out / f"{name}.nc" for name, _, _ in cases])
+    combined = combine_cases([out / f"{name}.nc" for name, _, _ in cases], estimator=estimator)
     combined.attrs.update(ran=len(todo), skipped=skipped)
     write_netcdf(combined, out / "sweep.nc")
     return combined
 
 
-def combine_cases(paths):
-    """Concatenate case files over a new ``case`` dim with their parameters as coords."""
+def combine_cases(paths, estimator=None):
+    """Concatenate case files over a new ``case`` dim with their parameters as coords.
+
+    Parameters
+    ----------
+    paths : sequence of path
+        Case files (:func:`run_case`).
+    estimator : str, optional
+        Of :data:`hcdamp.validation.likeforlike.ESTIMATORS`: what ``damping_ratio`` reports
+        (default :data:`~hcdamp.validation.likeforlike.DEFAULT_ESTIMATOR`, the case files'
+        own choice); attr ``estimator``.  The case files hold every estimator, so the choice
+        needs no new run.
+    """
+    from hcdamp.validation.likeforlike import DEFAULT_ESTIMATOR, ESTIMATORS
+
+    chosen = DEFAULT_ESTIMATOR if estimator is None else estimator
+    if chosen not in ESTIMATORS:
+        raise InputError(f"unknown estimator {chosen!r}; choose from {', '.join(ESTIMATORS)}")
     parts = []
     for p in paths:
         with xr.open_dataset(p, engine="h5netcdf") as ds:
@@ -405,8 +425,13 @@ def combine_cases(paths):
             particle_mass_kg=("case", [float(ds.attrs["particle_mass_kg"])]),
             cpu_s=("case", [float(ds.attrs["cpu_s"])]),
         )
+        if "damping_by_estimator" in part:
+            part["damping_ratio"] = part["damping_by_estimator"].sel(estimator=chosen, drop=True).assign_attrs(
+                units="1", method=f"{chosen} (hcdamp.ema.protocol; linearised: the model's own value)")
         parts.append(part)
-    return xr.concat(parts, dim="case", coords="different", compat="equals", join="outer")
+    out = xr.concat(parts, dim="case", coords="different", compat="equals", join="outer")
+    out.attrs["estimator"] = chosen
+    return out
 
 
 def table5_study(fills, mesh=None, n_side=None, two_patch=False, ci=False, ema_method="half-power", harmonics=1):

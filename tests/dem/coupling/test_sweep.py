@@ -71,6 +71,17 @@ def test_small_sweep_runs_resumes_and_combines(sweep_setup, capsys):
     assert main(argv) == 0  # resumed: every case file is complete
     doc = json.loads(capsys.readouterr().out)
     assert doc["ran"] == 0 and doc["skipped"] == 4
+    # --estimator chooses what damping_ratio reports, as in `hcdamp simulate`; the case files hold every
+    # estimator, so the choice resumes them
+    assert main(argv + ["--estimator", "lscf"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert doc["ran"] == 0 and doc["protocol"]["estimator"] == "lscf"
+    for case in doc["cases"]:
+        for m in case["modes"]:
+            assert m["estimator"] == "lscf" and m["damping_ratio"] == m["damping_by_estimator"]["lscf"]
+            assert (m["damping_ratio"] is None) == ("reason" in m)
+    ds = xr.open_dataset(out / "sweep.nc", engine="h5netcdf").load()
+    np.testing.assert_array_equal(ds["damping_ratio"].values, ds["damping_by_estimator"].sel(estimator="lscf").values)
 
 
 @pytest.mark.parametrize("extra", [
