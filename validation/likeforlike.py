@@ -49,7 +49,7 @@ def l2_frf(scene, recording, resolution_hz):
     return estimate_frf(recording, reference="base", resolution=resolution_hz, band=_band(exc), dwells=dwells)
 
 
-def like_for_like_run(scene, fidelity, modes, data, resolution_hz, estimator=None, bare_scene=None):
+def like_for_like_run(scene, fidelity, modes, data, resolution_hz, estimator=None, bare_scene=None, run=None):
     """:func:`like_for_like` of one run, with its bare plate run here (what ``hcdamp simulate`` and ``hcdamp sweep`` do).
 
     The bare plate is `bare_scene` (default: `scene` with every patch at fill 0), run at L1
@@ -72,21 +72,25 @@ def like_for_like_run(scene, fidelity, modes, data, resolution_hz, estimator=Non
         Of :data:`ESTIMATORS`: what ``damping_ratio`` reports (default :data:`DEFAULT_ESTIMATOR`).
     bare_scene : dem.coupling.scene.Scene, optional
         The bare plate's scene.
+    run : callable, optional
+        What runs the bare plate, with :func:`hcdamp.validation.simulate.run_fidelity`'s
+        signature (default that function; ``hcdamp sweep`` passes a per-process cache).
 
     Returns
     -------
     list of dict
         :func:`like_for_like`'s.
     """
-    from hcdamp.validation.simulate import run_fidelity
+    if run is None:
+        from hcdamp.validation.simulate import run_fidelity as run
 
     frf = l2_frf(scene, data, resolution_hz) if fidelity == "L2" else data
     if fidelity != "L2" and not any(p.particles_per_cell > 0 for p in scene.patches):
         bare_modes, bare_frf = modes, data
     else:
         bare_scene = scene.with_fill(0.0) if bare_scene is None else bare_scene
-        bare_modes, bare_frf, _ = run_fidelity(bare_scene, "L1" if fidelity == "L1" else "L0",
-                                               resolution_hz=resolution_hz, progress=False)
+        bare_modes, bare_frf, _ = run(bare_scene, "L1" if fidelity == "L1" else "L0",
+                                      resolution_hz=resolution_hz, progress=False)
     return like_for_like(modes, frf, bare_modes, bare_frf, fidelity, estimator)
 
 

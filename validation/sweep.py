@@ -53,6 +53,27 @@ RESOLUTION_HZ = 0.5
 MODAL_CACHE = None
 
 
+#: This process's bare-plate runs (the like-for-like reference: the same for every fill of one layout),
+#: by (scene identity, level, resolution); the oldest goes first beyond :data:`BARE_CACHE_SIZE`.
+BARE_RUNS = {}
+BARE_CACHE_SIZE = 4
+
+
+def bare_run(scene, fidelity, resolution_hz, progress=False):
+    """:func:`hcdamp.validation.simulate.run_fidelity` of a bare plate, once per process (:data:`BARE_RUNS`).
+
+    The result is shared between cases: its modes and FRFs are read, never changed.
+    """
+    from hcdamp.validation.simulate import run_fidelity
+
+    key = (scene.identity(), fidelity, float(resolution_hz))
+    if key not in BARE_RUNS:
+        while len(BARE_RUNS) >= BARE_CACHE_SIZE:
+            BARE_RUNS.pop(next(iter(BARE_RUNS)))
+        BARE_RUNS[key] = run_fidelity(scene, fidelity, resolution_hz=resolution_hz, progress=progress)
+    return BARE_RUNS[key]
+
+
 def _plate_and_modes(scene):
     """The scene's plate and retained modes from this process's :data:`MODAL_CACHE`."""
     global MODAL_CACHE
@@ -221,7 +242,7 @@ def add_like_for_like(ds, scene, fidelity, data):
               "damping_ratio": float(own[k]) if np.isfinite(own[k]) else None} for k in rows]
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
-        found = like_for_like_run(scene, fidelity, modes, data, RESOLUTION_HZ)
+        found = like_for_like_run(scene, fidelity, modes, data, RESOLUTION_HZ, run=bare_run)
     M, E = len(labels), len(ESTIMATORS)
     zeta, why = np.full((M, E), np.nan), np.full((M, E), "the run found no mode with this label", dtype=object)
     f_ema, note = np.full(M, np.nan), np.full(M, "the run found no mode with this label", dtype=object)

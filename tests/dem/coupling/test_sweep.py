@@ -138,3 +138,18 @@ def test_l0_case_carries_the_like_for_like_damping(tmp_path):
     np.testing.assert_allclose(ident, np.broadcast_to(lin[:, None], ident.shape), rtol=0.03)
     np.testing.assert_array_equal(ds["damping_ratio"].values, z.sel(estimator="half-power").values)
     assert (ds["identification_spread_relative"].values < 0.05).all()
+    # the bare plate is solved once per process: another fill of the layout reuses it, and gives what a
+    # fresh bare run gives
+    from hcdamp.validation import sweep
+
+    real = sweep.BARE_RUNS
+    assert len(real) >= 1
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        n = len(real)
+        second = combine_cases([run_case(scene.with_fill(0.5), "L0", tmp_path / "half.nc")]).isel(case=0)
+        assert len(real) == n  # no new bare run
+        real.clear()
+        fresh = combine_cases([run_case(scene.with_fill(0.5), "L0", tmp_path / "fresh.nc")]).isel(case=0)
+    assert len(real) == 1
+    np.testing.assert_array_equal(second["zeta_peak_equivalent"].values, fresh["zeta_peak_equivalent"].values)
