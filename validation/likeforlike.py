@@ -48,6 +48,51 @@ def l2_frf(scene, recording, resolution_hz):
     return estimate_frf(recording, reference="base", resolution=resolution_hz, band=band(exc), dwells=dwell_table(exc))
 
 
+def like_for_like_run(scene, fidelity, modes, data, resolution_hz, estimator=None, bare_scene=None, run=None):
+    """:func:`like_for_like` of one run, with its bare plate run here (what ``hcdamp simulate`` and ``hcdamp sweep`` do).
+
+    The bare plate is `bare_scene` (default: `scene` with every patch at fill 0), run at L1
+    for an L1 run and at L0 otherwise (linear either way; L0 takes any excitation); a run
+    with no particles at L0 or L1 is its own bare plate.
+
+    Parameters
+    ----------
+    scene : dem.coupling.scene.Scene
+        The scene that was run.
+    fidelity : {"L0", "L1", "L2"}
+        The level that was run (``auto`` resolved; L1 with the second harmonic is ``"L1"``).
+    modes : list of dict
+        The run's modes (``frequency_hz``, ``damping_ratio``, ``label``).
+    data : xarray.Dataset
+        The run's FRFs (L0, L1) or its recording (L2).
+    resolution_hz : float
+        FRF line spacing of the run and of the bare plate's run, Hz.
+    estimator : str, optional
+        Of :data:`ESTIMATORS`: what ``damping_ratio`` reports (default :data:`DEFAULT_ESTIMATOR`).
+    bare_scene : dem.coupling.scene.Scene, optional
+        The bare plate's scene.
+    run : callable, optional
+        What runs the bare plate, with :func:`hcdamp.validation.simulate.run_fidelity`'s
+        signature (default that function; ``hcdamp sweep`` passes a per-process cache).
+
+    Returns
+    -------
+    list of dict
+        :func:`like_for_like`'s.
+    """
+    if run is None:
+        from hcdamp.validation.simulate import run_fidelity as run
+
+    frf = l2_frf(scene, data, resolution_hz) if fidelity == "L2" else data
+    if fidelity != "L2" and not any(p.particles_per_cell > 0 for p in scene.patches):
+        bare_modes, bare_frf = modes, data
+    else:
+        bare_scene = scene.with_fill(0.0) if bare_scene is None else bare_scene
+        bare_modes, bare_frf, _ = run(bare_scene, "L1" if fidelity == "L1" else "L0",
+                                      resolution_hz=resolution_hz, progress=False)
+    return like_for_like(modes, frf, bare_modes, bare_frf, fidelity, estimator)
+
+
 def like_for_like(modes, frf, bare_modes, bare_frf, fidelity, estimator=None):
     """Per mode: the damping by every estimator, the spread, the peak transmissibilities; `damping_ratio` chosen.
 
@@ -162,8 +207,8 @@ def compare(test_frf, model_frf, bare_frf, labels, model_hz, test_hz, bare_hz, z
     xarray.Dataset
         Over ``mode`` x ``side`` (test, model) x ``estimator`` (half-power, circle, lscf,
         linearised): ``damping_ratio``, ``reason``; over ``mode`` x ``side``:
-        ``identification_spread``, ``identification_spread_relative``, ``peak_T``,
-        ``zeta_peak_equivalent``; over ``mode``: ``peak_T_bare``, ``sensor`` (the model's
+        ``identification_spread``, ``identification_spread_relative``, ``spread_reason``
+        ("" or why there is no spread), ``peak_T``, ``zeta_peak_equivalent``; over ``mode``: ``peak_T_bare``, ``sensor`` (the model's
         strongest sensor among the test's, where both sides are read), ``frequency``
         (side).  Attrs ``kind = "likeforlike"`` and the protocol.
     """
@@ -179,6 +224,7 @@ def compare(test_frf, model_frf, bare_frf, labels, model_hz, test_hz, bare_hz, z
     zeta = np.full((M, 2, E), np.nan)
     reason = np.full((M, 2, E), "", dtype=object)
     spread, rel, peak_t, z_eq = (np.full((M, 2), np.nan) for _ in range(4))
+    spread_why = np.full((M, 2), "", dtype=object)
     freq = np.full((M, 2), np.nan)
     ident = {}
     for j, (side, (frf, hz, nb)) in enumerate(sides.items()):
@@ -188,6 +234,7 @@ def compare(test_frf, model_frf, bare_frf, labels, model_hz, test_hz, bare_hz, z
         reason[:, j, :3] = ident[side]["reason"].values
         spread[:, j] = ident[side]["identification_spread"].values
         rel[:, j] = ident[side]["identification_spread_relative"].values
+        spread_why[:, j] = ident[side]["spread_reason"].values
         freq[:, j] = hz
     if linearised is not None:
         zeta[:, 1, 3] = np.asarray(linearised, float)
@@ -206,6 +253,7 @@ def compare(test_frf, model_frf, bare_frf, labels, model_hz, test_hz, bare_hz, z
          "reason": (("mode", "side", "estimator"), reason),
          "identification_spread": (("mode", "side"), spread, {"units": "1"}),
          "identification_spread_relative": (("mode", "side"), rel, {"units": "1"}),
+         "spread_reason": (("mode", "side"), spread_why),
          "peak_T": (("mode", "side"), peak_t, {"units": "g/g"}),
          "zeta_peak_equivalent": (("mode", "side"), z_eq, {"units": "1"}),
          "frequency": (("mode", "side"), freq, {"units": "Hz", "long_name": "expected frequency"}),
