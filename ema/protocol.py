@@ -179,7 +179,39 @@ def _identify_in(frf, method, band, target, n_bootstrap, kwargs):
     if not why and "damping_ratio_ci" in found:
         ci = np.asarray(found["damping_ratio_ci"].values[i], float).ravel()[:2]
     warn = str(found["warning"].values[i]) if (i >= 0 and "warning" in found and not why) else ""
+    if not why and "overlaps this one" not in warn:  # ema.modal's own overlap warning already says it
+        warn = "; ".join(w for w in (warn, split_warning(found, i, band)) if w)
     return f, z, ci, warn, why
+
+
+def split_warning(modes, i, band):
+    """A warning when another identified mode shares the half-power band of mode `i` ("" otherwise).
+
+    Two identified modes whose half-power bands overlap (``|f_j - f_i| < zeta_i f_i + zeta_j f_j``)
+    inside one expected mode's band are one resonance split in two or two modes merged in one
+    peak: the nearer one is reported, and its damping is at risk (seen as a circle fit reporting
+    zeta 0.065 where half-power and LSCF gave 0.017 on one resonance).
+
+    Parameters
+    ----------
+    modes : xarray.Dataset
+        Modes schema (``frequency`` Hz, ``damping_ratio``).
+    i : int
+        The mode reported.
+    band : (float, float)
+        The expected mode's band, Hz.
+    """
+    f = np.asarray(modes["frequency"].values, float)
+    z = np.asarray(modes["damping_ratio"].values, float)
+    if not (np.isfinite(f[i]) and np.isfinite(z[i])):
+        return ""
+    near = [j for j in range(f.size) if j != i and np.isfinite(f[j]) and np.isfinite(z[j])
+            and band[0] <= f[j] <= band[1] and abs(f[j] - f[i]) < z[i] * f[i] + z[j] * f[j]]
+    if not near:
+        return ""
+    others = ", ".join(f"{f[j]:.1f} Hz (zeta {z[j]:.3g})" for j in near)
+    return (f"another mode at {others} shares the half-power band of the one reported at {f[i]:.1f} Hz "
+            f"(zeta {z[i]:.3g}): one resonance split in two or two merged, the damping is at risk")
 
 
 def ema_damping(frf, method, bands, targets_hz, n_bootstrap=N_BOOTSTRAP):
@@ -303,7 +335,8 @@ def mode_record(ident, k):
     -------
     dict
         ``damping_by_estimator`` and ``frequency_by_estimator`` ({method: value or None}),
-        ``damping_by_estimator_reason`` ({method: why} for the failed ones), ``band_hz``,
+        ``damping_by_estimator_reason`` ({method: why} for the failed ones),
+        ``damping_by_estimator_warning`` ({method: warning} where the estimate is at risk), ``band_hz``,
         ``identification_spread``, ``identification_spread_relative`` (and
         ``identification_spread_reason`` when they are None).
     """
@@ -314,6 +347,8 @@ def mode_record(ident, k):
            "damping_by_estimator_reason": {e: str(row["reason"].sel(estimator=e).values) or "no finite estimate"
                                            for e in methods if value[e] is None},
            "frequency_by_estimator": {e: json_number(row["frequency"].sel(estimator=e)) for e in methods},
+           "damping_by_estimator_warning": {e: str(row["warning"].sel(estimator=e).values) for e in methods
+                                            if str(row["warning"].sel(estimator=e).values)},
            "band_hz": [float(v) for v in row["band"].values],
            "identification_spread": json_number(row["identification_spread"]),
            "identification_spread_relative": json_number(row["identification_spread_relative"])}

@@ -71,3 +71,32 @@ def test_bad_expected_modes_are_refused(analytic):
         P.identify_expected(frf, [0.0, 500.0])
     with pytest.raises(InputError, match="unknown method"):
         P.identify_expected(frf, [500.0], methods=("peak",))
+
+
+def _found(freqs, zetas):
+    import xarray as xr
+
+    return xr.Dataset({"frequency": ("mode", np.asarray(freqs, float)),
+                       "damping_ratio": ("mode", np.asarray(zetas, float))})
+
+
+def test_a_resonance_split_in_two_is_warned_not_silent():
+    """Two identified modes sharing one half-power band (a circle fit once split one resonance into
+    modes 1 Hz apart and reported zeta 0.065 where half-power and LSCF gave 0.017): the one reported
+    carries a warning naming the other; well-separated modes carry none."""
+    split = P.split_warning(_found([600.0, 601.0, 700.0], [0.017, 0.065, 0.01]), 0, (550.0, 650.0))
+    assert "601.0 Hz" in split and "at risk" in split and "700.0" not in split  # 700 Hz is outside the band
+    # half-power bands 600 +- 6 Hz and 612 +- 6.1 Hz: they just do not overlap
+    assert P.split_warning(_found([600.0, 612.2], [0.01, 0.01]), 0, (550.0, 650.0)) == ""
+    assert P.split_warning(_found([600.0, 611.8], [0.01, 0.01]), 0, (550.0, 650.0)) != ""
+    assert P.split_warning(_found([600.0, np.nan], [0.01, np.nan]), 0, (550.0, 650.0)) == ""
+
+
+def test_no_split_warning_on_well_separated_modes(analytic):
+    """The paper's four modes, noise free: no estimator's value is flagged (no false alarm) and the
+    JSON record carries no warning entry."""
+    modes, frf = analytic
+    ds = P.identify_expected(frf, 1.01 * modes["frequency"].values, modes["label"].values)
+    assert all("half-power band" not in str(w) for w in ds["warning"].values.ravel())
+    assert all("half-power band" not in w for k in range(4)
+               for w in P.mode_record(ds, k)["damping_by_estimator_warning"].values())
