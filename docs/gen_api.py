@@ -71,13 +71,10 @@ def namespaces_markdown():
 
 
 def write(path):
-    """Write the page to `path` (only when it changed, so Sphinx rebuilds only then)."""
-    path = Path(path)
-    text = namespaces_markdown()
-    if not path.exists() or path.read_text() != text:
-        path.parent.mkdir(parents=True, exist_ok=True)
-        path.write_text(text)
-    return path
+    """Write the namespaces page to `path` (when it changed)."""
+    from gen_cli import write_if_changed  # docs/gen_cli.py, beside this file (on sys.path: conf.py, or run here)
+
+    return write_if_changed(path, namespaces_markdown())
 
 
 if __name__ == "__main__":

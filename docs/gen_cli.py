@@ -49,14 +49,18 @@ def cli_markdown():
     return "\n".join(top + lines)
 
 
-def write(path):
-    """Write the reference to `path` (only when it changed, so Sphinx rebuilds only then)."""
+def write_if_changed(path, text):
+    """Write `text` to `path` only when it differs (so Sphinx rebuilds the page only then)."""
     path = Path(path)
-    text = cli_markdown()
     if not path.exists() or path.read_text() != text:
         path.parent.mkdir(parents=True, exist_ok=True)
         path.write_text(text)
     return path
+
+
+def write(path):
+    """Write the CLI reference to `path` (when it changed)."""
+    return write_if_changed(path, cli_markdown())
 
 
 if __name__ == "__main__":
