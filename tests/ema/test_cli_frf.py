@@ -38,7 +38,7 @@ def test_frf_command_options_and_uff_output(files, tmp_path):
     assert main(["frf", str(files["nc"]), "-o", str(out), "--reference", "100", "--resolution", "2",
                  "--window", "hamming", "--overlap", "0.75", "--estimator", "Hv"]) == 0
     sets = pyuff.UFF(str(out)).read_sets()
-    assert len(sets) == 2 and sets[0]["func_type"] == 5
+    assert [s["func_type"] for s in sets] == [5, 5, 6, 6]  # two FRFs, then their coherences
     assert np.diff(sets[0]["x"][:2])[0] == pytest.approx(2.0)
 
 
@@ -88,3 +88,21 @@ def test_bad_inputs_exit_2_one_line_no_file(files, tmp_path, capsys):
     with pytest.raises(SystemExit) as exc:  # usage errors exit through argparse, also with status 2
         main(["frf", str(files["nc"]), "-o", str(out), "--estimator", "H3"])
     assert exc.value.code == 2 and "invalid choice: 'H3'" in capsys.readouterr().err and not out.exists()
+
+
+def test_frf_command_uff_output_keeps_the_coherence(files, tmp_path):
+    """``hcdamp frf -o X.uff`` writes the coherence beside the FRFs, and it reads back unchanged.
+
+    Before, the command wrote the FRFs only: ``hcdamp modal X.uff`` then had no coherence to
+    drop the unexcited lines with, while the same FRF written as ``.nc`` had one.
+    """
+    nc, uff = tmp_path / "frf.nc", tmp_path / "frf.uff"
+    for out in (nc, uff):
+        assert main(["frf", str(files["nc"]), "-o", str(out), "--band", "10", "500"]) == 0
+    sets = pyuff.UFF(str(uff)).read_sets()
+    assert sorted(s["func_type"] for s in sets) == [5, 5, 6, 6]
+    from_nc, from_uff = ema.read_frf(nc), ema.read_frf_uff(uff)
+    assert "coherence" in from_uff
+    np.testing.assert_allclose(from_uff["coherence"].values[:, :, 0], from_nc["coherence"].values, atol=1e-12)
+    h = from_nc["frf"].values  # ASCII 58 keeps 12 significant digits per part
+    np.testing.assert_allclose(from_uff["frf"].values, h, rtol=1e-10, atol=1e-10 * np.abs(h).max())

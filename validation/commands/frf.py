@@ -57,7 +57,11 @@ def run(args):
     from hcdamp.ema.frf import estimate_frf
     from hcdamp.ema.io import read_recording
     if _OUTPUTS[out.suffix.lower()] == "uff":
-        from hcdamp.ema.uff import write_frf_uff as writer
+        from functools import partial
+
+        from hcdamp.ema.uff import write_frf_uff
+
+        writer = partial(write_frf_uff, coherence=True)  # as .nc keeps it: `hcdamp modal` needs it
     else:
         from hcdamp.ema.netcdf import write_frf as writer
     reference = None if args.reference is None else [r for r in args.reference.split(",") if r.strip()]
