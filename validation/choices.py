@@ -27,4 +27,4 @@ PAPER_FILLS = (0.5, 0.639, 0.75, 0.861, 0.944, 1.0)
 #: validation.demo.NOISE
 DEMO_NOISE = 0.02
 #: validation.calibration.forward.ESTIMATORS
-CALIBRATION_ESTIMATORS = ("half-power-peak", "linearised")
+CALIBRATION_ESTIMATORS = ("half-power", "half-power-peak", "linearised")

@@ -9,6 +9,8 @@
    points (direct L1 evaluation vs the cubic interpolation between nodes), per datum.
 3. ``hcdamp simulate --fidelity L1 --json`` with and without ``--calibration``: wall time,
    median of --repeat, side by side, and their ratio.
+4. The forward model's line spacing: every estimator at 1 Hz lines (the default) against
+   0.5 Hz, at Table 5's fills and acting mass fractions 1/7, 1/4, 1/2.
 """
 
 import argparse
@@ -83,6 +85,18 @@ def main():
           f"calibrated {[round(t, 2) for t in calibrated]} median {mc:.2f}; ratio {mc / mp:.2f}")
     json.dump({"calibration_s": times, "simulate_s": plain, "simulate_calibrated_s": calibrated},
               open(out / "bench.json", "w"))
+    # 4. line spacing
+    worst = dict.fromkeys(forward.ESTIMATORS, 0.0)
+    for c in test["configurations"]:
+        scene = run.configuration_scene(test, c)
+        fine, default = forward.make_rig(scene, 0.5), forward.make_rig(scene, forward.FORWARD_RESOLUTION_HZ)
+        for a in (1 / 7, 0.25, 0.5):
+            v = values(("acting_mass_fraction",), (a,))
+            x, y = forward.evaluate(default, v), forward.evaluate(fine, v)
+            for e in worst:
+                worst[e] = max(worst[e], float(np.nanmax(np.abs(x[e] / y[e] - 1))))
+    print(f"{forward.FORWARD_RESOLUTION_HZ:g} Hz lines against 0.5 Hz, largest relative difference: "
+          + ", ".join(f"{e} {100 * w:.2f}%" for e, w in worst.items()))
 
 
 if __name__ == "__main__":

@@ -3,30 +3,37 @@
 One evaluation solves the scene's L1 harmonic balance
 (:func:`hcdamp.dem.coupling.harmonic.solve_scene`) with the patches' maps transformed by
 :func:`hcdamp.validation.calibration.parameters.parameterised_map` and the drive scaled,
-then reads each excited mode's damping with the like-for-like estimators of the
-hypotheses study (:mod:`hcdamp.validation.studies.hypotheses`: its bands
-:func:`~hcdamp.validation.studies.hypotheses.mode_bands`, the raw-peak half-power reading
-:func:`~hcdamp.validation.studies.hypotheses.half_power_peak`) beside the linearised value.
+then reads each excited mode's damping from the solved FRFs with the one identification
+protocol of :mod:`hcdamp.ema.protocol` (its bands :func:`~hcdamp.ema.protocol.mode_bands`),
+beside the linearised value:
 
-Only the estimators that cost no more than the harmonic balance itself are offered:
-``half-power-peak`` (the source paper's -3 dB reading of the transmissibility peak; the
-default) and ``linearised``.  The EMA-path estimators (``half-power``, ``circle``,
-``lscf`` through :func:`hcdamp.ema.modal.identify`) take 7-15 s per evaluation on the
-paper scene, against 0.3 s for the solve: a grid posterior needs hundreds of evaluations.
+* ``half-power`` (the default): the protocol's half-power identification
+  (:func:`hcdamp.ema.protocol.ema_damping`), the estimator ``hcdamp modal --expect``
+  applies to a measured FRF and ``hcdamp simulate`` reports as ``damping_ratio``: the
+  model is read exactly as the test is;
+* ``half-power-peak``: the -3 dB reading of the raw transmissibility peak at the sensor
+  where it is highest (:func:`hcdamp.ema.protocol.half_power_peak`), without the
+  protocol's compensation of neighbouring modes;
+* ``linearised``: L1's eigenvalue at resonance (not an identification).
 
-The spread of the two estimators is the model's identification uncertainty
-(:func:`observation`): half their log difference, the standard deviation of two values.
+The circle fit and LSCF are not offered: with them one evaluation takes 7-15 s on the
+paper scene, against 0.2-0.5 s for the solve and 0.1-0.7 s for the half-power pass, and a
+grid posterior needs hundreds of evaluations.
+
+The spread of the estimators is the model's identification uncertainty
+(:func:`observation`): half the range of their log values.
 """
 
 from dataclasses import dataclass, replace
 
 import numpy as np
 
-#: Line spacing of the forward model, Hz.  At 1 Hz the linearised and half-power-peak values
-#: are within 1% of the 0.5 Hz ones on the paper scene (a = 1/7, 1/2, 1); at 2 Hz up to 5% off.
+#: Line spacing of the forward model, Hz.  At 1 Hz the half-power and half-power-peak values are
+#: within 0.3% of the 0.5 Hz ones on Table 5's fills at a = 1/7, 1/4, 1/2 (the linearised within 1.8%;
+#: tests/bench/bench_calibrate.py, part 4); at 2 Hz up to 5% off.
 FORWARD_RESOLUTION_HZ = 1.0
-#: Estimators the calibration can use (the first is the default).
-ESTIMATORS = ("half-power-peak", "linearised")
+#: Estimators the calibration can use (the first is the default; a failed one falls back in this order).
+ESTIMATORS = ("half-power", "half-power-peak", "linearised")
 #: Identification standard deviation (natural-log units) used when the chosen estimator failed
 #: and the other one stands in: ln(2)/2, half the factor-2 disagreement of the estimators on the
 #: strongly nonlinear modes of the a-priori model (docs/notes/2026-12-19-damping-hypotheses.md).
@@ -93,8 +100,8 @@ def evaluate(rig, params):
     import warnings
 
     from hcdamp.dem.coupling.harmonic import solve_scene
+    from hcdamp.ema.protocol import ema_damping, half_power_peak, mode_bands, peak_transmissibility
     from hcdamp.validation.calibration.parameters import parameterised_map
-    from hcdamp.validation.studies.hypotheses import half_power_peak, mode_bands, peak_transmissibility
 
     exc = rig.scene.excitation
     scene = replace(rig.scene, excitation=replace(exc, amplitude_g=exc.amplitude_g * params["drive_factor"]))
@@ -107,8 +114,9 @@ def evaluate(rig, params):
         bands = mode_bands(fr, rig.frequency_hz[0], rig.frequency_hz[-1])
         sensor = np.nanargmax(peak_transmissibility(sol, bands), axis=1)
         hpp, _ = half_power_peak(sol, bands, sensor)
-    return {"labels": [str(x) for x in md["label"].values], "frequency_hz": fr,
-            "linearised": lin, "half-power-peak": np.asarray(hpp, float)}
+        hp, _ = ema_damping(sol, "half-power", bands, fr)
+    return {"labels": [str(x) for x in md["label"].values], "frequency_hz": fr, "linearised": lin,
+            "half-power-peak": np.asarray(hpp, float), "half-power": np.asarray(hp, float)}
 
 
 def observation(result, estimator):
@@ -124,17 +132,21 @@ def observation(result, estimator):
     Returns
     -------
     log_zeta : numpy.ndarray
-        Natural log of the damping ratio (NaN where no estimator gave a number).
+        Natural log of the damping ratio; where `estimator` failed, the first of the others
+        (in :data:`ESTIMATORS` order) that gave a number; NaN where none did.
     ident_sd : numpy.ndarray
-        Half the absolute log difference of the two estimators; :data:`FALLBACK_IDENT_SD`
-        where the chosen one failed and the other stands in.
+        Half the range of the finite log values of all the estimators (for two, their
+        standard deviation); :data:`FALLBACK_IDENT_SD` where the chosen one failed or only
+        one gave a number.
     fallback : numpy.ndarray of bool
-        Where the chosen estimator failed.
+        Where the chosen estimator failed and another stands in.
     """
-    other = [e for e in ESTIMATORS if e != estimator][0]
-    a = np.log(np.asarray(result[estimator], float))
-    b = np.log(np.asarray(result[other], float))
-    fallback = ~np.isfinite(a) & np.isfinite(b)
-    log_zeta = np.where(fallback, b, a)
-    sd = np.where(np.isfinite(a) & np.isfinite(b), 0.5 * np.abs(a - b), FALLBACK_IDENT_SD)
+    order = [estimator] + [e for e in ESTIMATORS if e != estimator and e in result]
+    logs = np.log(np.stack([np.asarray(result[e], float) for e in order]))  # (estimator, mode)
+    finite = np.isfinite(logs)
+    first = np.argmax(finite, axis=0)
+    log_zeta = np.where(finite.any(axis=0), logs[first, np.arange(logs.shape[1])], np.nan)
+    fallback = ~finite[0] & finite.any(axis=0)
+    half_range = 0.5 * (np.where(finite, logs, -np.inf).max(axis=0) - np.where(finite, logs, np.inf).min(axis=0))
+    sd = np.where(finite[0] & (finite.sum(axis=0) >= 2), half_range, FALLBACK_IDENT_SD)
     return log_zeta, sd, fallback

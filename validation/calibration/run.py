@@ -308,8 +308,9 @@ def calibrate(test, parameters=None, estimator=forward.ESTIMATORS[0], n_nodes=N_
             "data": "natural log of the damping ratio",
             "sigma_prior": f"log-uniform on [{posterior.SIGMA_LO}, {posterior.SIGMA_HI}] (the source gives no "
                            f"uncertainty: marginalised)",
-            "identification": "half the log difference of the half-power-peak and linearised estimators, added "
-                              f"in quadrature; {forward.FALLBACK_IDENT_SD:.3f} where the chosen estimator failed",
+            "identification": f"half the range of the log damping by the estimators {', '.join(forward.ESTIMATORS)}, "
+                              f"added in quadrature; {forward.FALLBACK_IDENT_SD:.3f} where the chosen estimator "
+                              f"failed (the next one that gave a number stands in)",
             "posterior": f"exact grid quadrature ({posterior.FINE_1D} or {posterior.FINE_2D}^2 points in log theta, "
                          f"{posterior.N_SIGMA} in sigma); forward model at {n_nodes} nodes per parameter, cubic "
                          f"interpolation in log theta",

@@ -1,6 +1,6 @@
 """``hcdamp calibrate``: fit declared particle-model parameters to measured damping (:mod:`hcdamp.validation.calibration`).
 
-The forward model is L1 read like a test (default estimator half-power-peak); the
+The forward model is L1 read like a test (default estimator: the protocol's half-power); the
 posterior is an exact grid posterior with the unknown scatter marginalised; every
 candidate parameterisation (each parameter alone and each pair, or the one named by
 ``--parameters``) is cross-validated by leaving one configuration out, and the candidate

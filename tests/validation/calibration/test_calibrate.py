@@ -29,13 +29,13 @@ def _test_dict(fills, zetas, labels=("(1,1)", "(3,1)", "(1,3)", "(3,3)")):
 
 @pytest.fixture(scope="module")
 def truth():
-    """The forward model's damping (half-power-peak) at the true fraction, per fill."""
+    """The forward model's damping (by the calibration's default estimator) at the true fraction, per fill."""
     t = _test_dict(FILLS, [[0.03] * 4] * len(FILLS))
     p = parameters.values(("acting_mass_fraction",), (TRUE_FRACTION,))
     out = []
     for c in t["configurations"]:
         r = forward.evaluate(forward.make_rig(run.configuration_scene(t, c)), p)
-        out.append(np.exp(forward.observation(r, "half-power-peak")[0]))
+        out.append(np.exp(forward.observation(r, forward.ESTIMATORS[0])[0]))
     return np.array(out)
 
 
@@ -117,6 +117,19 @@ def test_prediction_outside_the_calibrated_range_warns(noise_free):
 
 # ------------------------------------------------------------------------------------------------
 # Logic on a stand-in forward model (closed form, no L1)
+def test_observation_falls_back_in_order_and_spreads_over_the_estimators():
+    """Chosen value where it exists, else the next estimator's; s.d. half the log range, or the fallback s.d."""
+    result = {"half-power": np.array([0.02, np.nan, np.nan, 0.03]),
+              "half-power-peak": np.array([0.025, 0.04, np.nan, np.nan]),
+              "linearised": np.array([0.016, 0.05, 0.01, np.nan])}
+    log_zeta, sd, fallback = forward.observation(result, "half-power")
+    np.testing.assert_allclose(log_zeta[[0, 1, 2, 3]], np.log([0.02, 0.04, 0.01, 0.03]))
+    np.testing.assert_array_equal(fallback, [False, True, True, False])
+    assert sd[0] == pytest.approx(0.5 * np.log(0.025 / 0.016))  # the range of three, not a pair's
+    np.testing.assert_allclose(sd[1:], forward.FALLBACK_IDENT_SD)  # fell back, or the only number
+    assert np.isnan(forward.observation({e: np.full(1, np.nan) for e in forward.ESTIMATORS}, "linearised")[0][0])
+
+
 # ------------------------------------------------------------------------------------------------
 
 class _Rig:
@@ -128,7 +141,7 @@ def _fake_evaluate(rig, params):
     """zeta = 0.01 (1 + fill) / a^0.5 per mode: depends on the mass fraction only."""
     z = 0.01 * (1 + rig.fill) * params["acting_mass_fraction"] ** -0.5 * np.array([1.0, 0.8, 0.6, 0.5])
     return {"labels": ["(1,1)", "(3,1)", "(1,3)", "(3,3)"], "frequency_hz": np.array([160.0, 550.0, 590.0, 900.0]),
-            "linearised": z * 1.02, "half-power-peak": z}
+            "linearised": z * 1.02, "half-power-peak": z * 0.98, "half-power": z}
 
 
 @pytest.fixture
@@ -136,7 +149,7 @@ def fake(monkeypatch):
     monkeypatch.setattr(forward, "make_rig", lambda scene, *a: _Rig(scene.patches[0].fill))
     monkeypatch.setattr(forward, "evaluate", _fake_evaluate)
     fills = (0.5, 0.75, 0.861)
-    zetas = [_fake_evaluate(_Rig(f), parameters.values(("acting_mass_fraction",), (0.3,)))["half-power-peak"]
+    zetas = [_fake_evaluate(_Rig(f), parameters.values(("acting_mass_fraction",), (0.3,)))["half-power"]
              for f in fills]
     return _test_dict(fills, zetas)
 
