@@ -37,6 +37,9 @@ from hcdamp.ema.modal import METHODS, identify
 
 #: Parts of an ema.modal warning saying that the reported damping is not an estimate.
 FAILED_WARNINGS = ("failed in every iteration", "did not converge")
+#: Parts of a warning saying that two identified modes share one resonance (split or merged):
+#: the reported damping is at risk (:func:`at_risk`).
+RISK_WARNINGS = ("closer than the modes' bandwidths", "shares the half-power band", "overlaps this one")
 #: Bootstrap replicas of a noise-free virtual test (intervals unused; point estimates unchanged).
 N_BOOTSTRAP = 1
 #: The protocol in one sentence each (attrs of :func:`identify_expected`, JSON of the commands).
@@ -214,6 +217,11 @@ def split_warning(modes, i, band):
             f"(zeta {z[i]:.3g}): one resonance split in two or two merged, the damping is at risk")
 
 
+def at_risk(warning):
+    """Whether an identification warning says the damping is at risk (:data:`RISK_WARNINGS`)."""
+    return any(part in str(warning) for part in RISK_WARNINGS)
+
+
 def ema_damping(frf, method, bands, targets_hz, n_bootstrap=N_BOOTSTRAP):
     """Damping of each expected mode by one EMA method, in its band (:func:`mode_bands`, :func:`pick_mode`).
 
@@ -235,10 +243,13 @@ def ema_damping(frf, method, bands, targets_hz, n_bootstrap=N_BOOTSTRAP):
         ``(M,)`` damping ratios, NaN where no estimate.
     reasons : list of str
         Per mode, "" or why there is no number.
+    warnings : list of str
+        Per mode, "" or the warning of the value reported (:func:`at_risk` tells whether it
+        puts the damping at risk).
     """
     data = frf[[v for v in ("frf", "coherence") if v in frf]].assign_attrs(frf.attrs)
     out = [_identify_in(data, method, b, t, n_bootstrap, {}) for b, t in zip(bands, targets_hz)]
-    return np.array([o[1] for o in out], float).reshape(-1), [o[4] for o in out]
+    return np.array([o[1] for o in out], float).reshape(-1), [o[4] for o in out], [o[3] for o in out]
 
 
 def spread(values):

@@ -10,7 +10,10 @@ beside the linearised value:
 * ``half-power`` (the default): the protocol's half-power identification
   (:func:`hcdamp.ema.protocol.ema_damping`), the estimator ``hcdamp modal --expect``
   applies to a measured FRF and ``hcdamp simulate`` reports as ``damping_ratio``: the
-  model is read exactly as the test is;
+  model is read exactly as the test is.  A value the protocol warns about as one
+  resonance split in two (:func:`hcdamp.ema.protocol.at_risk`) is no number here: on
+  Table 5's 86.1 % fill, (3,1) read 0.026 at one grid node, against 0.017 and 0.019 at its
+  neighbours, and the unwarned grid would have carried it;
 * ``half-power-peak``: the -3 dB reading of the raw transmissibility peak at the sensor
   where it is highest (:func:`hcdamp.ema.protocol.half_power_peak`), without the
   protocol's compensation of neighbouring modes;
@@ -100,12 +103,13 @@ def evaluate(rig, params):
     import warnings
 
     from hcdamp.dem.coupling.harmonic import solve_scene
-    from hcdamp.ema.protocol import ema_damping, half_power_peak, mode_bands, peak_transmissibility
+    from hcdamp.ema.protocol import at_risk, ema_damping, half_power_peak, mode_bands, peak_transmissibility
     from hcdamp.validation.calibration.parameters import parameterised_map
 
     exc = rig.scene.excitation
     scene = replace(rig.scene, excitation=replace(exc, amplitude_g=exc.amplitude_g * params["drive_factor"]))
-    maps = [parameterised_map(m, params["acting_mass_fraction"], params["dissipation_scale"]) for m in rig.maps]
+    maps = [parameterised_map(m, params["acting_mass_fraction"], params["dissipation_scale"],
+                              params["free_mass_fraction"]) for m in rig.maps]
     with warnings.catch_warnings():  # map-range and convergence warnings of a grid node are not the user's
         warnings.simplefilter("ignore")
         sol, md = solve_scene(scene, maps=maps, frequency_hz=rig.frequency_hz, plate_and_modes=rig.plate_and_modes)
@@ -114,7 +118,8 @@ def evaluate(rig, params):
         bands = mode_bands(fr, rig.frequency_hz[0], rig.frequency_hz[-1])
         sensor = np.nanargmax(peak_transmissibility(sol, bands), axis=1)
         hpp, _ = half_power_peak(sol, bands, sensor)
-        hp, _ = ema_damping(sol, "half-power", bands, fr)
+        hp, _, warned = ema_damping(sol, "half-power", bands, fr)
+        hp = np.where([at_risk(w) for w in warned], np.nan, hp)  # a split resonance: no number
     return {"labels": [str(x) for x in md["label"].values], "frequency_hz": fr, "linearised": lin,
             "half-power-peak": np.asarray(hpp, float), "half-power": np.asarray(hp, float)}
 

@@ -6,9 +6,22 @@ unit particle mass, ``mu - i kappa``, against amplitude and frequency
 (:class:`hcdamp.dem.coupling.surrogate.DescribingFunction`), and the harmonic balance
 applies ``D_p = m_p (mu - i kappa)``.  So
 
+* ``free_mass_fraction`` b (the fraction of the particle mass that moves as the cell
+  model's bed; the rest is locked to the cell and moves with the plate as rigid mass)
+  gives ``D_p = m_p (b (mu - i kappa) + (1 - b))``: the particles' whole mass stays on
+  the plate (at small amplitude, where the bed moves with its cell, ``D_p = m_p`` for
+  every b), and only a share b of it dissipates.  Physically: the shipped maps use the
+  regularised Coulomb friction (docs/theory.md), which slips under any tangential load
+  and so cannot hold a static arch; in a cell only 2.4 particle diameters wide, part of
+  a real bed can be locked to the walls by friction arches and move with its cell;
 * ``acting_mass_fraction`` a (the fraction of the particle mass whose force reaches
   the plate) multiplies ``mu`` and ``kappa`` (``D_p = (a m_p)(mu - i kappa)``: exactly
-  the same as a particle mass ``a m_p``, the representation studies' "acting cells");
+  the same as a particle mass ``a m_p``, the representation studies' "acting cells").
+  This is the source paper's representation read literally (one cell's force per
+  representative node of seven cells); the rest of the particle mass is absent from
+  the plate, so it does not conserve the particles' mass.  It and
+  ``free_mass_fraction`` are two readings of one fact and are never fitted together;
+  as it loses mass, it is fitted only when named (not a default candidate);
 * ``dissipation_scale`` s (a factor on the describing function's dissipative part)
   multiplies ``kappa`` only;
 * ``drive_factor`` d (a factor on the base drive amplitude) multiplies the scene's
@@ -34,18 +47,27 @@ class Parameter:
         The physical statement.
     lo, hi : float
         Bounds (dimensionless factors, ``0 < lo <= 1 <= hi``).
+    candidate : bool
+        Offered in the default candidate set (:func:`candidates`); otherwise fitted only
+        when named (``--parameters``).
     """
 
     name: str
     meaning: str
     lo: float
     hi: float
+    candidate: bool = True
 
 
 PARAMETERS = {p.name: p for p in (
-    Parameter("acting_mass_fraction",
-              "fraction of the particle mass whose force reaches the plate (multiplies the maps' mu and kappa)",
+    Parameter("free_mass_fraction",
+              "fraction of the particle mass that moves as the cell model's bed; the rest moves with the cell "
+              "as rigid mass (mu -> b mu + 1 - b, kappa -> b kappa; the particles' mass is conserved)",
               0.02, 1.0),
+    Parameter("acting_mass_fraction",
+              "fraction of the particle mass whose force reaches the plate (multiplies the maps' mu and kappa; "
+              "the rest of the mass is absent from the plate)",
+              0.02, 1.0, candidate=False),
     Parameter("dissipation_scale",
               "factor on the describing function's dissipative part kappa (the cells' loss per kilogram)",
               0.1, 3.0),
@@ -55,6 +77,8 @@ PARAMETERS = {p.name: p for p in (
 NEUTRAL = {name: 1.0 for name in PARAMETERS}
 #: At most this many parameters are fitted at once.
 MAX_FITTED = 2
+#: Pairs that are never fitted together (two readings of one fact).
+EXCLUSIVE = (frozenset({"free_mass_fraction", "acting_mass_fraction"}),)
 
 
 def parse_parameters(text):
@@ -68,15 +92,19 @@ def parse_parameters(text):
                          f"known: {', '.join(PARAMETERS)}")
     if len(set(names)) != len(names) or len(names) > MAX_FITTED:
         raise InputError(f"--parameters: give one or {MAX_FITTED} different names, got {text!r}")
+    if frozenset(names) in EXCLUSIVE:
+        raise InputError(f"--parameters: {' and '.join(names)} are two readings of one fact; fit one of them")
     return names
 
 
-def candidates():
-    """Every parameterisation: each single parameter and each pair, in a fixed order."""
+def candidates(pairs=False):
+    """The parameterisations scored by default: each candidate parameter alone; with `pairs`,
+    each pair of them too (not :data:`EXCLUSIVE`)."""
     from itertools import combinations
 
-    names = list(PARAMETERS)
-    return [(n,) for n in names] + list(combinations(names, 2))
+    names = [n for n, p in PARAMETERS.items() if p.candidate]
+    singles = [(n,) for n in names]
+    return singles + ([c for c in combinations(names, 2) if frozenset(c) not in EXCLUSIVE] if pairs else [])
 
 
 def nodes(name, n):
@@ -110,8 +138,12 @@ def values(names, point):
     return out
 
 
-def parameterised_map(map_ds, acting_mass_fraction=1.0, dissipation_scale=1.0):
+def parameterised_map(map_ds, acting_mass_fraction=1.0, dissipation_scale=1.0, free_mass_fraction=1.0):
     """A describing-function map with the particle parameters applied.
+
+    With b the free, a the acting mass fraction and s the dissipation scale, the map's
+    dynamic mass per kilogram of particles becomes
+    ``a (b mu + 1 - b) - i a b s kappa`` (and its intervals alike).
 
     Parameters
     ----------
@@ -123,19 +155,22 @@ def parameterised_map(map_ds, acting_mass_fraction=1.0, dissipation_scale=1.0):
         plate is that of `acting_mass_fraction` of the particle mass.
     dissipation_scale : float
         Multiplies ``damping_ratio`` (kappa, the dissipative part) and its interval.
+    free_mass_fraction : float
+        Share of the particle mass that moves as the map's bed; the rest moves with the
+        cell (``mass_ratio`` 1, ``damping_ratio`` 0).
 
     Returns
     -------
     xarray.Dataset
         A new map (the input is not changed); attrs record the factors.
     """
-    a, s = float(acting_mass_fraction), float(dissipation_scale)
-    if a == 1.0 and s == 1.0:
+    a, s, b = float(acting_mass_fraction), float(dissipation_scale), float(free_mass_fraction)
+    if a == 1.0 and s == 1.0 and b == 1.0:
         return map_ds
     out = map_ds.copy(deep=False)
     for name in ("mass_ratio", "mass_ratio_ci"):
-        out[name] = map_ds[name] * a
+        out[name] = a * (b * map_ds[name] + (1.0 - b))
     for name in ("damping_ratio", "damping_ratio_ci"):
-        out[name] = map_ds[name] * (a * s)
-    out.attrs = dict(map_ds.attrs, acting_mass_fraction=a, dissipation_scale=s)
+        out[name] = map_ds[name] * (a * b * s)
+    out.attrs = dict(map_ds.attrs, acting_mass_fraction=a, dissipation_scale=s, free_mass_fraction=b)
     return out

@@ -20,6 +20,11 @@ from hcdamp.validation.calibration.parameters import NEUTRAL, PARAMETERS, candid
 
 #: Forward-evaluation nodes per parameter (cubic interpolation between them).
 N_NODES = 6
+#: Nodes added per parameter inside the posterior's support when a candidate is refined
+#: (:func:`_refine`; every candidate is).
+REFINE_NODES = {1: 6, 2: 3}
+#: The support refined: this central share of each parameter's marginal posterior.
+REFINE_SUPPORT = (0.001, 0.999)
 #: Representative posterior points a prediction evaluates (systematic resampling).  Each costs one
 #: L1 solve at 1 Hz lines; 4 keep a calibrated prediction within 2x an uncalibrated one (8 took 2.4x).
 N_POINTS = 4
@@ -126,6 +131,40 @@ def _tables(cache, names, node_sets, where, estimator):
     return mu, sd, fb
 
 
+def repair_isolated(table, flagged, log_nodes):
+    """Replace isolated fallback nodes by the linear interpolation of their two neighbours.
+
+    A node where the chosen estimator gave no number (failed, or a split resonance) holds
+    another estimator's value (:func:`hcdamp.validation.calibration.forward.observation`);
+    between nodes of the chosen estimator that is a jump the cubic interpolation spreads
+    over its neighbours.  Where both neighbours along an axis hold the chosen estimator's
+    value, the node gets their interpolation in log theta instead; a run of fallback nodes
+    (a region where the estimator fails) keeps the other estimator's values.
+
+    Parameters
+    ----------
+    table : numpy.ndarray
+        ``(n_1[, n_2], D)`` node values.
+    flagged : numpy.ndarray of bool
+        Same shape: fallback nodes.
+    log_nodes : list of numpy.ndarray
+        Log of each parameter's nodes.
+
+    Returns
+    -------
+    numpy.ndarray
+        A repaired copy.
+    """
+    out = np.array(table, float)
+    for axis, x in enumerate(log_nodes):
+        t, f = np.moveaxis(out, axis, 0), np.moveaxis(flagged, axis, 0)  # views: edits reach `out`
+        for i in range(1, x.size - 1):
+            iso = f[i] & ~f[i - 1] & ~f[i + 1]
+            w = (x[i] - x[i - 1]) / (x[i + 1] - x[i - 1])
+            t[i] = np.where(iso, (1 - w) * t[i - 1] + w * t[i + 1], t[i])
+    return out
+
+
 def _marginals(W, axes, names):
     """Per parameter: posterior mean, median, 90% interval, grid marginal, share of bounds."""
     out = []
@@ -149,11 +188,18 @@ def _marginals(W, axes, names):
     return out
 
 
-def _fit_candidate(cache, names, y, where, labels, fills, estimator, n_nodes):
-    """Posterior, marginals and leave-one-configuration-out CV of one parameterisation."""
-    node_sets = [nodes(n, n_nodes) for n in names]
+def _held_out(mu, sd, y, train, test):
+    """Posterior on the `train` values, predictive (5%, median, 95%) of the `test` values: ``(T, 3)`` log."""
+    sigma, _ = posterior.sigma_grid()
+    Wf = posterior.posterior(mu[:, train], sd[:, train], y[train])
+    return posterior.predictive_quantiles(Wf, mu[:, test], sd[:, test], sigma, (INTERVAL[0], 0.5, INTERVAL[1]))
+
+
+def _fit_candidate(cache, names, y, where, labels, fills, estimator, node_sets):
+    """Posterior, marginals and leave-one-configuration-out CV of one parameterisation on `node_sets`."""
     mu_n, sd_n, fb = _tables(cache, names, node_sets, where, estimator)
     log_nodes = [np.log(n) for n in node_sets]
+    mu_n, sd_n = repair_isolated(mu_n, fb, log_nodes), repair_isolated(sd_n, fb, log_nodes)
     axes = posterior.fine_axes([(np.log(PARAMETERS[n].lo), np.log(PARAMETERS[n].hi)) for n in names])
     mu = posterior.interpolate(log_nodes, mu_n, axes)
     sd = np.maximum(posterior.interpolate(log_nodes, sd_n, axes), 0.0)
@@ -165,8 +211,7 @@ def _fit_candidate(cache, names, y, where, labels, fills, estimator, n_nodes):
     if len(fills) > 1:
         for ci, fill in enumerate(fills):
             test, train = cfg == ci, cfg != ci
-            Wf = posterior.posterior(mu[:, train], sd[:, train], y[train])
-            q = posterior.predictive_quantiles(Wf, mu[:, test], sd[:, test], sigma, (INTERVAL[0], 0.5, INTERVAL[1]))
+            q = _held_out(mu, sd, y, train, test)
             obs = np.exp(y[test])
             err = np.exp(q[:, 1]) / obs - 1
             inside = (y[test] >= q[:, 0]) & (y[test] <= q[:, 2])
@@ -188,8 +233,94 @@ def _fit_candidate(cache, names, y, where, labels, fills, estimator, n_nodes):
         "in_sample_mean_abs_error": float(np.mean(np.abs(np.exp(q_in - y) - 1))),
         "posterior": _marginals(W, axes, names),
         "fallbacks": int(fb.sum()), "node_values": int(fb.size),
+        "nodes": {n: [float(v) for v in ns] for n, ns in zip(names, node_sets)},
         "_state": (W, axes, mu, sd),
     }
+
+
+def _pick(errors, sizes):
+    """Index of the lowest error; within :data:`TIE` of it, the fewest parameters, then the first."""
+    best = min(errors)
+    return min((i for i, e in enumerate(errors) if e <= best + TIE), key=lambda i: sizes[i])
+
+
+def refined_nodes(fit, node_sets, k):
+    """`node_sets` plus `k` nodes per parameter, uniform in log over the posterior's support.
+
+    The support is :data:`REFINE_SUPPORT` of each marginal; a new node closer than a tenth
+    of the new spacing to an existing one is dropped (cubic interpolation between nearly
+    coincident nodes amplifies the forward model's own jumps).
+    """
+    W, axes, _, _ = fit["_state"]
+    wt = W.sum(axis=1).reshape(tuple(a.size for a in axes))
+    out = []
+    for a, ns in enumerate(node_sets):
+        marg = wt.sum(axis=tuple(b for b in range(len(axes)) if b != a))
+        lo, hi = posterior.weighted_quantiles(axes[a], marg, list(REFINE_SUPPORT))
+        new = np.linspace(lo, hi, k)
+        old = np.log(ns)
+        gap = 0.1 * (hi - lo) / max(k - 1, 1)
+        keep = [x for x in new if np.min(np.abs(old - x)) > gap]
+        out.append(np.exp(np.sort(np.concatenate([old, keep]))))
+    return out
+
+
+def _refine(fit, cache, rigs, workers, progress, fit_args):
+    """Refit `fit` with :func:`refined_nodes` (forward-evaluating the new nodes).
+
+    On Table 5 the free mass fraction's interpolation error inside its 90% interval was 2-11%
+    between the coarse nodes 0.46 and 1 and is 0.6% at most after refinement
+    (tests/bench/bench_calibrate.py, part 2).
+    """
+    names = fit["parameters"]
+    node_sets = refined_nodes(fit, [np.asarray(fit["nodes"][n]) for n in names], REFINE_NODES[len(names)])
+    grid = np.array(np.meshgrid(*node_sets, indexing="ij")).reshape(len(names), -1).T
+    todo = [values(names, pt) for pt in grid]
+    cache.update(evaluate_all(rigs, [p for p in todo if (0, _key(p)) not in cache], workers, progress))
+    return _fit_candidate(cache, names, *fit_args, node_sets)
+
+
+def selection_cv(fits, y, where, fills):
+    """Cross-validation of the whole procedure, the choice of the candidate included (nested).
+
+    For each configuration held out, every candidate is scored by leave-one-configuration-out
+    on the others only, the best is chosen as :func:`calibrate` chooses, and that choice,
+    fitted on the others, predicts the held-out configuration.  Its error is the honest
+    estimate of a calibrated prediction's error: the plain cross-validation of the chosen
+    candidate has seen the held-out values when the candidate was chosen.
+
+    Returns
+    -------
+    dict or None
+        ``folds`` (held-out fill, candidate chosen without it, its error and coverage there),
+        ``mean_abs_error``, ``worst_fold_mean_abs_error``, ``coverage_90``; None with fewer
+        than three configurations (the inner cross-validation needs two).
+    """
+    cfg = np.array([c for c, _ in where])
+    if len(fills) < 3:
+        return None
+    folds = []
+    for ci, fill in enumerate(fills):
+        inner = [cj for cj in range(len(fills)) if cj != ci]
+        scores = []
+        for f in fits:
+            _, _, mu, sd = f["_state"]
+            errs = []
+            for cj in inner:
+                train = np.isin(cfg, inner) & (cfg != cj)
+                q = _held_out(mu, sd, y, train, cfg == cj)
+                errs.append(np.abs(np.exp(q[:, 1] - y[cfg == cj]) - 1))
+            scores.append(float(np.concatenate(errs).mean()))
+        pick = fits[_pick(scores, [len(f["parameters"]) for f in fits])]
+        outer = pick["cv"]["folds"][ci]
+        folds.append({"held_out_fill": fill, "chosen": pick["name"], "inner_cv_mean_abs_error": min(scores),
+                      "error": outer["error"], "mean_abs_error": outer["mean_abs_error"],
+                      "covered": outer["covered"], "coverage_90": outer["coverage_90"]})
+    errs = np.concatenate([np.abs(f["error"]) for f in folds])
+    cover = np.concatenate([f["covered"] for f in folds])
+    return {"folds": folds, "mean_abs_error": float(errs.mean()),
+            "worst_fold_mean_abs_error": max(f["mean_abs_error"] for f in folds),
+            "coverage_90": float(cover.mean())}
 
 
 def _choose(fits):
@@ -199,15 +330,15 @@ def _choose(fits):
         only = fits[0]
         return only, "the only candidate (one configuration: no cross-validation possible)"
     best = min(f["cv"]["mean_abs_error"] for f in scored)
-    tied = [f for f in scored if f["cv"]["mean_abs_error"] <= best + TIE]
-    pick = min(tied, key=lambda f: len(f["parameters"]))
+    pick = scored[_pick([f["cv"]["mean_abs_error"] for f in scored], [len(f["parameters"]) for f in scored])]
     why = (f"lowest leave-one-configuration-out mean |error| ({pick['cv']['mean_abs_error']:.1%}"
            + (f"; within {TIE:.1%} of the best {best:.1%}, fewest parameters" if pick["cv"]["mean_abs_error"] > best else "")
            + f") of {len(scored)} candidates; chosen by cross-validation, not by the in-sample fit")
     return pick, why
 
 
-def calibrate(test, parameters=None, estimator=forward.ESTIMATORS[0], n_nodes=N_NODES, workers=1, progress=None):
+def calibrate(test, parameters=None, estimator=forward.ESTIMATORS[0], n_nodes=N_NODES, workers=1, progress=None,
+              pairs=False):
     """Calibrate the L1 particle model on measured damping.
 
     Parameters
@@ -215,7 +346,8 @@ def calibrate(test, parameters=None, estimator=forward.ESTIMATORS[0], n_nodes=N_
     test : dict
         :func:`hcdamp.validation.calibration.calfile.read_test` output.
     parameters : tuple of str, optional
-        Fit only this parameterisation (1 or 2 names); default every candidate.
+        Fit only this parameterisation (1 or 2 names); default every candidate
+        (:func:`hcdamp.validation.calibration.parameters.candidates`).
     estimator : str
         Of :data:`hcdamp.validation.calibration.forward.ESTIMATORS`.
     n_nodes : int
@@ -224,6 +356,9 @@ def calibrate(test, parameters=None, estimator=forward.ESTIMATORS[0], n_nodes=N_
         Processes for the forward evaluations.
     progress : callable, optional
         ``progress(done, total)`` after each evaluation.
+    pairs : bool
+        Score every pair of candidate parameters too (each pair costs about as much as all
+        the single parameters together).
 
     Returns
     -------
@@ -250,7 +385,7 @@ def calibrate(test, parameters=None, estimator=forward.ESTIMATORS[0], n_nodes=N_
         raise InputError(f"unknown estimator {estimator!r}; the calibration offers {', '.join(forward.ESTIMATORS)}")
     if n_nodes < 4:
         raise InputError("the cubic interpolation needs at least 4 nodes per parameter")
-    cands = [tuple(parameters)] if parameters else candidates()
+    cands = [tuple(parameters)] if parameters else candidates(pairs)
     configs = test["configurations"]
     n_data = sum(len(c["measured"]) for c in configs)
     k = max(len(c) for c in cands)
@@ -270,8 +405,11 @@ def calibrate(test, parameters=None, estimator=forward.ESTIMATORS[0], n_nodes=N_
     cache = evaluate_all(rigs, [p for p in points if _key(p) != neutral], workers, progress)
     cache.update(probe)  # the neutral point is a node of every candidate: evaluated once, by the probe
     fills = [c["fill"] for c in configs]
-    fits = [_fit_candidate(cache, names, y, where, labels, fills, estimator, n_nodes) for names in cands]
+    fit_args = (y, where, labels, fills, estimator)
+    fits = [_fit_candidate(cache, names, *fit_args, [nodes(n, n_nodes) for n in names]) for names in cands]
+    fits = [_refine(f, cache, rigs, workers, progress, fit_args) for f in fits]
     chosen, why = _choose(fits)
+    nested = selection_cv(fits, y, where, fills) if len(fits) > 1 else None
     W, axes, mu, sd = chosen["_state"]
     sigma, _ = posterior.sigma_grid()
     idx, share = posterior.systematic_resample(W, N_POINTS)
@@ -279,7 +417,7 @@ def calibrate(test, parameters=None, estimator=forward.ESTIMATORS[0], n_nodes=N_
     pts = [{"values": {n: float(np.exp(grid[g, a])) for a, n in enumerate(chosen["parameters"])},
             "weight": float(w), "sigma_weights": (W[g] / W[g].sum()).tolist()} for g, w in zip(idx, share)]
     # the calibrated frequencies: the model's resonances at the node nearest the posterior median
-    near = [nodes(n, n_nodes)[np.argmin(np.abs(np.log(nodes(n, n_nodes) / p["median"])))]
+    near = [np.asarray(chosen["nodes"][n])[np.argmin(np.abs(np.log(np.asarray(chosen["nodes"][n]) / p["median"])))]
             for n, p in zip(chosen["parameters"], chosen["posterior"])]
     freqs = np.concatenate([cache[(ci, _key(values(chosen["parameters"], near)))]["frequency_hz"]
                             for ci in range(len(rigs))])
@@ -295,6 +433,7 @@ def calibrate(test, parameters=None, estimator=forward.ESTIMATORS[0], n_nodes=N_
         "chosen": {"name": chosen["name"], "parameters": chosen["parameters"], "reason": why},
         "parameters": chosen["posterior"],
         "candidates": table,
+        "selection_cv": nested,
         "calibrated_on": {
             "source": test["source"], "skipped": test["skipped"],
             "configurations": [{"fill": c["fill"], "patch_centres_m": c.get("patches") or
@@ -312,7 +451,9 @@ def calibrate(test, parameters=None, estimator=forward.ESTIMATORS[0], n_nodes=N_
                               f"added in quadrature; {forward.FALLBACK_IDENT_SD:.3f} where the chosen estimator "
                               f"failed (the next one that gave a number stands in)",
             "posterior": f"exact grid quadrature ({posterior.FINE_1D} or {posterior.FINE_2D}^2 points in log theta, "
-                         f"{posterior.N_SIGMA} in sigma); forward model at {n_nodes} nodes per parameter, cubic "
+                         f"{posterior.N_SIGMA} in sigma); forward model at {n_nodes} nodes per parameter (uniform in log) plus "
+                         f"{REFINE_NODES[1]} (one parameter) or {REFINE_NODES[2]} (a pair) inside the "
+                         f"posterior's support, cubic "
                          f"interpolation in log theta",
         },
         "forward_model": {

@@ -2,9 +2,10 @@
 
 The forward model is L1 read like a test (default estimator: the protocol's half-power); the
 posterior is an exact grid posterior with the unknown scatter marginalised; every
-candidate parameterisation (each parameter alone and each pair, or the one named by
-``--parameters``) is cross-validated by leaving one configuration out, and the candidate
-with the lowest cross-validation error is chosen.  ``-o CAL.json`` is what
+candidate parameterisation (each candidate parameter alone, with ``--pairs`` each pair
+too, or the one named by ``--parameters``) is cross-validated by leaving one
+configuration out, and the candidate with the lowest cross-validation error is chosen;
+the whole procedure, the choice included, is cross-validated too (nested).  ``-o CAL.json`` is what
 ``hcdamp simulate --fidelity L1 --calibration CAL.json`` reads.
 """
 
@@ -21,11 +22,14 @@ def register(subparsers):
     p.add_argument("--test", metavar="FILE", help="measured damping, TOML or JSON (docs/formats.md; "
                                                   "default: the paper's Table 5 experiment)")
     p.add_argument("--parameters", metavar="NAME[,NAME]",
-                   help="fit only these (acting_mass_fraction, dissipation_scale, drive_factor; at most two); "
-                        "default: every single parameter and pair, chosen by cross-validation")
+                   help="fit only these (free_mass_fraction, acting_mass_fraction, dissipation_scale, drive_factor; "
+                        "at most two); default: each candidate parameter alone (free_mass_fraction, "
+                        "dissipation_scale, drive_factor), chosen by cross-validation")
+    p.add_argument("--pairs", action="store_true",
+                   help="score every pair of candidate parameters too (about 5x the time)")
     p.add_argument("--estimator", choices=CALIBRATION_ESTIMATORS, default=CALIBRATION_ESTIMATORS[0],
                    help="damping estimator applied to the L1 virtual test (default %(default)s)")
-    p.add_argument("--workers", type=int, default=1, help="processes for the forward evaluations (default 1)")
+    p.add_argument("--workers", type=int, default=2, help="processes for the forward evaluations (default 2)")
     p.add_argument("-o", "--output", required=True, metavar="CAL.json", help="calibration file to write")
     add_progress_options(p)
     p.set_defaults(func=run)
@@ -65,7 +69,8 @@ def run(args):
 
     names = parse_parameters(args.parameters) if args.parameters else None
     test = read_test(args.test)
-    cal = calibrate(test, names, args.estimator, workers=args.workers, progress=_progress(wanted(args)))
+    cal = calibrate(test, names, args.estimator, workers=args.workers, progress=_progress(wanted(args)),
+                    pairs=args.pairs)
     write_calibration(cal, args.output)
     on = cal["calibrated_on"]
     print(f"calibrated on {on['source']}: {on['n_values']} values at fills "
@@ -79,4 +84,10 @@ def run(args):
         print(f"{mark}{c['name']:<39} {_pct(cv['mean_abs_error']):>12} {_pct(cv['worst_fold_mean_abs_error']):>10} "
               f"{_pct(cv['coverage_90']):>9} {_pct(c['in_sample_mean_abs_error']):>9}  {post}")
     print(f"chosen: {cal['chosen']['name']} ({cal['chosen']['reason']}); written to {args.output}")
+    nested = cal.get("selection_cv")
+    if nested:
+        picks = ", ".join(f"{f['held_out_fill']:g}: {f['chosen']}" for f in nested["folds"])
+        print(f"the whole procedure, the choice included, cross-validated (each fill held out, the candidate chosen "
+              f"on the others): mean |error| {_pct(nested['mean_abs_error'])}, worst fold "
+              f"{_pct(nested['worst_fold_mean_abs_error'])}, 90% cover {_pct(nested['coverage_90'])} (chosen: {picks})")
     return 0

@@ -248,7 +248,7 @@ def l1_virtual_test(setup, hypothesis, map_ds, fill, estimators=ESTIMATORS, bare
         elif est == "half-power-peak":
             zeta[:, j], reason[:, j] = half_power_peak(sol, bands, sensor)
         elif est in ("half-power", "circle", "lscf"):
-            zeta[:, j], reason[:, j] = ema_damping(sol, est, bands, targets)
+            zeta[:, j], reason[:, j], _ = ema_damping(sol, est, bands, targets)
         else:
             from hcdamp.data.errors import InputError
 

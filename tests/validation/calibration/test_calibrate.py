@@ -62,9 +62,14 @@ def test_map_factor_is_the_acting_mass(truth):
 
 
 def test_noise_free_posterior_recovers_the_fraction(noise_free):
-    """Interpolation between nodes and the estimator are the only errors: the median within 5%."""
+    """Noise-free data from the forward model itself: the median within 10%, the truth inside the 90% interval.
+
+    Not exact: the identification s.d. is part of the likelihood and depends on the parameter
+    (the estimators agree better at smaller fractions), which pulls a noise-free posterior
+    toward smaller values - 7% at this truth (0.149 for 0.16) with the protocol's half-power.
+    """
     (p,) = noise_free["parameters"]
-    assert p["median"] == pytest.approx(TRUE_FRACTION, rel=0.05)
+    assert p["median"] == pytest.approx(TRUE_FRACTION, rel=0.10)
     assert p["interval_90"][0] <= TRUE_FRACTION <= p["interval_90"][1]
     assert p["constrained"]
     # held-out fills predicted from the other one: the model is exact, so small errors
@@ -138,8 +143,8 @@ class _Rig:
 
 
 def _fake_evaluate(rig, params):
-    """zeta = 0.01 (1 + fill) / a^0.5 per mode: depends on the mass fraction only."""
-    z = 0.01 * (1 + rig.fill) * params["acting_mass_fraction"] ** -0.5 * np.array([1.0, 0.8, 0.6, 0.5])
+    """zeta = 0.01 (1 + fill) b^0.5 per mode: depends on the free mass fraction b only."""
+    z = 0.01 * (1 + rig.fill) * params["free_mass_fraction"] ** 0.5 * np.array([1.0, 0.8, 0.6, 0.5])
     return {"labels": ["(1,1)", "(3,1)", "(1,3)", "(3,3)"], "frequency_hz": np.array([160.0, 550.0, 590.0, 900.0]),
             "linearised": z * 1.02, "half-power-peak": z * 0.98, "half-power": z}
 
@@ -149,7 +154,7 @@ def fake(monkeypatch):
     monkeypatch.setattr(forward, "make_rig", lambda scene, *a: _Rig(scene.patches[0].fill))
     monkeypatch.setattr(forward, "evaluate", _fake_evaluate)
     fills = (0.5, 0.75, 0.861)
-    zetas = [_fake_evaluate(_Rig(f), parameters.values(("acting_mass_fraction",), (0.3,)))["half-power"]
+    zetas = [_fake_evaluate(_Rig(f), parameters.values(("free_mass_fraction",), (0.3,)))["half-power"]
              for f in fills]
     return _test_dict(fills, zetas)
 
@@ -159,12 +164,65 @@ def test_candidates_are_chosen_by_cross_validation(fake):
         cal = run.calibrate(fake, ("drive_factor",))
     (p,) = cal["parameters"]
     assert not p["constrained"] and p["interval_share_of_bounds"] > run.UNCONSTRAINED_SHARE
-    cal = run.calibrate(fake)
-    assert {c["name"] for c in cal["candidates"]} == {"+".join(c) for c in parameters.candidates()}
-    assert cal["chosen"]["name"] == "acting_mass_fraction"  # exact model, fewest parameters among the tied
+    cal = run.calibrate(fake, pairs=True)
+    assert {c["name"] for c in cal["candidates"]} == {"+".join(c) for c in parameters.candidates(pairs=True)}
+    assert len(cal["candidates"]) == 6  # three alone, three pairs; acting_mass_fraction only when named
+    assert cal["chosen"]["name"] == "free_mass_fraction"  # exact model, fewest parameters among the tied
     assert cal["parameters"][0]["median"] == pytest.approx(0.3, rel=0.02)
     for c in cal["candidates"]:
         assert len(c["cv"]["folds"]) == 3
+    # the whole procedure cross-validated: the exact model is chosen without each fill, and predicts it
+    nested = cal["selection_cv"]
+    assert [f["chosen"] for f in nested["folds"]] == ["free_mass_fraction"] * 3
+    assert nested["mean_abs_error"] < 0.02 and nested["coverage_90"] == 1.0
+
+
+def test_the_choice_is_cross_validated_too():
+    """Nested CV: each fold's candidate is the one the other folds choose, scored on the held-out fold.
+
+    Two stand-in candidates on three configurations of one value each: A predicts the first two
+    exactly and the third 50% high, B predicts all 20% low.  Without the third, A is chosen
+    (inner error 0 against 20%), so the third's nested error is A's 50%; without the first or
+    the second, B's inner error (20%) beats A's (25% on average), so those folds score B (20%).
+    """
+    y = np.log([1.0, 1.0, 1.0])
+    where = [(0, 0), (1, 0), (2, 0)]
+
+    def fit(name, pred):
+        mu = np.log(np.array([pred]))  # one grid point, one sigma: the posterior is that point
+        sd = np.zeros_like(mu)
+        folds = [{"error": [pred[i] - 1.0], "mean_abs_error": abs(pred[i] - 1.0), "covered": [True],
+                  "coverage_90": 1.0} for i in range(3)]
+        return {"name": name, "parameters": [name], "cv": {"folds": folds}, "_state": (None, None, mu, sd)}
+
+    nested = run.selection_cv([fit("A", [1.0, 1.0, 1.5]), fit("B", [0.8, 0.8, 0.8])], y, where, [0.5, 0.75, 0.861])
+    assert [f["chosen"] for f in nested["folds"]] == ["B", "B", "A"]
+    assert nested["mean_abs_error"] == pytest.approx((0.2 + 0.2 + 0.5) / 3, rel=0.02)
+
+
+def test_isolated_fallback_nodes_are_repaired_runs_are_kept():
+    x = [np.log([0.1, 0.2, 0.4, 0.8, 1.0, 2.0])]
+    table = np.array([1.0, 2.0, 9.0, 4.0, 7.0, 8.0])[:, None]
+    flagged = np.array([False, False, True, False, True, True])[:, None]
+    out = run.repair_isolated(table, flagged, x)
+    assert out[2, 0] == pytest.approx(3.0)  # midway in log between 0.2 and 0.8: (2 + 4) / 2
+    np.testing.assert_array_equal(out[[0, 1, 3, 4, 5], 0], table[[0, 1, 3, 4, 5], 0])  # a run stays
+
+
+def test_free_mass_fraction_conserves_the_particle_mass():
+    """b (mu - i kappa) + (1 - b): where the bed moves with its cell (mu 1, kappa 0) nothing changes."""
+    from hcdamp.dem.coupling.surrogate import load_map
+
+    m = load_map(0.75)
+    out = parameters.parameterised_map(m, free_mass_fraction=0.4)
+    np.testing.assert_allclose(out["mass_ratio"], 0.4 * m["mass_ratio"] + 0.6)
+    np.testing.assert_allclose(out["damping_ratio"], 0.4 * m["damping_ratio"])
+    low = m["accel"] < 0.8  # below lift-off at the low frequencies the bed is rigid mass
+    np.testing.assert_allclose(out["mass_ratio"].where(low & (m["frequency"] < 300)).dropna("accel", how="all"),
+                               m["mass_ratio"].where(low & (m["frequency"] < 300)).dropna("accel", how="all"),
+                               rtol=0.03)
+    with pytest.raises(InputError, match="two readings of one fact"):
+        parameters.parse_parameters("free_mass_fraction,acting_mass_fraction")
 
 
 def test_fewer_data_than_parameters_is_refused(tmp_path, capsys):
@@ -192,10 +250,10 @@ def test_bad_test_file_is_one_line(tmp_path, capsys):
     (lambda c: c.pop("calibrated_on"), "calibrated_on"),
 ])
 def test_bad_calibration_file_is_refused_before_the_run(fake, tmp_path, capsys, edit, why):
-    cal = run.calibrate(fake, ("acting_mass_fraction",))
+    cal = run.calibrate(fake, ("free_mass_fraction",))
     path = tmp_path / "cal.json"
     calfile.write_calibration(cal, path)
-    assert calfile.read_calibration(path)["chosen"]["name"] == "acting_mass_fraction"
+    assert calfile.read_calibration(path)["chosen"]["name"] == "free_mass_fraction"
     edit(cal)
     path.write_text(json.dumps(cal))
     assert main(["simulate", "--fidelity", "L1", "--json", "--calibration", str(path)]) == 2
