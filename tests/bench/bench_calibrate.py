@@ -5,8 +5,9 @@
 1. Calibration on Table 5's experiment (every candidate, default estimator), wall time
    (median of --repeat); writes OUT_DIR/cal.json and prints every candidate's
    leave-one-fill-out table (the acceptance numbers).
-2. Interpolation error of the forward model at the chosen posterior's representative
-   points (direct L1 evaluation vs the cubic interpolation between nodes), per datum.
+2. Interpolation error of the forward model on the chosen candidate's refined nodes, at the
+   posterior's representative points and the median and ends of its 90% interval (direct L1
+   evaluation vs the cubic interpolation between nodes).
 3. ``hcdamp simulate --fidelity L1 --json`` with and without ``--calibration``: wall time,
    median of --repeat, side by side, and their ratio.
 4. The forward model's line spacing: every estimator at 1 Hz lines (the default) against
@@ -33,7 +34,7 @@ def main():
     out = Path(a.out)
     out.mkdir(parents=True, exist_ok=True)
     from hcdamp.validation.calibration import calfile, forward, posterior, run
-    from hcdamp.validation.calibration.parameters import PARAMETERS, nodes, values
+    from hcdamp.validation.calibration.parameters import values
 
     test = calfile.read_test()
     times = []
@@ -51,27 +52,30 @@ def main():
               f"folds {[round(f['mean_abs_error'], 3) for f in cv['folds']]} "
               + "; ".join(f"{p['name']} {p['median']:.3g} {p['interval_90']}" for p in c["posterior"]))
     print("chosen:", cal["chosen"])
-    # 2. interpolation error at the representative points
+    # 2. interpolation error of the chosen candidate on its (refined) nodes, at the representative
+    #    points and at the median and ends of each parameter's 90% interval, against direct L1
     names = cal["chosen"]["parameters"]
+    chosen = next(c for c in cal["candidates"] if c["name"] == cal["chosen"]["name"])
+    node_sets = [np.asarray(chosen["nodes"][n]) for n in names]
     rigs = [forward.make_rig(run.configuration_scene(test, c)) for c in test["configurations"]]
-    node_sets = [nodes(n, run.N_NODES) for n in names]
+    probes = [[p["values"][n] for n in names] for p in cal["prediction"]["points"]]
+    for k in range(3):  # 5%, median, 95% of every parameter together
+        probes.append([(p["interval_90"][0], p["median"], p["interval_90"][1])[k] for p in cal["parameters"]])
+    est = cal["forward_model"]["estimator"]
     errs = []
-    for p in cal["prediction"]["points"]:
-        v = values(names, [p["values"][n] for n in names])
-        for ci, rig in enumerate(rigs):
-            direct = forward.observation(forward.evaluate(rig, v), cal["forward_model"]["estimator"])[0]
-            table = []
-            for idx in np.ndindex(*[len(n) for n in node_sets]):
-                r = forward.evaluate(rig, values(names, [node_sets[k][i] for k, i in enumerate(idx)]))
-                table.append(forward.observation(r, cal["forward_model"]["estimator"])[0])
-            table = np.array(table).reshape(tuple(len(n) for n in node_sets) + (-1,))
-            interp = posterior.interpolate([np.log(n) for n in node_sets], table,
-                                           [np.array([np.log(p["values"][n])]) for n in names])[0]
+    for rig in rigs:
+        table = np.array([forward.observation(forward.evaluate(rig, values(names, [node_sets[a][i] for a, i in
+                                                                                    enumerate(idx)])), est)[0]
+                          for idx in np.ndindex(*[len(n) for n in node_sets])])
+        table = table.reshape(tuple(len(n) for n in node_sets) + (-1,))
+        for pt in probes:
+            direct = forward.observation(forward.evaluate(rig, values(names, pt)), est)[0]
+            interp = posterior.interpolate([np.log(n) for n in node_sets], table, [np.array([np.log(v)]) for v in pt])[0]
             errs.append(np.exp(interp - direct) - 1)
-        break  # one representative point per configuration (the node tables cost as much as a calibration)
     errs = np.array(errs)
-    print(f"interpolation error at {names} = {cal['prediction']['points'][0]['values']}: "
-          f"max |rel| {np.nanmax(np.abs(errs)):.4f}, per datum {np.round(errs, 4).tolist()}")
+    print(f"interpolation error of {names} on {[len(n) for n in node_sets]} nodes at {len(probes)} posterior "
+          f"points x {len(rigs)} configurations: max |rel| {np.nanmax(np.abs(errs)):.4f}, "
+          f"median {np.nanmedian(np.abs(errs)):.4f}")
     # 3. prediction cost
     cmd = [sys.executable, "-m", "hcdamp.validation.cli", "simulate", "--fidelity", "L1", "--json"]
     plain, calibrated = [], []
