@@ -181,7 +181,7 @@ def test_cli_mobility_from_a_csv_in_g_and_lbf_to_uff(force_test, tmp_path, capsy
     assert summary["references"] == ["hammer"] and summary["function"] == "mobility"
     assert summary["units"] == "(m/s)/N" and "hammer: lbf -> N x 4.448221615" in summary["unit_conversion"]
     sets = pyuff.UFF(str(out)).read_sets()
-    assert len(sets) == 2 and sets[0]["func_type"] == 4
+    assert [s["func_type"] for s in sets] == [4, 4, 6, 6]  # two mobilities, then their coherences
     assert sets[0]["ordinate_spec_data_type"] == 11 and sets[0]["ordinate_axis_units_lab"].strip() == "m/s"
     assert sets[0]["orddenom_spec_data_type"] == 13 and sets[0]["orddenom_axis_units_lab"].strip() == "N"
     si = ema.estimate_frf(_rec(resp[:, :n], force[:n]), band=(20, 600), frf_type="mobility")
