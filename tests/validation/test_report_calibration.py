@@ -32,6 +32,12 @@ def test_calibration_table_sits_beside_the_test_and_the_a_priori_model(report_in
     headers, rows = format_table(ct)
     assert headers[3].startswith("ζ calibrated") and rows[0][3][0] == "2.00 [1.00, 4.00]"
     assert "acting_mass_fraction = 0.18 [0.07, 0.32]" in ct.attrs["calibrated_on"]
+    assert "Held-out error" not in ct.attrs["calibrated_on"]  # an old CAL.json has no nested CV
+    nested = dict(_cal(), selection_cv={"mean_abs_error": 0.142, "worst_fold_mean_abs_error": 0.155,
+                                        "coverage_90": 0.917})
+    assert ("Held-out error of the whole procedure (each configuration left out, the parameters chosen and fitted "
+            "without it): mean 14.2%, worst configuration 15.5%, 90% intervals covering 92%."
+            in calibration_table(table, predicted, nested).attrs["calibrated_on"])
     res = write_report(replace(report_inputs, calibration=ct), tmp_path / "rep")
     html = open(res["html"], encoding="utf-8").read()
     assert "calibrated model" in html and "2.00 [1.00, 4.00]" in html and "table5_damping.toml" in html

@@ -268,6 +268,11 @@ def calibration_table(table, predicted, cal):
             f"{on['frequency_hz'][0]:.0f}-{on['frequency_hz'][1]:.0f} Hz; chosen by leave-one-configuration-out "
             f"cross-validation; estimator {cal['forward_model']['estimator']}. Calibrated: posterior-predictive "
             f"median [90% interval, scatter included]; test: the {primary} estimate.")
+    nested = cal.get("selection_cv")
+    if nested:
+        text += (f" Held-out error of the whole procedure (each configuration left out, the parameters chosen and "
+                 f"fitted without it): mean {nested['mean_abs_error']:.1%}, worst configuration "
+                 f"{nested['worst_fold_mean_abs_error']:.1%}, 90% intervals covering {nested['coverage_90']:.0%}.")
     return xr.Dataset({k: ("row", v) for k, v in rows.items()}, coords={"row": np.arange(1, len(rows["label"]) + 1)},
                       attrs={"kind": "calibration", "calibrated_on": text})
 
