@@ -10,9 +10,13 @@ docs/formats.md "Measured damping for calibration")::
     fill_fraction = 0.5
     exp = [0.0301, 0.0230, 0.0183, 0.0149]         # measured damping ratios (nan: not measured)
     patch_centres_m = [[0.0, 0.0]]                 # optional: patch centres, m (else the scene's)
+    [[row]]
+    fill_fraction = 0.75
+    frf = "fill75.uff"                             # or the measured FRFs (.nc/.h5/.uff/.unv), relative
+                                                   # to this file: identified like the model
 
-Rows without ``exp`` and rows at fill 0 (no particles: no particle parameter acts) are
-skipped and listed.  CAL.json is validated on read (:func:`read_calibration`): a bad file
+Rows without ``exp`` or ``frf`` and rows at fill 0 (no particles: no particle parameter acts)
+are skipped and listed.  CAL.json is validated on read (:func:`read_calibration`): a bad file
 is one :class:`hcdamp.data.errors.InputError` line naming it.
 """
 
@@ -46,8 +50,10 @@ def read_test(path=None):
     -------
     dict
         ``source``; ``scene`` (path or None: the default scene); ``amplitude_g`` (or None);
-        ``configurations``: list of ``{"fill": float, "patches": list of [x, y] or None,
-        "measured": {label: zeta}}``; ``skipped``: list of str.
+        ``modes`` (labels); ``configurations``: list of ``{"fill": float, "patches": list of
+        [x, y] or None, "measured": {label: zeta}}`` (a row with ``frf`` has ``"frf": path``
+        and ``measured`` None until :func:`hcdamp.validation.calibration.measured.identify_rows`);
+        ``skipped``: list of str.
     """
     import tomllib
 
@@ -87,6 +93,19 @@ def read_test(path=None):
         fill = r.get("fill_fraction")
         if not (_number(fill) and 0 <= fill <= 1):
             raise InputError(f"{source}: row {i + 1}: fill_fraction must be a number in [0, 1]")
+        patches = r.get("patch_centres_m")
+        if patches is not None and not (isinstance(patches, list) and patches and all(
+                isinstance(p, list) and len(p) == 2 and all(_number(c) for c in p) for p in patches)):
+            raise InputError(f"{source}: row {i + 1}: patch_centres_m must be a list of [x, y] in m")
+        if "frf" in r:
+            if "exp" in r:
+                raise InputError(f"{source}: row {i + 1}: give exp or frf, not both")
+            if fill == 0:
+                skipped.append("fill 0: no particles, no particle parameter acts")
+                continue
+            configs.append({"fill": float(fill), "patches": patches, "measured": None,
+                            "frf": _frf_path(source, path, r["frf"], i)})
+            continue
         if "exp" not in r:
             skipped.append(f"fill {fill:g}: no measured values")
             continue
@@ -98,16 +117,30 @@ def read_test(path=None):
         if fill == 0:
             skipped.append("fill 0: no particles, no particle parameter acts")
             continue
-        patches = r.get("patch_centres_m")
-        if patches is not None and not (isinstance(patches, list) and patches and all(
-                isinstance(p, list) and len(p) == 2 and all(_number(c) for c in p) for p in patches)):
-            raise InputError(f"{source}: row {i + 1}: patch_centres_m must be a list of [x, y] in m")
         measured = {m: float(v) for m, v in zip(modes, exp) if v is not None and not math.isnan(v)}
         if measured:
             configs.append({"fill": float(fill), "patches": patches, "measured": measured})
     if not configs:
         raise InputError(f"{source}: no measured damping at a fill above 0")
-    return {"source": source, "scene": scene, "amplitude_g": amp, "configurations": configs, "skipped": skipped}
+    return {"source": source, "scene": scene, "amplitude_g": amp, "modes": list(modes), "configurations": configs,
+            "skipped": skipped}
+
+
+#: FRF file suffixes a measured-damping row may name (the readers of ``hcdamp modal``).
+FRF_SUFFIXES = (".nc", ".nc4", ".h5", ".hdf5", ".uff", ".unv")
+
+
+def _frf_path(source, path, value, i):
+    """The FRF file of row `i`, relative to the test file; it must exist and have an FRF suffix."""
+    if not isinstance(value, str) or not value:
+        raise InputError(f"{source}: row {i + 1}: frf must be a path")
+    f = Path(value) if path is None else Path(source).parent / value
+    if f.suffix.lower() not in FRF_SUFFIXES:
+        raise InputError(f"{source}: row {i + 1}: {f}: unknown FRF format {f.suffix!r}; expected one of "
+                         f"{', '.join(FRF_SUFFIXES)}")
+    if not f.is_file():
+        raise InputError(f"{source}: row {i + 1}: {f}: no such file")
+    return str(f)
 
 
 def _number(v):

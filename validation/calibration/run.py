@@ -102,8 +102,8 @@ def evaluate_all(rigs, points, workers=1, progress=None):
 
 
 def _data(configs, rig_labels):
-    """Flattened measurements: y (log zeta), their (config, mode position) and labels."""
-    y, where, names = [], [], []
+    """Flattened measurements: y (log zeta), their (config, mode position), labels and identification s.d."""
+    y, where, names, sd = [], [], [], []
     for ci, c in enumerate(configs):
         for label, z in c["measured"].items():
             if label not in rig_labels[ci]:
@@ -112,7 +112,8 @@ def _data(configs, rig_labels):
             y.append(np.log(z))
             where.append((ci, rig_labels[ci].index(label)))
             names.append(label)
-    return np.array(y), where, names
+            sd.append(c.get("measured_sd", {}).get(label, 0.0))
+    return np.array(y), where, names, np.array(sd)
 
 
 def _tables(cache, names, node_sets, where, estimator):
@@ -195,14 +196,18 @@ def _held_out(mu, sd, y, train, test):
     return posterior.predictive_quantiles(Wf, mu[:, test], sd[:, test], sigma, (INTERVAL[0], 0.5, INTERVAL[1]))
 
 
-def _fit_candidate(cache, names, y, where, labels, fills, estimator, node_sets):
-    """Posterior, marginals and leave-one-configuration-out CV of one parameterisation on `node_sets`."""
+def _fit_candidate(cache, names, y, where, labels, fills, estimator, s_meas, node_sets):
+    """Posterior, marginals and leave-one-configuration-out CV of one parameterisation on `node_sets`.
+
+    `s_meas` is each measured value's own identification s.d. (0 for a listed value), added in
+    quadrature to the model's.
+    """
     mu_n, sd_n, fb = _tables(cache, names, node_sets, where, estimator)
     log_nodes = [np.log(n) for n in node_sets]
     mu_n, sd_n = repair_isolated(mu_n, fb, log_nodes), repair_isolated(sd_n, fb, log_nodes)
     axes = posterior.fine_axes([(np.log(PARAMETERS[n].lo), np.log(PARAMETERS[n].hi)) for n in names])
     mu = posterior.interpolate(log_nodes, mu_n, axes)
-    sd = np.maximum(posterior.interpolate(log_nodes, sd_n, axes), 0.0)
+    sd = np.hypot(np.maximum(posterior.interpolate(log_nodes, sd_n, axes), 0.0), s_meas[None])
     sigma, _ = posterior.sigma_grid()
     W = posterior.posterior(mu, sd, y)
     q_in = posterior.predictive_quantiles(W, mu, sd, sigma, (0.5,))[:, 0]
@@ -386,6 +391,21 @@ def calibrate(test, parameters=None, estimator=forward.ESTIMATORS[0], n_nodes=N_
     if n_nodes < 4:
         raise InputError("the cubic interpolation needs at least 4 nodes per parameter")
     cands = [tuple(parameters)] if parameters else candidates(pairs)
+    neutral = _key(values((), ()))
+    scenes = [configuration_scene(test, c) for c in test["configurations"]]
+    rigs = [forward.make_rig(s) for s in scenes]
+    probe = evaluate_all(rigs, [values((), ())], 1)
+    if any(c.get("frf") for c in test["configurations"]):  # measured FRFs: identified like the model
+        from hcdamp.validation.calibration.measured import identify_rows
+
+        test = identify_rows(test, [probe[(ci, neutral)]["labels"] for ci in range(len(rigs))],
+                             [probe[(ci, neutral)]["frequency_hz"] for ci in range(len(rigs))], estimator)
+        keep = [ci for ci, c in enumerate(test["configurations"]) if c["measured"]]
+        test["skipped"] += [f"fill {c['fill']:g} ({c['frf']}): no mode identified"
+                            for c in test["configurations"] if not c["measured"]]
+        test = dict(test, configurations=[test["configurations"][ci] for ci in keep])
+        scenes, rigs = [scenes[ci] for ci in keep], [rigs[ci] for ci in keep]
+        probe = {(new, neutral): probe[(old, neutral)] for new, old in enumerate(keep)}
     configs = test["configurations"]
     n_data = sum(len(c["measured"]) for c in configs)
     k = max(len(c) for c in cands)
@@ -394,18 +414,14 @@ def calibrate(test, parameters=None, estimator=forward.ESTIMATORS[0], n_nodes=N_
     if len(configs) < 2 and len(cands) > 1:
         raise InputError(f"{test['source']}: one configuration allows no cross-validation to choose a "
                          f"parameterisation; name one with --parameters")
-    scenes = [configuration_scene(test, c) for c in configs]
-    rigs = [forward.make_rig(s) for s in scenes]
-    probe = evaluate_all(rigs, [values((), ())], 1)
-    rig_labels = [probe[(ci, _key(values((), ())))]["labels"] for ci in range(len(rigs))]
-    y, where, labels = _data(configs, rig_labels)
+    rig_labels = [probe[(ci, neutral)]["labels"] for ci in range(len(rigs))]
+    y, where, labels, s_meas = _data(configs, rig_labels)
     points = [values(names, pt) for names in cands
               for pt in np.array(np.meshgrid(*[nodes(n, n_nodes) for n in names], indexing="ij")).reshape(len(names), -1).T]
-    neutral = _key(values((), ()))
     cache = evaluate_all(rigs, [p for p in points if _key(p) != neutral], workers, progress)
     cache.update(probe)  # the neutral point is a node of every candidate: evaluated once, by the probe
     fills = [c["fill"] for c in configs]
-    fit_args = (y, where, labels, fills, estimator)
+    fit_args = (y, where, labels, fills, estimator, s_meas)
     fits = [_fit_candidate(cache, names, *fit_args, [nodes(n, n_nodes) for n in names]) for names in cands]
     fits = [_refine(f, cache, rigs, workers, progress, fit_args) for f in fits]
     chosen, why = _choose(fits)
@@ -438,7 +454,8 @@ def calibrate(test, parameters=None, estimator=forward.ESTIMATORS[0], n_nodes=N_
             "source": test["source"], "skipped": test["skipped"],
             "configurations": [{"fill": c["fill"], "patch_centres_m": c.get("patches") or
                                 [list(p.centre) for p in s.patches], "amplitude_g": s.excitation.amplitude_g,
-                                "measured": c["measured"]} for c, s in zip(configs, scenes)],
+                                "measured": c["measured"], "measured_from": c.get("frf"),
+                                "measured_sd": c.get("measured_sd")} for c, s in zip(configs, scenes)],
             "fills": sorted(set(fills)), "amplitudes_g": sorted({s.excitation.amplitude_g for s in scenes}),
             "frequency_hz": [float(np.nanmin(freqs)), float(np.nanmax(freqs))],
             "modes": sorted(set(labels)), "n_values": int(n_data),
@@ -449,7 +466,9 @@ def calibrate(test, parameters=None, estimator=forward.ESTIMATORS[0], n_nodes=N_
                            f"uncertainty: marginalised)",
             "identification": f"half the range of the log damping by the estimators {', '.join(forward.ESTIMATORS)}, "
                               f"added in quadrature; {forward.FALLBACK_IDENT_SD:.3f} where the chosen estimator "
-                              f"failed (the next one that gave a number stands in)",
+                              f"failed (the next one that gave a number stands in); a value identified from "
+                              f"measured FRFs adds its own (half the log range of the protocol's half-power, "
+                              f"circle and LSCF values) in quadrature",
             "posterior": f"exact grid quadrature ({posterior.FINE_1D} or {posterior.FINE_2D}^2 points in log theta, "
                          f"{posterior.N_SIGMA} in sigma); forward model at {n_nodes} nodes per parameter (uniform in log) plus "
                          f"{REFINE_NODES[1]} (one parameter) or {REFINE_NODES[2]} (a pair) inside the "

@@ -19,8 +19,8 @@ from hcdamp.validation.progress import add_progress_options, wanted
 def register(subparsers):
     p = subparsers.add_parser("calibrate", help="calibrate the L1 particle model on measured damping",
                               description=__doc__.splitlines()[0])
-    p.add_argument("--test", metavar="FILE", help="measured damping, TOML or JSON (docs/formats.md; "
-                                                  "default: the paper's Table 5 experiment)")
+    p.add_argument("--test", metavar="FILE", help="measured damping or FRF files per configuration, TOML or JSON "
+                                                  "(docs/formats.md; default: the paper's Table 5 experiment)")
     p.add_argument("--parameters", metavar="NAME[,NAME]",
                    help="fit only these (free_mass_fraction, acting_mass_fraction, dissipation_scale, drive_factor; "
                         "at most two); default: each candidate parameter alone (free_mass_fraction, "
