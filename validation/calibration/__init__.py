@@ -8,6 +8,8 @@
 * :mod:`.posterior` - exact grid posterior (quadrature on a bounded grid, the unknown
   log-scatter marginalised) and posterior-predictive quantiles;
 * :mod:`.calfile` - the measured-damping file (``--test``) and the CAL.json schema;
+* :mod:`.measured` - measured damping identified from a configuration's FRF files, read
+  with the protocol exactly as the model is;
 * :mod:`.run` - calibration with leave-one-configuration-out cross-validation, and the
   calibrated prediction for any scene (``hcdamp simulate --calibration``).
 """
