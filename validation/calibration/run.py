@@ -406,6 +406,9 @@ def calibrate(test, parameters=None, estimator=forward.ESTIMATORS[0], n_nodes=N_
         test = dict(test, configurations=[test["configurations"][ci] for ci in keep])
         scenes, rigs = [scenes[ci] for ci in keep], [rigs[ci] for ci in keep]
         probe = {(new, neutral): probe[(old, neutral)] for new, old in enumerate(keep)}
+        if not keep:
+            raise InputError(f"{test['source']}: no mode could be identified in any FRF file "
+                             f"({'; '.join(test['skipped'])})")
     configs = test["configurations"]
     n_data = sum(len(c["measured"]) for c in configs)
     k = max(len(c) for c in cands)
