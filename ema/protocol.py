@@ -37,6 +37,11 @@ from hcdamp.ema.modal import METHODS, identify
 
 #: Parts of an ema.modal warning saying that the reported damping is not an estimate.
 FAILED_WARNINGS = ("failed in every iteration", "did not converge")
+#: Largest relative distance between the expected frequency and the identified mode taken for it.
+#: A model's resonance is a few % off a test's (the source paper's fourth mode: 24 Hz in 880, 2.7%);
+#: a mode further away is another mode in the band (an unexpected one, or the expected one was
+#: not identified), and taking it would report its damping as the expected mode's.
+FREQUENCY_TOLERANCE = 0.2
 #: Parts of a warning saying that two identified modes share one resonance (split or merged):
 #: the reported damping is at risk (:func:`at_risk`).
 RISK_WARNINGS = ("closer than the modes' bandwidths", "shares the half-power band", "overlaps this one")
@@ -46,8 +51,9 @@ N_BOOTSTRAP = 1
 PROTOCOL = {
     "bands": "per expected mode: edges at the geometric means of neighbouring expected frequencies, outer edges "
              "mirrored in log f, clipped to the FRF's band",
-    "pole_selection": "per method, the identified mode nearest the expected frequency inside its band; none, a "
-                      "starting guess, or an LSCF pole whose 95% damping interval reaches zero is no number with its reason",
+    "pole_selection": "per method, the identified mode nearest the expected frequency inside its band; none, one "
+                      "more than 20% from the expected frequency, a starting guess, or an LSCF pole whose 95% damping "
+                      "interval reaches zero is no number with its reason",
     "identification_spread": "max - min of the finite half-power, circle and LSCF damping ratios of the mode "
                              "(relative: over their median)",
 }
@@ -137,6 +143,10 @@ def _pick(modes, target_hz, band):
         if np.isfinite(lo) and lo <= 0:
             return i, np.nan, np.nan, (f"the pole at {f[i]:.1f} Hz (zeta {z[i]:.3g}) is not identified: its 95% damping "
                                        f"interval {lo:.3g}-{hi:.3g} reaches zero")
+    if abs(f[i] - target_hz) > FREQUENCY_TOLERANCE * target_hz:
+        return -1, np.nan, np.nan, (f"the nearest estimate in {band[0]:.0f}-{band[1]:.0f} Hz, at {f[i]:.1f} Hz, is "
+                                    f"{abs(f[i] / target_hz - 1):.0%} from the expected {target_hz:.1f} Hz (more than "
+                                    f"{FREQUENCY_TOLERANCE:.0%}): another mode")
     return i, float(f[i]), float(z[i]), ""
 
 
@@ -156,7 +166,8 @@ def pick_mode(modes, target_hz, band):
     -------
     tuple
         ``(frequency Hz, damping ratio, reason)``; NaN and a reason when no finite
-        estimate lies in the band, or when the nearest one's warning says that its
+        estimate lies in the band, or the nearest one is more than
+        :data:`FREQUENCY_TOLERANCE` from `target_hz` (another mode), or when its warning says that its
         damping is not an estimate (:data:`FAILED_WARNINGS`: e.g. the SDOF methods'
         starting guess reported after every iteration failed), or when its 95% damping
         interval reaches zero (LSCF only: its interval does not depend on the bootstrap replicas) (a pole the data do not hold: LSCF's looser fallback pole on a

@@ -100,3 +100,19 @@ def test_no_split_warning_on_well_separated_modes(analytic):
     assert all("half-power band" not in str(w) for w in ds["warning"].values.ravel())
     assert all("half-power band" not in w for k in range(4)
                for w in P.mode_record(ds, k)["damping_by_estimator_warning"].values())
+
+
+def test_a_mode_far_from_the_expected_one_is_not_taken_for_it(analytic):
+    """Expected at 420 Hz, its band (261-675 Hz) holds only the 541.4 Hz mode, 29% away: no number, with the
+    reason, for every estimator - not the other mode's damping reported as the expected one's.  Seen on
+    two patches, one off-centre: an unexpected mode at 288 Hz was reported as (3,1), expected at 475 Hz."""
+    _, frf = analytic
+    ds = P.identify_expected(frf, [162.7, 420.0], ["(1,1)", "(3,1)?"])
+    row = ds.isel(mode=1)
+    for e in ("half-power", "circle", "lscf"):
+        z, why = float(row["damping_ratio"].sel(estimator=e)), str(row["reason"].sel(estimator=e).values)
+        assert np.isnan(z) and "from the expected" in why, (e, z, why)
+    assert (ds["reason"].isel(mode=0) == "").all()
+    # a model's resonance a few % off the test's is still matched (within FREQUENCY_TOLERANCE)
+    near = P.identify_expected(frf, [162.7, 541.4 * 1.08], ["(1,1)", "(3,1)"])
+    assert (near["reason"] == "").all()
