@@ -503,7 +503,9 @@ def predict(cal, scene):
     -------
     dict
         ``{label: {"damping_ratio", "damping_ratio_interval", "frequency_hz",
-        "damping_ratio_a_priori"}}`` (None with a ``reason`` where the model gives no number);
+        "damping_ratio_a_priori"}}`` (None with a ``reason`` where the model gives no number;
+        ``estimator_fallback`` where the calibration's estimator failed at some posterior
+        points and another stood in);
         the a-priori value is the forward model at the neutral parameters, by the calibration's
         own estimator, so that a-priori and calibrated compare like with like.
 
@@ -511,7 +513,7 @@ def predict(cal, scene):
     -----
     RuntimeWarning
         A fill, drive amplitude or mode frequency outside the calibrated range; a mode
-        the calibration did not see.
+        the calibration did not see; a mode read by a stand-in estimator.
     """
     est = cal["forward_model"]["estimator"]
     rig = forward.make_rig(scene, cal["forward_model"]["resolution_hz"])
@@ -522,6 +524,7 @@ def predict(cal, scene):
     obs = [forward.observation(r, est) for r in rows]
     mu = np.array([o[0] for o in obs])  # (K, M)
     sd = np.array([o[1] for o in obs])
+    stood_in = np.array([o[2] for o in obs]).sum(axis=0)  # (M,) posterior points where est gave no number
     W = np.array([p["weight"] * np.asarray(p["sigma_weights"], float) for p in pts])
     q = posterior.predictive_quantiles(W, mu, sd, sigma, (cal["prediction"]["interval"][0], 0.5,
                                                           cal["prediction"]["interval"][1]))
@@ -536,6 +539,12 @@ def predict(cal, scene):
             out[label] = {"damping_ratio": float(np.exp(q[m, 1])),
                           "damping_ratio_interval": [float(np.exp(q[m, 0])), float(np.exp(q[m, 2]))],
                           "frequency_hz": float(freq[m]), "damping_ratio_a_priori": a_priori}
+            if stood_in[m]:
+                why = (f"{label}: the {est} estimator gave no number at {int(stood_in[m])} of {len(pts)} posterior "
+                       f"points; the next of {', '.join(forward.ESTIMATORS)} that did stood in there, with "
+                       f"identification s.d. {forward.FALLBACK_IDENT_SD:.3f}")
+                out[label]["estimator_fallback"] = why
+                warnings.warn(why, RuntimeWarning, stacklevel=2)
         else:
             out[label] = {"damping_ratio": None, "damping_ratio_interval": None, "frequency_hz": float(freq[m]),
                           "damping_ratio_a_priori": a_priori,
@@ -575,7 +584,9 @@ def apply_to_modes(modes, scene, cal, source):
         ``damping_ratio_a_priori`` is the uncalibrated model by the calibration's estimator
         (the like-for-like values stay in ``damping_by_estimator``); ``damping_ratio`` becomes the
         posterior-predictive median and ``damping_ratio_interval`` its 90% interval
-        (None, with ``calibration_reason``, where the calibrated model gives no number);
+        (None, with ``calibration_reason``, where the calibrated model gives no number;
+        ``calibration_estimator_fallback`` where another estimator stood in for the
+        calibration's at some posterior points);
         ``frequency_hz_calibrated`` is the calibrated model's resonance (median over the
         representative points; ``frequency_hz`` stays the a-priori one).
     scene : dem.coupling.scene.Scene
@@ -602,6 +613,8 @@ def apply_to_modes(modes, scene, cal, source):
         m["frequency_hz_calibrated"] = p["frequency_hz"]
         if "reason" in p:
             m["calibration_reason"] = p["reason"]
+        if "estimator_fallback" in p:
+            m["calibration_estimator_fallback"] = p["estimator_fallback"]
     on = cal["calibrated_on"]
     return {"file": str(source), "chosen": cal["chosen"]["name"],
             "parameters": [{k: p[k] for k in ("name", "median", "interval_90")} for p in cal["parameters"]],

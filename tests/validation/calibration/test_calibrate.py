@@ -286,3 +286,20 @@ def test_choices_match_the_calibration():
     from hcdamp.validation import choices
 
     assert choices.CALIBRATION_ESTIMATORS == forward.ESTIMATORS
+
+
+def test_a_prediction_read_by_a_stand_in_estimator_says_so(fake, monkeypatch):
+    """Where the calibration's estimator gives no number, another stands in: the mode says so and it warns."""
+    cal = run.calibrate(fake, ("free_mass_fraction",))
+
+    def no_half_power_for_31(rig, params):
+        r = _fake_evaluate(rig, params)
+        r["half-power"] = np.where(np.arange(4) == 1, np.nan, r["half-power"])
+        return r
+
+    monkeypatch.setattr(forward, "evaluate", no_half_power_for_31)
+    with pytest.warns(RuntimeWarning, match="stood in"):
+        pred = run.predict(cal, run.configuration_scene(fake, fake["configurations"][1]))
+    k = len(cal["prediction"]["points"])  # representative points (systematic resampling merges repeats)
+    assert f"at {k} of {k} posterior points" in pred["(3,1)"]["estimator_fallback"]
+    assert pred["(3,1)"]["damping_ratio"] is not None and "estimator_fallback" not in pred["(1,1)"]
