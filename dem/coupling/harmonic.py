@@ -434,6 +434,19 @@ def target_modes(modes, labels):
     return [found.index(lab) for lab in labels if lab in found]
 
 
+def frequency_lines(exc, resolution_hz):
+    """The lines L1 solves a scene's excitation at, Hz: a stepped sine's own frequencies (sorted),
+    else ``low, low + resolution_hz, ...`` up to and including ``high``, never beyond it.
+
+    (:func:`hcdamp.dem.coupling.excitation.band_lines`, the FRF lines of a recording, may end up
+    to half a line above ``high``.)
+    """
+    if exc.kind == "stepped-sine":
+        return np.sort(np.asarray(exc.frequencies_hz, float))
+    lo, hi = sorted((exc.f0_hz, exc.f1_hz))
+    return np.arange(lo, hi + 1e-9, resolution_hz)
+
+
 def solve_scene(scene, maps=None, frequency_hz=None, n_side=DEFAULT_POINTS_PER_SIDE, bound="mean", build=False,
                 plate_and_modes=None, resolution_hz=0.5, harmonics=1, maps_2h=None):
     """L1 for a scene: harmonic balance of its modal plate with the patches' maps.
@@ -482,11 +495,7 @@ def solve_scene(scene, maps=None, frequency_hz=None, n_side=DEFAULT_POINTS_PER_S
     if harmonics not in (1, 2):
         raise InputError(f"L1 harmonics must be 1 or 2, got {harmonics!r}")
     if frequency_hz is None:
-        if exc.kind == "stepped-sine":
-            frequency_hz = np.sort(np.asarray(exc.frequencies_hz, float))
-        else:
-            lo, hi = sorted((exc.f0_hz, exc.f1_hz))
-            frequency_hz = np.arange(lo, hi + 1e-9, resolution_hz)
+        frequency_hz = frequency_lines(exc, resolution_hz)
     patches = [p for p in scene.patches if p.particles_per_cell > 0]
     if maps is None:
         maps = [load_map(p.fill, p.material, scene.contact, kind="one", build=build) for p in patches]

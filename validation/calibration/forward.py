@@ -67,17 +67,14 @@ class Rig:
 def make_rig(scene, resolution_hz=FORWARD_RESOLUTION_HZ):
     """Build the modal plate, load the maps and set the lines of `scene` once."""
     from hcdamp.data.errors import InputError
+    from hcdamp.dem.coupling.harmonic import frequency_lines
     from hcdamp.dem.coupling.modal import modal_plate
     from hcdamp.dem.coupling.surrogate import load_map
 
     exc = scene.excitation
     if exc.kind == "random":
         raise InputError("calibration needs a sweep or stepped-sine excitation (L1), not random")
-    if exc.kind == "stepped-sine":
-        f = np.sort(np.asarray(exc.frequencies_hz, float))
-    else:
-        lo, hi = sorted((exc.f0_hz, exc.f1_hz))
-        f = np.arange(lo, hi + 1e-9, resolution_hz)
+    f = frequency_lines(exc, resolution_hz)
     patches = [p for p in scene.patches if p.particles_per_cell > 0]
     if not patches:
         raise InputError("the scene has no particles: no particle parameter can act")
@@ -124,6 +121,13 @@ def evaluate(rig, params):
             "half-power-peak": np.asarray(hpp, float), "half-power": np.asarray(hp, float)}
 
 
+def half_log_range(logs):
+    """Half the range of the finite values along axis 0 (NaN ignored), per column: for two
+    estimates of one damping ratio, their standard deviation in log units."""
+    finite = np.isfinite(logs)
+    return 0.5 * (np.where(finite, logs, -np.inf).max(axis=0) - np.where(finite, logs, np.inf).min(axis=0))
+
+
 def observation(result, estimator):
     """Log damping of each mode by `estimator`, its identification s.d., and fallbacks.
 
@@ -152,6 +156,5 @@ def observation(result, estimator):
     first = np.argmax(finite, axis=0)
     log_zeta = np.where(finite.any(axis=0), logs[first, np.arange(logs.shape[1])], np.nan)
     fallback = ~finite[0] & finite.any(axis=0)
-    half_range = 0.5 * (np.where(finite, logs, -np.inf).max(axis=0) - np.where(finite, logs, np.inf).min(axis=0))
-    sd = np.where(finite[0] & (finite.sum(axis=0) >= 2), half_range, FALLBACK_IDENT_SD)
+    sd = np.where(finite[0] & (finite.sum(axis=0) >= 2), half_log_range(logs), FALLBACK_IDENT_SD)
     return log_zeta, sd, fallback

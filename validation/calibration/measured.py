@@ -66,6 +66,7 @@ def identify(frf, labels, expected_hz, estimator):
 
     from hcdamp.ema.protocol import (at_risk, frf_band, half_power_peak, identify_expected, mode_bands,
                                      peak_transmissibility)
+    from hcdamp.validation.calibration.forward import half_log_range
 
     if estimator not in ("half-power", "half-power-peak"):
         raise InputError(f"the {estimator} estimator has no measured counterpart: calibrate on FRFs with "
@@ -86,9 +87,7 @@ def identify(frf, labels, expected_hz, estimator):
         zeta = np.asarray(zeta, float)
         reasons = [str(r) for r in reasons]
     logs = np.log(np.stack([z[m] for m in SPREAD_METHODS]))
-    finite = np.isfinite(logs)
-    half_range = 0.5 * (np.where(finite, logs, -np.inf).max(axis=0) - np.where(finite, logs, np.inf).min(axis=0))
-    sd = np.where(finite.sum(axis=0) >= 2, half_range, 0.0)
+    sd = np.where(np.isfinite(logs).sum(axis=0) >= 2, half_log_range(logs), 0.0)
     reasons = [r if (r or np.isfinite(v)) else "no number" for r, v in zip(reasons, zeta)]
     return zeta, sd, reasons
 
